@@ -14,10 +14,12 @@
  * needs no hash map.  Everything CGAL gives is translated into input
  * indices and sorted before it leaves this file, so the output does not
  * depend on CGAL's internal order.  The triangulation is freed as soon as
- * the arrays are extracted.  The lean mode (MM_ALPHA_LEAN) only counts the
- * triangles and tetrahedra and skips the list of all edges: building and
- * sorting those lists was a third of this file's time on top of CGAL, and
- * topology, voids and track never read them.
+ * the arrays are extracted.  The lean mode (MM_ALPHA_LEAN), what topology,
+ * voids and track use, classifies only what is not implied: see the
+ * comment "Lean mode" below.  With it, everything molmorph voids does
+ * on top of CGAL's bare insertion costs about 25-30% of that insertion
+ * (tests/bench/topology.sh), where building and sorting full lists cost
+ * 100-200%.
  */
 /* CGAL's own consistency assertions cost about a fifth of the
  * triangulation time; the predicates stay exact without them. */
@@ -36,6 +38,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <ctime>
 #include <exception>
 #include <new>
@@ -47,8 +50,20 @@ namespace {
 typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
 typedef CGAL::Regular_triangulation_vertex_base_3<K> Rvb;
 typedef CGAL::Triangulation_vertex_base_with_info_3<uint32_t, K, Rvb> Vb;
+/* With Discard_hidden_points CGAL never stores a hidden point, but the
+ * cell base still holds its container (a std::list by default, 24 bytes in
+ * each of the ~7 cells per sphere).  This container holds nothing and has
+ * no size to speak of, so a cell is 72 bytes instead of 104: less memory
+ * and fewer cache lines for CGAL's insertion and for every walk here. */
+struct No_hidden_points {
+    typedef const K::Weighted_point_3 *iterator;
+    typedef const K::Weighted_point_3 *const_iterator;
+    iterator begin() const { return nullptr; }
+    iterator end() const { return nullptr; }
+};
 typedef CGAL::Regular_triangulation_cell_base_3<
-    K, CGAL::Triangulation_cell_base_3<K>, CGAL::Discard_hidden_points> Rcb;
+    K, CGAL::Triangulation_cell_base_3<K>, CGAL::Discard_hidden_points,
+    No_hidden_points> Rcb;
 typedef CGAL::Triangulation_cell_base_with_info_3<uint32_t, K, Rcb> Cb;
 typedef CGAL::Triangulation_data_structure_3<Vb, Cb> Tds;
 typedef CGAL::Regular_triangulation_3<K, Tds> Rt;
@@ -66,7 +81,8 @@ const uint32_t NONE32 = UINT32_MAX;
 } // namespace
 
 struct mm_alpha {
-    std::vector<double> xyz, r;
+    const double *xyz = nullptr, *r = nullptr; /* the caller's */
+    size_t n = 0;
     int dim = -1;
     std::vector<unsigned char> status;
     size_t n_hidden = 0;
@@ -74,9 +90,9 @@ struct mm_alpha {
     std::vector<Idx3> triangles;
     std::vector<Idx4> tets, cells, neighbors;
     std::vector<size_t> vertices;
-    std::vector<unsigned char> cell_in, facet_in;
-    bool lean = false;              /* MM_ALPHA_LEAN: the next two count */
-    size_t n_triangles = 0, n_tets = 0;
+    std::vector<unsigned char> cell_in, facet_in, edge_in;
+    bool lean = false;              /* MM_ALPHA_LEAN: the next three count */
+    size_t n_triangles = 0, n_tets = 0, n_shape_edges = 0;
 };
 
 namespace {
@@ -85,33 +101,47 @@ typedef std::vector<std::pair<Wpoint, uint32_t>> Points;
 
 /* The spheres handed to CGAL: one per distinct centre, the largest radius
  * (lowest index among equals).  The others are hidden by it, and leaving
- * them out keeps CGAL from choosing between identical points. */
+ * them out keeps CGAL from choosing between identical points.  Equal
+ * centres are found with a hash table of the coordinates' bits (open
+ * addressing, twice as many slots as spheres): no sort, no copy. */
 Points distinct_spheres(size_t n, const double *p, const double *r)
 {
-    std::vector<uint32_t> order(n);
-    for (size_t i = 0; i < n; i++)
-        order[i] = (uint32_t)i;
-    std::sort(order.begin(), order.end(), [p, r](uint32_t i, uint32_t j) {
+    size_t cap = 16;
+    while (cap < 2 * n)
+        cap *= 2;
+    std::vector<uint32_t> slot(cap, NONE32);
+    std::vector<uint8_t> lost(n, 0);
+    for (size_t i = 0; i < n; i++) {
+        uint64_t h = 1469598103934665603ull, bits[3];
+        std::memcpy(bits, p + 3 * i, sizeof bits);
         for (int k = 0; k < 3; k++)
-            if (p[3 * i + k] != p[3 * j + k])
-                return p[3 * i + k] < p[3 * j + k];
-        if (r[i] != r[j])
-            return r[i] > r[j];
-        return i < j;
-    });
+            h = (h ^ bits[k]) * 1099511628211ull;
+        size_t at = (size_t)(h ^ (h >> 29)) & (cap - 1);
+        for (;; at = (at + 1) & (cap - 1)) {
+            uint32_t j = slot[at];
+            if (j == NONE32) {
+                slot[at] = (uint32_t)i;
+                break;
+            }
+            if (std::memcmp(p + 3 * j, p + 3 * i, 3 * sizeof *p) != 0)
+                continue;
+            /* the same centre: the larger ball (then the lower index) wins */
+            if (r[i] > r[j]) {
+                lost[j] = 1;
+                slot[at] = (uint32_t)i;
+            } else {
+                lost[i] = 1;
+            }
+            break;
+        }
+    }
     Points pts;
     pts.reserve(n);
-    for (size_t k = 0; k < n; k++) {
-        size_t i = order[k];
-        if (k > 0) {
-            size_t j = order[k - 1];
-            if (p[3 * i] == p[3 * j] && p[3 * i + 1] == p[3 * j + 1] &&
-                p[3 * i + 2] == p[3 * j + 2])
-                continue;
-        }
-        K::Point_3 c(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
-        pts.push_back(std::make_pair(Wpoint(c, r[i] * r[i]), (uint32_t)i));
-    }
+    for (size_t i = 0; i < n; i++)
+        if (!lost[i])
+            pts.push_back(std::make_pair(
+                Wpoint(K::Point_3(p[3 * i], p[3 * i + 1], p[3 * i + 2]), r[i] * r[i]),
+                (uint32_t)i));
     return pts;
 }
 
@@ -268,6 +298,30 @@ bool radius_in(const Rt &rt, Ch c)
            CGAL::POSITIVE;
 }
 
+/* Cell c as a Raw_cell with place k. */
+Raw_cell raw_cell(Ch c, uint32_t k)
+{
+    Raw_cell rc;
+    std::array<uint8_t, 4> perm = {0, 1, 2, 3};
+    std::sort(perm.begin(), perm.end(), [&c](uint8_t i, uint8_t j) {
+        return c->vertex(i)->info() < c->vertex(j)->info();
+    });
+    uint64_t v[4];
+    for (int m = 0; m < 4; m++)
+        v[m] = c->vertex(perm[m])->info();
+    rc.hi = v[0] << 32 | v[1];
+    rc.lo = v[2] << 32 | v[3];
+    rc.cgal = perm;
+    rc.k = k;
+    return rc;
+}
+
+/* Lexicographic order of the cells' sphere tuples. */
+bool raw_less(const Raw_cell &x, const Raw_cell &y)
+{
+    return x.hi != y.hi ? x.hi < y.hi : x.lo < y.lo;
+}
+
 /* The triangulation's finite cells, walked in CGAL's (memory) order: each
  * cell's info() becomes its place k, and the cells in the shape are
  * marked (cin, by k). */
@@ -281,18 +335,7 @@ std::vector<Raw_cell> raw_cells(Rt &rt, std::vector<Ch> &handle,
     uint32_t k = 0;
     for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end();
          ++c, ++k) {
-        Raw_cell &rc = raw[k];
-        std::array<uint8_t, 4> perm = {0, 1, 2, 3};
-        std::sort(perm.begin(), perm.end(), [&c](uint8_t i, uint8_t j) {
-            return c->vertex(i)->info() < c->vertex(j)->info();
-        });
-        uint64_t v[4];
-        for (int m = 0; m < 4; m++)
-            v[m] = c->vertex(perm[m])->info();
-        rc.hi = v[0] << 32 | v[1];
-        rc.lo = v[2] << 32 | v[3];
-        rc.cgal = perm;
-        rc.k = k;
+        raw[k] = raw_cell(c, k);
         c->info() = k;
         handle[k] = c;
         cin[k] = radius_in(rt, c);
@@ -328,10 +371,7 @@ void classify_facets(const Rt &rt, const std::vector<Ch> &handle,
             fmask[k] |= (uint8_t)(1u << f);
             if (!inf)
                 fmask[j] |= (uint8_t)(1u << nb->index(c));
-            if (a.lean)
-                a.n_triangles++;
-            else
-                a.triangles.push_back(facet_tuple(Rt::Facet(c, f)));
+            a.triangles.push_back(facet_tuple(Rt::Facet(c, f)));
         }
     }
 }
@@ -344,9 +384,7 @@ void sorted_cells(const Rt &rt, std::vector<Raw_cell> &raw,
                   const std::vector<uint8_t> &fmask, mm_alpha &a)
 {
     size_t nc = raw.size();
-    std::sort(raw.begin(), raw.end(), [](const Raw_cell &x, const Raw_cell &y) {
-        return x.hi != y.hi ? x.hi < y.hi : x.lo < y.lo;
-    });
+    std::sort(raw.begin(), raw.end(), raw_less);
     std::vector<uint32_t> place(nc);
     for (size_t i = 0; i < nc; i++)
         place[raw[i].k] = (uint32_t)i;
@@ -358,9 +396,7 @@ void sorted_cells(const Rt &rt, std::vector<Raw_cell> &raw,
         const Raw_cell &rc = raw[i];
         Ch c = handle[rc.k];
         a.cell_in[i] = cin[rc.k];
-        if (cin[rc.k] && a.lean)
-            a.n_tets++;
-        else if (cin[rc.k])
+        if (cin[rc.k])
             a.tets.push_back(Idx4{rc.v(0), rc.v(1), rc.v(2), rc.v(3)});
         for (int m = 0; m < 4; m++) {
             int f = rc.cgal[m];
@@ -438,8 +474,7 @@ void vertex_edges(const Rt &rt, Vh va, const std::vector<uint8_t> &fmask,
     gather_edges(rt, va, fmask, w);
     for (const Edge_seen &x : w.seen) {
         Idx2 t = {ia, x.b};
-        if (!a.lean)
-            a.tri_edges.push_back(t);
+        a.tri_edges.push_back(t);
         bool in = x.attached || (radius_in(rt, x.c->vertex(x.i)->point(),
                                            x.c->vertex(x.j)->point()) &&
                                  rt.is_Gabriel(x.c, x.i, x.j));
@@ -450,6 +485,21 @@ void vertex_edges(const Rt &rt, Vh va, const std::vector<uint8_t> &fmask,
     }
 }
 
+/* The pairs of a cell's corners, in the order of the edge masks. */
+const int EDGE_PAIR[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+
+/* Full mode: each cell's edge mask, looked up in the sorted edge list. */
+void full_edge_masks(mm_alpha &a)
+{
+    a.edge_in.assign(a.cells.size(), 0);
+    for (size_t c = 0; c < a.cells.size(); c++)
+        for (int e = 0; e < 6; e++) {
+            Idx2 t = {a.cells[c][EDGE_PAIR[e][0]], a.cells[c][EDGE_PAIR[e][1]]};
+            if (std::binary_search(a.edges.begin(), a.edges.end(), t))
+                a.edge_in[c] |= (unsigned char)(1u << e);
+        }
+}
+
 /* Dimension 3: cells and facets classified in CGAL's order, then the
  * sorted cells, then each vertex's edges, then the vertices. */
 void collect_3d(Rt &rt, mm_alpha &a)
@@ -458,10 +508,8 @@ void collect_3d(Rt &rt, mm_alpha &a)
     std::vector<uint8_t> cin, fmask;
     {
         std::vector<Raw_cell> raw = raw_cells(rt, handle, cin);
-        if (!a.lean) {
-            a.triangles.reserve(2 * raw.size());
-            a.tets.reserve(raw.size());
-        }
+        a.triangles.reserve(2 * raw.size());
+        a.tets.reserve(raw.size());
         classify_facets(rt, handle, cin, fmask, a);
         sorted_cells(rt, raw, handle, cin, fmask, a);
     }
@@ -476,8 +524,7 @@ void collect_3d(Rt &rt, mm_alpha &a)
     Edge_scratch w;
     w.slot.assign(n, NONE32);
     /* Euler: V - E + F - C = 1 with F about 2C, so E is about V + C. */
-    if (!a.lean)
-        a.tri_edges.reserve(rt.number_of_vertices() + a.cells.size());
+    a.tri_edges.reserve(rt.number_of_vertices() + a.cells.size());
     a.edges.reserve(rt.number_of_vertices() + a.cells.size());
     for (size_t i = 0; i < n; i++)
         if (vh[i] != Vh())
@@ -487,26 +534,332 @@ void collect_3d(Rt &rt, mm_alpha &a)
             a.status[i] = touched[i] || rt.is_Gabriel(vh[i])
                               ? MM_ALPHA_VERTEX
                               : MM_ALPHA_EXTERIOR;
+    full_edge_masks(a);
+}
+
+/* Lean mode (MM_ALPHA_LEAN), dimension 3.  A cell of the shape is covered
+ * by its balls and all its faces are in the shape, so beyond one test per
+ * cell only the cells NOT in the shape ("open" cells, a quarter of them at
+ * probe 1.4) need looking at: their facets and edges are the only simplices
+ * whose status is not implied.  The shape's counts come from those and
+ * from Euler's relation for the whole triangulation (a 3-ball: V − E + F −
+ * C = 1, with 2F = 4C + the hull facets), so no edge list is built. */
+const uint32_t KCELL = UINT32_MAX - 1, INFCELL = UINT32_MAX;
+
+/* Local edge number of corners i and j (CGAL indices), as in EDGE_PAIR. */
+const int EDGE_OF[4][4] = {{-1, 0, 1, 2}, {0, -1, 3, 4}, {1, 3, -1, 5},
+                           {2, 4, 5, -1}};
+
+struct Lean {
+    std::vector<Ch> open;             /* finite cells not in the shape */
+    std::vector<uint8_t> fmask;       /* per open cell, by CGAL facet index:
+                                         the facet is in the shape */
+    std::vector<uint8_t> emask, edone; /* per open cell, by EDGE_OF: the edge
+                                          is in the shape / is decided */
+    std::vector<uint32_t> cuf;        /* the complement: open cells and,
+                                         last, the infinite side */
+    std::vector<uint32_t> vuf;        /* the shape's components, by sphere */
+    std::vector<uint8_t> touched;     /* sphere is on a simplex of the shape */
+    size_t tets = 0, border = 0, extra_facets = 0, open_edges = 0;
+};
+
+uint32_t uf_root(std::vector<uint32_t> &p, uint32_t x)
+{
+    while (p[x] != x) {
+        p[x] = p[p[x]];
+        x = p[x];
+    }
+    return x;
+}
+
+/* Joins two open cells (or one and the infinite side). */
+void join_cells(Lean &L, uint32_t x, uint32_t y)
+{
+    uint32_t rx = uf_root(L.cuf, x), ry = uf_root(L.cuf, y);
+    if (rx != ry)
+        L.cuf[std::max(rx, ry)] = std::min(rx, ry);
+}
+
+/* Joins two spheres of the shape; an edge that merges two components goes
+ * into the spanning forest. */
+void join_spheres(Lean &L, mm_alpha &a, uint32_t x, uint32_t y)
+{
+    L.touched[x] = L.touched[y] = 1;
+    uint32_t rx = uf_root(L.vuf, x), ry = uf_root(L.vuf, y);
+    if (rx == ry)
+        return;
+    L.vuf[std::max(rx, ry)] = std::min(rx, ry);
+    a.edges.push_back(sorted_tuple<2>({x, y}));
+}
+
+/* Joins the four corners of a cell of the shape (finding the first
+ * corner's root once: this runs for three quarters of all cells). */
+void join_corners(Lean &L, mm_alpha &a, Ch c)
+{
+    uint32_t v0 = c->vertex(0)->info(), r0 = uf_root(L.vuf, v0);
+    L.touched[v0] = 1;
+    for (int m = 1; m < 4; m++) {
+        uint32_t vm = c->vertex(m)->info(), rm = uf_root(L.vuf, vm);
+        L.touched[vm] = 1;
+        if (rm == r0)
+            continue;
+        a.edges.push_back(sorted_tuple<2>({v0, vm}));
+        if (rm < r0)
+            std::swap(rm, r0);
+        L.vuf[rm] = r0;
+    }
+}
+
+/* Every cell once: the infinite ones marked, the shape's counted and their
+ * corners joined, the others listed as open. */
+void lean_cells(Rt &rt, Lean &L, mm_alpha &a)
+{
+    L.open.reserve(rt.number_of_finite_cells() / 2);
+    for (auto c = rt.all_cells_begin(); c != rt.all_cells_end(); ++c) {
+        if (rt.is_infinite(c)) {
+            c->info() = INFCELL;
+        } else if (!radius_in(rt, c)) {
+            c->info() = (uint32_t)L.open.size();
+            L.open.push_back(c);
+        } else {
+            c->info() = KCELL;
+            L.tets++;
+            join_corners(L, a, c);
+        }
+    }
+    size_t n = L.open.size();
+    L.fmask.assign(n, 0);
+    L.emask.assign(n, 0);
+    L.edone.assign(n, 0);
+    L.cuf.resize(n + 1);
+    for (size_t i = 0; i <= n; i++)
+        L.cuf[i] = (uint32_t)i;
+}
+
+bool facet_in(const Rt &rt, Ch c, int f)
+{
+    return radius_in(rt, c->vertex((f + 1) & 3)->point(),
+                     c->vertex((f + 2) & 3)->point(),
+                     c->vertex((f + 3) & 3)->point()) &&
+           rt.is_Gabriel(c, f);
+}
+
+/* The open cells' facets: beside a cell of the shape they are in it;
+ * between two open cells (or an open cell and the infinite side) they are
+ * tested, and glue the complement when out. */
+void lean_facets(const Rt &rt, Lean &L, mm_alpha &a)
+{
+    uint32_t outside = (uint32_t)L.open.size();
+    for (uint32_t k = 0; k < outside; k++) {
+        Ch c = L.open[k];
+        for (int f = 0; f < 4; f++) {
+            Ch nb = c->neighbor(f);
+            uint32_t j = nb->info();
+            if (j == KCELL) {
+                L.fmask[k] |= (uint8_t)(1u << f);
+                L.border++;
+                continue;
+            }
+            if (j != INFCELL && j < k)
+                continue;
+            if (!facet_in(rt, c, f)) {
+                join_cells(L, k, j == INFCELL ? outside : j);
+                continue;
+            }
+            L.fmask[k] |= (uint8_t)(1u << f);
+            if (j != INFCELL)
+                L.fmask[j] |= (uint8_t)(1u << nb->index(c));
+            L.extra_facets++;
+            uint32_t v0 = c->vertex((f + 1) & 3)->info();
+            join_spheres(L, a, v0, c->vertex((f + 2) & 3)->info());
+            join_spheres(L, a, v0, c->vertex((f + 3) & 3)->info());
+        }
+    }
+    std::vector<Ch> inf;
+    rt.incident_cells(rt.infinite_vertex(), std::back_inserter(inf));
+    for (Ch c : inf)
+        if (c->neighbor(c->index(rt.infinite_vertex()))->info() == KCELL)
+            L.border++;
+}
+
+/* Whether open cell m's two facets on its edge i-j are both out. */
+bool facets_out(const Lean &L, uint32_t m, int i, int j)
+{
+    for (int q = 0; q < 4; q++)
+        if (q != i && q != j && (L.fmask[m] >> q & 1))
+            return false;
+    return true;
+}
+
+/* Scratch of lean_edge: the open cells around an edge with the edge's
+ * number in each, and the vertices seen around it. */
+struct Around {
+    std::vector<std::pair<uint32_t, int>> cells;
+    std::vector<Vh> ring;
+};
+
+/* Whether no vertex of the ring lies inside the smallest orthogonal sphere
+ * of edge p-q (is_Gabriel, without a second walk around the edge). */
+bool ring_gabriel(const Rt &rt, const Wpoint &p, const Wpoint &q,
+                  const std::vector<Vh> &ring)
+{
+    auto inside = rt.geom_traits().power_side_of_bounded_power_sphere_3_object();
+    for (Vh w : ring)
+        if (inside(p, q, w->point()) == CGAL::ON_BOUNDED_SIDE)
+            return false;
+    return true;
+}
+
+/* Edge i-j of open cell k: in the shape when a cell or facet around it is,
+ * or when Gabriel with radius² <= 0.  Decided once, in one walk around the
+ * edge, for all the open cells around it. */
+void lean_edge(const Rt &rt, Lean &L, mm_alpha &a, uint32_t k, int i, int j,
+               Around &w)
+{
+    Ch c = L.open[k], cur = c;
+    Vh vi = c->vertex(i), vj = c->vertex(j);
+    bool in = false;
+    int ii = i, jj = j;
+    w.cells.clear();
+    w.ring.clear();
+    /* around the edge by hand: each step's indices serve twice, and the
+     * corner opposite the facet ahead is each ring vertex once */
+    do {
+        uint32_t m = cur->info();
+        int ahead = Rt::next_around_edge(ii, jj);
+        if (m == KCELL) {
+            in = true;
+        } else if (m != INFCELL) {
+            in = in || !facets_out(L, m, ii, jj);
+            w.cells.push_back(std::make_pair(m, EDGE_OF[ii][jj]));
+        }
+        if (!in && !rt.is_infinite(cur->vertex(ahead)))
+            w.ring.push_back(cur->vertex(ahead));
+        cur = cur->neighbor(ahead);
+        ii = cur->index(vi);
+        jj = cur->index(vj);
+    } while (cur != c);
+    if (!in && radius_in(rt, vi->point(), vj->point()) &&
+        ring_gabriel(rt, vi->point(), vj->point(), w.ring)) {
+        in = true;
+        join_spheres(L, a, vi->info(), vj->info());
+    }
+    if (!in)
+        L.open_edges++;
+    for (const auto &x : w.cells) {
+        L.edone[x.first] |= (uint8_t)(1u << x.second);
+        if (in)
+            L.emask[x.first] |= (uint8_t)(1u << x.second);
+    }
+}
+
+void lean_edges(const Rt &rt, Lean &L, mm_alpha &a)
+{
+    Around around;
+    for (uint32_t k = 0; k < (uint32_t)L.open.size(); k++)
+        for (int e = 0; e < 6; e++) {
+            int i = EDGE_PAIR[e][0], j = EDGE_PAIR[e][1];
+            if (L.edone[k] >> e & 1)
+                continue;
+            if (!facets_out(L, k, i, j)) {
+                L.edone[k] |= (uint8_t)(1u << e);
+                L.emask[k] |= (uint8_t)(1u << e);
+                continue;
+            }
+            lean_edge(rt, L, a, k, i, j, around);
+        }
+}
+
+/* The open cells the complement does not join to the infinite side, in
+ * lexicographic order of their spheres, with adjacency and masks. */
+void lean_void_cells(Lean &L, mm_alpha &a)
+{
+    uint32_t n = (uint32_t)L.open.size(), out = uf_root(L.cuf, n);
+    std::vector<Raw_cell> raw;
+    for (uint32_t k = 0; k < n; k++) {
+        if (uf_root(L.cuf, k) == out)
+            continue;
+        raw.push_back(raw_cell(L.open[k], k));
+    }
+    std::sort(raw.begin(), raw.end(), raw_less);
+    std::vector<uint32_t> place(n, NONE32);
+    for (size_t i = 0; i < raw.size(); i++)
+        place[raw[i].k] = (uint32_t)i;
+    size_t nc = raw.size();
+    a.cells.resize(nc);
+    a.neighbors.resize(nc);
+    a.cell_in.assign(nc, 0);
+    a.facet_in.resize(4 * nc);
+    a.edge_in.assign(nc, 0);
+    for (size_t i = 0; i < nc; i++) {
+        const Raw_cell &rc = raw[i];
+        Ch c = L.open[rc.k];
+        for (int m = 0; m < 4; m++) {
+            int f = rc.cgal[m];
+            uint32_t j = c->neighbor(f)->info();
+            a.cells[i][m] = rc.v(m);
+            a.neighbors[i][m] = j == INFCELL ? MM_ALPHA_INFINITE
+                                : j == KCELL || place[j] == NONE32
+                                    ? MM_ALPHA_UNLISTED
+                                    : place[j];
+            a.facet_in[4 * i + m] = (L.fmask[rc.k] >> f) & 1;
+        }
+        for (int e = 0; e < 6; e++) {
+            int ce = EDGE_OF[rc.cgal[EDGE_PAIR[e][0]]][rc.cgal[EDGE_PAIR[e][1]]];
+            if (L.emask[rc.k] >> ce & 1)
+                a.edge_in[i] |= (unsigned char)(1u << e);
+        }
+    }
+}
+
+void collect_3d_lean(Rt &rt, mm_alpha &a)
+{
+    size_t n = a.status.size();
+    Lean L;
+    L.vuf.resize(n);
+    for (size_t i = 0; i < n; i++)
+        L.vuf[i] = (uint32_t)i;
+    L.touched.assign(n, 0);
+    lean_cells(rt, L, a);
+    lean_facets(rt, L, a);
+    lean_edges(rt, L, a);
+    for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end();
+         ++v)
+        a.status[v->info()] = L.touched[v->info()] || rt.is_Gabriel(v)
+                                  ? MM_ALPHA_VERTEX
+                                  : MM_ALPHA_EXTERIOR;
+    size_t cells = rt.number_of_finite_cells();
+    size_t hull = rt.number_of_cells() - cells;
+    size_t all_edges = rt.number_of_vertices() + (4 * cells + hull) / 2 -
+                       cells - 1;
+    a.n_tets = L.tets;
+    a.n_triangles = 2 * L.tets + L.border / 2 + L.extra_facets;
+    a.n_shape_edges = all_edges - L.open_edges;
+    lean_void_cells(L, a);
 }
 
 void build(mm_alpha &a)
 {
-    size_t n = a.r.size();
+    size_t n = a.n;
     Rt rt;
     {
-        Points pts = distinct_spheres(n, a.xyz.data(), a.r.data());
+        Points pts = distinct_spheres(n, a.xyz, a.r);
         rt.insert(pts.begin(), pts.end());
     }
     a.dim = rt.dimension();
     if (a.dim != 3)
         a.lean = false; /* the lists are short: always complete */
-    if (a.dim == 3) {
+    if (a.dim == 3 && a.lean) {
+        collect_3d_lean(rt, a);
+    } else if (a.dim == 3) {
         collect_3d(rt, a);
+        a.n_shape_edges = a.edges.size();
     } else {
         collect_low_dim(rt, a);
         std::sort(a.edges.begin(), a.edges.end());
         std::sort(a.tri_edges.begin(), a.tri_edges.end());
         std::sort(a.triangles.begin(), a.triangles.end());
+        a.n_shape_edges = a.edges.size();
     }
     count_vertices(a);
 }
@@ -556,8 +909,9 @@ extern "C" int mm_alpha_create_flags(size_t n, const double *xyz,
     try {
         a = new mm_alpha;
         a->lean = (flags & MM_ALPHA_LEAN) != 0;
-        a->xyz.assign(xyz, xyz + 3 * n);
-        a->r.assign(r, r + n);
+        a->xyz = xyz;
+        a->r = r;
+        a->n = n;
         a->status.assign(n, MM_ALPHA_HIDDEN);
         build(*a);
     } catch (const std::bad_alloc &) {
@@ -593,9 +947,16 @@ extern "C" int mm_alpha_bench_triangulate(size_t n, const double *xyz,
     if (rc != MM_OK)
         return rc;
     try {
-        Points pts = distinct_spheres(n, xyz, r);
+        /* what any CGAL user writes: the weighted points, then insertion */
         double t0 = cpu_seconds();
         {
+            Points pts;
+            pts.reserve(n);
+            for (size_t i = 0; i < n; i++)
+                pts.push_back(std::make_pair(
+                    Wpoint(K::Point_3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]),
+                           r[i] * r[i]),
+                    (uint32_t)i));
             Rt rt;
             rt.insert(pts.begin(), pts.end());
         }
@@ -623,9 +984,9 @@ extern "C" int mm_alpha_create_spheres(const mm_spheres *s, mm_alpha **out,
 
 extern "C" void mm_alpha_get_view(const mm_alpha *a, mm_alpha_view *v)
 {
-    v->n_spheres = a->r.size();
-    v->xyz = a->xyz.empty() ? nullptr : a->xyz.data();
-    v->r = a->r.empty() ? nullptr : a->r.data();
+    v->n_spheres = a->n;
+    v->xyz = a->n ? a->xyz : nullptr;
+    v->r = a->n ? a->r : nullptr;
     v->dim = a->dim;
     v->status = a->status.empty() ? nullptr : a->status.data();
     v->n_hidden = a->n_hidden;
@@ -633,6 +994,7 @@ extern "C" void mm_alpha_get_view(const mm_alpha *a, mm_alpha_view *v)
     v->vertices = a->vertices.empty() ? nullptr : a->vertices.data();
     v->n_edges = a->edges.size();
     v->edges = flat(a->edges);
+    v->n_shape_edges = a->n_shape_edges;
     v->n_triangles = a->lean ? a->n_triangles : a->triangles.size();
     v->triangles = flat(a->triangles);
     v->n_tetrahedra = a->lean ? a->n_tets : a->tets.size();
@@ -644,6 +1006,7 @@ extern "C" void mm_alpha_get_view(const mm_alpha *a, mm_alpha_view *v)
     v->cell_neighbors = flat(a->neighbors);
     v->cell_in_shape = a->cell_in.empty() ? nullptr : a->cell_in.data();
     v->facet_in_shape = a->facet_in.empty() ? nullptr : a->facet_in.data();
+    v->cell_edge_in = a->edge_in.empty() ? nullptr : a->edge_in.data();
 }
 
 extern "C" void mm_alpha_free(mm_alpha *a)

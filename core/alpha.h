@@ -25,9 +25,11 @@
  * edges and triangles are still given (classified here by the same exact
  * predicates CGAL uses), and the complement of the union is connected.
  *
- * Ownership: an mm_alpha owns everything the view points to, including its
- * own copy of the input; the pointers stay valid until mm_alpha_free.
- * An mm_alpha is immutable after creation: several threads may read it.
+ * Ownership: an mm_alpha owns everything the view points to except xyz and
+ * r, which are the caller's input arrays (not copied: at 7 cells per sphere
+ * every byte touched counts) and must stay unchanged until mm_alpha_free.
+ * The other pointers stay valid until mm_alpha_free.  An mm_alpha is
+ * immutable after creation: several threads may read it.
  */
 #ifndef MM_CORE_ALPHA_H
 #define MM_CORE_ALPHA_H
@@ -54,12 +56,15 @@ enum {
 
 /* cell_neighbors value for the infinite side of a hull facet. */
 #define MM_ALPHA_INFINITE ((size_t)-1)
+/* cell_neighbors value, lean mode only, for a cell of the shape that is not
+ * listed (the facet between them is then in the shape). */
+#define MM_ALPHA_UNLISTED ((size_t)-2)
 
 typedef struct mm_alpha mm_alpha;
 
 typedef struct mm_alpha_view {
     size_t n_spheres;
-    const double *xyz;             /* 3 * n_spheres, the input copied */
+    const double *xyz;             /* 3 * n_spheres, the caller's input */
     const double *r;               /* n_spheres radii */
     int dim;                       /* dimension of the triangulation: -1 (no
                                       sphere), 0, 1, 2 or 3 */
@@ -70,7 +75,10 @@ typedef struct mm_alpha_view {
     size_t n_vertices;
     const size_t *vertices;        /* n_vertices sphere indices, ascending */
     size_t n_edges;
-    const size_t *edges;           /* 2 * n_edges */
+    const size_t *edges;           /* 2 * n_edges (lean mode in 3D: only a
+                                      spanning forest of the shape's edges,
+                                      enough for its components) */
+    size_t n_shape_edges;          /* edges of the shape, always the count */
     size_t n_triangles;
     const size_t *triangles;       /* 3 * n_triangles */
     size_t n_tetrahedra;
@@ -92,10 +100,15 @@ typedef struct mm_alpha_view {
                                              is in the shape */
     const unsigned char *facet_in_shape;  /* 4 * n_cells: 1 if facet k's
                                              triangle is in the shape */
+    const unsigned char *cell_edge_in;    /* n_cells: bit e set when edge e
+                                             of the cell is in the shape,
+                                             edges in the order 01 02 03 12
+                                             13 23 of its four spheres */
 } mm_alpha_view;
 
 /* Builds the regular triangulation and the zero alpha-shape of n spheres
- * (xyz: 3n coordinates, r: n radii >= 0, both finite; n may be 0).
+ * (xyz: 3n coordinates, r: n radii >= 0, both finite; n may be 0; both
+ * arrays are kept, not copied, and must outlive the result).
  * *out is the caller's, set only on success; free it with mm_alpha_free.
  * Errors: MM_EINVAL (negative or non-finite value), MM_ENOMEM,
  * MM_EINTERNAL (an exception from CGAL). */
@@ -103,11 +116,17 @@ int mm_alpha_create(size_t n, const double *xyz, const double *r,
                     mm_alpha **out, mm_err *err);
 
 /* Flags of mm_alpha_create_flags. */
-#define MM_ALPHA_LEAN 1u  /* for topology, voids and track: in 3 dimensions
-                             the view's n_triangles and n_tetrahedra are
-                             counts only (triangles and tetrahedra NULL) and
-                             tri_edges is left out (n_tri_edges 0); the
-                             vertices, edges and cells are all there */
+#define MM_ALPHA_LEAN 1u  /* for topology, voids and track, in 3 dimensions:
+                             the counts of the shape's simplices are exact
+                             but the only lists are the vertices, a spanning
+                             forest of its edges, and the cells of the voids
+                             (finite cells not in the shape that the
+                             complement does not join to the infinite side),
+                             with their adjacency (MM_ALPHA_UNLISTED across
+                             the shape); triangles, tetrahedra and tri_edges
+                             are NULL.  Only the cells not in the shape are
+                             looked at beyond one test each, which at probe
+                             1.4 is a quarter of them. */
 
 /* mm_alpha_create with flags (0: everything, as mm_alpha_create). */
 int mm_alpha_create_flags(size_t n, const double *xyz, const double *r,
@@ -118,8 +137,8 @@ int mm_alpha_create_spheres(const mm_spheres *s, mm_alpha **out,
                             mm_err *err);
 
 /* For benchmarks: builds and frees only the regular triangulation of the
- * n spheres (CGAL's insertion, what every use of this module pays at
- * least) and sets *seconds to its CPU time.  Same inputs and errors as
+ * n spheres (the weighted points and CGAL's insertion, what every use of
+ * this module pays at least) and sets *seconds to its CPU time.  Same inputs and errors as
  * mm_alpha_create. */
 int mm_alpha_bench_triangulate(size_t n, const double *xyz, const double *r,
                                double *seconds, mm_err *err);

@@ -19,7 +19,7 @@ struct mm_ballgrid {
 static void grid_shape(mm_ballgrid *g, size_t n, const double *hi)
 {
     double ext[3], cells;
-    g->cell = g->rmax > 0.5 ? 2 * g->rmax : 1.0;
+    g->cell = g->rmax > 0.5 ? g->rmax : 1.0;
     for (;;) {
         cells = 1;
         for (int k = 0; k < 3; k++) {

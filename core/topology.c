@@ -179,7 +179,7 @@ int mm_topology_compute(const mm_alpha *a, mm_topology **out, mm_err *err)
     rc = complement_components(&v, t, err);
     if (rc != MM_OK)
         goto fail;
-    t->euler = (long)v.n_vertices - (long)v.n_edges + (long)v.n_triangles -
+    t->euler = (long)v.n_vertices - (long)v.n_shape_edges + (long)v.n_triangles -
                (long)v.n_tetrahedra;
     t->beta1 = t->beta0 + t->beta2 - t->euler;
     if (t->beta1 < 0) {

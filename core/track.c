@@ -10,7 +10,6 @@
 
 void mm_track_opts_default(mm_track_opts *o)
 {
-    o->resolution = 0;
     o->overlap = 0.5;
     o->reopen_gap = (size_t)-1;
 }
@@ -114,15 +113,15 @@ int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, const mm_track_o
     mm_alpha *a = NULL;
     mm_topology *t = NULL;
     mm_voids *v = NULL;
-    mm_voids_opts vo = {o ? o->resolution : 0};
     mm_frame_topo *f = calloc(1, sizeof *f);
+    (void)o; /* nothing in the per-frame analysis is optional today */
     int rc = f ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc)
         rc = mm_alpha_create_flags(s->n, s->xyz, s->r, MM_ALPHA_LEAN, &a, err);
     if (!rc)
         rc = mm_topology_compute(a, &t, err);
     if (!rc)
-        rc = mm_voids_compute(a, t, &vo, &v, err);
+        rc = mm_voids_compute(a, t, &v, err);
     if (rc)
         goto done;
     mm_alpha_view view;

@@ -36,7 +36,6 @@ extern "C" {
 #endif
 
 typedef struct mm_track_opts {
-    double resolution;   /* void volume integration cell (Å), 0 = default */
     double overlap;      /* lining overlap to continue a track, default 0.5 */
     size_t reopen_gap;   /* frames a track may stay away (opened or vanished)
                             and still come back (default: any) */

@@ -9,36 +9,25 @@
  *   - volume: the volume of EMPTY space in the void (inside its cells and
  *     outside every ball — not the volume of the tetrahedra), Å³;
  *   - area: the area of the ball surfaces bounding that space, Å²;
- *   - centre: the centroid of that empty space;
- *   - clearance: the radius of the largest ball found to fit in the void
- *     (the distance from a point of the void, `deepest`, to the nearest ball
- *     surface, maximised by a local search from the deepest sample point and
- *     polished to the exact point equidistant from the four nearest balls; a
- *     local maximum, so a lower bound of the exact value).
+ *   - clearance: the radius of the largest ball found to fit in the void,
+ *     and `deepest`, its centre (a point of the void at distance clearance
+ *     from every ball surface);
+ *   - centre: that same point — unlike a centroid, which falls outside a
+ *     bent void, it is always inside the void, and a ball of radius
+ *     `clearance` there is one that really fits.
  *
- * Method: the void's cells are covered by an octree whose cubes are split
- * while they are neither fully covered by nor fully clear of the balls that
- * reach them (every ball, found through a grid, not only the cells' own
- * vertices: a point of a cell can be covered by a ball that is not one of
- * its vertices); a cube belongs to the void when it lies in one of the
- * void's cells (the void's walls are covered, so a clear cube never
- * straddles them).  In a cube no larger than the resolution each ball's
- * surface is taken as a plane (its distance linearised, plus its mean
- * curvature term), and the empty part — where every plane is positive, a
- * convex piece — is measured exactly by cutting the cube's 6 tetrahedra
- * (so the creases where balls meet are exact; only the spheres' curvature
- * across a cube is not).  A void is integrated at the resolution and half
- * of it, then at halved resolutions while the two last volumes differ by
- * more than 2% and 0.0001 Å³, and the h² error (h for the area) is
- * extrapolated away.
- * A void thinner than the finest cubes (below about 0.0001 Å³) can come
- * out with volume 0; its clearance and `deepest` (then also its centre)
- * still come from the Apollonius points of its cells.
- * Measured: within 0.01% of analytic and grid references on a shell of
- * balls; on the voids of 1ATP, 2P0R and AdK (probe 1.4) within 1% of a
- * reference integrated 16 times finer for voids above 0.001 Å³ (1.3% on
- * one of 0.001 Å³), within 0.0002 Å³ below.
- * Deterministic: same input, same numbers.
+ * Volume and area are exact (up to rounding): the inclusion–exclusion
+ * formula of the union of balls over the zero alpha-shape, split among the
+ * void's cells by solid, dihedral and half angles (core/ballvol.h); nothing
+ * is sampled.  Checked against brute-force lattices: within 0.4% of
+ * flood-filled 0.05 Å grids on the largest voids of 2P0R and AdK (the
+ * grid's own error), to 3 digits on voids of 0.0001–0.0005 Å³ of 1ATP and
+ * 1g50 with 0.003–0.004 Å lattices, 0.0001% of the exact volume of a
+ * hollow shell (tests/test_voids.c).  The clearance is the best Apollonius point (equidistant from four
+ * ball surfaces) of the void's cells that lies in the void and is that far
+ * from every ball, polished by a pattern search and by jumps to Apollonius
+ * points of the nearest balls: a local maximum, so a lower bound of the
+ * exact value.  Deterministic: same input, same numbers.
  *
  * Ownership: an mm_voids owns its voids and their lining arrays; it does not
  * keep pointers to the mm_alpha or mm_topology it was computed from.
@@ -56,14 +45,6 @@
 extern "C" {
 #endif
 
-#define MM_VOIDS_DEFAULT_RESOLUTION 0.2 /* Å */
-
-typedef struct mm_voids_opts {
-    double resolution;  /* side of the finest integration cubes, Å (halved
-                           further for small voids); 0 means
-                           MM_VOIDS_DEFAULT_RESOLUTION */
-} mm_voids_opts;
-
 typedef struct mm_void {
     size_t n_cells;        /* triangulation cells of the void */
     size_t n_lining;
@@ -71,7 +52,7 @@ typedef struct mm_void {
                               the owning mm_voids) */
     double volume;         /* Å³ of empty space */
     double area;           /* Å² of bounding surface */
-    double centre[3];      /* centroid of the empty space (Å) */
+    double centre[3];      /* = deepest (Å) */
     double clearance;      /* radius of the largest ball found inside (Å) */
     double deepest[3];     /* centre of that ball: a point of the void at
                               distance `clearance` from every ball (Å) */
@@ -83,12 +64,11 @@ typedef struct mm_voids {
     size_t *lining_all;    /* storage of every void's lining */
 } mm_voids;
 
-/* Measures every void of t, which must come from a.  opts may be NULL
- * (defaults).  *out is the caller's, set only on success; free it with
- * mm_voids_free.  Errors: MM_EINVAL (bad resolution, t not from a),
- * MM_ENOMEM. */
+/* Measures every void of t, which must come from a (full or lean mode).
+ * *out is the caller's, set only on success; free it with mm_voids_free.
+ * Errors: MM_EINVAL (t not from a), MM_ENOMEM. */
 int mm_voids_compute(const mm_alpha *a, const mm_topology *t,
-                     const mm_voids_opts *opts, mm_voids **out, mm_err *err);
+                     mm_voids **out, mm_err *err);
 
 /* 1 if a probe ball of radius `probe` (Å) fits in v, i.e. its clearance is
  * at least probe; 0 otherwise.  The spheres a void was computed from may

@@ -37,12 +37,10 @@ void mm_help_track(FILE *out)
             "  --plot OUT.png     chart beta1, beta2 and void volumes against frame (as\n"
             "                     `molmorph plot` draws them)\n"
             "  --overlap F        lining overlap that continues a track (default 0.5)\n"
-            "  --resolution R     void volume integration cell in Å (default %.2f)\n"
             "  --top TOP          topology for a DCD\n"
             "  --probe P, --keep-water, --keep-hydrogens, --chain IDS, --format F, -q\n"
             "\nexample:\n"
-            "  molmorph track adk_dims.dcd --top adk_closed.pdb --probe 1.4 --json -o t.json\n",
-            MM_VOIDS_DEFAULT_RESOLUTION);
+            "  molmorph track adk_dims.dcd --top adk_closed.pdb --probe 1.4 --json -o t.json\n");
 }
 
 /* Loads, selects and analyzes frames [k0, k1) of src; frames are read one
@@ -126,7 +124,7 @@ int mm_cmd_track(int argc, char **argv)
     static const struct option longopts[] = {
         {"json", no_argument, NULL, 'j'}, {"csv", no_argument, NULL, 'c'},
         {"output", required_argument, NULL, 'o'}, {"pdb", required_argument, NULL, 'p'},
-        {"overlap", required_argument, NULL, 'v'}, {"resolution", required_argument, NULL, 'r'},
+        {"overlap", required_argument, NULL, 'v'},
         {"plot", required_argument, NULL, 'g'},
         MM_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
     mm_input_opts in;
@@ -150,9 +148,6 @@ int mm_cmd_track(int argc, char **argv)
         else if (opt == 'v') {
             if (mm_cli_double(optarg, &to.overlap) || to.overlap <= 0 || to.overlap > 1)
                 return mm_cli_usage("track", "--overlap needs a fraction in (0, 1]");
-        } else if (opt == 'r') {
-            if (mm_cli_double(optarg, &to.resolution) || to.resolution <= 0 || to.resolution > 2)
-                return mm_cli_usage("track", "--resolution needs a length in Å in (0, 2]");
         } else if ((r = mm_input_option("track", opt, optarg, &in)) <= 0)
             return r < 0 ? MM_EXIT_USAGE : mm_cli_usage("track", "unknown option");
     }

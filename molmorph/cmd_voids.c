@@ -18,17 +18,17 @@ void mm_help_voids(FILE *out)
             "usage: molmorph voids FILE [OPTIONS] [--json] [-o OUT] [--pdb OUT.pdb]\n\n"
             "Builds the zero alpha-shape of the atom spheres and reports the exact Betti\n"
             "numbers of their union (beta0 components, beta1 tunnels, beta2 enclosed voids)\n"
-            "and each void: its volume and area (the empty space, not tetrahedra), centre,\n"
-            "clearance (radius of the largest ball found inside) and lining atoms.  With\n"
+            "and each void: its exact volume and area (the empty space, not tetrahedra),\n"
+            "clearance (radius of the largest ball found inside), centre (the centre of\n"
+            "that ball) and lining atoms.  With\n"
             "--probe 1.4 a void is a cavity that holds a water molecule.\n\n"
             "options:\n"
             "  --json             JSON instead of the table\n"
             "  -o, --output OUT   write the report to OUT ('-' = stdout)\n"
             "  --pdb OUT.pdb      the atoms plus one pseudo-atom per void (residue VOI,\n"
             "                     chain V, radius of equal volume in the B-factor column)\n"
-            "  --resolution R     volume integration cell in Å (default %.2f)\n" MM_INPUT_HELP
-            "\nexample:\n  molmorph voids 1ATP.pdb --probe 1.4 --json -o voids.json\n",
-            MM_VOIDS_DEFAULT_RESOLUTION);
+            MM_INPUT_HELP
+            "\nexample:\n  molmorph voids 1ATP.pdb --probe 1.4 --json -o voids.json\n");
 }
 
 static double equal_volume_radius(double v)
@@ -97,7 +97,7 @@ int mm_cmd_voids(int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"json", no_argument, NULL, 'j'}, {"output", required_argument, NULL, 'o'},
-        {"pdb", required_argument, NULL, 'p'}, {"resolution", required_argument, NULL, 'r'},
+        {"pdb", required_argument, NULL, 'p'},
         MM_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
     mm_input_opts in;
     mm_track_opts to;
@@ -115,10 +115,7 @@ int mm_cmd_voids(int argc, char **argv)
             outpath = optarg;
         else if (opt == 'p')
             pdbpath = optarg;
-        else if (opt == 'r') {
-            if (mm_cli_double(optarg, &to.resolution) || to.resolution <= 0 || to.resolution > 2)
-                return mm_cli_usage("voids", "--resolution needs a length in Å in (0, 2]");
-        } else if ((r = mm_input_option("voids", opt, optarg, &in)) <= 0)
+        else if ((r = mm_input_option("voids", opt, optarg, &in)) <= 0)
             return r < 0 ? MM_EXIT_USAGE : mm_cli_usage("voids", "unknown option");
     }
     if (optind != argc - 1)

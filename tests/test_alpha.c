@@ -3,6 +3,7 @@
  * here by hand, the Euler characteristic of a triangulated convex hull,
  * degenerate inputs, hidden spheres, and invariance under reordering. */
 #include "core/alpha.h"
+#include "core/topology.h"
 
 #include "tests/check.h"
 #include "tests/topology_shapes.h"
@@ -436,12 +437,100 @@ static void test_errors(void)
     CHECK(a == NULL);
 }
 
-/* The lean mode keeps everything topology and voids read and counts what
- * it does not list: same vertices, edges, cells, neighbours and flags as
- * the full mode, and the same numbers of triangles and tetrahedra. */
-static void test_lean_equals_full(void)
+/* The components of the spheres joined by the given edges, as each
+ * sphere's lowest-index partner (written at comp, n entries). */
+static void edge_components(size_t n, const size_t *edges, size_t ne,
+                            size_t *comp)
+{
+    for (size_t i = 0; i < n; i++)
+        comp[i] = i;
+    for (int pass = 0; pass < 64; pass++) /* relax to the fixed point */
+        for (size_t e = 0; e < ne; e++) {
+            size_t a = edges[2 * e], b = edges[2 * e + 1];
+            size_t m = comp[a] < comp[b] ? comp[a] : comp[b];
+            comp[a] = comp[b] = m;
+        }
+    for (size_t i = 0; i < n; i++)
+        while (comp[comp[i]] != comp[i])
+            comp[i] = comp[comp[i]];
+}
+
+/* Lean cell c against full cell fc (same spheres): flags, edge masks and
+ * neighbours (a lean neighbour index maps to the same full cell; an
+ * unlisted one to a cell of the shape or of another complement
+ * component). */
+static void same_cell(const mm_alpha_view *l, size_t c, const mm_alpha_view *f,
+                      size_t fc, const size_t *place)
+{
+    CHECK(!memcmp(l->cells + 4 * c, f->cells + 4 * fc, 4 * sizeof(size_t)));
+    CHECK(!memcmp(l->facet_in_shape + 4 * c, f->facet_in_shape + 4 * fc, 4));
+    CHECK_INT(l->cell_edge_in[c], f->cell_edge_in[fc]);
+    CHECK(!f->cell_in_shape[fc] && !l->cell_in_shape[c]);
+    for (int k = 0; k < 4; k++) {
+        size_t ln = l->cell_neighbors[4 * c + k], fn = f->cell_neighbors[4 * fc + k];
+        if (ln == MM_ALPHA_UNLISTED)
+            CHECK(fn != MM_ALPHA_INFINITE && place[fn] == (size_t)-1 &&
+                  f->facet_in_shape[4 * fc + k]);
+        else if (ln == MM_ALPHA_INFINITE)
+            CHECK(fn == MM_ALPHA_INFINITE);
+        else
+            CHECK(fn != MM_ALPHA_INFINITE && place[fn] == ln);
+    }
+}
+
+/* The lean mode counts what it does not list: the same vertices, counts of
+ * edges, triangles and tetrahedra, sphere status and components as the
+ * full mode; its cells are exactly the full mode's cells of the voids,
+ * with the same flags, masks and adjacency. */
+static void lean_against_full(size_t n, const double *xyz, const double *r)
 {
     mm_err err;
+    mm_alpha *full = NULL, *lean = NULL;
+    mm_topology *ft = NULL;
+    CHECK(mm_alpha_create(n, xyz, r, &full, &err) == MM_OK);
+    CHECK(mm_alpha_create_flags(n, xyz, r, MM_ALPHA_LEAN, &lean, &err) == MM_OK);
+    CHECK(full && mm_topology_compute(full, &ft, &err) == MM_OK);
+    if (!full || !lean || !ft)
+        goto done;
+    mm_alpha_view f, l;
+    mm_alpha_get_view(full, &f);
+    mm_alpha_get_view(lean, &l);
+    CHECK_INT(l.n_vertices, f.n_vertices);
+    CHECK_INT(l.n_shape_edges, f.n_edges);
+    CHECK_INT(f.n_shape_edges, f.n_edges);
+    CHECK_INT(l.n_triangles, f.n_triangles);
+    CHECK_INT(l.n_tetrahedra, f.n_tetrahedra);
+    CHECK(l.n_edges < n);
+    CHECK(memcmp(l.vertices, f.vertices, f.n_vertices * sizeof *f.vertices) == 0);
+    CHECK(memcmp(l.status, f.status, n) == 0);
+    size_t *cl = malloc(n * sizeof *cl), *cf = malloc(n * sizeof *cf);
+    size_t *place = malloc((f.n_cells + 1) * sizeof *place);
+    edge_components(n, l.edges, l.n_edges, cl);
+    edge_components(n, f.edges, f.n_edges, cf);
+    CHECK(!memcmp(cl, cf, n * sizeof *cl));
+    for (size_t c = 0; c < f.n_cells; c++)
+        place[c] = (size_t)-1;
+    size_t nv = ft->void_start[ft->n_voids], m = 0;
+    CHECK_INT(l.n_cells, nv);
+    /* the full mode's void cells in ascending order are the lean list */
+    for (size_t c = 0; c < f.n_cells; c++)
+        for (size_t i = 0; i < nv; i++)
+            if (ft->void_cells[i] == c)
+                place[c] = m++;
+    for (size_t c = 0; c < f.n_cells; c++)
+        if (place[c] != (size_t)-1 && place[c] < l.n_cells)
+            same_cell(&l, place[c], &f, c, place);
+    free(cl);
+    free(cf);
+    free(place);
+done:
+    mm_topology_free(ft);
+    mm_alpha_free(full);
+    mm_alpha_free(lean);
+}
+
+static void test_lean_equals_full(void)
+{
     unsigned seed = 99;
     for (int trial = 0; trial < 6; trial++) {
         size_t n = 40 + 60 * (size_t)trial;
@@ -454,29 +543,17 @@ static void test_lean_equals_full(void)
             seed = seed * 1103515245u + 12345u;
             r[i] = 1.0 + 0.8 * (double)(seed >> 8) / 16777216.0;
         }
-        mm_alpha *full, *lean;
-        CHECK(mm_alpha_create(n, xyz, r, &full, &err) == MM_OK);
-        CHECK(mm_alpha_create_flags(n, xyz, r, MM_ALPHA_LEAN, &lean, &err) == MM_OK);
-        mm_alpha_view f, l;
-        mm_alpha_get_view(full, &f);
-        mm_alpha_get_view(lean, &l);
-        CHECK_INT(l.n_vertices, f.n_vertices);
-        CHECK_INT(l.n_edges, f.n_edges);
-        CHECK_INT(l.n_triangles, f.n_triangles);
-        CHECK_INT(l.n_tetrahedra, f.n_tetrahedra);
-        CHECK_INT(l.n_cells, f.n_cells);
-        CHECK(memcmp(l.vertices, f.vertices, f.n_vertices * sizeof *f.vertices) == 0);
-        CHECK(memcmp(l.edges, f.edges, 2 * f.n_edges * sizeof *f.edges) == 0);
-        CHECK(memcmp(l.cells, f.cells, 4 * f.n_cells * sizeof *f.cells) == 0);
-        CHECK(memcmp(l.cell_neighbors, f.cell_neighbors, 4 * f.n_cells * sizeof(size_t)) == 0);
-        CHECK(memcmp(l.cell_in_shape, f.cell_in_shape, f.n_cells) == 0);
-        CHECK(memcmp(l.facet_in_shape, f.facet_in_shape, 4 * f.n_cells) == 0);
-        CHECK(memcmp(l.status, f.status, n) == 0);
-        mm_alpha_free(full);
-        mm_alpha_free(lean);
+        lean_against_full(n, xyz, r);
         free(xyz);
         free(r);
     }
+    /* two hollow shells and a blob: voids, hence listed cells */
+    static double xyz[3 * 700], r[700];
+    double c1[3] = {0, 0, 0}, c2[3] = {30, 1, 2}, c3[3] = {-20, 5, 0};
+    shapes_shell(200, 6, c1, xyz, r);
+    shapes_shell(150, 5, c2, xyz + 600, r + 200);
+    size_t nb = shapes_blob(4, 1.45, 0.01, c3, 300, xyz + 1050, r + 350);
+    lean_against_full(350 + nb, xyz, r);
 }
 
 int main(void)

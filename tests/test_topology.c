@@ -22,6 +22,21 @@ static mm_topology *topo(size_t n, const double *xyz, const double *r)
     return t;
 }
 
+/* The topology from the adapter's full mode (mm_topology_of_spheres uses
+ * the lean one), to check that both modes agree. */
+static mm_topology *topo_full(size_t n, const double *xyz, const double *r)
+{
+    mm_alpha *a = NULL;
+    mm_topology *t = NULL;
+    mm_err err;
+    int rc = mm_alpha_create(n, xyz, r, &a, &err);
+    if (rc == MM_OK)
+        rc = mm_topology_compute(a, &t, &err);
+    CHECK_MSG(rc == MM_OK, "%s", rc == MM_OK ? "" : err.msg);
+    mm_alpha_free(a);
+    return t;
+}
+
 /* Checks the Betti numbers of n spheres; returns 1 when they match. */
 static int expect(size_t n, const double *xyz, const double *r, long b0,
                   long b1, long b2, const char *what)
@@ -35,6 +50,15 @@ static int expect(size_t n, const double *xyz, const double *r, long b0,
         CHECK_INT(t->n_voids, (size_t)t->beta2);
         CHECK_INT(t->n_components, (size_t)t->beta0);
     }
+    mm_topology *f = topo_full(n, xyz, r);
+    if (t && f) {
+        CHECK_MSG(f->beta0 == t->beta0 && f->beta1 == t->beta1 &&
+                      f->beta2 == t->beta2 && f->euler == t->euler,
+                  "%s: full mode (%ld, %ld, %ld), lean (%ld, %ld, %ld)", what,
+                  f->beta0, f->beta1, f->beta2, t->beta0, t->beta1, t->beta2);
+        CHECK(!memcmp(f->component, t->component, n * sizeof *t->component));
+    }
+    mm_topology_free(f);
     mm_topology_free(t);
     return ok;
 }
@@ -174,10 +198,11 @@ static void test_voids_listed(void)
     double c2[3] = {30, 0, 0};
     shapes_shell(200, 6, O, P, R);
     shapes_shell(150, 5, c2, P + 600, R + 200);
-    mm_topology *t = topo(350, P, R);
+    mm_topology *t = NULL;
     mm_alpha *a = NULL;
     mm_err err;
-    if (t && mm_alpha_create(350, P, R, &a, &err) == MM_OK) {
+    if (mm_alpha_create_flags(350, P, R, MM_ALPHA_LEAN, &a, &err) == MM_OK &&
+        mm_topology_compute(a, &t, &err) == MM_OK) {
         mm_alpha_view v;
         mm_alpha_get_view(a, &v);
         CHECK_INT(t->n_voids, 2);

@@ -233,7 +233,7 @@ def test_void_volumes(tmp):
             err = abs(v[1] - vol) / vol
             print("%-18s void volume %.4f  grid %.4f  (%.2f%%)  clearance %.4f  grid %.4f" %
                   (rel, v[1], vol, 100 * err, v[6], clear))
-            check(err < 0.02, "%s: void volume %.4f vs grid %.4f" % (rel, v[1], vol))
+            check(err < 0.01, "%s: void volume %.4f vs grid %.4f" % (rel, v[1], vol))
             # the grid's best point is at most h*sqrt(3)/2 from the true one
             check(clear - 1e-4 <= v[6] <= clear + h, "%s: clearance %.4f vs grid %.4f" %
                   (rel, v[6], clear))

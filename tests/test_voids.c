@@ -211,23 +211,30 @@ static double grid_reference(size_t n, const double *xyz, const double *r,
 
 /* ---- the library under test ---- */
 
-static mm_voids *voids_of(size_t n, const double *xyz, const double *r,
-                          double resolution)
+/* The voids of n balls, from the adapter's full mode (lean: its lean
+ * mode). */
+static mm_voids *voids_mode(size_t n, const double *xyz, const double *r,
+                            int lean)
 {
     mm_alpha *a = NULL;
     mm_topology *t = NULL;
     mm_voids *v = NULL;
-    mm_voids_opts o = {resolution};
     mm_err err;
-    int rc = mm_alpha_create(n, xyz, r, &a, &err);
+    int rc = mm_alpha_create_flags(n, xyz, r, lean ? MM_ALPHA_LEAN : 0, &a,
+                                   &err);
     if (rc == MM_OK)
         rc = mm_topology_compute(a, &t, &err);
     if (rc == MM_OK)
-        rc = mm_voids_compute(a, t, &o, &v, &err);
+        rc = mm_voids_compute(a, t, &v, &err);
     CHECK_MSG(rc == MM_OK, "%s", rc == MM_OK ? "" : err.msg);
     mm_topology_free(t);
     mm_alpha_free(a);
     return v;
+}
+
+static mm_voids *voids_of(size_t n, const double *xyz, const double *r)
+{
+    return voids_mode(n, xyz, r, 0);
 }
 
 static double rel(double got, double want)
@@ -242,7 +249,7 @@ static void test_shell(void)
     double grid = grid_reference(NSHELL, P, R, C1, RSHELL, 0.08);
     CHECK_MSG(rel(grid, vol) < 0.005, "references disagree: %g vs %g", grid,
               vol);
-    mm_voids *v = voids_of(NSHELL, P, R, 0);
+    mm_voids *v = voids_of(NSHELL, P, R);
     if (!v)
         return;
     CHECK_INT(v->n, 1);
@@ -279,7 +286,7 @@ static void test_shell_with_core(void)
     R[NSHELL] = core;
     vol -= 4.0 / 3.0 * SHAPES_PI * core * core * core;
     area += 4 * SHAPES_PI * core * core;
-    mm_voids *v = voids_of(NSHELL + 1, P, R, 0);
+    mm_voids *v = voids_of(NSHELL + 1, P, R);
     if (!v)
         return;
     CHECK_INT(v->n, 1);
@@ -302,7 +309,7 @@ static void test_two_shells(void)
     shapes_shell(150, 4.5, c2, P + 3 * NSHELL, R + NSHELL);
     arc_reference(NSHELL, P, R, C1, RSHELL, &a1, &v1);
     arc_reference(150, P + 3 * NSHELL, R + NSHELL, c2, 4.5, &a2, &v2);
-    mm_voids *v = voids_of(NSHELL + 150, P, R, 0);
+    mm_voids *v = voids_of(NSHELL + 150, P, R);
     if (!v)
         return;
     CHECK_INT(v->n, 2);
@@ -317,28 +324,137 @@ static void test_two_shells(void)
     mm_voids_free(v);
 }
 
-static void test_coarser_resolution(void)
+/* Whether p is in the tetrahedron q (12 doubles), by orientations. */
+static int in_tet(const double *q, const double *p)
 {
-    double area, vol;
-    shapes_shell(NSHELL, RSHELL, C1, P, R);
-    arc_reference(NSHELL, P, R, C1, RSHELL, &area, &vol);
-    mm_voids *v = voids_of(NSHELL, P, R, 0.2);
-    if (v && v->n == 1)
-        CHECK_MSG(rel(v->voids[0].volume, vol) < 0.01, "%g vs %g",
-                  v->voids[0].volume, vol);
-    CHECK(v && v->n == 1);
+    double pt[12];
+    double o = shapes_orient(q, q + 3, q + 6, q + 9);
+    for (int m = 0; m < 4; m++) {
+        memcpy(pt, q, sizeof pt);
+        memcpy(pt + 3 * m, p, 3 * sizeof *p);
+        if (o * shapes_orient(pt, pt + 3, pt + 6, pt + 9) < 0)
+            return 0;
+    }
+    return 1;
+}
+
+/* The empty volume of void k, by brute force: lattice points of step h in
+ * its cells and outside every ball. */
+static double lattice_volume(const mm_alpha_view *av, const mm_topology *t,
+                             size_t k, double h)
+{
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL,
+                                                            -HUGE_VAL,
+                                                            -HUGE_VAL};
+    size_t c0 = t->void_start[k], c1 = t->void_start[k + 1], count = 0;
+    for (size_t i = c0; i < c1; i++)
+        for (int m = 0; m < 4; m++)
+            for (int a = 0; a < 3; a++) {
+                double x = av->xyz[3 * av->cells[4 * t->void_cells[i] + m] + a];
+                lo[a] = fmin(lo[a], x);
+                hi[a] = fmax(hi[a], x);
+            }
+    for (double x = lo[0] + h / 2; x < hi[0]; x += h)
+        for (double y = lo[1] + h / 2; y < hi[1]; y += h)
+            for (double z = lo[2] + h / 2; z < hi[2]; z += h) {
+                double p[3] = {x, y, z}, q[12];
+                size_t b = 0;
+                while (b < av->n_spheres &&
+                       shapes_dist2(p, av->xyz + 3 * b) >= av->r[b] * av->r[b])
+                    b++;
+                if (b < av->n_spheres)
+                    continue;
+                for (size_t i = c0; i < c1; i++) {
+                    for (int m = 0; m < 4; m++)
+                        memcpy(q + 3 * m,
+                               av->xyz + 3 * av->cells[4 * t->void_cells[i] + m],
+                               3 * sizeof *q);
+                    if (in_tet(q, p)) {
+                        count++;
+                        break;
+                    }
+                }
+            }
+    return (double)count * h * h * h;
+}
+
+/* An irregular cluster: a jittered lattice ball of unequal spheres (like
+ * atoms) with a hole cut in the middle and three vacancies.  Each void the
+ * lattice can afford (the big hole) against a brute-force lattice, and the
+ * lean and full modes of the adapter give the same voids bit for bit. */
+static size_t irregular_cluster(void)
+{
+    static const double holes[4][4] = {{2.9, 0, 0, 0.8}, {-2.9, 1.45, 0, 0.8},
+                                       {0, -2.9, 1.45, 0.8}, {0, 0, 0, 2.3}};
+    size_t n0 = shapes_blob(6.5, 1.45, 0.2, C1, 1000, P, R), n = 0;
+    for (size_t i = 0; i < n0; i++) {
+        int drop = 0;
+        for (int h = 0; h < 4; h++) {
+            double q[3] = {C1[0] + holes[h][0], C1[1] + holes[h][1],
+                           C1[2] + holes[h][2]};
+            drop |= shapes_dist2(P + 3 * i, q) < holes[h][3] * holes[h][3];
+        }
+        if (drop)
+            continue;
+        memmove(P + 3 * n, P + 3 * i, 3 * sizeof *P);
+        R[n++] = 1.45 * (0.9 + 0.05 * (double)(i % 7) / 6);
+    }
+    return n;
+}
+
+static void compare_irregular(const mm_alpha *a, const mm_topology *t,
+                              const mm_voids *v, const mm_voids *lean)
+{
+    mm_alpha_view av;
+    mm_alpha_get_view(a, &av);
+    size_t checked = 0;
+    CHECK(v->n >= 4);
+    CHECK_INT(lean->n, v->n);
+    for (size_t k = 0; k < v->n && k < lean->n; k++) {
+        const mm_void *w = &v->voids[k];
+        CHECK(!memcmp(&w->volume, &lean->voids[k].volume, sizeof w->volume));
+        CHECK(!memcmp(&w->area, &lean->voids[k].area, sizeof w->area));
+        CHECK(!memcmp(w->centre, lean->voids[k].centre, sizeof w->centre));
+        if (w->volume < 1)
+            continue; /* a fine enough lattice would take too long */
+        double h = cbrt(w->volume / 20000), ref = lattice_volume(&av, t, k, h);
+        fprintf(stderr, "irregular void %zu: volume %.5f, lattice %.5f (h %.4f)\n",
+                k, w->volume, ref, h);
+        CHECK_MSG(rel(w->volume, ref) < 0.01, "void %zu: %g vs lattice %g", k,
+                  w->volume, ref);
+        checked++;
+    }
+    CHECK(checked >= 1);
+}
+
+static void test_irregular(void)
+{
+    size_t n = irregular_cluster();
+    mm_alpha *a = NULL;
+    mm_topology *t = NULL;
+    mm_voids *v = NULL, *lean = voids_mode(n, P, R, 1);
+    mm_err err;
+    int rc = mm_alpha_create(n, P, R, &a, &err);
+    rc = rc ? rc : mm_topology_compute(a, &t, &err);
+    rc = rc ? rc : mm_voids_compute(a, t, &v, &err);
+    CHECK_MSG(rc == MM_OK, "%s", rc ? err.msg : "");
+    if (rc == MM_OK && lean)
+        compare_irregular(a, t, v, lean);
     mm_voids_free(v);
+    mm_voids_free(lean);
+    mm_topology_free(t);
+    mm_alpha_free(a);
 }
 
 static void test_no_void(void)
 {
     size_t n = shapes_blob(3, 1, 0.01, C1, 1000, P, R);
-    mm_voids *v = voids_of(n, P, R, 0);
+    mm_voids *v = voids_of(n, P, R);
     CHECK(v != NULL);
     if (v)
         CHECK_INT(v->n, 0);
     mm_voids_free(v);
-    v = voids_of(0, P, R, 0);
+    v = voids_of(0, P, R);
     CHECK(v && v->n == 0);
     mm_voids_free(v);
 }
@@ -348,8 +464,8 @@ static void test_deterministic(void)
     shapes_shell(NSHELL, RSHELL, C1, P, R);
     memcpy(P + 3 * NSHELL, C1, sizeof C1);
     R[NSHELL] = 2;
-    mm_voids *v1 = voids_of(NSHELL + 1, P, R, 0);
-    mm_voids *v2 = voids_of(NSHELL + 1, P, R, 0);
+    mm_voids *v1 = voids_of(NSHELL + 1, P, R);
+    mm_voids *v2 = voids_of(NSHELL + 1, P, R);
     if (v1 && v2 && v1->n == v2->n && v1->n > 0) {
         const mm_void *a = &v1->voids[0], *b = &v2->voids[0];
         CHECK(!memcmp(&a->volume, &b->volume, sizeof a->volume));
@@ -368,18 +484,20 @@ static void test_errors(void)
     double p[3] = {0, 0, 0}, r = 1;
     mm_alpha *a = NULL;
     mm_topology *t = NULL;
+    mm_alpha *shell = NULL;
     mm_voids *v = NULL;
-    mm_voids_opts o = {-1};
     mm_err err;
+    shapes_shell(NSHELL, RSHELL, C1, P, R);
+    /* a topology with a void, handed over with a shape that has no cells */
     if (mm_alpha_create(1, p, &r, &a, &err) == MM_OK &&
-        mm_topology_compute(a, &t, &err) == MM_OK) {
-        CHECK_INT(mm_voids_compute(a, t, &o, &v, &err), MM_EINVAL);
+        mm_alpha_create(NSHELL, P, R, &shell, &err) == MM_OK &&
+        mm_topology_compute(shell, &t, &err) == MM_OK) {
+        CHECK_INT(mm_voids_compute(a, t, &v, &err), MM_EINVAL);
         CHECK(v == NULL);
-        o.resolution = NAN;
-        CHECK_INT(mm_voids_compute(a, t, &o, &v, &err), MM_EINVAL);
     }
     mm_topology_free(t);
     mm_alpha_free(a);
+    mm_alpha_free(shell);
     mm_voids_free(NULL);
 }
 
@@ -388,7 +506,7 @@ int main(void)
     RUN(test_shell);
     RUN(test_shell_with_core);
     RUN(test_two_shells);
-    RUN(test_coarser_resolution);
+    RUN(test_irregular);
     RUN(test_no_void);
     RUN(test_deterministic);
     RUN(test_errors);

@@ -103,4 +103,28 @@ static inline size_t shapes_blob(double rad, double h, double jitter,
     return n;
 }
 
+/* Squared distance of two points. */
+static inline double shapes_dist2(const double *a, const double *b)
+{
+    double d = 0;
+    for (int k = 0; k < 3; k++)
+        d += (a[k] - b[k]) * (a[k] - b[k]);
+    return d;
+}
+
+/* Orientation determinant of four points (six times the signed volume). */
+static inline double shapes_orient(const double *a, const double *b,
+                                   const double *c, const double *d)
+{
+    double u[3], v[3], w[3];
+    for (int k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        v[k] = c[k] - a[k];
+        w[k] = d[k] - a[k];
+    }
+    return u[0] * (v[1] * w[2] - v[2] * w[1]) -
+           u[1] * (v[0] * w[2] - v[2] * w[0]) +
+           u[2] * (v[0] * w[1] - v[1] * w[0]);
+}
+
 #endif

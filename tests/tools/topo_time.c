@@ -1,16 +1,24 @@
-/* tests/tools/topo_time.c — times the topology engine's stages on an xyzr
- * file (best of 5 runs, CPU seconds of this process) and prints
+/* tests/tools/topo_time.c — times the topology engine on an xyzr file.
+ *
+ *   topo_time FILE
+ * prints, best of 5 runs in this process (CPU seconds),
  *   triangulation T adapter A betti B voids C full F
  * (CGAL's bare regular triangulation, mm_alpha_bench_triangulate; the
  * CGAL adapter in the lean mode topology, voids and track use,
  * mm_alpha_create_flags(MM_ALPHA_LEAN), which includes it;
- * mm_topology_compute; mm_voids_compute at the default resolution; the adapter's full mode,
- * mm_alpha_create, as render and hierarchy use it).  Used
- * by tests/bench/topology.sh.
- *   topo_time FILE
+ * mm_topology_compute; mm_voids_compute; the adapter's full mode,
+ * mm_alpha_create, as render and hierarchy use it).
+ *
+ *   topo_time FILE once triangulation|engine
+ * runs one stage once, first thing after reading, and prints its CPU
+ * seconds: the bare triangulation, or everything `molmorph voids` computes
+ * (adapter, Betti numbers, voids).  Run in fresh processes, both pay the
+ * same first-touch page faults — what a user's one run pays.  Used by
+ * tests/bench/topology.sh.
  */
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "core/alpha.h"
@@ -55,8 +63,9 @@ static int read_xyzr(const char *path, size_t *n, double **xyz, double **r)
     return 0;
 }
 
-/* One run of the bare triangulation, the three stages and the full
- * adapter; t[0..4] get their CPU times. */
+/* One run of the full adapter, the bare triangulation and the three
+ * stages (the last two back to back, so that they find memory in the same
+ * state); t[0..4] get their CPU times. */
 static int run_once(size_t n, const double *xyz, const double *r, double *t)
 {
     mm_alpha *a = NULL;
@@ -64,13 +73,13 @@ static int run_once(size_t n, const double *xyz, const double *r, double *t)
     mm_voids *v = NULL;
     mm_alpha *full = NULL;
     mm_err err;
-    int rc = mm_alpha_bench_triangulate(n, xyz, r, &t[3], &err);
     double tf = cpu_now();
-    if (rc == MM_OK)
-        rc = mm_alpha_create(n, xyz, r, &full, &err);
+    int rc = mm_alpha_create(n, xyz, r, &full, &err);
     mm_alpha_free(full);
+    t[4] = cpu_now() - tf;
+    if (rc == MM_OK)
+        rc = mm_alpha_bench_triangulate(n, xyz, r, &t[3], &err);
     double t0 = cpu_now();
-    t[4] = t0 - tf;
     if (rc == MM_OK)
         rc = mm_alpha_create_flags(n, xyz, r, MM_ALPHA_LEAN, &a, &err);
     double t1 = cpu_now();
@@ -78,7 +87,7 @@ static int run_once(size_t n, const double *xyz, const double *r, double *t)
         rc = mm_topology_compute(a, &topo, &err);
     double t2 = cpu_now();
     if (rc == MM_OK)
-        rc = mm_voids_compute(a, topo, NULL, &v, &err);
+        rc = mm_voids_compute(a, topo, &v, &err);
     double t3 = cpu_now();
     if (rc != MM_OK)
         fprintf(stderr, "topo_time: %s\n", err.msg);
@@ -91,12 +100,45 @@ static int run_once(size_t n, const double *xyz, const double *r, double *t)
     return rc;
 }
 
+/* One stage once (see the header); returns the exit status. */
+static int run_stage(size_t n, const double *xyz, const double *r,
+                     const char *stage)
+{
+    mm_alpha *a = NULL;
+    mm_topology *t = NULL;
+    mm_voids *v = NULL;
+    mm_err err;
+    double secs, t0 = cpu_now();
+    int rc;
+    if (!strcmp(stage, "triangulation")) {
+        rc = mm_alpha_bench_triangulate(n, xyz, r, &secs, &err);
+    } else {
+        rc = mm_alpha_create_flags(n, xyz, r, MM_ALPHA_LEAN, &a, &err);
+        if (rc == MM_OK)
+            rc = mm_topology_compute(a, &t, &err);
+        if (rc == MM_OK)
+            rc = mm_voids_compute(a, t, &v, &err);
+        mm_voids_free(v);
+        mm_topology_free(t);
+        mm_alpha_free(a);
+        secs = cpu_now() - t0;
+    }
+    if (rc != MM_OK) {
+        fprintf(stderr, "topo_time: %s\n", err.msg);
+        return 1;
+    }
+    printf("%.6f\n", secs);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     size_t n;
     double *xyz, *r, best[5] = {1e30, 1e30, 1e30, 1e30, 1e30};
-    if (argc != 2) {
-        fprintf(stderr, "usage: topo_time FILE\n");
+    if (argc != 2 && !(argc == 4 && !strcmp(argv[2], "once") &&
+                       (!strcmp(argv[3], "triangulation") ||
+                        !strcmp(argv[3], "engine")))) {
+        fprintf(stderr, "usage: topo_time FILE [once triangulation|engine]\n");
         return 2;
     }
     if (read_xyzr(argv[1], &n, &xyz, &r) != 0) {
@@ -104,6 +146,12 @@ int main(int argc, char **argv)
         free(xyz);
         free(r);
         return 1;
+    }
+    if (argc == 4) {
+        int status = run_stage(n, xyz, r, argv[3]);
+        free(xyz);
+        free(r);
+        return status;
     }
     for (int rep = 0; rep < 5; rep++) {
         double t[5];

@@ -1,12 +1,13 @@
 /* tests/tools/xyzr_betti.c — reads an xyzr file (one sphere per line,
  * "x y z r"; blank lines and lines starting with '#' are skipped) and prints
- * the Betti numbers of the union of its balls as "b0 b1 b2" on one line.
- * With --voids it then prints one line per void:
- * "void ID VOLUME AREA CX CY CZ CLEARANCE DX DY DZ NLINING" (C: centre of
- * the empty space, D: centre of the largest free ball), integrated at the
- * given resolution (Å; default: the library's).
+ * the Betti numbers of the union of its balls as "b0 b1 b2" on one line,
+ * computed from the adapter's lean mode (as molmorph voids and track do) and
+ * from its full mode (as render and hierarchy do); it fails when the two
+ * disagree.  With --voids it then prints one line per void:
+ * "void ID VOLUME AREA CX CY CZ CLEARANCE DX DY DZ NLINING" (C: the void's
+ * centre, D: centre of the largest free ball — the same point today).
  * Used by tests/test_topology_gudhi.py and the benchmarks.
- *   xyzr_betti FILE [--voids [RESOLUTION]]
+ *   xyzr_betti FILE [--voids]
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -68,13 +69,11 @@ static int read_xyzr(const char *path, sphere_buf *b)
     return 0;
 }
 
-static int print_voids(const mm_alpha *a, const mm_topology *t,
-                       double resolution)
+static int print_voids(const mm_alpha *a, const mm_topology *t)
 {
     mm_voids *vs = NULL;
-    mm_voids_opts opts = {resolution};
     mm_err err;
-    if (mm_voids_compute(a, t, &opts, &vs, &err) != MM_OK) {
+    if (mm_voids_compute(a, t, &vs, &err) != MM_OK) {
         fprintf(stderr, "xyzr_betti: %s\n", err.msg);
         return -1;
     }
@@ -92,30 +91,39 @@ static int print_voids(const mm_alpha *a, const mm_topology *t,
 int main(int argc, char **argv)
 {
     sphere_buf b = {0, 0, NULL, NULL};
-    mm_alpha *a = NULL;
-    mm_topology *t = NULL;
+    mm_alpha *a = NULL, *full = NULL;
+    mm_topology *t = NULL, *ft = NULL;
     mm_err err;
     int status = 1;
-    double resolution = 0;
-    if (argc < 2 || argc > 4 || (argc >= 3 && strcmp(argv[2], "--voids")) ||
-        (argc == 4 && (resolution = atof(argv[3])) <= 0)) {
-        fprintf(stderr, "usage: xyzr_betti FILE [--voids [RESOLUTION]]\n");
+    if (argc < 2 || argc > 3 || (argc == 3 && strcmp(argv[2], "--voids"))) {
+        fprintf(stderr, "usage: xyzr_betti FILE [--voids]\n");
         return 2;
     }
     if (read_xyzr(argv[1], &b) != 0)
         goto done;
-    if (mm_alpha_create(b.n, b.xyz, b.r, &a, &err) != MM_OK ||
-        mm_topology_compute(a, &t, &err) != MM_OK) {
+    if (mm_alpha_create_flags(b.n, b.xyz, b.r, MM_ALPHA_LEAN, &a, &err) ||
+        mm_topology_compute(a, &t, &err) ||
+        mm_alpha_create(b.n, b.xyz, b.r, &full, &err) ||
+        mm_topology_compute(full, &ft, &err)) {
         fprintf(stderr, "xyzr_betti: %s: %s\n", argv[1], err.msg);
         goto done;
     }
+    if (t->beta0 != ft->beta0 || t->beta1 != ft->beta1 ||
+        t->beta2 != ft->beta2) {
+        fprintf(stderr, "xyzr_betti: %s: lean mode %ld %ld %ld, full mode "
+                "%ld %ld %ld\n", argv[1], t->beta0, t->beta1, t->beta2,
+                ft->beta0, ft->beta1, ft->beta2);
+        goto done;
+    }
     printf("%ld %ld %ld\n", t->beta0, t->beta1, t->beta2);
-    if (argc >= 3 && print_voids(a, t, resolution) != 0)
+    if (argc == 3 && print_voids(a, t) != 0)
         goto done;
     status = 0;
 done:
     mm_topology_free(t);
+    mm_topology_free(ft);
     mm_alpha_free(a);
+    mm_alpha_free(full);
     free(b.xyz);
     free(b.r);
     return status;
