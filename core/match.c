@@ -262,6 +262,46 @@ done:
     return rc;
 }
 
+/* The pairs whose two atoms have different names (after swaps that may
+ * have gone back and forth: only the final state counts). */
+static size_t count_twins(const mm_match_input *a, const mm_match_input *b,
+                          const mm_match_result *r)
+{
+    size_t n = 0;
+    for (size_t k = 0; k < r->n; k++)
+        n += strcmp(a->mol->atoms[a->sel->atom[r->pairs[k].a]].name,
+                    b->mol->atoms[b->sel->atom[r->pairs[k].b]].name) != 0;
+    return n;
+}
+
+/* Names and sequence: symmetric side-chain names swapped where the fit
+ * says so, then the fit again on the corrected pairs. */
+static int fix_symmetric_names(const mm_match_input *a, const mm_match_input *b,
+                               const mm_match_opts *o, mm_match_result *r,
+                               mm_err *err)
+{
+    /* until the refitted superposition agrees with every choice (a swap
+     * moves the fit a little, which may tip another residue) */
+    int rc = MM_OK;
+    for (int round = 0; round < 4 && rc == MM_OK; round++) {
+        size_t sw = mm_match_symmetric_swaps(a, b, &r->xf, r->pairs, r->n);
+        if (sw == 0)
+            break;
+        r->symmetric_swaps += sw;
+        free(r->rigid);
+        r->rigid = NULL;
+        rc = final_fit(a, b, o, r, err);
+    }
+    if (rc != MM_OK || r->symmetric_swaps == 0)
+        return rc;
+    r->symmetric_swaps = count_twins(a, b, r);
+    size_t len = strlen(r->why);
+    snprintf(r->why + len, sizeof r->why - len, "; %zu symmetric side-chain "
+             "atoms (Phe/Tyr rings, Asp/Glu/Arg ends) paired with their twin",
+             r->symmetric_swaps);
+    return MM_OK;
+}
+
 /* ---- the mode decision ---- */
 
 static size_t smaller(const mm_match_input *a, const mm_match_input *b)
@@ -428,6 +468,8 @@ int mm_match(const mm_match_input *a, const mm_match_input *b,
     r->pairs = pv.v;
     pv.v = NULL;
     rc = final_fit(a, b, o, r, err);
+    if (rc == MM_OK && r->mode != MM_MATCH_SHAPE)
+        rc = fix_symmetric_names(a, b, o, r, err);
     if (rc == MM_OK)
         rc = pair_counts(r, a->sph->n, b->sph->n, err);
     if (rc != MM_OK)

@@ -183,6 +183,10 @@ typedef struct mm_match_result {
     size_t n_one_to_one;   /* pairs whose two spheres have no other partner */
     size_t n_one_to_many;  /* the others */
     size_t unmatched_a, unmatched_b; /* spheres without a pair (0 in shape) */
+    size_t symmetric_swaps; /* names/sequence: pairs whose B partner was
+                               swapped with its symmetric twin (a flipped
+                               Phe/Tyr ring, Asp/Glu carboxylate, Arg
+                               guanidinium), then refitted */
     /* sequence mode (and auto when it tried sequence) */
     size_t residues_aligned;   /* aligned polymer residue pairs */
     double seq_coverage;       /* of the smaller side's polymer residues */

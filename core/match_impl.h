@@ -6,6 +6,7 @@
  *   core/match_names.c   names and sequence pairing
  *   core/match_shape.c   shape mode: hierarchies, global alignment
  *   core/match_refine.c  shape mode: progressive refinement
+ *   core/match_symm.c    names made arbitrary by side-chain symmetry
  *
  * Ownership: a pair vector owns its array (mm_pairvec_free); everything
  * else is borrowed for the duration of a call.
@@ -29,6 +30,16 @@ void mm_pairvec_free(mm_pairvec *p);
 
 /* Seconds on the monotonic clock. */
 double mm_match_now(void);
+
+/* Names and sequence: in every residue whose atoms come in equivalent
+ * pairs (Phe and Tyr ring CD1/CD2 with CE1/CE2, Asp OD1/OD2, Glu OE1/OE2,
+ * Arg NH1/NH2), paired name to name or already twin to twin, swaps the B
+ * partners of each such pair when xf brings A's atoms closer to them
+ * swapped.  Needs both mols; returns the number of pairs changed (pairs
+ * stay sorted by a). */
+size_t mm_match_symmetric_swaps(const mm_match_input *a,
+                                const mm_match_input *b, const mm_xform *xf,
+                                mm_match_pair *pairs, size_t n);
 
 /* Names: pairs every atom whose key has a partner (k-th occurrence with
  * k-th occurrence); *unique counts the A atoms whose key occurs exactly

@@ -199,7 +199,8 @@ static json_t *matrix_json(const double *R)
 
 static json_t *match_json(const mm_match_result *r)
 {
-    json_t *m = json_pack("{s:s,s:s}", "mode", mm_match_mode_name(r->mode), "why", r->why);
+    json_t *m = json_pack("{s:s,s:s,s:I}", "mode", mm_match_mode_name(r->mode), "why", r->why,
+                          "symmetric_swaps", (json_int_t)r->symmetric_swaps);
     if (r->mode == MM_MATCH_SEQUENCE)
         json_object_set_new(m, "sequence", json_pack("{s:i,s:f,s:f}", "residues_aligned",
                             (int)r->residues_aligned, "coverage", r->seq_coverage, "identity",

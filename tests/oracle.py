@@ -25,3 +25,53 @@ def report():
     """Prints the closing line and returns the exit status."""
     print(f"{_counts['passed']} passed, {_counts['failed']} failed")
     return 1 if _counts["failed"] else 0
+
+
+# Side-chain atoms whose names a residue's symmetry makes arbitrary: molmorph
+# pairs them with their twin when that brings them closer (core/match_symm.c);
+# this table is written here again from the chemistry, not taken from there.
+TWINS = {
+    "PHE": [("CD1", "CD2"), ("CE1", "CE2")],
+    "TYR": [("CD1", "CD2"), ("CE1", "CE2")],
+    "ASP": [("OD1", "OD2")],
+    "GLU": [("OE1", "OE2")],
+    "ARG": [("NH1", "NH2")],
+}
+
+
+def twin(resname, name):
+    """The name equivalent to `name` in `resname`, or None."""
+    for x, y in TWINS.get(resname, []):
+        if name == x:
+            return y
+        if name == y:
+            return x
+    return None
+
+
+def symmetric_pairs_ok(ours, by_name, sa, sb, transform):
+    """Checks pairs `ours` against name pairs `by_name` (sets of (i, j); sa,
+    sb: atom dicts with "resname", "name", "xyz"): every difference must be
+    a whole residue's twins swapped, and the swap must bring A's atoms,
+    moved by the report's transform, closer to B's (summed squares).
+    Returns (ok, number of pairs that differ, message)."""
+    import numpy as np
+    rot = np.array(transform["rotation"], dtype=float).reshape(3, 3)
+    t, s = np.array(transform["translation"], dtype=float), float(transform["scale"])
+    moved = lambda i: s * rot @ np.array(sa[i]["xyz"], dtype=float) + t
+    b_of = {i: j for i, j in by_name}
+    diff = sorted(p for p in ours if p not in by_name)
+    groups = {}
+    for i, j in diff:
+        if twin(sa[i]["resname"], sa[i]["name"]) != sb[j]["name"]:
+            return False, len(diff), "pair %d-%d (%s %s / %s) is not a twin" % (
+                i, j, sa[i]["resname"], sa[i]["name"], sb[j]["name"])
+        groups.setdefault((sa[i]["chain"], sa[i]["resseq"], sa[i]["icode"]), []).append((i, j))
+    for res, ps in groups.items():
+        keep = sum(np.sum((moved(i) - np.array(sb[b_of[i]]["xyz"])) ** 2) for i, _ in ps)
+        swap = sum(np.sum((moved(i) - np.array(sb[j]["xyz"])) ** 2) for i, j in ps)
+        if not swap < keep + 1e-9:
+            return False, len(diff), "residue %s: swapped %.4f vs named %.4f" % (res, swap, keep)
+    if len(ours) != len(by_name):
+        return False, len(diff), "%d pairs vs %d by name" % (len(ours), len(by_name))
+    return True, len(diff), ""

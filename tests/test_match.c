@@ -139,6 +139,61 @@ static int match(const mm_match_input *a, const mm_match_input *b,
 
 /* ---- 1. AdK closed -> open: auto picks names ---- */
 
+/* Pair (i, j) joins an atom to its symmetric twin in the same residue:
+ * both in a Phe/Tyr/Asp/Glu/Arg, names differing in the last digit only. */
+static void check_twin(const side *a, const side *b, size_t i, size_t j)
+{
+    const mm_atom *x = &a->mol->atoms[a->sel->atom[i]];
+    const mm_atom *y = &b->mol->atoms[b->sel->atom[j]];
+    static const char *const res[] = {"PHE", "TYR", "ASP", "GLU", "ARG"};
+    int known = 0;
+    for (size_t k = 0; k < sizeof res / sizeof res[0]; k++)
+        known |= !strcmp(x->resname, res[k]);
+    size_t len = strlen(x->name);
+    CHECK_MSG(known && x->resseq == y->resseq && !strcmp(x->resname, y->resname) &&
+                  len == 3 && strlen(y->name) == 3 && !strncmp(x->name, y->name, 2) &&
+                  x->name[2] != y->name[2],
+              "%s %d %s paired with %s %d %s", x->resname, x->resseq, x->name,
+              y->resname, y->resseq, y->name);
+}
+
+/* B is A with every Phe ring's CD1/CD2 and CE1/CE2 names exchanged (the
+ * coordinates untouched): names alone would pair each ring atom with its
+ * mirror across the ring axis; the swap puts every atom on itself. */
+static void test_flipped_rings(void)
+{
+    side a, b;
+    if (load(check_data("adk/adk_closed.pdb"), &a) || load(check_data("adk/adk_closed.pdb"), &b)) {
+        CHECK(0);
+        return;
+    }
+    size_t rings = 0;
+    for (size_t i = 0; i < b.mol->natoms; i++) {
+        mm_atom *x = &b.mol->atoms[i];
+        if (strcmp(x->resname, "PHE") || (strncmp(x->name, "CD", 2) && strncmp(x->name, "CE", 2)))
+            continue;
+        x->name[2] = x->name[2] == '1' ? '2' : '1';
+        rings += !strcmp(x->name, "CD1");
+    }
+    mm_match_input ia = {a.mol, a.sel, a.sph, NULL}, ib = {b.mol, b.sel, b.sph, NULL};
+    mm_match_opts o;
+    mm_match_opts_default(&o);
+    o.mode = MM_MATCH_NAMES;
+    mm_match_result *r = NULL;
+    CHECK(rings > 0);
+    if (match(&ia, &ib, &o, &r) == MM_OK) {
+        CHECK_INT(r->symmetric_swaps, 4 * rings);
+        CHECK_MSG(r->rmsd_after < 1e-9, "rmsd after %g", r->rmsd_after);
+        size_t own = 0;
+        for (size_t k = 0; k < r->n; k++)
+            own += r->pairs[k].a == r->pairs[k].b;
+        CHECK_INT(own, r->n);
+    }
+    mm_match_result_free(r);
+    side_free(&a);
+    side_free(&b);
+}
+
 static void test_adk_names(void)
 {
     side a, b;
@@ -154,11 +209,16 @@ static void test_adk_names(void)
         CHECK_INT(r->mode, MM_MATCH_NAMES);
         CHECK_INT(r->n, 1656);
         size_t own = 0;
-        for (size_t k = 0; k < r->n; k++)
+        for (size_t k = 0; k < r->n; k++) {
             own += r->pairs[k].a == k && r->pairs[k].b == k;
-        CHECK_INT(own, 1656);
+            if (r->pairs[k].b != k)
+                check_twin(&a, &b, r->pairs[k].a, r->pairs[k].b);
+        }
+        /* same names but for the symmetric twins whose swap the fit took */
+        CHECK_INT(own + r->symmetric_swaps, 1656);
+        CHECK(r->symmetric_swaps > 0);
         CHECK_INT(r->n_one_to_one, 1656);
-        CHECK_NEAR(r->name_agreement, 1.0, 0.0);
+        CHECK_NEAR(r->name_agreement, 1.0 - (double)r->symmetric_swaps / 1656.0, 1e-12);
         CHECK(r->n_rigid > 500 && r->n_rigid < 1656);
         CHECK(r->rmsd_rigid < 2.0 && r->rmsd_after > r->rmsd_rigid);
         printf("adk names: %s; rigid part %zu atoms, RMSD %.3f (all %.3f, "
@@ -573,7 +633,8 @@ static void test_chk1_sequence(void)
             same_num += x->resseq == y->resseq;
             same_name += strcmp(x->name, y->name) == 0;
         }
-        CHECK_INT(same_name, r->n);
+        CHECK_INT(same_name + r->symmetric_swaps, r->n);
+        CHECK(r->symmetric_swaps > 0 && r->symmetric_swaps % 2 == 0);
         CHECK_MSG(same_num >= (size_t)(0.99 * (double)r->n),
                   "%zu of %zu pairs keep their residue number", same_num, r->n);
         CHECK(r->rmsd_rigid < 1.0 && r->n_rigid > r->n / 2);
@@ -618,6 +679,7 @@ static void test_errors(void)
 int main(void)
 {
     RUN(test_adk_names);
+    RUN(test_flipped_rings);
     RUN(test_adk_shape);
     RUN(test_rigid_recovery);
     RUN(test_topology_steers);

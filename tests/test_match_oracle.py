@@ -26,7 +26,7 @@ import tempfile
 
 import gemmi
 from Bio.Align import PairwiseAligner, substitution_matrices
-from oracle import check, report, MOLMORPH, DATA  # noqa: E402
+from oracle import check, report, symmetric_pairs_ok, MOLMORPH, DATA  # noqa: E402
 
 WATER = {"HOH", "WAT", "H2O", "DOD", "TIP3", "TIP4", "TIP", "SOL", "SPC", "T3P", "T4P"}
 
@@ -149,10 +149,12 @@ def test_names(a, b):
     ours = {tuple(p) for p in r["pairs"]}
     check(len(ours) == len(r["pairs"]), "%s: no pair twice" % a)
     theirs = name_pairs(sa, sb)
-    check(ours == theirs, "%s -> %s: %d pairs, gemmi %d; only ours %s, only gemmi's %s" % (
-        a, b, len(ours), len(theirs), sorted(ours - theirs)[:5], sorted(theirs - ours)[:5]))
-    print("names %s -> %s: %d pairs agree with gemmi (%d and %d atoms)" % (
-        a, b, len(theirs), len(sa), len(sb)))
+    ok, nsw, why = symmetric_pairs_ok(ours, theirs, sa, sb, r["transform"])
+    check(ok, "%s -> %s: %d pairs, gemmi %d: %s" % (a, b, len(ours), len(theirs), why))
+    check(nsw == r["match"]["symmetric_swaps"], "%s: report counts %d swapped twins, %d differ" %
+          (a, r["match"]["symmetric_swaps"], nsw))
+    print("names %s -> %s: %d pairs agree with gemmi (%d and %d atoms) up to %d symmetric "
+          "twins, each swap closer" % (a, b, len(theirs), len(sa), len(sb), nsw))
 
 
 def is_amino(a):
@@ -250,8 +252,9 @@ def test_sequence(a, b):
         names_b = {sb[j]["name"]: j for j in by_res_b[y]}
         expect.update((i, names_b[sa[i]["name"]]) for i in by_res_a[x] if sa[i]["name"] in names_b)
     got = {tuple(p) for p in r["pairs"]}
-    check(got == expect, "%s -> %s: %d atom pairs, by name inside aligned residues %d" % (
-        a, b, len(got), len(expect)))
+    ok, nsw, why = symmetric_pairs_ok(got, expect, sa, sb, r["transform"])
+    check(ok, "%s -> %s: %d atom pairs, by name inside aligned residues %d: %s" % (
+        a, b, len(got), len(expect), why))
     print("sequence %s -> %s: %d residues aligned (Biopython %d%s), score %.1f (optimum %.1f), "
           "%d atom pairs" % (a, b, len(ours), len(theirs),
                              ", same" if ours == theirs else ", a tie", mine, opt, len(got)))

@@ -12,7 +12,7 @@ import tempfile
 
 import gemmi
 import numpy as np
-from oracle import check, report, MOLMORPH, DATA  # noqa: E402
+from oracle import check, report, twin, MOLMORPH, DATA  # noqa: E402
 
 
 
@@ -49,10 +49,22 @@ def test_adk(tmp):
     counts = {sum(1 for _ in m.all()) for m in st}
     check(counts == {1656}, f"same atom count in every model: {counts}")
     ha, hb = heavy(a), heavy(b)
+    swaps = r["match"]["symmetric_swaps"]
     for k, ref in ((0, ha), (len(st) - 1, hb)):
         got = {(cra.residue.seqid.num, cra.atom.name): np.array(cra.atom.pos.tolist()) for cra in st[k].all()}
-        err = max(np.linalg.norm(got[key] - ref[key]) for key in got)
-        check(set(got) == set(ref) and err < 1e-3, f"model {k + 1} equals its end point by name (max {err:.4f} Å)")
+        res = {cra.residue.seqid.num: cra.residue.name for cra in st[k].all()}
+        # the last frame is B with A's names: a twin A paired with its
+        # symmetric twin in B (a flipped ring) sits on that twin
+        moved = 0
+        for key in got:
+            if np.linalg.norm(got[key] - ref[key]) < 1e-3:
+                continue
+            t = twin(res[key[0]], key[1])
+            moved += t is not None and np.linalg.norm(got[key] - ref[(key[0], t)]) < 1e-3
+        bad = [key for key in got if np.linalg.norm(got[key] - ref[key]) >= 1e-3]
+        check(set(got) == set(ref) and len(bad) == moved == (swaps if k else 0),
+              f"model {k + 1} equals its end point by name, or by twin for the "
+              f"{swaps} swapped: {len(bad)} off, {moved} on their twin")
     d0, d1 = ca_dists(st[0]), ca_dists(st[len(st) - 1])
     lo, hi = np.minimum(d0, d1), np.maximum(d0, d1)
     worst = max(max(np.max(lo - d), np.max(d - hi), 0) for d in (ca_dists(m) for m in st))

@@ -262,7 +262,7 @@ static void test_shell(void)
                   vol);
         CHECK_MSG(rel(w->volume, grid) < 0.01, "volume %g vs grid %g",
                   w->volume, grid);
-        CHECK_MSG(rel(w->area, area) < 0.02, "area %g vs %g", w->area, area);
+        CHECK_MSG(rel(w->area, area) < 0.01, "area %g vs %g", w->area, area);
         for (int k = 0; k < 3; k++)
             CHECK_NEAR(w->centre[k], C1[k], 0.02);
         CHECK_NEAR(w->clearance, RSHELL - br, 0.01);
@@ -293,7 +293,7 @@ static void test_shell_with_core(void)
     if (v->n == 1) {
         CHECK_MSG(rel(v->voids[0].volume, vol) < 0.01, "volume %g vs %g",
                   v->voids[0].volume, vol);
-        CHECK_MSG(rel(v->voids[0].area, area) < 0.02, "area %g vs %g",
+        CHECK_MSG(rel(v->voids[0].area, area) < 0.01, "area %g vs %g",
                   v->voids[0].area, area);
         CHECK_INT(v->voids[0].n_lining, NSHELL + 1);
         /* the widest free ball sits midway between core and wall */
