@@ -361,7 +361,7 @@ static int run(morph_args *m, const char *pa, const char *pb, mm_side *a, mm_sid
         rc = progressive(m, a, b, res, &in, mr, &g, &t.hierarchy, err);
     t.frames = now() - t1 - t.hierarchy;
     double t2 = now();
-    rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive, err);
+    rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, err);
     if (!rc && m->track)
         rc = track_morph(m, &p, mr, err);
     t.writing = now() - t2;

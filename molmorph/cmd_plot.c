@@ -163,9 +163,9 @@ static int draw(const series_data *d, const char *title, int w, int h, unsigned 
         low[1 + k] = s;
     }
     int h1 = h / 2;
-    mm_plot p1 = {title, "frame", "count", w, h1, 2, top, 2.0, 1};
+    mm_plot p1 = {title, "frame", "count", w, h1, 2, top, 2.0, 1, 1};
     mm_plot p2 = {"Void volumes", "frame", "volume (Å³)", w, h - h1, (size_t)(1 + d->ntracks),
-                  low, 2.0, 1};
+                  low, 2.0, 1, 0};
     int rc = mm_plot_lines(&p1, rgba, err);
     return rc ? rc : mm_plot_lines(&p2, rgba + (size_t)w * h1 * 4, err);
 }

@@ -110,9 +110,45 @@ def test_errors(tmp):
     check(p.returncode == 2 and b"no such atom" in p.stderr, "unknown --pair atom is refused")
 
 
+def test_lod(tmp):
+    """--lod 2 (shape): the particles are level-2 spheres; the first model
+    sits on A's level-2 spheres and the last on B's, each with that
+    sphere's radius in the B-factor column (the spheres from `molmorph
+    hierarchy --level 2`, matched by position); radii in between."""
+    a, b = (os.path.join(DATA, "adk", f) for f in ("adk_closed.pdb", "adk_open.pdb"))
+    out = os.path.join(tmp, "lod.pdb")
+    p = subprocess.run([MOLMORPH, "morph", a, b, "--match", "shape", "--lod", "2", "--frames", "5",
+                        "-o", out, "-q"], capture_output=True)
+    check(p.returncode == 0, f"morph --lod 2 exits 0 ({p.stderr.decode()})")
+    if p.returncode:
+        return
+    levels = []
+    for src in (a, b):
+        xyzr = os.path.join(tmp, "lv.xyzr")
+        subprocess.run([MOLMORPH, "hierarchy", src, "--level", "2", "-o", xyzr, "-q"], check=True)
+        levels.append(np.loadtxt(xyzr, ndmin=2))
+    st = gemmi.read_structure(out)
+    check(len(st) == 5, f"5 models, got {len(st)}")
+    if len(st) != 5:
+        return
+    bfs = [np.array([c.atom.b_iso for c in st[k].all()]) for k in range(5)]
+    for k, lv in ((0, levels[0]), (4, levels[1])):
+        pos = np.array([c.atom.pos.tolist() for c in st[k].all()])
+        d = np.linalg.norm(pos[:, None, :] - lv[None, :, :3], axis=2)
+        near, worst = d.argmin(axis=1), d.min(axis=1).max()
+        check(worst < 2e-3, f"model {k + 1}: every particle on a level-2 sphere (worst {worst:.4f} Å)")
+        err = np.abs(bfs[k] - lv[near, 3]).max()
+        check(err < 6e-3, f"model {k + 1}: B-factor is that sphere's radius (worst {err:.4f})")
+    lo, hi = np.minimum(bfs[0], bfs[4]), np.maximum(bfs[0], bfs[4])
+    check(np.all(bfs[2] >= lo - 0.01) and np.all(bfs[2] <= hi + 0.01),
+          "the middle model's radii lie between the end radii")
+    check(np.abs(bfs[0] - bfs[4]).max() > 0.1, "the radii do change along the morph")
+
+
 if __name__ == "__main__":
     with tempfile.TemporaryDirectory() as tmp:
         test_adk(tmp)
         test_chk1(tmp)
+        test_lod(tmp)
         test_errors(tmp)
     sys.exit(report())

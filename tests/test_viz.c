@@ -559,7 +559,7 @@ static void test_chart(void)
         y2[i] = 0.5 * cos(x[i]);
     }
     mm_plot_series sr[2] = {{"rmsd", N, x, y1, NULL}, {"beta1", N, x, y2, NULL}};
-    mm_plot p = {"test chart", "time (ps)", "value", W, H, 2, sr, 3.0, 0};
+    mm_plot p = {"test chart", "time (ps)", "value", W, H, 2, sr, 3.0, 0, 0};
     unsigned char *px = malloc((size_t)W * H * 4);
     mm_err err;
     CHECK_INT(mm_plot_lines(&p, px, &err), MM_OK);
@@ -582,6 +582,33 @@ static void test_chart(void)
     sr[1].n = 0;
     CHECK_INT(mm_plot_lines(&p, px, &err), MM_EEMPTY);
     free(px);
+}
+
+/* Whole-number ticks: integers only, inside the range, at most 12, evenly
+ * spaced by 1, 2 or 5 times a power of ten, and none for a bad range. */
+static void test_integer_ticks(void)
+{
+    static const double range[][2] = {{0, 3}, {0, 0.5}, {1, 98}, {0, 29},
+                                      {-7, 7}, {0, 12345}, {5, 5}};
+    double t[64];
+    for (size_t r = 0; r < sizeof range / sizeof range[0]; r++) {
+        double lo = range[r][0], hi = range[r][1];
+        size_t n = mm_plot_integer_ticks(lo, hi, t, 64);
+        CHECK_MSG(n >= 1 && n <= 12, "[%g, %g]: %zu ticks", lo, hi, n);
+        double step = n > 1 ? t[1] - t[0] : 1, mant = step;
+        while (mant >= 10)
+            mant /= 10;
+        CHECK_MSG(mant == 1 || mant == 2 || mant == 5, "[%g, %g]: step %g", lo, hi, step);
+        for (size_t k = 0; k < n && k < 64; k++) {
+            CHECK(t[k] == floor(t[k]) && t[k] >= lo && t[k] <= hi);
+            if (k > 0)
+                CHECK(t[k] - t[k - 1] == step);
+        }
+    }
+    CHECK_INT(mm_plot_integer_ticks(0, 0.5, t, 64), 1); /* just 0: never 0.5 */
+    CHECK_INT(mm_plot_integer_ticks(0, 3, t, 64), 4);
+    CHECK_INT(mm_plot_integer_ticks(3, 1, t, 64), 0);
+    CHECK_INT(mm_plot_integer_ticks(0, NAN, t, 64), 0);
 }
 
 typedef struct session_log {
@@ -848,6 +875,7 @@ int main(void)
     RUN(test_bonds_voids_errors);
     RUN(test_void_opacity);
     RUN(test_chart);
+    RUN(test_integer_ticks);
     RUN(test_interact);
     RUN(test_xvfb);
     mm_xvfb_stop(&x, NULL);

@@ -446,6 +446,41 @@ static void test_irregular(void)
     mm_alpha_free(a);
 }
 
+/* The exact lattice (no jitter: every cell has cospherical neighbours,
+ * the triangulation's degenerate case) with equal balls and a hole cut in
+ * the middle: one void, its volume against a brute-force count of the
+ * empty points near the centre, the same from both adapter modes. */
+static void test_degenerate_lattice(void)
+{
+    size_t n0 = shapes_blob(6.5, 1.45, 0.0, C1, 1000, P, R), n = 0;
+    for (size_t i = 0; i < n0; i++) {
+        if (shapes_dist2(P + 3 * i, C1) < 2.3 * 2.3)
+            continue;
+        memmove(P + 3 * n, P + 3 * i, 3 * sizeof *P);
+        R[n++] = 1.45 * 0.9;
+    }
+    mm_voids *v = voids_of(n, P, R), *lean = voids_mode(n, P, R, 1);
+    double h = 0.04, count = 0;
+    for (double x = -3 + h / 2; x < 3; x += h)
+        for (double y = -3 + h / 2; y < 3; y += h)
+            for (double z = -3 + h / 2; z < 3; z += h) {
+                double p[3] = {C1[0] + x, C1[1] + y, C1[2] + z};
+                size_t b = 0;
+                while (b < n && shapes_dist2(p, P + 3 * b) >= R[b] * R[b])
+                    b++;
+                count += b == n && x * x + y * y + z * z < 9;
+            }
+    double ref = count * h * h * h;
+    CHECK(v && lean && v->n == 1 && lean->n == 1);
+    if (v && lean && v->n == 1 && lean->n == 1) {
+        fprintf(stderr, "lattice hole: volume %.4f, brute force %.4f\n", v->voids[0].volume, ref);
+        CHECK_MSG(rel(v->voids[0].volume, ref) < 0.01, "%g vs %g", v->voids[0].volume, ref);
+        CHECK(!memcmp(&v->voids[0].volume, &lean->voids[0].volume, sizeof(double)));
+    }
+    mm_voids_free(v);
+    mm_voids_free(lean);
+}
+
 static void test_no_void(void)
 {
     size_t n = shapes_blob(3, 1, 0.01, C1, 1000, P, R);
@@ -507,6 +542,7 @@ int main(void)
     RUN(test_shell_with_core);
     RUN(test_two_shells);
     RUN(test_irregular);
+    RUN(test_degenerate_lattice);
     RUN(test_no_void);
     RUN(test_deterministic);
     RUN(test_errors);

@@ -1568,23 +1568,33 @@ void style_axis(vtkAxis *axis, const char *title)
     axis->GetLabelProperties()->SetFontSize(13);
 }
 
-// Ticks at whole numbers on an axis spanning [lo, hi]: a step of 1, 2 or 5
-// times a power of ten that gives at most 12 ticks, labelled as integers.
+// Custom ticks at whole numbers (mm_plot_integer_ticks), labelled as
+// integers, so that a count axis never shows 0.5.
 void integer_ticks(vtkAxis *axis, double lo, double hi)
 {
-    double step = 1.0;
-    for (int k = 0; (hi - lo) / step > 11.0 && k < 30; k++)
-        step *= (k % 3 == 1) ? 2.5 : 2.0;
+    double t[16];
+    size_t n = mm_plot_integer_ticks(lo, hi, t, 16);
     vtkNew<vtkDoubleArray> pos;
     vtkNew<vtkStringArray> labels;
-    for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9; t += step) {
+    for (size_t i = 0; i < n && i < 16; i++) {
         char buf[32];
-        snprintf(buf, sizeof buf, "%.0f", t);
-        pos->InsertNextValue(t);
+        snprintf(buf, sizeof buf, "%.0f", t[i]);
+        pos->InsertNextValue(t[i]);
         labels->InsertNextValue(buf);
     }
     if (pos->GetNumberOfTuples() > 0)
         axis->SetCustomTickPositions(pos, labels);
+}
+
+void y_range(const mm_plot *p, double *lo, double *hi)
+{
+    *lo = HUGE_VAL;
+    *hi = -HUGE_VAL;
+    for (size_t i = 0; i < p->n_series; i++)
+        for (size_t j = 0; j < p->series[i].n; j++) {
+            *lo = std::min(*lo, p->series[i].y[j]);
+            *hi = std::max(*hi, p->series[i].y[j]);
+        }
 }
 
 void x_range(const mm_plot *p, double *lo, double *hi)
@@ -1626,6 +1636,11 @@ static int render_plot(const mm_plot *p, Display *d, unsigned char *rgba,
         x_range(p, &lo, &hi);
         integer_ticks(chart->GetAxis(vtkAxis::BOTTOM), lo, hi);
     }
+    if (p->y_integer) {
+        double lo, hi;
+        y_range(p, &lo, &hi);
+        integer_ticks(chart->GetAxis(vtkAxis::LEFT), std::floor(lo), std::ceil(hi));
+    }
     if (p->title) {
         chart->SetTitle(p->title);
         chart->GetTitleProperties()->SetFontSize(18);
@@ -1636,6 +1651,20 @@ static int render_plot(const mm_plot *p, Display *d, unsigned char *rgba,
     int rc = grab_rgba(win, p->width, p->height, rgba, "plot", err);
     win->Finalize();
     return rc;
+}
+
+extern "C" size_t mm_plot_integer_ticks(double lo, double hi, double *ticks, size_t max)
+{
+    if (!(lo <= hi) || !std::isfinite(lo) || !std::isfinite(hi))
+        return 0;
+    double step = 1.0;
+    for (int k = 0; (hi - lo) / step > 11.0 && k < 60; k++)
+        step *= (k % 3 == 1) ? 2.5 : 2.0;
+    size_t n = 0;
+    for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9; t += step, n++)
+        if (n < max)
+            ticks[n] = t;
+    return n;
 }
 
 extern "C" int mm_plot_lines(const mm_plot *p, unsigned char *rgba, mm_err *err)

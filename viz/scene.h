@@ -230,7 +230,13 @@ typedef struct mm_plot {
     double line_width;          /* pixels; 0 means 2 */
     int x_integer;              /* 1: bottom-axis ticks at whole numbers only
                                    (frame numbers), at most about 12 */
+    int y_integer;              /* 1: the same for the left axis (counts) */
 } mm_plot;
+
+/* Whole-number tick positions for an axis spanning [lo, hi]: a step of 1,
+ * 2 or 5 times a power of ten that gives at most 12 ticks.  Writes up to
+ * max of them to ticks and returns how many there are. */
+size_t mm_plot_integer_ticks(double lo, double hi, double *ticks, size_t max);
 
 /* Renders the chart (white background, axes with titles, legend) into rgba
  * (width*height*4 bytes, top row first). */
