@@ -9,8 +9,9 @@
  * of the balls.
  *
  * Every simplex is given by the indices of its input spheres in ascending
- * order, and every list is in lexicographic order of those tuples, so the
- * same input gives the same arrays whatever CGAL does inside.
+ * order, and every list is in lexicographic order of those tuples (but the
+ * lean mode's spanning forest of edges, which is in no particular order),
+ * so the same input gives the same arrays whatever CGAL does inside.
  *
  * A sphere that is not a vertex of the regular triangulation is HIDDEN
  * (redundant): its power cell is empty, so its ball lies inside the union of
