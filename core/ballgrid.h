@@ -1,6 +1,7 @@
 /* core/ballgrid.h — a uniform grid over a set of balls, to find the balls
- * near a point (used by core/voids to test coverage against every ball that
- * can reach a region, not only the region's own spheres).
+ * near a point (used by core/voids to check a candidate centre of the
+ * widest free ball against every ball, not only its void's own spheres, and
+ * by core/topology to place hidden spheres).
  *
  * Ownership: the grid keeps pointers to the caller's xyz and r arrays
  * (which must outlive it) and owns its own index arrays.  Queries do not

@@ -232,6 +232,40 @@ static int make_groups(step *st, const step *prev)
 
 enum { PASS_TOL = 1, PASS_FREE = 2 };
 
+/* One LAP between side k's nodes rows and the other side's nodes cols,
+ * edges above tol left out; the assigned pairs are added (*added counts
+ * them). */
+static int assign(refine *R, step *st, int k, const size_t *rows, size_t nr,
+                  const size_t *cols, size_t nc, double tol, size_t *added,
+                  mm_err *err)
+{
+    *added = 0;
+    if (nr == 0 || nc == 0)
+        return MM_OK;
+    double *cost = malloc(nr * nc * sizeof *cost);
+    long *r2c = malloc(nr * sizeof *r2c);
+    int rc = MM_OK;
+    if (!cost || !r2c) {
+        rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
+        goto done;
+    }
+    for (size_t q = 0; q < nr * nc; q++) {
+        double w = edge_side(R, st, k, rows[q / nc], cols[q % nc]);
+        cost[q] = w <= tol ? w : INFINITY;
+    }
+    rc = mm_lap_solve(nr, nc, cost, r2c, NULL, err);
+    for (size_t i = 0; rc == MM_OK && i < nr; i++)
+        if (r2c[i] >= 0) {
+            if (add_pair(st, k, rows[i], cols[r2c[i]]))
+                rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
+            (*added)++;
+        }
+done:
+    free(cost);
+    free(r2c);
+    return rc;
+}
+
 /* One LAP between the unmatched nodes of side k in group g and the open
  * nodes of the other side in g (PASS_FREE: the unmatched ones only), edges
  * above the tolerance left out with PASS_TOL.  *added counts new pairs. */
@@ -247,33 +281,8 @@ static int lap_pass(refine *R, step *st, int k, size_t g, int how,
         if ((how & PASS_FREE) ? st->deg[1 - k][t] == 0 : is_open(st, 1 - k, t))
             cols[nc++] = t;
     }
-    *added = 0;
-    if (nr == 0 || nc == 0)
-        return MM_OK;
-    double *cost = malloc(nr * nc * sizeof *cost);
-    long *r2c = malloc(nr * sizeof *r2c);
-    int rc = MM_OK;
-    if (!cost || !r2c) {
-        rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
-        goto done;
-    }
-    for (size_t i = 0; i < nr; i++)
-        for (size_t j = 0; j < nc; j++) {
-            double w = edge_side(R, st, k, rows[i], cols[j]);
-            cost[i * nc + j] = !(how & PASS_TOL) || w <= R->o->tolerance
-                               ? w : INFINITY;
-        }
-    rc = mm_lap_solve(nr, nc, cost, r2c, NULL, err);
-    for (size_t i = 0; rc == MM_OK && i < nr; i++)
-        if (r2c[i] >= 0) {
-            if (add_pair(st, k, rows[i], cols[r2c[i]]))
-                rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
-            (*added)++;
-        }
-done:
-    free(cost);
-    free(r2c);
-    return rc;
+    double tol = (how & PASS_TOL) ? R->o->tolerance : INFINITY;
+    return assign(R, st, k, rows, nr, cols, nc, tol, added, err);
 }
 
 /* Assignment passes in every group: for both sides in turn, one pass, or
@@ -483,28 +492,10 @@ static int wide_pass(refine *R, step *st, double wide_tol, mm_err *err)
     for (size_t j = 0; j < st->n[1]; j++)
         if (st->deg[1][j] == 0)
             cols[nc++] = j;
-    if (nr == 0 || nc == 0 || nr > WIDE_MAX || nc > WIDE_MAX)
+    if (nr > WIDE_MAX || nc > WIDE_MAX)
         return MM_OK;
-    double *cost = malloc(nr * nc * sizeof *cost);
-    long *r2c = malloc(nr * sizeof *r2c);
-    int rc = MM_OK;
-    if (!cost || !r2c) {
-        rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
-        goto done;
-    }
-    for (size_t i = 0; i < nr; i++)
-        for (size_t j = 0; j < nc; j++) {
-            double w = edge_w(R, st, rows[i], cols[j]);
-            cost[i * nc + j] = w <= wide_tol ? w : INFINITY;
-        }
-    rc = mm_lap_solve(nr, nc, cost, r2c, NULL, err);
-    for (size_t i = 0; rc == MM_OK && i < nr; i++)
-        if (r2c[i] >= 0 && add_pair(st, 0, rows[i], cols[r2c[i]]))
-            rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
-done:
-    free(cost);
-    free(r2c);
-    return rc;
+    size_t added;
+    return assign(R, st, 0, rows, nr, cols, nc, wide_tol, &added, err);
 }
 
 /* The order prefers one-to-one pairs: inside the groups within the

@@ -107,14 +107,13 @@ static int copy_spheres(const mm_spheres *s, const uint64_t *keys, mm_frame_topo
     return 0;
 }
 
-int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, const mm_track_opts *o,
-                     mm_frame_topo **out, mm_err *err)
+int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, mm_frame_topo **out,
+                     mm_err *err)
 {
     mm_alpha *a = NULL;
     mm_topology *t = NULL;
     mm_voids *v = NULL;
     mm_frame_topo *f = calloc(1, sizeof *f);
-    (void)o; /* nothing in the per-frame analysis is optional today */
     int rc = f ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc)
         rc = mm_alpha_create_flags(s->n, s->xyz, s->r, MM_ALPHA_LEAN, &a, err);

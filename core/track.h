@@ -65,8 +65,8 @@ typedef struct mm_frame_topo {
 } mm_frame_topo;
 
 /* keys: n identity keys, one per sphere (may be NULL: sphere index). */
-int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, const mm_track_opts *o,
-                     mm_frame_topo **out, mm_err *err);
+int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, mm_frame_topo **out,
+                     mm_err *err);
 
 void mm_frame_topo_free(mm_frame_topo *f);
 

@@ -23,11 +23,14 @@
  * flood-filled 0.05 Å grids on the largest voids of 2P0R and AdK (the
  * grid's own error), to 3 digits on voids of 0.0001–0.0005 Å³ of 1ATP and
  * 1g50 with 0.003–0.004 Å lattices, 0.0001% of the exact volume of a
- * hollow shell (tests/test_voids.c).  The clearance is the best Apollonius point (equidistant from four
- * ball surfaces) of the void's cells that lies in the void and is that far
- * from every ball, polished by a pattern search and by jumps to Apollonius
- * points of the nearest balls: a local maximum, so a lower bound of the
- * exact value.  Deterministic: same input, same numbers.
+ * hollow shell (tests/test_voids.c).
+ * The clearance is the best Apollonius point (equidistant from four ball
+ * surfaces) of the void's cells that lies in the void and is that far from
+ * every ball, improved by jumps to better Apollonius points of the nearest
+ * balls, each polished by a pattern search (which also starts from the
+ * emptiest lattice point of a sliver void that has no usable Apollonius
+ * point): a lower bound of the exact value.  Deterministic: same input,
+ * same numbers.
  *
  * Ownership: an mm_voids owns its voids and their lining arrays; it does not
  * keep pointers to the mm_alpha or mm_topology it was computed from.

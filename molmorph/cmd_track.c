@@ -46,7 +46,7 @@ void mm_help_track(FILE *out)
 /* Loads, selects and analyzes frames [k0, k1) of src; frames are read one
  * after the other and analyzed in parallel. */
 static int run_chunk(mm_source *src, size_t k0, size_t k1, const mm_input_opts *in,
-                     const mm_track_opts *to, mm_track_frame *out, mm_err *err)
+                     mm_track_frame *out, mm_err *err)
 {
     size_t n = k1 - k0;
     mm_frame *fr = calloc(n, sizeof *fr);
@@ -66,7 +66,7 @@ static int run_chunk(mm_source *src, size_t k0, size_t k1, const mm_input_opts *
             rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     }
     if (!rc)
-        rc = mm_track_analyze_frames(sph, (const uint64_t *const *)keys, n, to, out, err);
+        rc = mm_track_analyze_frames(sph, (const uint64_t *const *)keys, n, out, err);
     for (size_t i = 0; i < n && !rc; i++)
         rc = mm_track_frame_keep(&out[i], fr[i].mol, sel[i], fr[i].label, err);
     for (size_t i = 0; fr && i < n; i++) {
@@ -106,7 +106,7 @@ int mm_track_source(mm_source *src, const char *name, const mm_input_opts *in,
     int show = !in->quiet && isatty(STDERR_FILENO);
     for (size_t k = 0; k < nf && !rc; k += chunk) {
         size_t end = k + chunk < nf ? k + chunk : nf;
-        rc = run_chunk(src, k, end, in, to, frames + k, err);
+        rc = run_chunk(src, k, end, in, frames + k, err);
         progress(end, nf, show && !rc);
     }
     if (!rc)

@@ -100,11 +100,9 @@ int mm_cmd_voids(int argc, char **argv)
         {"pdb", required_argument, NULL, 'p'},
         MM_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
     mm_input_opts in;
-    mm_track_opts to;
     int opt, r, as_json = 0;
     const char *outpath = NULL, *pdbpath = NULL;
     mm_input_opts_default(&in);
-    mm_track_opts_default(&to);
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
         if (opt == 'h')
@@ -130,7 +128,7 @@ int mm_cmd_voids(int argc, char **argv)
         return r;
     uint64_t *keys = mm_report_keys(mol, sel);
     memset(&tf, 0, sizeof tf);
-    int rc = keys ? mm_track_analyze(sph, keys, &to, &tf.topo, &err)
+    int rc = keys ? mm_track_analyze(sph, keys, &tf.topo, &err)
                   : mm_err_set(&err, MM_ENOMEM, "out of memory");
     if (!rc)
         rc = mm_track_frame_keep(&tf, mol, sel, argv[optind], &err);

@@ -479,9 +479,7 @@ static int show_skeleton(mm_rscene *r, const mm_spheres *sp, mm_err *err)
 static int show_voids(mm_rscene *r, const mm_spheres *sp, double scale, mm_err *err)
 {
     mm_frame_topo *t = NULL;
-    mm_track_opts to;
-    mm_track_opts_default(&to);
-    int rc = mm_track_analyze(r->atoms, NULL, &to, &t, err);
+    int rc = mm_track_analyze(r->atoms, NULL, &t, err);
     if (rc)
         return rc;
     size_t nv = t->n_voids, n = sp->n, nl = 0, ng = 0;

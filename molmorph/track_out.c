@@ -304,7 +304,7 @@ int mm_track_format_of(const char *path)
 }
 
 int mm_track_analyze_frames(mm_spheres *const *sph, const uint64_t *const *keys, size_t n,
-                            const mm_track_opts *to, mm_track_frame *out, mm_err *err)
+                            mm_track_frame *out, mm_err *err)
 {
     int bad = 0;
     mm_err first;
@@ -317,7 +317,7 @@ int mm_track_analyze_frames(mm_spheres *const *sph, const uint64_t *const *keys,
 #pragma omp parallel for schedule(dynamic) num_threads(threads)
     for (long i = 0; i < (long)n; i++) {
         mm_err e;
-        if (mm_track_analyze(sph[i], keys[i], to, &out[i].topo, &e) == MM_OK)
+        if (mm_track_analyze(sph[i], keys[i], &out[i].topo, &e) == MM_OK)
             continue;
 #pragma omp critical
         if (!bad++)
@@ -359,7 +359,7 @@ int mm_track_spheres(mm_spheres *const *sph, size_t nf, const uint64_t *keys, co
     for (size_t k = 0; !rc && k < nf; k++)
         same[k] = keys;
     if (!rc)
-        rc = mm_track_analyze_frames(sph, same, nf, to, frames, err);
+        rc = mm_track_analyze_frames(sph, same, nf, frames, err);
     for (size_t k = 0; k < nf && !rc; k++) {
         char label[64];
         snprintf(label, sizeof label, "frame %zu", k + 1);

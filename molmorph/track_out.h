@@ -48,7 +48,7 @@ int mm_track_format_of(const char *path);
 /* Analyzes frame i (spheres sph[i], identity keys keys[i]) into out[i].topo
  * for i < n, on all cores (OMP_NUM_THREADS when set); the first error wins. */
 int mm_track_analyze_frames(mm_spheres *const *sph, const uint64_t *const *keys, size_t n,
-                            const mm_track_opts *to, mm_track_frame *out, mm_err *err);
+                            mm_track_frame *out, mm_err *err);
 
 /* Links the tracks of nf analysed frames (with their lining atoms kept),
  * writes the outputs as mm_track_write_all does, and frees the frames'

@@ -75,3 +75,30 @@ def symmetric_pairs_ok(ours, by_name, sa, sb, transform):
     if len(ours) != len(by_name):
         return False, len(diff), "%d pairs vs %d by name" % (len(ours), len(by_name))
     return True, len(diff), ""
+
+
+def rescore(a, b, cols, matrix, go, ge, end_gaps=False):
+    """Score of the alignment of sequences a and b whose matched columns are
+    cols (pairs of indices), with gap open go and extend ge and end gaps
+    charged only with end_gaps; in an end region, the better order of its
+    two gap blocks (as the C aligner chooses)."""
+    def cost(n, at_end):
+        return 0.0 if n == 0 or (at_end and not end_gaps) else go + (n - 1) * ge
+    cols = sorted(cols) + [(len(a), len(b))]
+    s, pi, pj = 0.0, -1, -1
+    for k, (i, j) in enumerate(cols):
+        la, lb = i - pi - 1, j - pj - 1
+        lead, trail = pi < 0, k == len(cols) - 1
+        if lead and trail:
+            c = cost(la, True) + cost(lb, True)
+        elif lead:
+            c = min(cost(la, True) + cost(lb, la == 0), cost(lb, True) + cost(la, lb == 0))
+        elif trail:
+            c = min(cost(la, lb == 0) + cost(lb, True), cost(lb, la == 0) + cost(la, True))
+        else:
+            c = cost(la, False) + cost(lb, False)
+        s -= c
+        if not trail:
+            s += matrix[a[i], b[j]]
+        pi, pj = i, j
+    return s

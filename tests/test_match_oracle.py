@@ -26,7 +26,7 @@ import tempfile
 
 import gemmi
 from Bio.Align import PairwiseAligner, substitution_matrices
-from oracle import check, report, symmetric_pairs_ok, MOLMORPH, DATA  # noqa: E402
+from oracle import check, report, rescore, symmetric_pairs_ok, MOLMORPH, DATA  # noqa: E402
 
 WATER = {"HOH", "WAT", "H2O", "DOD", "TIP3", "TIP4", "TIP", "SOL", "SPC", "T3P", "T4P"}
 
@@ -171,32 +171,6 @@ def residues(s):
                 gemmi.find_tabulated_residue(a["resname"]).one_letter_code.upper()
             out.append((rid, code if code.isalpha() else "X"))
     return out
-
-
-def rescore(a, b, cols, matrix, go, ge):
-    """Biopython's score of the alignment with matched columns cols (pairs
-    of indices), end gaps free; in an end region, the better order of its
-    two gap blocks."""
-    def cost(n, at_end):
-        return 0.0 if n == 0 or at_end else go + (n - 1) * ge
-    s, pi, pj = 0.0, -1, -1
-    cols = sorted(cols) + [(len(a), len(b))]
-    for k, (i, j) in enumerate(cols):
-        la, lb = i - pi - 1, j - pj - 1
-        lead, trail = pi < 0, k == len(cols) - 1
-        if lead and trail:
-            c = 0.0
-        elif lead:
-            c = min(cost(la, True) + cost(lb, la == 0), cost(lb, True) + cost(la, lb == 0))
-        elif trail:
-            c = min(cost(la, lb == 0) + cost(lb, True), cost(lb, la == 0) + cost(la, True))
-        else:
-            c = cost(la, False) + cost(lb, False)
-        s -= c
-        if not trail:
-            s += matrix[a[i], b[j]]
-        pi, pj = i, j
-    return s
 
 
 def test_sequence(a, b):

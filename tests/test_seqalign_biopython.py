@@ -13,7 +13,7 @@ import sys
 
 import numpy as np
 from Bio.Align import PairwiseAligner, substitution_matrices
-from oracle import check, report  # noqa: E402
+from oracle import check, report, rescore  # noqa: E402
 
 TOOL = os.path.join(os.environ.get("MM_BUILD", "build"), "tools", "seqalign_run")
 AA = "ARNDCQEGHILKMFPSTWYV"
@@ -43,31 +43,6 @@ def run(commands):
     out = subprocess.run([TOOL], input="\n".join(commands) + "\n", capture_output=True,
                          text=True, check=True).stdout.split("\n")
     return out
-
-
-def rescore(a, b, amap, matrix, go, ge, end_gaps):
-    """Score of the alignment given by amap, taking the better order of the
-    two gap blocks in each end region (as the C test does)."""
-    def cost(n, at_end):
-        return 0.0 if n == 0 or (at_end and not end_gaps) else go + (n - 1) * ge
-    cols = [(i, j) for i, j in enumerate(amap) if j >= 0] + [(len(a), len(b))]
-    s, pi, pj = 0.0, -1, -1
-    for k, (i, j) in enumerate(cols):
-        la, lb = i - pi - 1, j - pj - 1
-        lead, trail = pi < 0, k == len(cols) - 1
-        if lead and trail:
-            c = cost(la, True) + cost(lb, True)
-        elif lead:
-            c = min(cost(la, True) + cost(lb, la == 0), cost(lb, True) + cost(la, lb == 0))
-        elif trail:
-            c = min(cost(la, lb == 0) + cost(lb, True), cost(lb, la == 0) + cost(la, True))
-        else:
-            c = cost(la, False) + cost(lb, False)
-        s -= c
-        if not trail:
-            s += matrix[a[i], b[j]]
-        pi, pj = i, j
-    return s
 
 
 def mutate(rng, s):
@@ -131,7 +106,7 @@ def main():
         what = "case %d (kind %d, %g/%g, end gaps %d, %d x %d)" % (n, kind, go, ge, eg,
                                                                    len(a), len(b))
         check(abs(score - ref) < 1e-9, what + ": score %g, Biopython %g" % (score, ref))
-        mine = rescore(a, b, amap, matrix, go, ge, eg)
+        mine = rescore(a, b, [(i, j) for i, j in enumerate(amap) if j >= 0], matrix, go, ge, eg)
         check(abs(mine - ref) < 1e-9, what + ": returned alignment scores %g" % mine)
         ident = sum(1 for i, j in enumerate(amap) if j >= 0 and a[i] == b[j])
         check(int(f[5]) == ident, what + ": identical count")

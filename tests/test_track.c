@@ -66,7 +66,7 @@ static void test_events(void)
     mm_track_opts_default(&o);
     for (int k = 0; k < 5; k++) {
         mm_spheres *s = box(walls[k], faces[k]);
-        CHECK(mm_track_analyze(s, NULL, &o, &f[k], &err) == MM_OK);
+        CHECK(mm_track_analyze(s, NULL, &f[k], &err) == MM_OK);
         mm_spheres_free(s);
     }
     CHECK_INT(f[0]->n_voids, 2);
@@ -103,7 +103,7 @@ static void test_rigid(void)
     for (int k = 0; k < F; k++) {
         mm_spheres *s = box(0.75, 0.75);
         rigid(s, 17.0 * k, 1.5 * k);
-        CHECK(mm_track_analyze(s, NULL, &o, &f[k], &err) == MM_OK);
+        CHECK(mm_track_analyze(s, NULL, &f[k], &err) == MM_OK);
         mm_spheres_free(s);
     }
     CHECK(mm_track_link(f, F, &o, &t, &err) == MM_OK);
@@ -137,7 +137,7 @@ static void test_reappears(void)
             memcpy(s->xyz + 3 * i, m->atoms[i].xyz, 3 * sizeof(double));
             s->r[i] = radii[k];
         }
-        CHECK(mm_track_analyze(s, NULL, NULL, &f[k], &err) == MM_OK);
+        CHECK(mm_track_analyze(s, NULL, &f[k], &err) == MM_OK);
         mm_spheres_free(s);
     }
     CHECK_INT(f[0]->n_voids, 1);
