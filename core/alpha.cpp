@@ -112,8 +112,10 @@ Points distinct_spheres(size_t n, const double *p, const double *r)
     std::vector<uint32_t> slot(cap, NONE32);
     std::vector<uint8_t> lost(n, 0);
     for (size_t i = 0; i < n; i++) {
+        /* + 0.0 makes -0 and 0 (equal centres) hash alike */
+        double c[3] = {p[3 * i] + 0.0, p[3 * i + 1] + 0.0, p[3 * i + 2] + 0.0};
         uint64_t h = 1469598103934665603ull, bits[3];
-        std::memcpy(bits, p + 3 * i, sizeof bits);
+        std::memcpy(bits, c, sizeof bits);
         for (int k = 0; k < 3; k++)
             h = (h ^ bits[k]) * 1099511628211ull;
         size_t at = (size_t)(h ^ (h >> 29)) & (cap - 1);
@@ -123,7 +125,7 @@ Points distinct_spheres(size_t n, const double *p, const double *r)
                 slot[at] = (uint32_t)i;
                 break;
             }
-            if (std::memcmp(p + 3 * j, p + 3 * i, 3 * sizeof *p) != 0)
+            if (p[3 * j] != c[0] || p[3 * j + 1] != c[1] || p[3 * j + 2] != c[2])
                 continue;
             /* the same centre: the larger ball (then the lower index) wins */
             if (r[i] > r[j]) {

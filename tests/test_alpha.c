@@ -186,6 +186,28 @@ static void test_hidden(void)
     for (size_t e = 0; e < 2 * v.n_tri_edges; e++)
         CHECK(v.tri_edges[e] != 1 && v.tri_edges[e] != 3);
     mm_alpha_free(a);
+    /* -0 is the same centre as 0: of two equal balls there, the higher
+     * index is the hidden one, in every placement among three others */
+    static const double other[3][3] = {{3, 0, 0}, {0, 3, 0}, {0, 0, 3}};
+    double s[5] = {1, 1, 1, 1, 1};
+    for (int neg = 0; neg < 5; neg++)
+        for (int pos = 0; pos < 5; pos++) {
+            double q[15] = {0};
+            if (neg == pos)
+                continue;
+            for (int i = 0, o = 0; i < 5; i++)
+                if (i == neg)
+                    q[3 * i] = -0.0;
+                else if (i != pos)
+                    memcpy(q + 3 * i, other[o++], sizeof other[0]);
+            a = make(5, q, s, &v);
+            if (!a)
+                continue;
+            CHECK_INT(v.status[neg < pos ? neg : pos], MM_ALPHA_VERTEX);
+            CHECK_INT(v.status[neg < pos ? pos : neg], MM_ALPHA_HIDDEN);
+            CHECK_INT(v.n_hidden, 1);
+            mm_alpha_free(a);
+        }
 }
 
 /* A small ball among six large ones: it is inside their union and its
