@@ -28,6 +28,14 @@ int mm_pairvec_push(mm_pairvec *p, size_t a, size_t b);
 void mm_pairvec_sort(mm_pairvec *p);
 void mm_pairvec_free(mm_pairvec *p);
 
+/* The level of hierarchy h at step s of the progressive refinement (steps
+ * go from the root down; a level-0 sphere is its own child once h is
+ * exhausted). */
+static inline size_t mm_match_step_level(const mm_hierarchy *h, size_t s)
+{
+    return s < h->nlevels ? h->nlevels - 1 - s : 0;
+}
+
 /* Seconds on the monotonic clock. */
 double mm_match_now(void);
 

@@ -47,11 +47,6 @@ typedef struct refine {
     size_t *cand2;
 } refine;
 
-static size_t level_at(const mm_hierarchy *h, size_t s)
-{
-    return s < h->nlevels ? h->nlevels - 1 - s : 0;
-}
-
 static void step_free(step *st)
 {
     free(st->ta);
@@ -71,8 +66,8 @@ static void step_free(step *st)
 static int step_alloc(step *st, const refine *R, size_t s)
 {
     memset(st, 0, sizeof *st);
-    st->la = level_at(R->c->h[0], s);
-    st->lb = level_at(R->c->h[1], s);
+    st->la = mm_match_step_level(R->c->h[0], s);
+    st->lb = mm_match_step_level(R->c->h[1], s);
     size_t lv[2] = {st->la, st->lb};
     for (int k = 0; k < 2; k++) {
         st->n[k] = R->c->h[k]->count[lv[k]];
@@ -642,7 +637,7 @@ static int refine_init(refine *R, mm_shape_ctx *c)
     R->nsteps = ha->nlevels > hb->nlevels ? ha->nlevels : hb->nlevels;
     R->local_step = R->nsteps;
     for (size_t s = 0; c->o->local && s < R->nsteps; s++) {
-        size_t la = level_at(ha, s);
+        size_t la = mm_match_step_level(ha, s);
         if (la > 0 && ha->count[la] >= c->o->local_nodes) {
             R->local_step = s;
             R->local_level = la;

@@ -365,8 +365,7 @@ static int exhaustive_levels(const mm_hierarchy *ha, const mm_hierarchy *hb,
     size_t steps = ha->nlevels > hb->nlevels ? ha->nlevels : hb->nlevels;
     int found = 0;
     for (size_t s = 0; s < steps; s++) {
-        size_t x = s < ha->nlevels ? ha->nlevels - 1 - s : 0;
-        size_t y = s < hb->nlevels ? hb->nlevels - 1 - s : 0;
+        size_t x = mm_match_step_level(ha, s), y = mm_match_step_level(hb, s);
         size_t cx = ha->count[x], cy = hb->count[y];
         if (cx > 6 || cy > 6)
             break;
@@ -444,8 +443,7 @@ static int coarse_dt(const global *g, const mm_xform *xf, double *out,
     long r2c[64];
     size_t steps = ha->nlevels > hb->nlevels ? ha->nlevels : hb->nlevels;
     for (size_t s = 0; s < steps; s++) {
-        size_t x = s < ha->nlevels ? ha->nlevels - 1 - s : 0;
-        size_t y = s < hb->nlevels ? hb->nlevels - 1 - s : 0;
+        size_t x = mm_match_step_level(ha, s), y = mm_match_step_level(hb, s);
         size_t cx = ha->count[x], cy = hb->count[y];
         if (cx > 64 || cy > 64)
             break;
