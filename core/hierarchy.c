@@ -416,3 +416,27 @@ int mm_hierarchy_level_spheres(const mm_hierarchy *h, size_t k, mm_spheres **out
     *out = s;
     return MM_OK;
 }
+
+int mm_hierarchy_refit(mm_hierarchy *h, const mm_spheres *s, mm_err *err)
+{
+    if (s->n != h->count[0])
+        return mm_err_set(err, MM_EINVAL, "hierarchy refit: %zu spheres for a tree of %zu",
+                          s->n, h->count[0]);
+    for (size_t i = 0; i < h->count[0]; i++) {
+        memcpy(h->level[0][i].c, s->xyz + 3 * i, 3 * sizeof(double));
+        h->level[0][i].r = s->r[i];
+    }
+    for (size_t k = 1; k < h->nlevels; k++)
+        for (size_t i = 0; i < h->count[k]; i++) {
+            mm_hnode *n = &h->level[k][i];
+            const mm_hnode *a = &h->level[k - 1][n->child[0]];
+            if (n->child[1] == MM_HNONE) {
+                memcpy(n->c, a->c, sizeof n->c);
+                n->r = a->r;
+            } else {
+                const mm_hnode *b = &h->level[k - 1][n->child[1]];
+                mm_hierarchy_enclose(a->c, a->r, b->c, b->r, n->c, &n->r);
+            }
+        }
+    return MM_OK;
+}

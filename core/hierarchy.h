@@ -67,6 +67,13 @@ int mm_hierarchy_level_spheres(const mm_hierarchy *h, size_t k, mm_spheres **out
 void mm_hierarchy_enclose(const double *ca, double ra, const double *cb, double rb,
                           double *c, double *r);
 
+/* The same tree on new positions, as for the next frame of a trajectory:
+ * level 0 takes s's spheres (s->n must equal h->count[0]; same order) and
+ * every parent becomes again the smallest sphere enclosing its children.
+ * Signatures are left as they were.  MM_OK, or MM_EINVAL when the counts
+ * differ (h unchanged). */
+int mm_hierarchy_refit(mm_hierarchy *h, const mm_spheres *s, mm_err *err);
+
 void mm_hierarchy_free(mm_hierarchy *h);
 
 #ifdef __cplusplus

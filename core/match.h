@@ -232,6 +232,14 @@ const mm_match_level *mm_match_lod(const mm_match_result *r, size_t k);
 /* The name of a mode ("auto", "names", "sequence", "shape"), and the mode
  * of a name (-1 when unknown). */
 const char *mm_match_mode_name(int mode);
+
+/* Parses a user pair 'A:chain/resseq/name=B:chain/resseq/name' (chain may
+ * be empty) into the sphere indices (0-based, selection order) of the
+ * selected atoms of a and b it names.  Returns MM_OK, or MM_EINVAL with a
+ * message in err (a malformed pair, or no such atom); out is set only on
+ * success. */
+int mm_match_parse_pair(const char *text, const mm_match_input *a, const mm_match_input *b,
+                        size_t out[2], mm_err *err);
 int mm_match_mode_parse(const char *name);
 
 #ifdef __cplusplus

@@ -8,16 +8,18 @@
 #include <string.h>
 #include <time.h>
 
-#include "core/bonds.h"
 #include "core/geomorph.h"
 #include "core/match.h"
 #include "core/morph.h"
+#include "core/particles.h"
+#include "core/tracking.h"
+#include "formats/pairs.h"
 #include "formats/pdb.h"
+#include "formats/report.h"
 #include "formats/xyz.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
 #include "molmorph/morph_cli.h"
-#include "molmorph/report.h"
 #include "molmorph/track_out.h"
 
 void mm_help_morph(FILE *out)
@@ -175,16 +177,16 @@ static int load_side(const char *path, const mm_input_opts *in, mm_side *s)
     return mm_cli_load("morph", path, in, &s->mol, &s->sel, &s->sph);
 }
 
-static int user_pairs(morph_args *m, const mm_side *a, const mm_side *b, size_t (**pairs)[2],
-                      size_t *n, mm_err *err)
+static int user_pairs(morph_args *m, const mm_match_input *a, const mm_match_input *b,
+                      size_t (**pairs)[2], size_t *n, mm_err *err)
 {
-    int rc = m->pairs_file ? mm_morph_read_pairs(m->pairs_file, a, b, pairs, n, err) : MM_OK;
+    int rc = m->pairs_file ? mm_pairs_read(m->pairs_file, a, b, pairs, n, err) : MM_OK;
     for (size_t i = 0; !rc && i < m->npair_text; i++) {
         size_t (*np)[2] = realloc(*pairs, (*n + 1) * sizeof *np);
         if (!np)
             return mm_err_set(err, MM_ENOMEM, "out of memory");
         *pairs = np;
-        if (!(rc = mm_morph_parse_pair(m->pair_text[i], a, b, np[*n], err)))
+        if (!(rc = mm_match_parse_pair(m->pair_text[i], a, b, np[*n], err)))
             (*n)++;
     }
     if (!rc && *n && !m->c4_set)
@@ -224,51 +226,25 @@ static int write_report(const char *path, json_t *o, mm_err *err)
     return rc;
 }
 
-/* Voids along the morph: every frame's particles as spheres, identified by
- * their atom records. */
+/* Voids along the morph, written as `molmorph track` writes them. */
 static int track_morph(const morph_args *m, const mm_particles *p, const mm_morph_result *r,
                        mm_err *err)
 {
-    size_t nf = r->frames, n = p->n;
-    mm_spheres **sph = calloc(nf, sizeof *sph);
-    uint64_t *keys = malloc((n ? n : 1) * sizeof *keys);
-    mm_mol *mol = NULL;
-    mm_selection sel = {n, malloc((n ? n : 1) * sizeof(size_t)), n, 0, 0, 0, 0};
-    int rc = sph && keys && sel.atom ? mm_mol_create("morph", "pdb", &mol, err)
-                                     : mm_err_set(err, MM_ENOMEM, "out of memory");
-    for (size_t i = 0; !rc && i < n; i++) {
-        rc = mm_mol_add_atom(mol, &p->atoms[i], err);
-        sel.atom[i] = i;
-        keys[i] = p->atoms[i].name[0] == 'S' && !strcmp(p->atoms[i].resname, "SPH")
-                ? (uint64_t)i
-                : mm_track_atom_key(p->atoms[i].chain, p->atoms[i].resseq, p->atoms[i].icode,
-                                    p->atoms[i].name);
-    }
-    for (size_t f = 0; !rc && f < nf; f++) {
-        if ((rc = mm_spheres_create(n, &sph[f], err)))
-            break;
-        memcpy(sph[f]->xyz, r->xyz + 3 * n * f, 3 * n * sizeof(double));
-        for (size_t i = 0; i < n; i++)
-            sph[f]->r[i] = r->r ? r->r[f * n + i] : p->ra[i];
-    }
-    if (!rc) {
-        mm_track_opts to;
-        mm_track_opts_default(&to);
-        rc = mm_track_spheres(sph, nf, keys, mol, &sel, "morph", m->in.policy.probe, &to,
-                              m->track, m->track_pdb, mm_track_format_of(m->track), err);
-    }
-    for (size_t f = 0; sph && f < nf; f++)
-        mm_spheres_free(sph[f]);
-    free(sph);
-    free(keys);
-    free(sel.atom);
-    mm_mol_free(mol);
+    mm_tracking_result *res = NULL;
+    mm_track_opts to;
+    mm_track_opts_default(&to);
+    int rc = mm_tracking_particles(p, r, m->in.policy.probe, &to, &res, err);
+    if (!rc)
+        rc = mm_cli_track_write(res, m->track, m->track_pdb, NULL, mm_cli_track_format(m->track),
+                                err);
+    mm_tracking_result_free(res);
     return rc;
 }
 
 /* The particles: the atom pairs, or with --lod K alone level K's pairs. */
-static int make_particles(const morph_args *m, const mm_side *a, const mm_side *b,
-                          const mm_match_result *res, mm_particles *p, mm_err *err)
+static int make_particles(const morph_args *m, const mm_match_input *a,
+                          const mm_match_input *b, const mm_match_result *res, mm_particles *p,
+                          mm_err *err)
 {
     if (m->lod > 0 && !m->progressive) {
         const mm_match_level *lv = mm_match_lod(res, (size_t)m->lod);
@@ -284,62 +260,14 @@ static int make_particles(const morph_args *m, const mm_side *a, const mm_side *
 static int atom_morph(const morph_args *m, const mm_match_result *res, const mm_particles *p,
                       mm_morph_input *in, mm_morph_result **mr, mm_err *err)
 {
-    mm_morph_input t = {p->n, p->a, p->b, p->ra, p->rb, p->group, p->bonds, p->nbonds, res->xf,
-                        {0, 0, 0}};
-    size_t k = 0;
-    for (size_t i = 0; i < res->n && !(m->lod > 0 && !m->progressive); i++)
-        if (res->rigid[i]) {
-            for (int d = 0; d < 3; d++)
-                t.pivot[d] += p->a[3 * i + d];
-            k++;
-        }
-    for (int d = 0; d < 3 && k; d++)
-        t.pivot[d] /= (double)k;
-    *in = t;
+    mm_particles_morph_input(p, res, !(m->lod > 0 && !m->progressive), in);
     return mm_morph_run(in, &m->fo, mr, err);
 }
 
-/* --progressive: geomorph the atom-level frames through the hierarchies
- * (the shape matcher's, or built here for names and sequence) and put the
- * geomorphed centres and radii in place of mr's.  *th gets the time spent
- * building hierarchies. */
-static int progressive(const morph_args *m, const mm_side *a, const mm_side *b,
-                       const mm_match_result *res, const mm_morph_input *in, mm_morph_result *mr,
-                       mm_geomorph_result **g, double *th, mm_err *err)
+static int run(morph_args *m, const char *pa, const char *pb, const mm_side *sa,
+               const mm_side *sb, mm_err *err)
 {
-    mm_hierarchy *own_a = NULL, *own_b = NULL;
-    const mm_hierarchy *ha = res->ha, *hb = res->hb;
-    double t0 = now();
-    int rc = ha ? MM_OK : mm_hierarchy_build(a->sph, &own_a, err);
-    if (!rc && !ha)
-        ha = own_a;
-    if (!rc && !hb && !(rc = mm_hierarchy_build(b->sph, &own_b, err)))
-        hb = own_b;
-    *th = now() - t0;
-    if (!rc && m->lod_set && (size_t)m->lod >= ha->nlevels)
-        rc = mm_err_set(err, MM_EINVAL, "--lod %d: A's hierarchy has levels 0 to %zu", m->lod,
-                        ha->nlevels - 1);
-    if (!rc) {
-        size_t start = m->lod_set ? (size_t)m->lod : mm_geomorph_start_level(ha, 64);
-        mm_geomorph_input gi = {ha, hb, res->n, res->pairs, in->xf,
-                                {in->pivot[0], in->pivot[1], in->pivot[2]}, start, mr->frames,
-                                mr->xyz};
-        rc = mm_geomorph_run(&gi, g, err);
-    }
-    if (!rc) {
-        free(mr->xyz);
-        free(mr->r);
-        mr->xyz = (*g)->xyz;
-        mr->r = (*g)->r;
-        (*g)->xyz = (*g)->r = NULL;
-    }
-    mm_hierarchy_free(own_a);
-    mm_hierarchy_free(own_b);
-    return rc;
-}
-
-static int run(morph_args *m, const char *pa, const char *pb, mm_side *a, mm_side *b, mm_err *err)
-{
+    mm_match_input ia = mm_side_input(sa), ib = mm_side_input(sb);
     size_t (*pairs)[2] = NULL, npairs = 0;
     mm_match_result *res = NULL;
     mm_morph_result *mr = NULL;
@@ -349,16 +277,16 @@ static int run(morph_args *m, const char *pa, const char *pb, mm_side *a, mm_sid
     mm_morph_times t = {0, 0, 0, 0};
     double t0 = now();
     memset(&p, 0, sizeof p);
-    int rc = user_pairs(m, a, b, &pairs, &npairs, err);
+    int rc = user_pairs(m, &ia, &ib, &pairs, &npairs, err);
     m->mo.user = (const size_t(*)[2])pairs;
     m->mo.n_user = npairs;
-    mm_match_input ia = {a->mol, a->sel, a->sph, NULL}, ib = {b->mol, b->sel, b->sph, NULL};
     rc = rc ? rc : mm_match(&ia, &ib, &m->mo, &res, err);
-    rc = rc ? rc : make_particles(m, a, b, res, &p, err);
+    rc = rc ? rc : make_particles(m, &ia, &ib, res, &p, err);
     double t1 = now();
     rc = rc ? rc : atom_morph(m, res, &p, &in, &mr, err);
     if (!rc && m->progressive)
-        rc = progressive(m, a, b, res, &in, mr, &g, &t.hierarchy, err);
+        rc = mm_particles_progressive(res, sa->sph, sb->sph, &in, m->lod_set ? m->lod : -1, mr,
+                                      &g, &t.hierarchy, err);
     t.frames = now() - t1 - t.hierarchy;
     double t2 = now();
     rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, err);
@@ -367,10 +295,8 @@ static int run(morph_args *m, const char *pa, const char *pb, mm_side *a, mm_sid
     t.writing = now() - t2;
     t.total = now() - t0;
     if (!rc && m->report) {
-        json_t *o = mm_morph_report(pa, pb, res, mr, &p, g, &t);
-        if (m->no_timing)
-            json_object_del(o, "timing");
-        rc = write_report(m->report, o, err);
+        json_t *o = mm_report_morph(pa, pb, res, mr, &p, g, m->no_timing ? NULL : &t);
+        rc = o ? write_report(m->report, o, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
         json_decref(o);
     }
     if (!rc && !m->in.quiet)

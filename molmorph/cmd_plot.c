@@ -115,16 +115,13 @@ static int frame_values(json_t *fr, size_t f, series_data *d, const char *path, 
     return MM_OK;
 }
 
-static int read_report(const char *path, int want, series_data *d, char *title, size_t tsize,
-                       mm_err *err)
+/* The series of a parsed report; name (the report's file, or what the
+ * caller calls it) goes into messages and is the title's last resort. */
+static int report_series(const json_t *j, const char *path, int want, series_data *d,
+                         char *title, size_t tsize, mm_err *err)
 {
-    json_error_t je;
-    json_t *j = json_load_file(path, 0, &je), *frames = j ? json_object_get(j, "frames") : NULL;
+    json_t *frames = json_object_get(j, "frames");
     int rc = MM_OK;
-    if (!j && je.line < 1)  /* no line: the file itself could not be read */
-        return mm_err_set(err, MM_EIO, "%s: %s", path, je.text);
-    if (!j)
-        return mm_err_set(err, MM_EPARSE, "%s:%d: %s", path, je.line, je.text);
     size_t nf = json_array_size(frames);
     if (!json_is_array(frames) || nf == 0)
         rc = mm_err_set(err, MM_EPARSE, "%s: no \"frames\" (is it a `molmorph track --json` "
@@ -146,7 +143,6 @@ static int read_report(const char *path, int want, series_data *d, char *title, 
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t f = 0; f < nf && !rc; f++)
         rc = frame_values(json_array_get(frames, f), f, d, path, err);
-    json_decref(j);
     return rc;
 }
 
@@ -170,6 +166,63 @@ static int draw(const series_data *d, const char *title, int w, int h, unsigned 
     return rc ? rc : mm_plot_lines(&p2, rgba + (size_t)w * h1 * 4, err);
 }
 
+void mm_viz_plot_opts_default(mm_viz_plot_opts *o)
+{
+    mm_rscene_opts ro;
+    mm_rscene_opts_default(&ro);
+    o->width = ro.width;
+    o->height = ro.height;
+    o->ntracks = 3;
+    o->title = NULL;
+}
+
+int mm_viz_plot_report(const json_t *report, const char *name, const char *outpath,
+                       const mm_viz_plot_opts *o, mm_err *err)
+{
+    series_data d;
+    mm_xvfb x;
+    mm_viz_plot_opts defaults;
+    char title[256];
+    if (!o) {
+        mm_viz_plot_opts_default(&defaults);
+        o = &defaults;
+    }
+    memset(&d, 0, sizeof d);
+    memset(&x, 0, sizeof x);
+    snprintf(title, sizeof title, "%s", o->title ? o->title : "");
+    if (o->ntracks < 0 || o->ntracks > MAX_TRACKS || o->width < 1 || o->height < 1)
+        return mm_err_set(err, MM_EINVAL, "plot: needs a size of at least 1x1 and 0 to %d tracks",
+                          MAX_TRACKS);
+    unsigned char *rgba = NULL;
+    int rc = report_series(report, name, o->ntracks, &d, title, sizeof title, err);
+    if (!rc && !(rgba = malloc((size_t)o->width * o->height * 4)))
+        rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (!rc)
+        rc = mm_rscene_display_start(&x, o->width, o->height, err);
+    if (!rc)
+        rc = draw(&d, title, o->width, o->height, rgba, err);
+    if (!rc)
+        rc = mm_image_write(outpath, o->width, o->height, 4, rgba, err);
+    mm_xvfb_stop(&x, NULL);
+    free(rgba);
+    data_free(&d);
+    return rc;
+}
+
+static int plot_file(const char *path, const char *outpath, const mm_viz_plot_opts *o,
+                     mm_err *err)
+{
+    json_error_t je;
+    json_t *j = json_load_file(path, 0, &je);
+    if (!j && je.line < 1)  /* no line: the file itself could not be read */
+        return mm_err_set(err, MM_EIO, "%s: %s", path, je.text);
+    if (!j)
+        return mm_err_set(err, MM_EPARSE, "%s:%d: %s", path, je.line, je.text);
+    int rc = mm_viz_plot_report(j, path, outpath, o, err);
+    json_decref(j);
+    return rc;
+}
+
 int mm_viz_cmd_plot(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -177,10 +230,11 @@ int mm_viz_cmd_plot(int argc, char **argv)
         {"tracks", required_argument, NULL, 't'}, {"title", required_argument, NULL, 'T'},
         {"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
     mm_rscene_opts ro;
-    int opt, ntracks = 3;
+    mm_viz_plot_opts po;
+    int opt;
     const char *outpath = NULL;
-    char title[256] = "";
     mm_rscene_opts_default(&ro);
+    mm_viz_plot_opts_default(&po);
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
         if (opt == 'h')
@@ -188,9 +242,9 @@ int mm_viz_cmd_plot(int argc, char **argv)
         if (opt == 'o')
             outpath = optarg;
         else if (opt == 'T')
-            snprintf(title, sizeof title, "%s", optarg);
+            po.title = optarg;
         else if (opt == 't') {
-            if (mm_cli_int(optarg, 0, MAX_TRACKS, &ntracks))
+            if (mm_cli_int(optarg, 0, MAX_TRACKS, &po.ntracks))
                 return mm_cli_usage("plot", "--tracks needs a count from 0 to %d", MAX_TRACKS);
         } else if (opt != 'S' || mm_rscene_option("plot", opt, optarg, &ro))
             return opt == 'S' ? MM_EXIT_USAGE : mm_cli_usage("plot", "unknown option");
@@ -199,24 +253,10 @@ int mm_viz_cmd_plot(int argc, char **argv)
         return mm_cli_usage("plot", "needs exactly one REPORT.json");
     if (!outpath || !strcmp(outpath, "-"))
         return mm_cli_usage("plot", "needs -o OUT (an image file; not standard output)");
-    series_data d;
+    po.width = ro.width;
+    po.height = ro.height;
     mm_err err;
-    mm_xvfb x;
-    memset(&d, 0, sizeof d);
-    memset(&x, 0, sizeof x);
     mm_err_clear(&err);
-    unsigned char *rgba = NULL;
-    int rc = read_report(argv[optind], ntracks, &d, title, sizeof title, &err);
-    if (!rc && !(rgba = malloc((size_t)ro.width * ro.height * 4)))
-        rc = mm_err_set(&err, MM_ENOMEM, "out of memory");
-    if (!rc)
-        rc = mm_rscene_display_start(&x, ro.width, ro.height, &err);
-    if (!rc)
-        rc = draw(&d, title, ro.width, ro.height, rgba, &err);
-    if (!rc)
-        rc = mm_image_write(outpath, ro.width, ro.height, 4, rgba, &err);
-    mm_xvfb_stop(&x, NULL);
-    free(rgba);
-    data_free(&d);
+    int rc = plot_file(argv[optind], outpath, &po, &err);
     return rc ? mm_cli_fail("plot", &err) : MM_EXIT_OK;
 }

@@ -6,12 +6,11 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "core/voids.h"
-#include "formats/pdb.h"
+#include "core/tracking.h"
 #include "formats/source.h"
+#include "formats/source_track.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
-#include "molmorph/report.h"
 #include "molmorph/track_out.h"
 
 void mm_help_track(FILE *out)
@@ -43,52 +42,9 @@ void mm_help_track(FILE *out)
             "  molmorph track adk_dims.dcd --top adk_closed.pdb --probe 1.4 --json -o t.json\n");
 }
 
-/* Loads, selects and analyzes frames [k0, k1) of src; frames are read one
- * after the other and analyzed in parallel. */
-static int run_chunk(mm_source *src, size_t k0, size_t k1, const mm_input_opts *in,
-                     mm_track_frame *out, mm_err *err)
+static void progress(size_t done, size_t total, void *ctx)
 {
-    size_t n = k1 - k0;
-    mm_frame *fr = calloc(n, sizeof *fr);
-    mm_selection **sel = calloc(n, sizeof *sel);
-    mm_spheres **sph = calloc(n, sizeof *sph);
-    uint64_t **keys = calloc(n, sizeof *keys);
-    int rc = fr && sel && sph && keys ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
-    for (size_t i = 0; i < n && !rc; i++) {
-        mm_policy p = in->policy;
-        rc = mm_source_frame(src, k0 + i, &fr[i], err);
-        p.model = fr[i].model;
-        if (!rc)
-            rc = mm_select(fr[i].mol, &p, &sel[i], err);
-        if (!rc)
-            rc = mm_select_spheres(fr[i].mol, sel[i], p.probe, &sph[i], NULL, 0, err);
-        if (!rc && !(keys[i] = mm_report_keys(fr[i].mol, sel[i])))
-            rc = mm_err_set(err, MM_ENOMEM, "out of memory");
-    }
-    if (!rc)
-        rc = mm_track_analyze_frames(sph, (const uint64_t *const *)keys, n, out, err);
-    for (size_t i = 0; i < n && !rc; i++)
-        rc = mm_track_frame_keep(&out[i], fr[i].mol, sel[i], fr[i].label, err);
-    for (size_t i = 0; fr && i < n; i++) {
-        mm_frame_release(&fr[i]);
-        if (sel)
-            mm_selection_free(sel[i]);
-        if (sph)
-            mm_spheres_free(sph[i]);
-        if (keys)
-            free(keys[i]);
-    }
-    free(fr);
-    free(sel);
-    free(sph);
-    free(keys);
-    return rc;
-}
-
-static void progress(size_t done, size_t total, int show)
-{
-    if (!show)
-        return;
+    (void)ctx;
     int width = 40, fill = total ? (int)(width * done / total) : width;
     fprintf(stderr, "\rtrack [%.*s%*s] %zu/%zu frames", fill,
             "########################################", width - fill, "", done, total);
@@ -96,26 +52,18 @@ static void progress(size_t done, size_t total, int show)
         fputc('\n', stderr);
 }
 
-int mm_track_source(mm_source *src, const char *name, const mm_input_opts *in,
-                    const mm_track_opts *to, const char *outpath, const char *pdbpath,
-                    const char *plotpath, int format, mm_err *err)
+/* Tracks every frame of src (with a progress bar on a terminal) and writes
+ * the outputs. */
+static int track_source(mm_source *src, const char *name, const mm_input_opts *in,
+                        const mm_track_opts *to, const char *outpath, const char *pdbpath,
+                        const char *plotpath, int format, mm_err *err)
 {
-    size_t nf = mm_source_nframes(src), chunk = 32;
-    mm_track_frame *frames = calloc(nf ? nf : 1, sizeof *frames);
-    int rc = frames ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    mm_tracking_result *res = NULL;
     int show = !in->quiet && isatty(STDERR_FILENO);
-    for (size_t k = 0; k < nf && !rc; k += chunk) {
-        size_t end = k + chunk < nf ? k + chunk : nf;
-        rc = run_chunk(src, k, end, in, frames + k, err);
-        progress(end, nf, show && !rc);
-    }
+    int rc = mm_source_track(src, name, &in->policy, to, show ? progress : NULL, NULL, &res, err);
     if (!rc)
-        rc = mm_track_finish(frames, nf, name, in->policy.probe, to, outpath, pdbpath, plotpath,
-                             format, err);
-    else
-        for (size_t k = 0; frames && k < nf; k++)
-            mm_track_frame_free(&frames[k]);
-    free(frames);
+        rc = mm_cli_track_write(res, outpath, pdbpath, plotpath, format, err);
+    mm_tracking_result_free(res);
     return rc;
 }
 
@@ -160,7 +108,7 @@ int mm_cmd_track(int argc, char **argv)
     int rc = mm_source_open((const char *const *)argv + optind, (size_t)(argc - optind), in.top,
                             in.format, &src, &err);
     if (!rc)
-        rc = mm_track_source(src, argv[optind], &in, &to, outpath, pdbpath, plotpath, format, &err);
+        rc = track_source(src, argv[optind], &in, &to, outpath, pdbpath, plotpath, format, &err);
     mm_source_free(src);
     return rc ? mm_cli_fail("track", &err) : MM_EXIT_OK;
 }

@@ -9,8 +9,8 @@
 #include "formats/pdb.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
-#include "molmorph/report.h"
-#include "molmorph/track_out.h"
+#include "core/tracking.h"
+#include "formats/report.h"
 
 void mm_help_voids(FILE *out)
 {
@@ -36,7 +36,7 @@ static double equal_volume_radius(double v)
     return cbrt(3.0 * v / (4.0 * M_PI));
 }
 
-static void print_table(FILE *f, const char *path, const mm_track_frame *tf, double probe)
+static void print_table(FILE *f, const char *path, const mm_tracking_frame *tf, double probe)
 {
     char res[4096];
     const mm_frame_topo *t = tf->topo;
@@ -53,7 +53,7 @@ static void print_table(FILE *f, const char *path, const mm_track_frame *tf, dou
     }
 }
 
-static json_t *voids_json(const char *path, const mm_track_frame *tf, double probe)
+static json_t *voids_json(const char *path, const mm_tracking_frame *tf, double probe)
 {
     const mm_frame_topo *t = tf->topo;
     json_t *voids = json_array();
@@ -121,17 +121,18 @@ int mm_cmd_voids(int argc, char **argv)
     mm_mol *mol;
     mm_selection *sel;
     mm_spheres *sph;
-    mm_track_frame tf;
+    mm_tracking_frame tf;
     mm_err err;
     mm_out out = {NULL, NULL, NULL};
     if ((r = mm_cli_load("voids", argv[optind], &in, &mol, &sel, &sph)))
         return r;
-    uint64_t *keys = mm_report_keys(mol, sel);
+    uint64_t *keys = NULL;
     memset(&tf, 0, sizeof tf);
-    int rc = keys ? mm_track_analyze(sph, keys, &tf.topo, &err)
-                  : mm_err_set(&err, MM_ENOMEM, "out of memory");
+    int rc = mm_tracking_keys(mol, sel, &keys, &err);
     if (!rc)
-        rc = mm_track_frame_keep(&tf, mol, sel, argv[optind], &err);
+        rc = mm_track_analyze(sph, keys, &tf.topo, &err);
+    if (!rc)
+        rc = mm_tracking_frame_keep(&tf, mol, sel, argv[optind], &err);
     if (!rc && pdbpath)
         rc = write_pdb(pdbpath, mol, sel, tf.topo, &err);
     if (!rc)
@@ -150,7 +151,7 @@ int mm_cmd_voids(int argc, char **argv)
             mm_out_abort(&out);
     }
     free(keys);
-    mm_track_frame_free(&tf);
+    mm_tracking_frame_free(&tf);
     mm_spheres_free(sph);
     mm_selection_free(sel);
     mm_mol_free(mol);

@@ -215,36 +215,15 @@ static int load_frame(mm_rscene *r, size_t k, mm_err *err)
     return MM_OK;
 }
 
-/* The same tree on new positions: level 0 takes the frame's spheres and every
- * parent becomes again the smallest sphere enclosing its children. */
-static void refit(mm_hierarchy *h, const mm_spheres *s)
-{
-    for (size_t i = 0; i < h->count[0]; i++) {
-        memcpy(h->level[0][i].c, s->xyz + 3 * i, 3 * sizeof(double));
-        h->level[0][i].r = s->r[i];
-    }
-    for (size_t k = 1; k < h->nlevels; k++)
-        for (size_t i = 0; i < h->count[k]; i++) {
-            mm_hnode *n = &h->level[k][i];
-            const mm_hnode *a = &h->level[k - 1][n->child[0]];
-            if (n->child[1] == MM_HNONE) {
-                memcpy(n->c, a->c, sizeof n->c);
-                n->r = a->r;
-            } else {
-                const mm_hnode *b = &h->level[k - 1][n->child[1]];
-                mm_hierarchy_enclose(a->c, a->r, b->c, b->r, n->c, &n->r);
-            }
-        }
-}
-
 static int ensure_hierarchy(mm_rscene *r, mm_err *err)
 {
     if (r->h && r->h_frame == r->k)
         return MM_OK;
     if (r->h && mm_source_fixed_atoms(r->src) && r->h->count[0] == r->atoms->n) {
-        refit(r->h, r->atoms);
-        r->h_frame = r->k;
-        return MM_OK;
+        int rc = mm_hierarchy_refit(r->h, r->atoms, err);
+        if (!rc)
+            r->h_frame = r->k;
+        return rc;
     }
     mm_hierarchy_free(r->h);
     r->h = NULL;

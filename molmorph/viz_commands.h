@@ -7,14 +7,30 @@
  * symbol, mm_viz_plugin, returning its command table; molmorph/viz_plugin.c
  * loads it on first use.  The plugin resolves molmorph's own functions from
  * the executable, which exports them.
+ *
+ * Besides the commands, the table charts a tracking report in memory
+ * (plot_report), so that `track --plot` and `morph` need neither a
+ * temporary file nor a made-up command line.
  */
 #ifndef MM_VIZ_COMMANDS_H
 #define MM_VIZ_COMMANDS_H
 
+#include <jansson.h>
 #include <stdio.h>
 
+#include "core/err.h"
+
 /* Bumped whenever the table below changes shape. */
-#define MM_VIZ_ABI 1
+#define MM_VIZ_ABI 2
+
+/* The chart of a tracking report: size in pixels, how many of the largest
+ * tracks get their own line (0 to 6), and the upper chart's title (NULL:
+ * the report's "source"). */
+typedef struct mm_viz_plot_opts {
+    int width, height;
+    int ntracks;
+    const char *title;
+} mm_viz_plot_opts;
 
 typedef struct mm_viz_table {
     int abi;
@@ -24,6 +40,12 @@ typedef struct mm_viz_table {
     void (*help_view)(FILE *out);
     int (*plot)(int argc, char **argv);
     void (*help_plot)(FILE *out);
+    /* Charts report (a `track --json` report as JSON; borrowed) into the
+     * image outpath; name goes into messages and is the title's last
+     * resort; o NULL: the defaults (800x600, 3 tracks, no title).  MM_OK,
+     * or a status with err filled. */
+    int (*plot_report)(const json_t *report, const char *name, const char *outpath,
+                       const mm_viz_plot_opts *o, mm_err *err);
 } mm_viz_table;
 
 const mm_viz_table *mm_viz_plugin(void);
@@ -34,5 +56,13 @@ int mm_viz_cmd_view(int argc, char **argv);
 void mm_viz_help_view(FILE *out);
 int mm_viz_cmd_plot(int argc, char **argv);
 void mm_viz_help_plot(FILE *out);
+void mm_viz_plot_opts_default(mm_viz_plot_opts *o);
+int mm_viz_plot_report(const json_t *report, const char *name, const char *outpath,
+                       const mm_viz_plot_opts *o, mm_err *err);
+
+/* The executable's side: loads the plugin and calls plot_report (the
+ * plugin's message in err when it cannot be loaded). */
+int mm_cmd_plot_report(const json_t *report, const char *name, const char *outpath,
+                       const mm_viz_plot_opts *o, mm_err *err);
 
 #endif

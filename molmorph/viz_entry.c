@@ -5,6 +5,6 @@ const mm_viz_table *mm_viz_plugin(void)
 {
     static const mm_viz_table table = {MM_VIZ_ABI,        mm_viz_cmd_render, mm_viz_help_render,
                                        mm_viz_cmd_view,   mm_viz_help_view,  mm_viz_cmd_plot,
-                                       mm_viz_help_plot};
+                                       mm_viz_help_plot,  mm_viz_plot_report};
     return &table;
 }

@@ -12,8 +12,8 @@
 #include "molmorph/commands.h"
 #include "molmorph/viz_commands.h"
 
-/* Loads the plugin once per process; NULL with a message printed. */
-static const mm_viz_table *plugin(const char *cmd)
+/* Loads the plugin once per process; NULL with a message in why. */
+static const mm_viz_table *load(char *why, size_t size)
 {
     char path[PATH_MAX];
     const char *env = getenv("MOLMORPH_VIZ_PLUGIN");
@@ -30,18 +30,35 @@ static const mm_viz_table *plugin(const char *cmd)
     }
     void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!h) {
-        fprintf(stderr, "molmorph %s: cannot load the rendering plugin %s: %s\n", cmd, path,
-                dlerror());
+        snprintf(why, size, "cannot load the rendering plugin %s: %s", path, dlerror());
         return NULL;
     }
     const mm_viz_table *(*entry)(void) = (const mm_viz_table *(*)(void))dlsym(h, "mm_viz_plugin");
     const mm_viz_table *t = entry ? entry() : NULL;
     if (!t || t->abi != MM_VIZ_ABI) {
-        fprintf(stderr, "molmorph %s: %s is not a molmorph %d rendering plugin\n", cmd, path,
-                MM_VIZ_ABI);
+        snprintf(why, size, "%s is not a molmorph %d rendering plugin", path, MM_VIZ_ABI);
         return NULL;
     }
     return t;
+}
+
+/* The plugin, or NULL with a message printed. */
+static const mm_viz_table *plugin(const char *cmd)
+{
+    char why[PATH_MAX + 256];
+    const mm_viz_table *t = load(why, sizeof why);
+    if (!t)
+        fprintf(stderr, "molmorph %s: %s\n", cmd, why);
+    return t;
+}
+
+int mm_cmd_plot_report(const json_t *report, const char *name, const char *outpath,
+                       const mm_viz_plot_opts *o, mm_err *err)
+{
+    char why[PATH_MAX + 256];
+    const mm_viz_table *t = load(why, sizeof why);
+    return t ? t->plot_report(report, name, outpath, o, err)
+             : mm_err_set(err, MM_EINTERNAL, "%s", why);
 }
 
 int mm_cmd_render(int argc, char **argv)

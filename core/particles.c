@@ -1,0 +1,164 @@
+#include "core/particles.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+void mm_particles_free(mm_particles *p)
+{
+    free(p->a);
+    free(p->b);
+    free(p->ra);
+    free(p->rb);
+    free(p->group);
+    free(p->atoms);
+    free(p->bonds);
+    memset(p, 0, sizeof *p);
+}
+
+static int particles_alloc(mm_particles *p, size_t n)
+{
+    size_t m = n ? n : 1;
+    memset(p, 0, sizeof *p);
+    p->n = n;
+    p->a = malloc(3 * m * sizeof *p->a);
+    p->b = malloc(3 * m * sizeof *p->b);
+    p->ra = malloc(m * sizeof *p->ra);
+    p->rb = malloc(m * sizeof *p->rb);
+    p->group = malloc(m * sizeof *p->group);
+    p->atoms = calloc(m, sizeof *p->atoms);
+    return p->a && p->b && p->ra && p->rb && p->group && p->atoms ? 0 : -1;
+}
+
+/* A residue's rigid group is the selection index of its first atom. */
+static size_t residue_group(const mm_match_input *s, size_t i)
+{
+    const mm_atom *a = &s->mol->atoms[s->sel->atom[i]];
+    while (i > 0) {
+        const mm_atom *p = &s->mol->atoms[s->sel->atom[i - 1]];
+        if (strcmp(p->chain, a->chain) || p->resseq != a->resseq || p->icode != a->icode)
+            break;
+        i--;
+    }
+    return i;
+}
+
+int mm_particles_from_atoms(const mm_match_input *a, const mm_match_input *b,
+                            const mm_match_result *r, mm_particles *p, mm_err *err)
+{
+    if (particles_alloc(p, r->n))
+        goto nomem;
+    size_t *idx = malloc((r->n ? r->n : 1) * sizeof *idx);
+    if (!idx)
+        goto nomem;
+    for (size_t k = 0; k < r->n; k++) {
+        size_t ia = r->pairs[k].a, ib = r->pairs[k].b;
+        memcpy(p->a + 3 * k, a->sph->xyz + 3 * ia, 3 * sizeof *p->a);
+        memcpy(p->b + 3 * k, b->sph->xyz + 3 * ib, 3 * sizeof *p->b);
+        p->ra[k] = a->sph->r[ia];
+        p->rb[k] = b->sph->r[ib];
+        p->group[k] = residue_group(a, ia);
+        p->atoms[k] = a->mol->atoms[a->sel->atom[ia]];
+        p->atoms[k].serial = (int)k + 1;
+        idx[k] = a->sel->atom[ia];
+    }
+    int rc = mm_bonds_infer(a->mol, idx, r->n, p->a, &p->bonds, &p->nbonds, err);
+    free(idx);
+    if (rc)
+        mm_particles_free(p);
+    return rc;
+nomem:
+    mm_particles_free(p);
+    return mm_err_set(err, MM_ENOMEM, "out of memory");
+}
+
+int mm_particles_from_level(const mm_match_result *r, const mm_match_level *lv, mm_particles *p,
+                            mm_err *err)
+{
+    if (particles_alloc(p, lv->n)) {
+        mm_particles_free(p);
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    for (size_t k = 0; k < lv->n; k++) {
+        const mm_hnode *na = &r->ha->level[lv->level_a][lv->pairs[k].a];
+        const mm_hnode *nb = &r->hb->level[lv->level_b][lv->pairs[k].b];
+        memcpy(p->a + 3 * k, na->c, 3 * sizeof *p->a);
+        memcpy(p->b + 3 * k, nb->c, 3 * sizeof *p->b);
+        p->ra[k] = na->r;
+        p->rb[k] = nb->r;
+        p->group[k] = MM_MORPH_NOGROUP;
+        mm_atom *at = &p->atoms[k];
+        at->serial = (int)k + 1;
+        snprintf(at->name, sizeof at->name, "S");
+        snprintf(at->name_raw, sizeof at->name_raw, " S  ");
+        snprintf(at->resname, sizeof at->resname, "SPH");
+        snprintf(at->element, sizeof at->element, "X");
+        at->altloc = at->icode = ' ';
+        at->hetatm = 1;
+        at->resseq = (int)(lv->pairs[k].a % 10000) + 1;
+        at->occupancy = 1;
+        at->bfactor = na->r;
+    }
+    return MM_OK;
+}
+
+void mm_particles_morph_input(const mm_particles *p, const mm_match_result *r, int atoms,
+                              mm_morph_input *in)
+{
+    mm_morph_input t = {p->n, p->a, p->b, p->ra, p->rb, p->group, p->bonds, p->nbonds, r->xf,
+                        {0, 0, 0}};
+    size_t k = 0;
+    for (size_t i = 0; i < r->n && atoms; i++)
+        if (r->rigid[i]) {
+            for (int d = 0; d < 3; d++)
+                t.pivot[d] += p->a[3 * i + d];
+            k++;
+        }
+    for (int d = 0; d < 3 && k; d++)
+        t.pivot[d] /= (double)k;
+    *in = t;
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int mm_particles_progressive(const mm_match_result *r, const mm_spheres *sph_a,
+                             const mm_spheres *sph_b, const mm_morph_input *in, int lod,
+                             mm_morph_result *mr, mm_geomorph_result **g, double *t_hierarchy,
+                             mm_err *err)
+{
+    mm_hierarchy *own_a = NULL, *own_b = NULL;
+    const mm_hierarchy *ha = r->ha, *hb = r->hb;
+    double t0 = now();
+    int rc = ha ? MM_OK : mm_hierarchy_build(sph_a, &own_a, err);
+    if (!rc && !ha)
+        ha = own_a;
+    if (!rc && !hb && !(rc = mm_hierarchy_build(sph_b, &own_b, err)))
+        hb = own_b;
+    *t_hierarchy = now() - t0;
+    if (!rc && lod >= 0 && (size_t)lod >= ha->nlevels)
+        rc = mm_err_set(err, MM_EINVAL, "start level %d: A's hierarchy has levels 0 to %zu", lod,
+                        ha->nlevels - 1);
+    if (!rc) {
+        size_t start = lod >= 0 ? (size_t)lod : mm_geomorph_start_level(ha, 64);
+        mm_geomorph_input gi = {ha, hb, r->n, r->pairs, in->xf,
+                                {in->pivot[0], in->pivot[1], in->pivot[2]}, start, mr->frames,
+                                mr->xyz};
+        rc = mm_geomorph_run(&gi, g, err);
+    }
+    if (!rc) {
+        free(mr->xyz);
+        free(mr->r);
+        mr->xyz = (*g)->xyz;
+        mr->r = (*g)->r;
+        (*g)->xyz = (*g)->r = NULL;
+    }
+    mm_hierarchy_free(own_a);
+    mm_hierarchy_free(own_b);
+    return rc;
+}

@@ -1,0 +1,99 @@
+/* core/tracking.h — the tracking pipeline: frames' spheres analysed in
+ * parallel (core/track.h stage 1), their lining atoms kept, the voids linked
+ * into tracks (stage 2), all in one result object.
+ *
+ * Front ends (the CLI's `track` and `morph --track`, a binding) call
+ * mm_tracking_spheres, or formats/source_track.h's mm_source_track for any
+ * multi-frame input, and write the result with formats/report.h.
+ *
+ * Determinism: frames are analysed on all cores (OMP_NUM_THREADS when set)
+ * but the result, and the error when frames fail, do not depend on the
+ * number of threads: when several frames fail, the error reported is the
+ * lowest frame's, prefixed with that frame's label.
+ *
+ * Indices: frames, voids and tracks are 0-based here; the reports number
+ * them from 1.
+ */
+#ifndef MM_CORE_TRACKING_H
+#define MM_CORE_TRACKING_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "core/err.h"
+#include "core/mol.h"
+#include "core/morph.h"
+#include "core/particles.h"
+#include "core/select.h"
+#include "core/spheres.h"
+#include "core/track.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One analysed frame: its summary, a label for reports, and per void copies
+ * of its lining atoms (so the frame's molecule can be dropped).  Owns all. */
+typedef struct mm_tracking_frame {
+    mm_frame_topo *topo;
+    char label[256];
+    mm_atom **lining;      /* lining[v]: topo->voids[v].n_lining atoms, in lining order */
+} mm_tracking_frame;
+
+/* A tracking result: owns its frames, its tracks and its source name. */
+typedef struct mm_tracking_result {
+    char *source;          /* the name reports give the input */
+    double probe;          /* Å added to every radius */
+    double overlap;        /* the mm_track_opts.overlap used */
+    size_t nframes;
+    mm_tracking_frame *frames;
+    mm_tracks *tracks;
+} mm_tracking_result;
+
+/* One identity key (mm_track_atom_key) per selected atom into *out (caller
+ * frees). */
+int mm_tracking_keys(const mm_mol *m, const mm_selection *sel, uint64_t **out, mm_err *err);
+
+/* Analyses frame i (spheres sph[i], identity keys keys[i], which may be
+ * NULL) into out[i].topo for i < n, in parallel.  When frames fail, the
+ * lowest failing frame's error is returned, prefixed with its label
+ * (labels[i], or "frame i+1" when labels is NULL); out[] then holds what
+ * did succeed (free it with mm_tracking_frame_free). */
+int mm_tracking_analyze(mm_spheres *const *sph, const uint64_t *const *keys,
+                        const char *const *labels, size_t n, mm_tracking_frame *out,
+                        mm_err *err);
+
+/* Labels f and copies the lining atoms of every void of f->topo from
+ * (m, sel): lining sphere i is selected atom i. */
+int mm_tracking_frame_keep(mm_tracking_frame *f, const mm_mol *m, const mm_selection *sel,
+                           const char *label, mm_err *err);
+
+/* Frees what f owns and zeroes it; accepts NULL. */
+void mm_tracking_frame_free(mm_tracking_frame *f);
+
+/* Links nf analysed and kept frames into a result that takes them over
+ * (the frames array itself must come from malloc; it is freed with the
+ * result, also on failure). */
+int mm_tracking_link(mm_tracking_frame *frames, size_t nf, const char *source, double probe,
+                     const mm_track_opts *to, mm_tracking_result **out, mm_err *err);
+
+/* Tracks nf frames of spheres sharing one atom list (m, sel; keys: one per
+ * sphere, may be NULL), frames labelled "frame 1", "frame 2", ... */
+int mm_tracking_spheres(mm_spheres *const *sph, size_t nf, const uint64_t *keys,
+                        const mm_mol *m, const mm_selection *sel, const char *source,
+                        double probe, const mm_track_opts *to, mm_tracking_result **out,
+                        mm_err *err);
+
+/* Voids along a morph: every frame of r as spheres (r->r's radii when set,
+ * else p->ra), identified by p's atom records (hierarchy spheres "S"/"SPH"
+ * by particle index).  Source name "morph". */
+int mm_tracking_particles(const mm_particles *p, const mm_morph_result *r, double probe,
+                          const mm_track_opts *to, mm_tracking_result **out, mm_err *err);
+
+void mm_tracking_result_free(mm_tracking_result *r);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,353 @@
+#include "formats/report.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "formats/pdb.h"
+
+void mm_report_lining_residues(const mm_atom *lining, const mm_void_summary *v, char *buf,
+                               size_t size)
+{
+    const mm_atom *prev = NULL;
+    size_t used = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < v->n_lining && used + 1 < size; i++) {
+        const mm_atom *a = &lining[i];
+        if (prev && !strcmp(prev->chain, a->chain) && prev->resseq == a->resseq
+            && prev->icode == a->icode)
+            continue;
+        int n = snprintf(buf + used, size - used, "%s%s %d%s%s", used ? ", " : "", a->resname,
+                         a->resseq, a->chain[0] ? ":" : "", a->chain);
+        used += n > 0 ? (size_t)n : 0;
+        prev = a;
+    }
+}
+
+json_t *mm_report_void_json(const mm_atom *lining, const mm_void_summary *v, int id, long track)
+{
+    json_t *atoms = json_array(), *res = json_array();
+    const mm_atom *prev = NULL;
+    for (size_t i = 0; i < v->n_lining; i++) {
+        const mm_atom *a = &lining[i];
+        json_array_append_new(atoms, json_pack("{s:s,s:s,s:i,s:s,s:i}", "chain", a->chain,
+                                               "resname", a->resname, "resseq", a->resseq,
+                                               "name", a->name, "serial", a->serial));
+        if (!prev || strcmp(prev->chain, a->chain) || prev->resseq != a->resseq
+            || prev->icode != a->icode) {
+            char r[32];
+            snprintf(r, sizeof r, "%s %d%s%s", a->resname, a->resseq, a->chain[0] ? ":" : "",
+                     a->chain);
+            json_array_append_new(res, json_string(r));
+        }
+        prev = a;
+    }
+    json_t *o = json_pack("{s:i}", "id", id);
+    if (track >= 0)
+        json_object_set_new(o, "track", json_integer(track));
+    json_object_set_new(o, "volume", json_real(v->volume));
+    json_object_set_new(o, "area", json_real(v->area));
+    json_object_set_new(o, "clearance", json_real(v->clearance));
+    json_object_set_new(o, "center", json_pack("[f,f,f]", v->centre[0], v->centre[1], v->centre[2]));
+    json_object_set_new(o, "atoms", atoms);
+    json_object_set_new(o, "lining_residues", res);
+    return o;
+}
+
+void mm_report_void_atom(mm_atom *a, int id, const double *centre, double radius, double occ)
+{
+    memset(a, 0, sizeof *a);
+    a->serial = 0;
+    snprintf(a->name, sizeof a->name, "VOI");
+    snprintf(a->name_raw, sizeof a->name_raw, " VOI");
+    snprintf(a->resname, sizeof a->resname, "VOI");
+    snprintf(a->chain, sizeof a->chain, "V");
+    snprintf(a->element, sizeof a->element, "X");
+    a->altloc = a->icode = ' ';
+    a->hetatm = 1;
+    a->resseq = id;
+    memcpy(a->xyz, centre, sizeof a->xyz);
+    a->occupancy = occ;
+    a->bfactor = radius;
+}
+
+int mm_report_dump(json_t *o, FILE *f)
+{
+    return json_dumpf(o, f, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(8)) == 0
+        && fputc('\n', f) != EOF ? 0 : -1;
+}
+
+static int same_residue(const mm_atom *a, const mm_atom *b)
+{
+    return !strcmp(a->chain, b->chain) && a->resseq == b->resseq && a->icode == b->icode;
+}
+
+static int by_residue(const void *pa, const void *pb)
+{
+    const mm_atom *a = *(const mm_atom *const *)pa, *b = *(const mm_atom *const *)pb;
+    int c = strcmp(a->chain, b->chain);
+    if (!c)
+        c = (a->resseq > b->resseq) - (a->resseq < b->resseq);
+    if (!c)
+        c = (a->icode > b->icode) - (a->icode < b->icode);
+    return c;
+}
+
+/* The residues that line track t in any frame, ordered by chain and number. */
+static json_t *track_residues(const mm_tracking_result *r, size_t t)
+{
+    size_t n = 0, cap = 64;
+    const mm_atom **all = malloc(cap * sizeof *all);
+    for (size_t f = 0; all && f < r->nframes; f++)
+        for (size_t v = 0; v < r->frames[f].topo->n_voids; v++) {
+            const mm_void_summary *s = &r->frames[f].topo->voids[v];
+            if (s->track != t)
+                continue;
+            for (size_t i = 0; i < s->n_lining; i++) {
+                if (n == cap) {
+                    const mm_atom **na = realloc(all, 2 * cap * sizeof *na);
+                    if (!na)
+                        break;
+                    all = na;
+                    cap *= 2;
+                }
+                all[n++] = &r->frames[f].lining[v][i];
+            }
+        }
+    json_t *res = json_array();
+    if (!all)
+        return res;
+    qsort(all, n, sizeof *all, by_residue);
+    for (size_t i = 0; i < n; i++) {
+        if (i && same_residue(all[i - 1], all[i]))
+            continue;
+        char s[32];
+        snprintf(s, sizeof s, "%s %d%s%s", all[i]->resname, all[i]->resseq,
+                 all[i]->chain[0] ? ":" : "", all[i]->chain);
+        json_array_append_new(res, json_string(s));
+    }
+    free(all);
+    return res;
+}
+
+static json_t *events_json(const mm_track *t)
+{
+    json_t *ev = json_array();
+    for (size_t e = 0; e < t->n_events; e++) {
+        const mm_track_event *x = &t->events[e];
+        json_t *o = json_pack("{s:i,s:s}", "frame", (int)x->frame + 1, "type",
+                              mm_track_event_name(x->type));
+        if (x->other != (size_t)-1)
+            json_object_set_new(o, "other", json_integer((json_int_t)x->other + 1));
+        json_array_append_new(ev, o);
+    }
+    return ev;
+}
+
+json_t *mm_report_tracking_json(const mm_tracking_result *r)
+{
+    json_t *frames = json_array(), *tracks = json_array();
+    for (size_t k = 0; k < r->nframes; k++) {
+        const mm_frame_topo *t = r->frames[k].topo;
+        json_t *voids = json_array();
+        for (size_t v = 0; v < t->n_voids; v++)
+            json_array_append_new(voids, mm_report_void_json(r->frames[k].lining[v], &t->voids[v],
+                                                             (int)v + 1, (long)t->voids[v].track + 1));
+        json_array_append_new(frames, json_pack("{s:i,s:s,s:[i,i,i],s:o}", "frame", (int)k + 1,
+                                                "label", r->frames[k].label, "betti", (int)t->betti[0],
+                                                (int)t->betti[1], (int)t->betti[2], "voids", voids));
+    }
+    for (size_t i = 0; i < r->tracks->n; i++) {
+        const mm_track *t = &r->tracks->tracks[i];
+        json_array_append_new(tracks, json_pack("{s:i,s:i,s:i,s:i,s:f,s:o,s:o}", "id", (int)i + 1,
+            "first", (int)t->first + 1, "last", (int)t->last + 1, "frames_present",
+            (int)t->n_present, "max_volume", t->max_volume, "events", events_json(t),
+            "lining_residues", track_residues(r, i)));
+    }
+    json_t *o = json_pack("{s:s,s:f,s:f,s:i,s:o,s:o}", "source", r->source, "probe", r->probe,
+                          "overlap", r->overlap, "frames_count", (int)r->nframes, "frames", frames,
+                          "tracks", tracks);
+    return o;
+}
+
+int mm_report_tracking_write_json(const mm_tracking_result *r, FILE *f)
+{
+    json_t *o = mm_report_tracking_json(r);
+    int rc = o ? mm_report_dump(o, f) : -1;
+    json_decref(o);
+    return rc;
+}
+
+int mm_report_tracking_write_csv(const mm_tracking_result *r, FILE *f)
+{
+    char res[8192];
+    fprintf(f, "frame,label,beta0,beta1,beta2,void,track,volume,area,clearance,x,y,z,atoms,"
+               "lining_residues\n");
+    for (size_t k = 0; k < r->nframes; k++) {
+        const mm_frame_topo *t = r->frames[k].topo;
+        for (size_t v = 0; v < t->n_voids; v++) {
+            const mm_void_summary *s = &t->voids[v];
+            mm_report_lining_residues(r->frames[k].lining[v], s, res, sizeof res);
+            for (char *c = res; *c; c++)
+                if (*c == ',')
+                    *c = ';';
+            fprintf(f, "%zu,\"%s\",%ld,%ld,%ld,%zu,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%zu,\"%s\"\n",
+                    k + 1, r->frames[k].label, t->betti[0], t->betti[1], t->betti[2], v + 1,
+                    s->track + 1, s->volume, s->area, s->clearance, s->centre[0], s->centre[1],
+                    s->centre[2], s->n_lining, res);
+        }
+    }
+    return ferror(f) ? -1 : 0;
+}
+
+int mm_report_tracking_write_text(const mm_tracking_result *r, FILE *f)
+{
+    long bmin[3] = {0, 0, 0}, bmax[3] = {0, 0, 0};
+    for (size_t k = 0; k < r->nframes; k++)
+        for (int b = 0; b < 3; b++) {
+            long x = r->frames[k].topo->betti[b];
+            bmin[b] = k == 0 || x < bmin[b] ? x : bmin[b];
+            bmax[b] = k == 0 || x > bmax[b] ? x : bmax[b];
+        }
+    fprintf(f, "%s: %zu frames, probe %.2f Å, %zu void tracks\n", r->source, r->nframes,
+            r->probe, r->tracks->n);
+    fprintf(f, "beta0 %ld-%ld, beta1 %ld-%ld, beta2 %ld-%ld over the frames\n", bmin[0], bmax[0],
+            bmin[1], bmax[1], bmin[2], bmax[2]);
+    for (size_t i = 0; i < r->tracks->n; i++) {
+        const mm_track *t = &r->tracks->tracks[i];
+        json_t *res = track_residues(r, i);
+        fprintf(f, "void %zu: frames %zu-%zu (present in %zu), max volume %.2f Å³, lined by ", i + 1,
+                t->first + 1, t->last + 1, t->n_present, t->max_volume);
+        size_t j;
+        json_t *x;
+        json_array_foreach(res, j, x)
+        {
+            if (j == 8) {
+                fprintf(f, ", … (%zu residues)", json_array_size(res));
+                break;
+            }
+            fprintf(f, "%s%s", j ? ", " : "", json_string_value(x));
+        }
+        json_decref(res);
+        for (size_t e = 0; e < t->n_events; e++) {
+            const mm_track_event *x2 = &t->events[e];
+            if (x2->type == MM_EVENT_APPEARS && x2->frame == 0)
+                continue;
+            fprintf(f, "; %s", mm_track_event_name(x2->type));
+            if (x2->other != (size_t)-1)
+                fprintf(f, " %s void %zu", x2->type == MM_EVENT_SPLITS ? "into" :
+                        x2->type == MM_EVENT_MERGES ? "into" : "from", x2->other + 1);
+            fprintf(f, " at frame %zu", x2->frame + 1);
+        }
+        fprintf(f, "\n");
+    }
+    return ferror(f) ? -1 : 0;
+}
+
+int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *err)
+{
+    size_t nt = r->tracks->n;
+    mm_atom *atoms = calloc(nt ? nt : 1, sizeof *atoms);
+    double *best = malloc((nt ? nt : 1) * sizeof *best);
+    if (!atoms || !best) {
+        free(atoms);
+        free(best);
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    double zero[3] = {0, 0, 0};
+    for (size_t i = 0; i < nt; i++)
+        mm_report_void_atom(&atoms[i], (int)i + 1, zero, 0, 0);
+    int rc = MM_OK;
+    for (size_t k = 0; k < r->nframes && !rc; k++) {
+        const mm_frame_topo *t = r->frames[k].topo;
+        for (size_t i = 0; i < nt; i++) {
+            atoms[i].occupancy = 0;
+            best[i] = -1;
+        }
+        for (size_t v = 0; v < t->n_voids; v++) {
+            const mm_void_summary *s = &t->voids[v];
+            if (s->volume <= best[s->track])
+                continue;
+            best[s->track] = s->volume;
+            memcpy(atoms[s->track].xyz, s->centre, sizeof s->centre);
+            atoms[s->track].bfactor = cbrt(3 * s->volume / (4 * M_PI));
+            atoms[s->track].occupancy = 1;
+        }
+        fprintf(f, "MODEL     %4zu\n", k + 1);
+        rc = mm_pdb_write_records(f, atoms, nt, NULL, err);
+        fprintf(f, "ENDMDL\n");
+    }
+    fprintf(f, "END\n");
+    free(atoms);
+    free(best);
+    return rc;
+}
+
+static json_t *matrix_json(const double *R)
+{
+    return json_pack("[[f,f,f],[f,f,f],[f,f,f]]", R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7],
+                     R[8]);
+}
+
+static json_t *match_json(const mm_match_result *r)
+{
+    json_t *m = json_pack("{s:s,s:s,s:I}", "mode", mm_match_mode_name(r->mode), "why", r->why,
+                          "symmetric_swaps", (json_int_t)r->symmetric_swaps);
+    if (r->mode == MM_MATCH_SEQUENCE)
+        json_object_set_new(m, "sequence", json_pack("{s:i,s:f,s:f}", "residues_aligned",
+                            (int)r->residues_aligned, "coverage", r->seq_coverage, "identity",
+                            r->seq_identity));
+    if (r->mode == MM_MATCH_SHAPE)
+        json_object_set_new(m, "overlap", json_real(r->overlap));
+    return m;
+}
+
+/* "progressive": the start level, A's spheres there, and every frame's
+ * level index in frame order. */
+static json_t *progressive_json(const mm_geomorph_result *g)
+{
+    json_t *levels = json_array();
+    for (size_t f = 0; f < g->frames; f++)
+        json_array_append_new(levels, json_integer((json_int_t)g->level[f]));
+    return json_pack("{s:i,s:i,s:o}", "start_level", (int)g->start_level, "start_spheres",
+                     (int)g->start_spheres, "levels", levels);
+}
+
+json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
+                        const mm_morph_result *m, const mm_particles *p,
+                        const mm_geomorph_result *g, const mm_morph_times *t)
+{
+    json_t *pairs = json_array();
+    for (size_t k = 0; k < r->n; k++)
+        json_array_append_new(pairs, json_pack("[i,i]", (int)r->pairs[k].a, (int)r->pairs[k].b));
+    json_t *o = json_pack("{s:s,s:s,s:o}", "a", a, "b", b, "match", match_json(r));
+    json_object_set_new(o, "transform", json_pack("{s:o,s:[f,f,f],s:f}", "rotation",
+                        matrix_json(r->xf.R), "translation", r->xf.t[0], r->xf.t[1], r->xf.t[2],
+                        "scale", r->xf.scale));
+    json_object_set_new(o, "rmsd_before", json_real(r->rmsd_before));
+    json_object_set_new(o, "rmsd_after", json_real(r->rmsd_after));
+    json_object_set_new(o, "rmsd_rigid", json_real(r->rmsd_rigid));
+    json_object_set_new(o, "rigid_atoms", json_integer((json_int_t)r->n_rigid));
+    json_object_set_new(o, "one_to_one", json_integer((json_int_t)r->n_one_to_one));
+    json_object_set_new(o, "one_to_many", json_integer((json_int_t)r->n_one_to_many));
+    json_object_set_new(o, "unmatched", json_pack("[i,i]", (int)r->unmatched_a, (int)r->unmatched_b));
+    if (r->have_names) {
+        json_object_set_new(o, "name_agreement", json_real(r->name_agreement));
+        json_object_set_new(o, "same_residue", json_real(r->same_residue));
+    }
+    json_object_set_new(o, "frames", json_integer((json_int_t)m->frames));
+    json_object_set_new(o, "particles", json_integer((json_int_t)p->n));
+    json_object_set_new(o, "bonds", json_integer((json_int_t)p->nbonds));
+    json_object_set_new(o, "max_bond_deviation", json_real(m->max_bond_dev));
+    json_object_set_new(o, "max_ca_deviation", json_real(m->max_ca_dev));
+    json_object_set_new(o, "linear_max_bond_deviation", json_real(m->linear_max_bond_dev));
+    if (g)
+        json_object_set_new(o, "progressive", progressive_json(g));
+    if (t)
+        json_object_set_new(o, "timing", json_pack("{s:f,s:f,s:f,s:f,s:f,s:f,s:f}", "hierarchy",
+                            r->t_hierarchy + t->hierarchy, "signatures", r->t_signatures,
+                            "alignment", r->t_alignment, "matching", r->t_matching, "frames",
+                            t->frames, "writing", t->writing, "total", t->total));
+    json_object_set_new(o, "pairs", pairs);
+    return o;
+}

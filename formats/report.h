@@ -1,0 +1,85 @@
+/* formats/report.h — the reports every front end writes: JSON for a void,
+ * the lining residues as text, the void pseudo-atoms written after the
+ * protein in a PDB file, the tracking report (JSON, CSV, text, PDB) of an
+ * mm_tracking_result and the JSON report of a morph.
+ *
+ * Numbering: reports number frames, voids and tracks from 1 (the library
+ * from 0).  Units: Å, Å², Å³.  Ownership: a returned json_t is the caller's
+ * (json_decref); writers write to a caller-owned FILE* and never close it.
+ */
+#ifndef MM_FORMATS_REPORT_H
+#define MM_FORMATS_REPORT_H
+
+#include <jansson.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "core/err.h"
+#include "core/geomorph.h"
+#include "core/match.h"
+#include "core/mol.h"
+#include "core/morph.h"
+#include "core/particles.h"
+#include "core/track.h"
+#include "core/tracking.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* {"id", ["track",] "volume", "area", "clearance", "center", "atoms",
+ * "lining_residues"}; lining holds v->n_lining atoms in lining order;
+ * track < 0 leaves it out. */
+json_t *mm_report_void_json(const mm_atom *lining, const mm_void_summary *v, int id, long track);
+
+/* "ILE 52, VAL 54, ..." for the residues of lining (v->n_lining atoms in
+ * lining order), into buf. */
+void mm_report_lining_residues(const mm_atom *lining, const mm_void_summary *v, char *buf,
+                               size_t size);
+
+/* A void pseudo-atom: HETATM, residue VOI, chain V, residue number id,
+ * radius in the B-factor column, occupancy occ. */
+void mm_report_void_atom(mm_atom *a, int id, const double *centre, double radius, double occ);
+
+/* Dumps o as indented JSON (keys in insertion order) to f; 0 or -1 on a
+ * write error. */
+int mm_report_dump(json_t *o, FILE *f);
+
+/* The tracking report as JSON: {"source", "probe", "overlap",
+ * "frames_count", "frames": [{"frame", "label", "betti", "voids"}],
+ * "tracks": [{"id", "first", "last", "frames_present", "max_volume",
+ * "events", "lining_residues"}]}; NULL when out of memory. */
+json_t *mm_report_tracking_json(const mm_tracking_result *r);
+
+/* The tracking report written to f: JSON (as above, indented), CSV (one
+ * row per void per frame) or a text summary (one line per track).  0, or
+ * -1 on a write error or when out of memory. */
+int mm_report_tracking_write_json(const mm_tracking_result *r, FILE *f);
+int mm_report_tracking_write_csv(const mm_tracking_result *r, FILE *f);
+int mm_report_tracking_write_text(const mm_tracking_result *r, FILE *f);
+
+/* One MODEL per frame with one pseudo-atom per track: where the track's
+ * void is in that frame (the largest, if it has several; radius of equal
+ * volume in the B-factor), or parked where it was last seen with occupancy
+ * 0.  MM_OK, MM_ENOMEM, MM_EIO. */
+int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *err);
+
+/* Seconds per stage of a morph beyond the match's own: hierarchies built
+ * for the progressive morph (added to the match's), frames, writing, total. */
+typedef struct mm_morph_times {
+    double hierarchy, frames, writing, total;
+} mm_morph_times;
+
+/* The morph report of inputs named a and b: match, transform, RMSDs,
+ * counts, deviations, "progressive" when g is given (the geomorph's
+ * levels), "timing" when t is given, and the pairs (0-based sphere
+ * indices).  NULL when out of memory. */
+json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
+                        const mm_morph_result *m, const mm_particles *p,
+                        const mm_geomorph_result *g, const mm_morph_times *t);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

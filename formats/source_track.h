@@ -1,0 +1,39 @@
+/* formats/source_track.h — the tracking pipeline on any multi-frame input:
+ * frames of an mm_source loaded (one thread), selected by a policy, turned
+ * into spheres and analysed in parallel chunks, their tracks linked into an
+ * mm_tracking_result (core/tracking.h).  Deterministic: the result does not
+ * depend on the thread count, and when frames fail the error is the lowest
+ * frame's (loading or analysis), prefixed with its label where the analysis
+ * failed. */
+#ifndef MM_FORMATS_SOURCE_TRACK_H
+#define MM_FORMATS_SOURCE_TRACK_H
+
+#include <stddef.h>
+
+#include "core/err.h"
+#include "core/select.h"
+#include "core/track.h"
+#include "core/tracking.h"
+#include "formats/source.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Called after each chunk with the frames done so far and the total. */
+typedef void (*mm_source_progress_fn)(size_t done, size_t total, void *ctx);
+
+/* Tracks every frame of src.  policy: the selection of every frame (its
+ * model is replaced by each frame's); source: the name the report gives
+ * the input; progress may be NULL.  *out (caller frees with
+ * mm_tracking_result_free) is set only on success.  Errors: those of the
+ * source, the selection, the analysis, MM_ENOMEM. */
+int mm_source_track(mm_source *src, const char *source, const mm_policy *policy,
+                    const mm_track_opts *to, mm_source_progress_fn progress, void *ctx,
+                    mm_tracking_result **out, mm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
