@@ -49,6 +49,20 @@ void mm_tracking_frame_free(mm_tracking_frame *f)
     memset(f, 0, sizeof *f);
 }
 
+int mm_tracking_frame_analyze(const mm_spheres *sph, const mm_mol *m, const mm_selection *sel,
+                              const char *label, mm_tracking_frame *out, mm_err *err)
+{
+    uint64_t *keys = NULL;
+    memset(out, 0, sizeof *out);
+    int rc = mm_tracking_keys(m, sel, &keys, err);
+    if (!rc)
+        rc = mm_track_analyze(sph, keys, &out->topo, err);
+    if (!rc)
+        rc = mm_tracking_frame_keep(out, m, sel, label, err);
+    free(keys);
+    return rc;
+}
+
 static int thread_count(void)
 {
 #ifdef _OPENMP

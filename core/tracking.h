@@ -68,6 +68,12 @@ int mm_tracking_analyze(mm_spheres *const *sph, const uint64_t *const *keys,
 int mm_tracking_frame_keep(mm_tracking_frame *f, const mm_mol *m, const mm_selection *sel,
                            const char *label, mm_err *err);
 
+/* The voids of one structure: identity keys, analysis and lining atoms of
+ * the spheres sph of (m, sel) into *out (labelled label; zeroed first).  On
+ * failure *out holds nothing to free beyond mm_tracking_frame_free. */
+int mm_tracking_frame_analyze(const mm_spheres *sph, const mm_mol *m, const mm_selection *sel,
+                              const char *label, mm_tracking_frame *out, mm_err *err);
+
 /* Frees what f owns and zeroes it; accepts NULL. */
 void mm_tracking_frame_free(mm_tracking_frame *f);
 

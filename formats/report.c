@@ -77,6 +77,64 @@ int mm_report_dump(json_t *o, FILE *f)
         && fputc('\n', f) != EOF ? 0 : -1;
 }
 
+static double equal_volume_radius(double v)
+{
+    return cbrt(3.0 * v / (4.0 * M_PI));
+}
+
+int mm_report_voids_write_text(FILE *f, const char *path, const mm_tracking_frame *tf,
+                                double probe)
+{
+    char res[4096];
+    const mm_frame_topo *t = tf->topo;
+    fprintf(f, "%s: %zu spheres, probe %.2f Å\n", path, t->n_spheres, probe);
+    fprintf(f, "betti: b0 %ld (components), b1 %ld (tunnels), b2 %ld (voids)\n", t->betti[0],
+            t->betti[1], t->betti[2]);
+    if (t->n_voids)
+        fprintf(f, "void  volume Å³  area Å²  clearance Å  centre                      lining residues\n");
+    for (size_t v = 0; v < t->n_voids; v++) {
+        const mm_void_summary *s = &t->voids[v];
+        mm_report_lining_residues(tf->lining[v], s, res, sizeof res);
+        fprintf(f, "%4zu  %9.2f  %7.2f  %11.2f  (%7.2f, %7.2f, %7.2f)  %s\n", v + 1, s->volume,
+                s->area, s->clearance, s->centre[0], s->centre[1], s->centre[2], res);
+    }
+    return ferror(f) ? -1 : 0;
+}
+
+json_t *mm_report_voids_json(const char *path, const mm_tracking_frame *tf, double probe)
+{
+    const mm_frame_topo *t = tf->topo;
+    json_t *voids = json_array();
+    for (size_t v = 0; v < t->n_voids; v++)
+        json_array_append_new(voids, mm_report_void_json(tf->lining[v], &t->voids[v], (int)v + 1,
+                                                         -1));
+    return json_pack("{s:s,s:i,s:f,s:[i,i,i],s:o}", "file", path, "atoms", (int)t->n_spheres,
+                     "probe", probe, "betti", (int)t->betti[0], (int)t->betti[1],
+                     (int)t->betti[2], "voids", voids);
+}
+
+int mm_report_voids_write_pdb(FILE *f, const mm_mol *m, const mm_selection *sel,
+                              const mm_frame_topo *t, mm_err *err)
+{
+    size_t n = sel->n + t->n_voids;
+    mm_atom *atoms = malloc((n ? n : 1) * sizeof *atoms);
+    if (!atoms)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    int top = 0;
+    for (size_t i = 0; i < sel->n; i++) {
+        atoms[i] = m->atoms[sel->atom[i]];
+        top = atoms[i].serial > top ? atoms[i].serial : top;
+    }
+    for (size_t v = 0; v < t->n_voids; v++) {
+        mm_report_void_atom(&atoms[sel->n + v], (int)v + 1, t->voids[v].centre,
+                            equal_volume_radius(t->voids[v].volume), 1.0);
+        atoms[sel->n + v].serial = top + (int)v + 1;
+    }
+    int rc = mm_pdb_write(f, atoms, n, NULL, 1, 0, err);
+    free(atoms);
+    return rc;
+}
+
 static int same_residue(const mm_atom *a, const mm_atom *b)
 {
     return !strcmp(a->chain, b->chain) && a->resseq == b->resseq && a->icode == b->icode;

@@ -20,6 +20,7 @@
 #include "core/mol.h"
 #include "core/morph.h"
 #include "core/particles.h"
+#include "core/select.h"
 #include "core/track.h"
 #include "core/tracking.h"
 
@@ -44,6 +45,22 @@ void mm_report_void_atom(mm_atom *a, int id, const double *centre, double radius
 /* Dumps o as indented JSON (keys in insertion order) to f; 0 or -1 on a
  * write error. */
 int mm_report_dump(json_t *o, FILE *f);
+
+/* The voids of one structure (tf from mm_tracking_frame_analyze; path names
+ * it): {"file", "atoms", "probe", "betti", "voids": [void JSON]}; NULL when
+ * out of memory. */
+json_t *mm_report_voids_json(const char *path, const mm_tracking_frame *tf, double probe);
+
+/* The same as a table (Betti numbers, one line per void); 0 or -1 on a
+ * write error. */
+int mm_report_voids_write_text(FILE *f, const char *path, const mm_tracking_frame *tf,
+                               double probe);
+
+/* The selected atoms of m, then one pseudo-atom per void of t (see
+ * mm_report_void_atom; radius of equal volume, serials after the atoms').
+ * MM_OK, MM_ENOMEM, or the PDB writer's error. */
+int mm_report_voids_write_pdb(FILE *f, const mm_mol *m, const mm_selection *sel,
+                              const mm_frame_topo *t, mm_err *err);
 
 /* The tracking report as JSON: {"source", "probe", "overlap",
  * "frames_count", "frames": [{"frame", "label", "betti", "voids"}],

@@ -1,16 +1,12 @@
 /* molmorph voids: the topology of the union of atom spheres (β0, β1, β2)
  * and every enclosed void, as a table, as JSON, and as PDB pseudo-atoms. */
-#include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
-#include "core/voids.h"
-#include "formats/pdb.h"
-#include "molmorph/cli.h"
-#include "molmorph/commands.h"
 #include "core/tracking.h"
 #include "formats/report.h"
+#include "molmorph/cli.h"
+#include "molmorph/commands.h"
 
 void mm_help_voids(FILE *out)
 {
@@ -31,65 +27,18 @@ void mm_help_voids(FILE *out)
             "\nexample:\n  molmorph voids 1ATP.pdb --probe 1.4 --json -o voids.json\n");
 }
 
-static double equal_volume_radius(double v)
-{
-    return cbrt(3.0 * v / (4.0 * M_PI));
-}
-
-static void print_table(FILE *f, const char *path, const mm_tracking_frame *tf, double probe)
-{
-    char res[4096];
-    const mm_frame_topo *t = tf->topo;
-    fprintf(f, "%s: %zu spheres, probe %.2f Å\n", path, t->n_spheres, probe);
-    fprintf(f, "betti: b0 %ld (components), b1 %ld (tunnels), b2 %ld (voids)\n", t->betti[0],
-            t->betti[1], t->betti[2]);
-    if (t->n_voids)
-        fprintf(f, "void  volume Å³  area Å²  clearance Å  centre                      lining residues\n");
-    for (size_t v = 0; v < t->n_voids; v++) {
-        const mm_void_summary *s = &t->voids[v];
-        mm_report_lining_residues(tf->lining[v], s, res, sizeof res);
-        fprintf(f, "%4zu  %9.2f  %7.2f  %11.2f  (%7.2f, %7.2f, %7.2f)  %s\n", v + 1, s->volume,
-                s->area, s->clearance, s->centre[0], s->centre[1], s->centre[2], res);
-    }
-}
-
-static json_t *voids_json(const char *path, const mm_tracking_frame *tf, double probe)
-{
-    const mm_frame_topo *t = tf->topo;
-    json_t *voids = json_array();
-    for (size_t v = 0; v < t->n_voids; v++)
-        json_array_append_new(voids, mm_report_void_json(tf->lining[v], &t->voids[v], (int)v + 1, -1));
-    return json_pack("{s:s,s:i,s:f,s:[i,i,i],s:o}", "file", path, "atoms", (int)t->n_spheres,
-                     "probe", probe, "betti", (int)t->betti[0], (int)t->betti[1],
-                     (int)t->betti[2], "voids", voids);
-}
-
+/* The atoms plus the void pseudo-atoms, to path. */
 static int write_pdb(const char *path, const mm_mol *m, const mm_selection *sel,
                      const mm_frame_topo *t, mm_err *err)
 {
-    size_t n = sel->n + t->n_voids;
-    mm_atom *atoms = malloc(n * sizeof *atoms);
     mm_out out;
-    if (!atoms)
-        return mm_err_set(err, MM_ENOMEM, "out of memory");
-    int top = 0;
-    for (size_t i = 0; i < sel->n; i++) {
-        atoms[i] = m->atoms[sel->atom[i]];
-        top = atoms[i].serial > top ? atoms[i].serial : top;
-    }
-    for (size_t v = 0; v < t->n_voids; v++) {
-        mm_report_void_atom(&atoms[sel->n + v], (int)v + 1, t->voids[v].centre,
-                            equal_volume_radius(t->voids[v].volume), 1.0);
-        atoms[sel->n + v].serial = top + (int)v + 1;
-    }
     int rc = mm_out_open(path, &out, err);
     if (!rc) {
-        rc = mm_pdb_write(out.f, atoms, n, NULL, 1, 0, err);
+        rc = mm_report_voids_write_pdb(out.f, m, sel, t, err);
         rc = rc ? rc : mm_out_commit(&out, err);
         if (rc)
             mm_out_abort(&out);
     }
-    free(atoms);
     return rc;
 }
 
@@ -126,31 +75,26 @@ int mm_cmd_voids(int argc, char **argv)
     mm_out out = {NULL, NULL, NULL};
     if ((r = mm_cli_load("voids", argv[optind], &in, &mol, &sel, &sph)))
         return r;
-    uint64_t *keys = NULL;
     memset(&tf, 0, sizeof tf);
-    int rc = mm_tracking_keys(mol, sel, &keys, &err);
-    if (!rc)
-        rc = mm_track_analyze(sph, keys, &tf.topo, &err);
-    if (!rc)
-        rc = mm_tracking_frame_keep(&tf, mol, sel, argv[optind], &err);
+    int rc = mm_tracking_frame_analyze(sph, mol, sel, argv[optind], &tf, &err);
     if (!rc && pdbpath)
         rc = write_pdb(pdbpath, mol, sel, tf.topo, &err);
     if (!rc)
         rc = mm_out_open(outpath, &out, &err);
     if (!rc) {
         if (as_json) {
-            json_t *o = voids_json(argv[optind], &tf, in.policy.probe);
-            if (mm_report_dump(o, out.f))
+            json_t *o = mm_report_voids_json(argv[optind], &tf, in.policy.probe);
+            if (!o || mm_report_dump(o, out.f))
                 rc = mm_err_set(&err, MM_EIO, "%s: write error", outpath ? outpath : "-");
             json_decref(o);
         } else {
-            print_table(out.f, argv[optind], &tf, in.policy.probe);
+            if (mm_report_voids_write_text(out.f, argv[optind], &tf, in.policy.probe))
+                rc = mm_err_set(&err, MM_EIO, "%s: write error", outpath ? outpath : "-");
         }
         rc = rc ? rc : mm_out_commit(&out, &err);
         if (rc)
             mm_out_abort(&out);
     }
-    free(keys);
     mm_tracking_frame_free(&tf);
     mm_spheres_free(sph);
     mm_selection_free(sel);
