@@ -166,10 +166,59 @@ static void test_proteins(void)
     }
 }
 
+static int polyala_side(int n, mm_mol **m, mm_selection **sel, mm_spheres **sph)
+{
+    mm_err err;
+    mm_policy p;
+    mm_policy_default(&p);
+    if (mm_build_polyala(n, -57, -47, m, &err) || mm_select(*m, &p, sel, &err))
+        return -1;
+    return mm_select_spheres(*m, *sel, 0, sph, NULL, 0, &err);
+}
+
+/* A rigid translation of a frame: the refitted tree is the old one
+ * translated (enclosing spheres are translation-equivariant). */
+static void test_refit(void)
+{
+    mm_mol *m;
+    mm_selection *sel;
+    mm_spheres *sph, *moved;
+    mm_hierarchy *h = NULL, *ref = NULL;
+    mm_err err;
+    CHECK(polyala_side(12, &m, &sel, &sph) == MM_OK);
+    CHECK(mm_hierarchy_build(sph, &h, &err) == MM_OK);
+    CHECK(mm_hierarchy_build(sph, &ref, &err) == MM_OK);
+    CHECK(mm_spheres_create(sph->n, &moved, &err) == MM_OK);
+    for (size_t i = 0; i < sph->n; i++) {
+        for (int d = 0; d < 3; d++)
+            moved->xyz[3 * i + d] = sph->xyz[3 * i + d] + (d + 1) * 3.5;
+        moved->r[i] = sph->r[i];
+    }
+    CHECK(mm_hierarchy_refit(h, moved, &err) == MM_OK);
+    double worst = 0;
+    for (size_t k = 0; k < h->nlevels; k++)
+        for (size_t i = 0; i < h->count[k]; i++)
+            for (int d = 0; d < 3; d++) {
+                double e = fabs(h->level[k][i].c[d] - ref->level[k][i].c[d] - (d + 1) * 3.5);
+                e += fabs(h->level[k][i].r - ref->level[k][i].r);
+                worst = e > worst ? e : worst;
+            }
+    CHECK_NEAR(worst, 0, 1e-9);
+    moved->n--;
+    CHECK_INT(mm_hierarchy_refit(h, moved, &err), MM_EINVAL);
+    mm_hierarchy_free(h);
+    mm_hierarchy_free(ref);
+    mm_spheres_free(moved);
+    mm_spheres_free(sph);
+    mm_selection_free(sel);
+    mm_mol_free(m);
+}
+
 int main(void)
 {
     RUN(test_tiny);
     RUN(test_shapes);
     RUN(test_proteins);
+    RUN(test_refit);
     return check_report();
 }
