@@ -132,6 +132,33 @@ static void test_source_lowest_error(void)
     }
 }
 
+/* A probe of -2 Å makes every radius negative, so every frame fails its
+ * analysis, and the seventh of the list fails to load: loading stops at
+ * the seventh, but the frames before it are analysed and the first one's
+ * error wins over the later loading error. */
+static void test_source_analysis_before_load(void)
+{
+    write_tmp("good.pdb", kResidue);
+    const char *list = write_tmp("list.txt", "good.pdb\ngood.pdb\ngood.pdb\ngood.pdb\n"
+                                             "good.pdb\ngood.pdb\nmissing.pdb\ngood.pdb\n");
+    mm_policy p;
+    mm_track_opts to;
+    mm_policy_default(&p);
+    mm_track_opts_default(&to);
+    p.probe = -2;
+    for (int threads = 1; threads <= 2; threads++) {
+        set_threads(threads);
+        mm_source *src = NULL;
+        mm_tracking_result *res = NULL;
+        mm_err err;
+        CHECK(mm_source_open(&list, 1, NULL, NULL, &src, &err) == MM_OK);
+        int rc = src ? mm_source_track(src, "list", &p, &to, NULL, NULL, &res, &err) : -1;
+        CHECK_INT(rc, MM_EINVAL);
+        CHECK_MSG(strstr(err.msg, "good.pdb: alpha shape") != NULL, "%s", err.msg);
+        mm_source_free(src);
+    }
+}
+
 static size_t count_lines(const char *text)
 {
     size_t n = 0;
@@ -215,6 +242,7 @@ int main(void)
         return 1;
     RUN(test_lowest_error);
     RUN(test_source_lowest_error);
+    RUN(test_source_analysis_before_load);
     RUN(test_spheres_and_report);
     const char *names[] = {"good.pdb", "water.pdb", "list.txt"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
