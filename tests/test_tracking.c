@@ -179,7 +179,7 @@ static void test_spheres_and_report(void)
     for (int i = 0; i < 26; i++) {
         mm_atom a;
         memset(&a, 0, sizeof a);
-        snprintf(a.name, sizeof a.name, "C%d", i);
+        snprintf(a.name, sizeof a.name, "C%d", i % 100);
         snprintf(a.resname, sizeof a.resname, "LAT");
         snprintf(a.chain, sizeof a.chain, "A");
         a.resseq = 1 + i / 10;
