@@ -1,12 +1,62 @@
-"""What every Python test shares: where molmorph, its build and the shared
+"""What every Python test shares: where molmorph, its build and the test
 data are (from the environment tests/run.sh sets), and the check counter
-whose closing line tests/run.sh reads ("N passed, N failed")."""
+whose closing line tests/run.sh reads ("N passed, N failed").
+
+Real structures come from two places: tests/data, the curated set kept in
+the repository (always there), and ../shared/data (MM_SHARED_DATA), the
+larger set, when it is present.  data(rel) finds a file of either by its
+path in the larger set's layout; a test that needs a file only the larger
+set has calls shared(rel), which returns None when it is missing, and then
+skipped(what) instead of checking."""
+import glob as _glob
+import gzip
 import os
 import sys
 
 MOLMORPH = os.environ.get("MOLMORPH", "bin/molmorph")
 BUILD = os.environ.get("MM_BUILD", "build")
-DATA = os.environ.get("MM_SHARED_DATA", "../shared/data")
+LOCAL = os.environ.get("MM_TEST_DATA", os.path.join(os.path.dirname(os.path.abspath(__file__)), "data"))
+SHARED = os.environ.get("MM_SHARED_DATA", "../shared/data")
+HAVE_SHARED = os.path.isdir(SHARED)
+
+
+def data(rel):
+    """Path of `rel` (e.g. "adk/adk_closed.pdb"): the curated copy in
+    tests/data (gzipped as rel + ".gz" when large), else the larger set's,
+    else None."""
+    for p in (os.path.join(LOCAL, rel), os.path.join(LOCAL, rel + ".gz")):
+        if os.path.exists(p):
+            return p
+    return shared(rel)
+
+
+def shared(rel):
+    """Path of `rel` in ../shared/data, or None when it is not there."""
+    p = os.path.join(SHARED, rel)
+    return p if HAVE_SHARED and os.path.exists(p) else None
+
+
+def data_glob(pattern):
+    """Files matching `pattern` (also as pattern + ".gz") in tests/data and,
+    when present, in ../shared/data: both copies of a file that is in both,
+    so the larger set's run checks at least what it did alone."""
+    roots = [LOCAL] + ([SHARED] if HAVE_SHARED else [])
+    out = []
+    for root in roots:
+        found = set(_glob.glob(os.path.join(root, pattern)) + _glob.glob(os.path.join(root, pattern + ".gz")))
+        out += sorted(found)
+    return out
+
+
+def skipped(what):
+    """Says that a check did not run for want of the larger data set; it is
+    counted nowhere (tests/run.sh prints the line)."""
+    print(f"skipped: {what} (needs ../shared/data)", flush=True)
+
+
+def open_text(path):
+    """A text file, gzipped or not."""
+    return gzip.open(path, "rt") if path.endswith(".gz") else open(path)
 
 _counts = {"passed": 0, "failed": 0}
 

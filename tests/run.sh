@@ -3,14 +3,24 @@
 #   tests/run.sh BUILD MOLMORPH
 # C tests are $BUILD/tests/test_*; Python tests (tests/test_*.py) run under
 # Debian's /usr/bin/python3, which has the oracles (GUDHI, scipy, gemmi).
-# Each test sees MOLMORPH (the binary), MM_BUILD and MM_SHARED_DATA.
+# Each test sees MOLMORPH (the binary), MM_BUILD, MM_TEST_DATA (the curated
+# structures in the repository, tests/data) and MM_SHARED_DATA (the larger
+# set, ../shared/data, used in addition when it is present).  Checks that
+# need the larger set print "skipped: ..." without it; those lines are shown.
 BUILD=$1
 MOLMORPH=$2
+MM_TEST_DATA=${MM_TEST_DATA:-tests/data}
 MM_SHARED_DATA=${MM_SHARED_DATA:-../shared/data}
-export MOLMORPH MM_BUILD="$BUILD" MM_SHARED_DATA
-[ -d "$MM_SHARED_DATA" ] || { echo "tests: $MM_SHARED_DATA is missing" >&2; exit 1; }
+export MOLMORPH MM_BUILD="$BUILD" MM_TEST_DATA MM_SHARED_DATA
+[ -d "$MM_TEST_DATA" ] || { echo "tests: $MM_TEST_DATA is missing" >&2; exit 1; }
+if [ -d "$MM_SHARED_DATA" ]; then
+    echo "data: $MM_TEST_DATA + $MM_SHARED_DATA"
+else
+    echo "data: $MM_TEST_DATA only ($MM_SHARED_DATA is missing; the checks that need it are skipped)"
+fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+: >"$tmp/skips"
 pass=0; fail=0; broken=""
 for t in "$BUILD"/tests/test_* tests/test_*.py; do
     case "$t" in *.o|*.d) continue ;; esac
@@ -32,6 +42,7 @@ for t in "$BUILD"/tests/test_* tests/test_*.py; do
         fail=$((fail + 1)); broken="$broken $name"
         continue
     fi
+    grep -E '^skipped: ' "$tmp/out" | tee -a "$tmp/skips" | sed 's/^/   /'
     echo "   $line"
     p=${line%% passed*}; f=${line#*passed, }; f=${f%% failed*}
     pass=$((pass + p)); fail=$((fail + f))
@@ -40,4 +51,5 @@ for t in "$BUILD"/tests/test_* tests/test_*.py; do
 done
 [ -n "$broken" ] && echo "failing:$broken"
 echo "total: $pass passed, $fail failed"
+[ -s "$tmp/skips" ] && echo "skipped: $(wc -l <"$tmp/skips") checks that need $MM_SHARED_DATA"
 [ $fail -eq 0 ]

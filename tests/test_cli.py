@@ -6,7 +6,7 @@ import os
 import subprocess
 import sys
 import tempfile
-from oracle import check, report, MOLMORPH, DATA  # noqa: E402
+from oracle import check, report, data, MOLMORPH  # noqa: E402
 
 
 
@@ -77,15 +77,15 @@ def test_bad_input(tmp):
         check(not [f for f in os.listdir(tmp) if ".tmp" in f], f"{name}: no temporary left behind")
     p = run("spheres", os.path.join(tmp, "letters.pdb"))
     check(b"letters.pdb:2: x coordinate" in p.stderr, "message is FILE:LINE: what")
-    p = run("info", os.path.join(DATA, "adk", "adk_closed.pdb"), "--chain", "Q")
+    p = run("info", data("adk/adk_closed.pdb"), "--chain", "Q")
     check(p.returncode == 2 and b"no atoms left" in p.stderr, "empty selection exits 2")
-    check(run("info", os.path.join(DATA, "adk", "adk_closed.pdb"), "--model", "2").returncode == 2,
+    check(run("info", data("adk/adk_closed.pdb"), "--model", "2").returncode == 2,
           "missing model exits 2")
     check(run("spheres", "--probe", "abc", "x.pdb").returncode == 1, "bad option value exits 1")
 
 
 def test_streams(tmp):
-    src = os.path.join(DATA, "pdb", "1UYD.pdb")
+    src = data("pdb/1UYD.pdb")
     direct = run("spheres", src, "-q")
     with open(src, "rb") as f:
         piped = run("spheres", "-", "-q", stdin=f.read())
@@ -96,22 +96,22 @@ def test_streams(tmp):
         check(f.read() == direct.stdout, "-o and stdout agree")
     check(run("spheres", src, "-q", "-o", "-").stdout == direct.stdout, "-o - is stdout")
     check(run("spheres", src, "-q").stdout == direct.stdout, "byte-identical reruns")
-    p = run("spheres", os.path.join(DATA, "pdb", "1ATP.pdb"), "-o", out)
+    p = run("spheres", data("pdb/1ATP.pdb"), "-o", out)
     check(b"warning" in p.stderr and b"Mn" in p.stderr, "unknown radius warns naming the element")
     check(p.stderr.count(b"\n") == 1, "one warning line")
-    p = run("spheres", os.path.join(DATA, "pdb", "1ATP.pdb"), "-q", "-o", out)
+    p = run("spheres", data("pdb/1ATP.pdb"), "-q", "-o", out)
     check(p.stderr == b"", "--quiet silences warnings")
     a = run("spheres", src, "-q", "--probe", "1.4").stdout.split(b"\n")[0].split()
     b = direct.stdout.split(b"\n")[0].split()
     check(abs(float(a[3]) - float(b[3]) - 1.4) < 1e-9, "--probe adds to the radius")
-    info = run("info", os.path.join(DATA, "pdb", "1ATP.pdb"), "--json")
+    info = run("info", data("pdb/1ATP.pdb"), "--json")
     check(info.returncode == 0 and b'"ATP"' in info.stdout, "info --json lists ligands")
 
 
 def test_voids(tmp):
     """voids: JSON reruns are byte-identical; --pdb puts one VOI pseudo-atom
     per void after the atoms, which gemmi and PyMOL read."""
-    src = os.path.join(DATA, "pdb", "1UYD.pdb")
+    src = data("pdb/1UYD.pdb")
     a = run("voids", src, "--probe", "1.4", "--json", "-q")
     b = run("voids", src, "--probe", "1.4", "--json", "-q")
     check(a.returncode == 0 and a.stdout == b.stdout, "voids --json is byte-identical between runs")

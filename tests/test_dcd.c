@@ -1,6 +1,7 @@
 /* DCD reader: synthetic files in both byte orders, with and without unit
- * cells, truncated and fixed-atom files; and the real adk_dims.dcd, whose
- * header claims 500 frames while the file holds 98. */
+ * cells, truncated and fixed-atom files; the real adk_dims.dcd (when
+ * ../shared/data is present), whose header claims 500 frames while the file
+ * holds 98, and its excerpt in tests/data, written by MDAnalysis. */
 #include <unistd.h>
 
 #include "check.h"
@@ -84,7 +85,10 @@ static void test_adk(void)
 {
     mm_dcd *d;
     mm_err err;
-    if (mm_dcd_open(check_data("adk/adk_dims.dcd"), &d, &err) != MM_OK) {
+    const char *full = check_shared("adk/adk_dims.dcd", "the full 98-frame adk_dims.dcd");
+    if (!full)
+        return;
+    if (mm_dcd_open(full, &d, &err) != MM_OK) {
         CHECK_MSG(0, "%s", err.msg);
         return;
     }
@@ -96,6 +100,41 @@ static void test_adk(void)
     CHECK(mm_dcd_read_frame(d, 97, xyz, NULL, &err) == MM_OK);
     CHECK(mm_dcd_read_frame(d, 0, xyz, NULL, &err) == MM_OK);
     free(xyz);
+    mm_dcd_close(d);
+}
+
+/* The excerpt in tests/data (frames 1, 11, ..., 91, 98 of adk_dims.dcd,
+ * written by MDAnalysis: tests/data/make_excerpt.py) is a whole DCD with a
+ * zeroed unit cell; with the full file beside it, each of its frames is
+ * that frame of the full file to the float. */
+static void test_adk_excerpt(void)
+{
+    mm_dcd *d, *full = NULL;
+    mm_err err;
+    if (mm_dcd_open(check_data("adk/adk_dims_excerpt.dcd"), &d, &err) != MM_OK) {
+        CHECK_MSG(0, "%s", err.msg);
+        return;
+    }
+    CHECK_INT(mm_dcd_natoms(d), 3341);
+    CHECK_INT(mm_dcd_nframes(d), 11);
+    CHECK_INT(mm_dcd_header_frames(d), 11);
+    CHECK_INT(mm_dcd_truncated(d), 0);
+    const char *path_full = check_shared("adk/adk_dims.dcd", "excerpt frames against the full adk_dims.dcd");
+    if (path_full && mm_dcd_open(path_full, &full, &err) != MM_OK)
+        CHECK_MSG(0, "%s", err.msg);
+    double *xyz = malloc(2 * 3 * 3341 * sizeof *xyz), cell[6];
+    for (size_t k = 0; xyz && k < 11; k++) {
+        CHECK(mm_dcd_read_frame(d, k, xyz, cell, &err) == MM_OK);
+        if (!full)
+            continue;
+        size_t src = k < 10 ? 10 * k : 97, diff = 0;
+        CHECK(mm_dcd_read_frame(full, src, xyz + 3 * 3341, NULL, &err) == MM_OK);
+        for (size_t i = 0; i < 3 * 3341; i++)
+            diff += xyz[i] != xyz[3 * 3341 + i];
+        CHECK_MSG(diff == 0, "excerpt frame %zu: %zu coordinates differ from frame %zu", k + 1, diff, src + 1);
+    }
+    free(xyz);
+    mm_dcd_close(full);
     mm_dcd_close(d);
 }
 
@@ -113,6 +152,7 @@ int main(void)
     RUN(test_cells_swapped);
     RUN(test_truncated_and_bad);
     RUN(test_adk);
+    RUN(test_adk_excerpt);
     unlink(path);
     return check_report();
 }

@@ -1,21 +1,21 @@
 """Readers and writers against gemmi (an independent PDB reader).
 
-For every structure in ../shared/data: models, atoms per model and, atom by
+For every structure in tests/data and ../shared/data (when present): models, atoms per model and, atom by
 atom, names, residues, chains, coordinates, occupancies, B-factors and
 elements agree with gemmi (AdK's elements, which gemmi cannot infer from
 CHARMM names, are checked against the masses in adk.psf).  The atom policy's
 sphere count is recomputed here from gemmi's atoms.  Our PDB and XYZ writers
 are read back by gemmi / by a plain parser here: a round trip keeps every atom
-to the printed precision.
+to the printed precision.  A PDB file with an mmCIF twin (1UYD) holds the
+atoms gemmi reads from the twin.
 """
-import glob
 import os
 import subprocess
 import sys
 import tempfile
 
 import gemmi
-from oracle import check, report, MOLMORPH, DATA, BUILD  # noqa: E402
+from oracle import check, report, data, data_glob, open_text, MOLMORPH, BUILD  # noqa: E402
 
 CONVERT = os.path.join(BUILD, "tools", "mmconvert")
 WATER = {"HOH", "WAT", "H2O", "DOD", "TIP3", "TIP4", "TIP", "SOL", "SPC", "T3P", "T4P"}
@@ -45,7 +45,7 @@ def gemmi_models(path):
 def psf_elements(path):
     """Element per atom from the masses of a CHARMM PSF file."""
     masses = []
-    with open(path) as f:
+    with open_text(path) as f:
         lines = f.read().splitlines()
     i = next(k for k, l in enumerate(lines) if "!NATOM" in l)
     n = int(lines[i].split()[0])
@@ -158,9 +158,8 @@ def roundtrip(path, rows, tmp):
 
 
 def main():
-    files = sorted(glob.glob(os.path.join(DATA, "pdb", "*.pdb")) + glob.glob(os.path.join(DATA, "odd", "*"))
-                   + glob.glob(os.path.join(DATA, "chk1", "*.pdb")) + glob.glob(os.path.join(DATA, "adk", "*.pdb")))
-    psf = psf_elements(os.path.join(DATA, "adk", "adk.psf"))
+    files = sorted(data_glob("pdb/*.pdb") + data_glob("odd/*") + data_glob("chk1/*.pdb") + data_glob("adk/*.pdb"))
+    psf = psf_elements(data("adk/adk.psf"))
     with tempfile.TemporaryDirectory() as tmp:
         for path in files:
             rows = ours(path)
@@ -178,16 +177,39 @@ def main():
                 got = spheres_count(path)
                 check(got == want, f"{path}: policy keeps {got} spheres, gemmi-based count {want}")
             roundtrip(path, rows, tmp)
-    check(spheres_count(os.path.join(DATA, "adk", "adk_closed.pdb")) == 1656, "AdK: 1656 heavy atoms")
+    check(spheres_count(data("adk/adk_closed.pdb")) == 1656, "AdK: 1656 heavy atoms")
+    cif_twins()
     xyz_checks()
     return report()
+
+
+def cif_twins():
+    """A PDB file read by us against its mmCIF twin read by gemmi: the same
+    atoms (by chain, residue, name and altloc) at the same coordinates."""
+    cifs = data_glob("pdb/*.cif")
+    check(len(cifs) >= 1, "an mmCIF twin in the data")
+    for cif in cifs:
+        stem = cif[:-3] if cif.endswith(".gz") else cif
+        pdb = next((p for p in (stem[:-4] + ".pdb", stem[:-4] + ".pdb.gz") if os.path.exists(p)), None)
+        if not check(pdb is not None, f"{cif}: a PDB twin beside it"):
+            continue
+        st = gemmi.read_structure(cif)
+        theirs = {(ch.name, r.seqid.num, r.seqid.icode.strip(), a.name, a.altloc.strip("\0")): a.pos
+                  for ch in st[0] for r in ch for a in r}
+        mine = [r for r in ours(pdb) if r[0] == "1"]
+        bad = 0
+        for r in mine:
+            p = theirs.get((r[5], int(r[6]), r[7].strip(), r[2], r[3].strip()))
+            bad += p is None or max(abs(float(r[8 + k]) - p.tolist()[k]) for k in range(3)) >= 1e-3
+        check(len(mine) == len(theirs) and bad == 0,
+              f"{pdb}: {len(mine)} atoms vs {len(theirs)} in gemmi's {os.path.basename(cif)}, {bad} differ")
 
 
 def xyz_checks():
     """Multi-frame XYZ against a plain parse here."""
     for name, frames, natoms in (("2r9r-1b.xyz", 10, 1284), ("test.xyz", None, None)):
-        path = os.path.join(DATA, "xyz", name)
-        with open(path) as f:
+        path = data("xyz/" + name)
+        with open_text(path) as f:
             lines = f.read().splitlines()
         ref, i = [], 0
         while i < len(lines):

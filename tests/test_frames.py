@@ -2,6 +2,7 @@
 multi-model PDB frames against gemmi, list files against the files they name;
 and the header's false frame count (adk_dims.dcd claims 500, holds 98)."""
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -12,7 +13,7 @@ import numpy as np
 warnings.filterwarnings("ignore")
 import MDAnalysis as mda  # noqa: E402
 import gemmi  # noqa: E402
-from oracle import check, report, MOLMORPH, DATA  # noqa: E402
+from oracle import check, report, data, shared, skipped, MOLMORPH  # noqa: E402
 
 
 
@@ -25,25 +26,35 @@ def spheres(*args):
     return np.loadtxt(p.stdout.splitlines(), ndmin=2)
 
 
-def test_dcd():
-    top = os.path.join(DATA, "adk", "adk_closed.pdb")
-    dcd = os.path.join(DATA, "adk", "adk_dims.dcd")
-    u = mda.Universe(os.path.join(DATA, "adk", "adk.psf"), dcd)
-    check(len(u.trajectory) == 98, f"MDAnalysis sees {len(u.trajectory)} frames")
+def dcd_frames(name, dcd, frames, total):
+    """Frames of `dcd` (AdK atoms) against MDAnalysis reading it with the
+    PSF; frame total + 1 does not exist."""
+    top = data("adk/adk_closed.pdb")
+    u = mda.Universe(data("adk/adk.psf"), dcd)
+    check(len(u.trajectory) == total, f"{name}: MDAnalysis sees {len(u.trajectory)} frames")
     heavy = u.select_atoms("not name H*")
-    for k in (1, 2, 49, 97, 98):
+    for k in frames:
         u.trajectory[k - 1]
         ours = spheres(dcd, "--top", top, "--frame", str(k))
-        check(ours.shape == (len(heavy), 4), f"frame {k}: {ours.shape[0]} spheres vs {len(heavy)} heavy atoms")
+        check(ours.shape == (len(heavy), 4), f"{name} frame {k}: {ours.shape[0]} spheres vs {len(heavy)} heavy atoms")
         if ours.shape[0] == len(heavy):
             err = np.abs(ours[:, :3] - heavy.positions).max()
-            check(err < 1e-3, f"frame {k}: max coordinate difference {err:.2e} vs MDAnalysis")
-    p = subprocess.run([MOLMORPH, "spheres", dcd, "--top", top, "--frame", "99"], capture_output=True)
-    check(p.returncode == 2 and b"no frame 99" in p.stderr, "frame 99 does not exist (header says 500)")
+            check(err < 1e-3, f"{name} frame {k}: max coordinate difference {err:.2e} vs MDAnalysis")
+    p = subprocess.run([MOLMORPH, "spheres", dcd, "--top", top, "--frame", str(total + 1)], capture_output=True)
+    check(p.returncode == 2 and b"no frame %d" % (total + 1) in p.stderr, f"{name}: frame {total + 1} does not exist")
+
+
+def test_dcd():
+    dcd_frames("adk_dims_excerpt.dcd", data("adk/adk_dims_excerpt.dcd"), (1, 2, 6, 10, 11), 11)
+    full = shared("adk/adk_dims.dcd")
+    if full:  # its header says 500 frames, the file holds 98
+        dcd_frames("adk_dims.dcd", full, (1, 2, 49, 97, 98), 98)
+    else:
+        skipped("the full 98-frame adk_dims.dcd against MDAnalysis")
 
 
 def test_models_and_lists():
-    nmr = os.path.join(DATA, "odd", "nmr_neopetrosiamide.pdb")
+    nmr = data("odd/nmr_neopetrosiamide.pdb")
     st = gemmi.read_structure(nmr)
     for k in (1, 7, 24):
         ref = np.array([a.pos.tolist() for ch in st[k - 1] for r in ch for a in r
@@ -54,16 +65,30 @@ def test_models_and_lists():
         check(np.array_equal(ours, spheres(nmr, "--model", str(k))), f"--frame {k} = --model {k}")
     with tempfile.TemporaryDirectory() as tmp:
         lst = os.path.join(tmp, "ensemble.txt")
-        chk = os.path.abspath(os.path.join(DATA, "chk1"))
-        names = ["3ot3.pdb", "5opb.pdb", "2yex.pdb"]
+        members = [data("chk1/" + n) for n in ("3ot3.pdb", "5opb.pdb", "2yex.pdb")]
+        if not members[2]:
+            skipped("CHK1 2yex as a list member")
+        members = [os.path.abspath(m) for m in members if m]
         with open(lst, "w") as f:
-            f.write("# CHK1 members\n" + "\n".join(os.path.join(chk, n) for n in names) + "\n")
-        for k, n in enumerate(names, 1):
-            check(np.array_equal(spheres(lst, "--frame", str(k)), spheres(os.path.join(chk, n))),
-                  f"list frame {k} is {n}")
-    rel = os.path.join(DATA, "chk1", "fpocket-mdpocket-input.txt")
-    check(np.array_equal(spheres(rel, "--frame", "2"), spheres(os.path.join(DATA, "chk1", "3ot3.pdb"))),
-          "mdpocket's input list resolves relative to its folder")
+            f.write("# CHK1 members\n" + "\n".join(members) + "\n")
+        for k, m in enumerate(members, 1):
+            check(np.array_equal(spheres(lst, "--frame", str(k)), spheres(m)),
+                  f"list frame {k} is {os.path.basename(m)}")
+        # A list names its members relative to its own folder.
+        sub = os.path.join(tmp, "sub")
+        os.mkdir(sub)
+        for m in members[:2]:
+            shutil.copy(m, sub)
+        with open(os.path.join(sub, "list.txt"), "w") as f:
+            f.write("\n".join(os.path.basename(m) for m in members[:2]) + "\n")
+        check(np.array_equal(spheres(os.path.join(sub, "list.txt"), "--frame", "2"), spheres(members[1])),
+              "a list's relative names resolve relative to its folder")
+    rel = shared("chk1/fpocket-mdpocket-input.txt")
+    if rel:
+        check(np.array_equal(spheres(rel, "--frame", "2"), spheres(data("chk1/3ot3.pdb"))),
+              "mdpocket's input list resolves relative to its folder")
+    else:
+        skipped("mdpocket's input list of the ten CHK1 structures")
 
 
 if __name__ == "__main__":

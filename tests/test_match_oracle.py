@@ -26,7 +26,7 @@ import tempfile
 
 import gemmi
 from Bio.Align import PairwiseAligner, substitution_matrices
-from oracle import check, report, rescore, symmetric_pairs_ok, MOLMORPH, DATA  # noqa: E402
+from oracle import check, report, rescore, symmetric_pairs_ok, data, skipped, MOLMORPH  # noqa: E402
 
 WATER = {"HOH", "WAT", "H2O", "DOD", "TIP3", "TIP4", "TIP", "SOL", "SPC", "T3P", "T4P"}
 
@@ -139,7 +139,9 @@ def name_pairs(sa, sb, keep=lambda a: True):
 
 
 def test_names(a, b):
-    pa, pb = os.path.join(DATA, a), os.path.join(DATA, b)
+    pa, pb = data(a), data(b)
+    if not (pa and pb):
+        return skipped(f"names {a} -> {b}")
     with tempfile.TemporaryDirectory() as tmp:
         sa, sb = spheres_as_atoms(pa, tmp), spheres_as_atoms(pb, tmp)
         r = morph_report(pa, pb, "names", tmp)
@@ -174,7 +176,9 @@ def residues(s):
 
 
 def test_sequence(a, b):
-    pa, pb = os.path.join(DATA, a), os.path.join(DATA, b)
+    pa, pb = data(a), data(b)
+    if not (pa and pb):
+        return skipped(f"sequence {a} -> {b}")
     with tempfile.TemporaryDirectory() as tmp:
         sa, sb = spheres_as_atoms(pa, tmp), spheres_as_atoms(pb, tmp)
         r = morph_report(pa, pb, "sequence", tmp)

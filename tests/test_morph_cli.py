@@ -12,7 +12,7 @@ import tempfile
 
 import gemmi
 import numpy as np
-from oracle import check, report, twin, MOLMORPH, DATA  # noqa: E402
+from oracle import check, report, twin, data, MOLMORPH  # noqa: E402
 
 
 
@@ -35,7 +35,7 @@ def ca_dists(model):
 
 
 def test_adk(tmp):
-    a, b = (os.path.join(DATA, "adk", f) for f in ("adk_closed.pdb", "adk_open.pdb"))
+    a, b = (data("adk/" + f) for f in ("adk_closed.pdb", "adk_open.pdb"))
     out, rep = os.path.join(tmp, "adk.pdb"), os.path.join(tmp, "adk.json")
     p = subprocess.run([MOLMORPH, "morph", a, b, "-o", out, "--report", rep, "-q"], capture_output=True)
     check(p.returncode == 0, f"morph exits 0 ({p.stderr.decode()})")
@@ -82,7 +82,7 @@ def test_adk(tmp):
 
 
 def test_chk1(tmp):
-    a, b = (os.path.join(DATA, "chk1", f) for f in ("3ot3.pdb", "5opb.pdb"))
+    a, b = (data("chk1/" + f) for f in ("3ot3.pdb", "5opb.pdb"))
     out, rep = os.path.join(tmp, "chk.xyz"), os.path.join(tmp, "chk.json")
     p = subprocess.run([MOLMORPH, "morph", a, b, "--frames", "6", "-o", out, "--report", rep, "-q"],
                        capture_output=True)
@@ -100,7 +100,7 @@ def test_chk1(tmp):
 
 
 def test_errors(tmp):
-    a = os.path.join(DATA, "adk", "adk_closed.pdb")
+    a = data("adk/adk_closed.pdb")
     check(subprocess.run([MOLMORPH, "morph", a], capture_output=True).returncode == 1, "one input is a usage error")
     bad = os.path.join(tmp, "bad.pdb")
     open(bad, "w").write("ATOM      1  CA  ALA A   1      1x.104   6.134  -6.504  1.00  0.00           C\n")
@@ -115,7 +115,7 @@ def test_lod(tmp):
     sits on A's level-2 spheres and the last on B's, each with that
     sphere's radius in the B-factor column (the spheres from `molmorph
     hierarchy --level 2`, matched by position); radii in between."""
-    a, b = (os.path.join(DATA, "adk", f) for f in ("adk_closed.pdb", "adk_open.pdb"))
+    a, b = (data("adk/" + f) for f in ("adk_closed.pdb", "adk_open.pdb"))
     out = os.path.join(tmp, "lod.pdb")
     p = subprocess.run([MOLMORPH, "morph", a, b, "--match", "shape", "--lod", "2", "--frames", "5",
                         "-o", out, "-q"], capture_output=True)

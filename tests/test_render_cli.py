@@ -21,13 +21,13 @@ import tempfile
 import zlib
 
 import numpy as np
+from oracle import data  # noqa: E402
 
 MOLMORPH = os.environ.get("MOLMORPH", "bin/molmorph")
-SHARED = os.environ.get("MM_SHARED_DATA", "../shared/data")
 HERE = os.path.dirname(os.path.abspath(__file__))
 DATA = os.path.join(os.path.dirname(HERE), "data")
-ADK_OPEN = os.path.join(SHARED, "adk", "adk_open.pdb")
-ADK_CLOSED = os.path.join(SHARED, "adk", "adk_closed.pdb")
+ADK_OPEN = data("adk/adk_open.pdb")
+ADK_CLOSED = data("adk/adk_closed.pdb")
 HELIX = os.path.join(DATA, "ala12_helix.pdb")
 STRAND = os.path.join(DATA, "ala12_strand.pdb")
 C60 = os.path.join(DATA, "c60.pdb")

@@ -9,18 +9,18 @@ the zero alpha-shape, homotopy equivalent to the union of the balls.
 1. Analytic shapes built here (ring, shell, figure eight, blobs, a hole among
    three balls): GUDHI must give the known answer (this checks that GUDHI is
    being used right) and so must tests/tools/xyzr_betti.
-2. Every structure of the shared data set (pdb/, chk1/ without the fpocket
-   files, adk/ closed and open) with probe 0 and 1.4: `$MOLMORPH spheres
+2. Every structure of tests/data and, when present, ../shared/data (pdb/,
+   chk1/ without the fpocket files, adk/ closed and open) with probe 0 and 1.4: `$MOLMORPH spheres
    FILE --probe P -o OUT.xyzr`, then xyzr_betti and GUDHI on that file.
 3. The largest voids of two structures: their volume against a flood fill
    of a fine grid (scipy.ndimage), an estimate that knows nothing of the
    triangulation.
 
 Environment: MOLMORPH (binary), MM_BUILD (build dir holding
-tools/xyzr_betti), MM_SHARED_DATA (default ../shared/data).
+tools/xyzr_betti), MM_TEST_DATA (default tests/data) and MM_SHARED_DATA
+(default ../shared/data, used in addition when present).
 Prints "N passed, N failed" and exits non-zero on failure.
 """
-import glob
 import math
 import os
 import subprocess
@@ -30,13 +30,12 @@ import tempfile
 import gudhi
 import numpy as np
 from scipy import ndimage
-from oracle import check, report  # noqa: E402
+from oracle import check, report, data, data_glob, skipped, HAVE_SHARED  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 MOLMORPH = os.environ.get("MOLMORPH", os.path.join(ROOT, "bin", "molmorph"))
 BUILD = os.environ.get("MM_BUILD", os.path.join(ROOT, "build"))
-DATA = os.environ.get("MM_SHARED_DATA", os.path.join(ROOT, "..", "shared", "data"))
 TOOL = os.path.join(BUILD, "tools", "xyzr_betti")
 
 
@@ -149,10 +148,10 @@ def test_analytic(tmp):
 # ---- 2. real structures ----
 
 def structures():
-    files = sorted(glob.glob(os.path.join(DATA, "pdb", "*.pdb")))
-    files += sorted(f for f in glob.glob(os.path.join(DATA, "chk1", "*.pdb"))
+    files = data_glob("pdb/*.pdb")
+    files += sorted(f for f in data_glob("chk1/*.pdb")
                     if not os.path.basename(f).startswith("fpocket-"))
-    files += [os.path.join(DATA, "adk", "adk_closed.pdb"), os.path.join(DATA, "adk", "adk_open.pdb")]
+    files += data_glob("adk/adk_*.pdb")
     return files
 
 
@@ -165,7 +164,10 @@ def make_spheres(pdb, probe, out):
 
 def test_structures(tmp):
     files = structures()
-    check(len(files) == 17, "expected 17 structures under %s, found %d" % (DATA, len(files)))
+    # tests/data has 6 (1ATP, 1UYD, CHK1 3ot3 and 5opb, AdK closed and open),
+    # ../shared/data 17 (5 pdb/, 10 chk1/, 2 adk/).
+    want = 6 + (17 if HAVE_SHARED else 0)
+    check(len(files) == want, "expected %d structures, found %d" % (want, len(files)))
     for pdb in files:
         for probe in (0.0, 1.4):
             name = "%s probe %g" % (os.path.basename(pdb), probe)
@@ -211,7 +213,10 @@ def test_void_volumes(tmp):
     for rel in ("pdb/2P0R.pdb", "adk/adk_open.pdb"):
         path = os.path.join(tmp, "v.xyzr")
         try:
-            make_spheres(os.path.join(DATA, rel), 1.4, path)
+            if not data(rel):
+                skipped("%s voids against a flood-filled grid" % rel)
+                continue
+            make_spheres(data(rel), 1.4, path)
             _, vs = run_tool(path, voids=True)
         except (RuntimeError, OSError) as e:
             check(False, "%s voids: %s" % (rel, e))

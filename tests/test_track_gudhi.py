@@ -16,7 +16,7 @@ import tempfile
 import gemmi
 import gudhi
 import numpy as np
-from oracle import check, report, MOLMORPH, DATA  # noqa: E402
+from oracle import check, report, data, shared, skipped, MOLMORPH  # noqa: E402
 
 
 
@@ -51,7 +51,7 @@ def per_frame(name, src_args, frames, probe, tmp):
 
 
 def rigid(tmp):
-    st = gemmi.read_structure(os.path.join(DATA, "pdb", "1UYD.pdb"))
+    st = gemmi.read_structure(data("pdb/1UYD.pdb"))
     st.remove_ligands_and_waters()
     st.remove_hydrogens()
     rng = np.random.default_rng(5)
@@ -96,12 +96,14 @@ def rigid(tmp):
 
 
 def mdpocket(tmp):
-    r = track([os.path.join(DATA, "chk1", "fpocket-mdpocket-input.txt"), "--probe", "1.4"], tmp)
+    if not shared("chk1/fpocket-mdpocket-input.txt"):
+        return skipped("CHK1 tracks against mdpocket's pockets")
+    r = track([data("chk1/fpocket-mdpocket-input.txt"), "--probe", "1.4"], tmp)
     if not r:
         return
-    iso = [l for l in open(os.path.join(DATA, "chk1", "fpocket-mdpocket-mdpout_freq_iso_0_5.pdb"))
+    iso = [l for l in open(data("chk1/fpocket-mdpocket-mdpout_freq_iso_0_5.pdb"))
            if l.startswith("ATOM")]
-    st = gemmi.read_structure(os.path.join(DATA, "chk1", "2yex.pdb"))
+    st = gemmi.read_structure(data("chk1/2yex.pdb"))
     ns = gemmi.NeighborSearch(st[0], st.cell, 5).populate()
     near = set()
     for l in iso:
@@ -123,14 +125,21 @@ def mdpocket(tmp):
 
 if __name__ == "__main__":
     with tempfile.TemporaryDirectory() as tmp:
-        dcd = [os.path.join(DATA, "adk", "adk_dims.dcd"), "--top", os.path.join(DATA, "adk", "adk_closed.pdb")]
-        per_frame("adk_dims.dcd", dcd, (1, 49, 98), 1.4, tmp)
-        per_frame("adk_dims.dcd", dcd, (25,), 0.0, tmp)
-        nmr = [os.path.join(DATA, "odd", "nmr_neopetrosiamide.pdb")]
+        top = ["--top", data("adk/adk_closed.pdb")]
+        per_frame("adk_dims_excerpt.dcd", [data("adk/adk_dims_excerpt.dcd")] + top, (1, 6, 11), 1.4, tmp)
+        per_frame("adk_dims_excerpt.dcd", [data("adk/adk_dims_excerpt.dcd")] + top, (3,), 0.0, tmp)
+        if shared("adk/adk_dims.dcd"):
+            per_frame("adk_dims.dcd", [shared("adk/adk_dims.dcd")] + top, (1, 49, 98), 1.4, tmp)
+            per_frame("adk_dims.dcd", [shared("adk/adk_dims.dcd")] + top, (25,), 0.0, tmp)
+        else:
+            skipped("tracks along the full 98-frame adk_dims.dcd against GUDHI")
+        nmr = [data("odd/nmr_neopetrosiamide.pdb")]
         per_frame("NMR", nmr, (1, 12, 24), 0.0, tmp)
         per_frame("NMR", nmr, (5,), 1.4, tmp)
-        chk = [os.path.join(DATA, "chk1", "fpocket-mdpocket-input.txt")]
-        per_frame("CHK1 list", chk, (1, 4, 10), 1.4, tmp)
+        if shared("chk1/fpocket-mdpocket-input.txt"):
+            per_frame("CHK1 list", [shared("chk1/fpocket-mdpocket-input.txt")], (1, 4, 10), 1.4, tmp)
+        else:
+            skipped("tracks along the ten-structure CHK1 list against GUDHI")
         rigid(tmp)
         mdpocket(tmp)
     sys.exit(report())

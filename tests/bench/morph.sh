@@ -8,6 +8,7 @@
 # signatures, alignment, matching -- <= 2 s).
 M=${1:-bin/molmorph}; B=${2:-build}
 DATA=${MM_SHARED_DATA:-../shared/data}
+[ -d "$DATA" ] || { echo "$(basename "$0"): needs the larger data set $DATA (set MM_SHARED_DATA); the benchmarks do not run on tests/data" >&2; exit 1; }
 A="$DATA/adk/adk_closed.pdb"; O="$DATA/adk/adk_open.pdb"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

@@ -4,6 +4,7 @@
 # whole `molmorph info` process.  Prints the ratio (goal: molmorph >= gemmi).
 M=${1:-bin/molmorph}; B=${2:-build}
 DATA=${MM_SHARED_DATA:-../shared/data}
+[ -d "$DATA" ] || { echo "$(basename "$0"): needs the larger data set $DATA (set MM_SHARED_DATA); the benchmarks do not run on tests/data" >&2; exit 1; }
 F=$(ls -S "$DATA"/pdb/*.pdb | head -n 1)
 ours=$(for i in 1 2 3; do "$B/tools/readbench" "$F" 20; done | sort -n | head -n 1)
 theirs=$(/usr/bin/python3 - "$F" <<'PY'

@@ -6,6 +6,7 @@
 # spheres at the same size for 5 frames, per-frame ratio.
 M=${1:-bin/molmorph}
 DATA=${MM_SHARED_DATA:-../shared/data}
+[ -d "$DATA" ] || { echo "$(basename "$0"): needs the larger data set $DATA (set MM_SHARED_DATA); the benchmarks do not run on tests/data" >&2; exit 1; }
 T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 "$M" morph "$DATA/adk/adk_closed.pdb" "$DATA/adk/adk_open.pdb" --frames 50 -o "$T/m.pdb" -q ||
     exit 1

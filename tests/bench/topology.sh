@@ -12,6 +12,7 @@
 # the largest structure, for molmorph and for the bare triangulation.
 M=${1:-bin/molmorph}; B=${2:-build}
 DATA=${MM_SHARED_DATA:-../shared/data}
+[ -d "$DATA" ] || { echo "$(basename "$0"): needs the larger data set $DATA (set MM_SHARED_DATA); the benchmarks do not run on tests/data" >&2; exit 1; }
 T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 best() { for i in 1 2 3; do s=$(date +%s.%N); "$@" >/dev/null 2>&1; e=$(date +%s.%N); echo "$s $e" | awk '{print $2-$1}'; done | sort -n | head -n 1; }
 stage() { for i in 1 2 3 4 5 6 7; do "$B/tools/topo_time" "$1" once "$2"; done | sort -n | head -n 1; }

@@ -5,6 +5,7 @@
 # per-frame ratio.
 M=${1:-bin/molmorph}
 DATA=${MM_SHARED_DATA:-../shared/data}
+[ -d "$DATA" ] || { echo "$(basename "$0"): needs the larger data set $DATA (set MM_SHARED_DATA); the benchmarks do not run on tests/data" >&2; exit 1; }
 T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 DCD="$DATA/adk/adk_dims.dcd"; TOP="$DATA/adk/adk_closed.pdb"
 s=$(date +%s.%N)
