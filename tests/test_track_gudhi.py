@@ -2,8 +2,9 @@
 
 Per frame, the Betti numbers `molmorph track` reports equal GUDHI's (exact
 weighted alpha complex) on the spheres `molmorph spheres ... --frame K`
-exports: sampled frames of adk_dims.dcd, the NMR ensemble, the CHK1 ensemble
-as a list of files.  A protein moved rigidly frame by frame keeps every void
+exports: sampled frames of the adk_dims.dcd excerpt in tests/data (and of the
+full file), the NMR ensemble, the CHK1 ensemble as a list of files (the last
+and the full DCD need ../shared/data).  A protein moved rigidly frame by frame keeps every void
 on one track.  And the CHK1 ensemble's persistent tracks are compared with
 the residues near fpocket/mdpocket's pocket density (printed; most of our
 persistent-track residues must be mdpocket pocket residues too)."""
