@@ -6,6 +6,47 @@
 
 #include "formats/pdb.h"
 
+/* Length of the well-formed UTF-8 sequence at s (RFC 3629: no overlongs,
+ * no surrogates, nothing above U+10FFFF), or 0 when s does not start one. */
+static size_t utf8_seq(const unsigned char *s)
+{
+    unsigned c = s[0];
+    size_t n = c < 0x80 ? 1 : (c >= 0xC2 && c <= 0xDF) ? 2 : (c >= 0xE0 && c <= 0xEF) ? 3
+             : (c >= 0xF0 && c <= 0xF4) ? 4 : 0;
+    for (size_t k = 1; k < n; k++)
+        if ((s[k] & 0xC0) != 0x80)
+            return 0;
+    if ((c == 0xE0 && s[1] < 0xA0) || (c == 0xED && s[1] > 0x9F) || (c == 0xF0 && s[1] < 0x90)
+        || (c == 0xF4 && s[1] > 0x8F))
+        return 0;
+    return n;
+}
+
+json_t *mm_report_text(const char *s)
+{
+    if (!s)
+        return json_string("");
+    size_t len = strlen(s), used = 0;
+    char *buf = malloc(3 * len + 1);
+    if (!buf)
+        return NULL;
+    for (const unsigned char *p = (const unsigned char *)s; *p;) {
+        size_t n = utf8_seq(p);
+        if (n) {
+            memcpy(buf + used, p, n);
+            used += n;
+            p += n;
+        } else {
+            memcpy(buf + used, "\xEF\xBF\xBD", 3);
+            used += 3;
+            p++;
+        }
+    }
+    json_t *j = json_stringn_nocheck(buf, used);
+    free(buf);
+    return j;
+}
+
 void mm_report_lining_residues(const mm_atom *lining, const mm_void_summary *v, char *buf,
                                size_t size)
 {
@@ -30,15 +71,17 @@ json_t *mm_report_void_json(const mm_atom *lining, const mm_void_summary *v, int
     const mm_atom *prev = NULL;
     for (size_t i = 0; i < v->n_lining; i++) {
         const mm_atom *a = &lining[i];
-        json_array_append_new(atoms, json_pack("{s:s,s:s,s:i,s:s,s:i}", "chain", a->chain,
-                                               "resname", a->resname, "resseq", a->resseq,
-                                               "name", a->name, "serial", a->serial));
+        json_array_append_new(atoms, json_pack("{s:o,s:o,s:i,s:o,s:i}", "chain",
+                                               mm_report_text(a->chain), "resname",
+                                               mm_report_text(a->resname), "resseq", a->resseq,
+                                               "name", mm_report_text(a->name), "serial",
+                                               a->serial));
         if (!prev || strcmp(prev->chain, a->chain) || prev->resseq != a->resseq
             || prev->icode != a->icode) {
             char r[32];
             snprintf(r, sizeof r, "%s %d%s%s", a->resname, a->resseq, a->chain[0] ? ":" : "",
                      a->chain);
-            json_array_append_new(res, json_string(r));
+            json_array_append_new(res, mm_report_text(r));
         }
         prev = a;
     }
@@ -108,7 +151,7 @@ json_t *mm_report_voids_json(const char *path, const mm_tracking_frame *tf, doub
     for (size_t v = 0; v < t->n_voids; v++)
         json_array_append_new(voids, mm_report_void_json(tf->lining[v], &t->voids[v], (int)v + 1,
                                                          -1));
-    return json_pack("{s:s,s:i,s:f,s:[i,i,i],s:o}", "file", path, "atoms", (int)t->n_spheres,
+    return json_pack("{s:o,s:i,s:f,s:[i,i,i],s:o}", "file", mm_report_text(path), "atoms", (int)t->n_spheres,
                      "probe", probe, "betti", (int)t->betti[0], (int)t->betti[1],
                      (int)t->betti[2], "voids", voids);
 }
@@ -182,7 +225,7 @@ static json_t *track_residues(const mm_tracking_result *r, size_t t)
         char s[32];
         snprintf(s, sizeof s, "%s %d%s%s", all[i]->resname, all[i]->resseq,
                  all[i]->chain[0] ? ":" : "", all[i]->chain);
-        json_array_append_new(res, json_string(s));
+        json_array_append_new(res, mm_report_text(s));
     }
     free(all);
     return res;
@@ -211,8 +254,8 @@ json_t *mm_report_tracking_json(const mm_tracking_result *r)
         for (size_t v = 0; v < t->n_voids; v++)
             json_array_append_new(voids, mm_report_void_json(r->frames[k].lining[v], &t->voids[v],
                                                              (int)v + 1, (long)t->voids[v].track + 1));
-        json_array_append_new(frames, json_pack("{s:i,s:s,s:[i,i,i],s:o}", "frame", (int)k + 1,
-                                                "label", r->frames[k].label, "betti", (int)t->betti[0],
+        json_array_append_new(frames, json_pack("{s:i,s:o,s:[i,i,i],s:o}", "frame", (int)k + 1,
+                                                "label", mm_report_text(r->frames[k].label), "betti", (int)t->betti[0],
                                                 (int)t->betti[1], (int)t->betti[2], "voids", voids));
     }
     for (size_t i = 0; i < r->tracks->n; i++) {
@@ -222,7 +265,7 @@ json_t *mm_report_tracking_json(const mm_tracking_result *r)
             (int)t->n_present, "max_volume", t->max_volume, "events", events_json(t),
             "lining_residues", track_residues(r, i)));
     }
-    json_t *o = json_pack("{s:s,s:f,s:f,s:i,s:o,s:o}", "source", r->source, "probe", r->probe,
+    json_t *o = json_pack("{s:o,s:f,s:f,s:i,s:o,s:o}", "source", mm_report_text(r->source), "probe", r->probe,
                           "overlap", r->overlap, "frames_count", (int)r->nframes, "frames", frames,
                           "tracks", tracks);
     return o;
@@ -349,7 +392,7 @@ static json_t *matrix_json(const double *R)
 
 static json_t *match_json(const mm_match_result *r)
 {
-    json_t *m = json_pack("{s:s,s:s,s:I}", "mode", mm_match_mode_name(r->mode), "why", r->why,
+    json_t *m = json_pack("{s:s,s:o,s:I}", "mode", mm_match_mode_name(r->mode), "why", mm_report_text(r->why),
                           "symmetric_swaps", (json_int_t)r->symmetric_swaps);
     if (r->mode == MM_MATCH_SEQUENCE)
         json_object_set_new(m, "sequence", json_pack("{s:i,s:f,s:f}", "residues_aligned",
@@ -378,7 +421,8 @@ json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
     json_t *pairs = json_array();
     for (size_t k = 0; k < r->n; k++)
         json_array_append_new(pairs, json_pack("[i,i]", (int)r->pairs[k].a, (int)r->pairs[k].b));
-    json_t *o = json_pack("{s:s,s:s,s:o}", "a", a, "b", b, "match", match_json(r));
+    json_t *o = json_pack("{s:o,s:o,s:o}", "a", mm_report_text(a), "b", mm_report_text(b), "match",
+                          match_json(r));
     json_object_set_new(o, "transform", json_pack("{s:o,s:[f,f,f],s:f}", "rotation",
                         matrix_json(r->xf.R), "translation", r->xf.t[0], r->xf.t[1], r->xf.t[2],
                         "scale", r->xf.scale));

@@ -42,6 +42,12 @@ void mm_report_lining_residues(const mm_atom *lining, const mm_void_summary *v, 
  * radius in the B-factor column, occupancy occ. */
 void mm_report_void_atom(mm_atom *a, int id, const double *centre, double radius, double occ);
 
+/* A JSON string of s as valid UTF-8: every byte that does not begin a
+ * well-formed UTF-8 sequence (a Latin-1 chain name, a stray control byte of
+ * a damaged file) becomes U+FFFD, so one odd name never makes jansson drop
+ * the object it sits in.  NULL s gives "".  New reference (caller owns). */
+json_t *mm_report_text(const char *s);
+
 /* Dumps o as indented JSON (keys in insertion order) to f; 0 or -1 on a
  * write error. */
 int mm_report_dump(json_t *o, FILE *f);

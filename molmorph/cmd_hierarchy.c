@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "core/hierarchy.h"
+#include "formats/report.h"
 #include "formats/xyz.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
@@ -89,7 +90,7 @@ static void print_json(const mm_hierarchy *h, const char *path, size_t atoms)
     for (size_t k = 0; k < h->nlevels; k++)
         json_array_append_new(levels, level_json(h, k));
     const mm_hnode *root = &h->level[h->nlevels - 1][0];
-    json_t *o = json_pack("{s:s,s:i,s:i,s:[i,i],s:i,s:o}", "file", path, "atoms", (int)atoms,
+    json_t *o = json_pack("{s:o,s:i,s:i,s:[i,i],s:i,s:o}", "file", mm_report_text(path), "atoms", (int)atoms,
                           "levels_count", (int)h->nlevels, "root_signature", (int)root->beta1,
                           (int)root->beta2, "signatures_computed", (int)h->n_signatures,
                           "levels", levels);

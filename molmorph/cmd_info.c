@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "core/elements.h"
+#include "formats/report.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
 
@@ -27,25 +28,37 @@ static int new_residue(const mm_atom *prev, const mm_atom *a)
         || prev->icode != a->icode || strcmp(prev->resname, a->resname);
 }
 
+/* Chains are found by their raw identifiers (the JSON holds the UTF-8-safe
+ * form), trying the previous atom's chain first: atoms come chain by chain,
+ * so the search over all chains runs once per chain change, not per atom. */
 static json_t *chains_json(const mm_mol *m, const mm_model *md)
 {
     json_t *chains = json_array();
+    const char **ids = calloc(md->count ? md->count : 1, sizeof *ids);
+    size_t nids = 0, last = 0;
+    if (!ids)
+        return chains;
     for (size_t i = 0; i < md->count; i++) {
         const mm_atom *a = &m->atoms[md->first + i];
         const mm_atom *prev = i ? a - 1 : NULL;
-        json_t *c = NULL;
-        for (size_t k = 0; k < json_array_size(chains); k++)
-            if (!strcmp(json_string_value(json_object_get(json_array_get(chains, k), "id")), a->chain))
-                c = json_array_get(chains, k);
-        if (!c) {
-            c = json_pack("{s:s,s:i,s:i}", "id", a->chain, "residues", 0, "atoms", 0);
-            json_array_append_new(chains, c);
+        size_t k = nids && !strcmp(ids[last], a->chain) ? last : nids;
+        for (size_t j = 0; k == nids && j < nids; j++)
+            if (!strcmp(ids[j], a->chain))
+                k = j;
+        if (k == nids) {
+            ids[nids++] = a->chain;
+            json_array_append_new(chains, json_pack("{s:o,s:i,s:i}", "id",
+                                                    mm_report_text(a->chain), "residues", 0,
+                                                    "atoms", 0));
         }
+        last = k;
+        json_t *c = json_array_get(chains, k);
         json_object_set_new(c, "atoms", json_integer(json_integer_value(json_object_get(c, "atoms")) + 1));
         if (new_residue(prev, a))
             json_object_set_new(c, "residues",
                                 json_integer(json_integer_value(json_object_get(c, "residues")) + 1));
     }
+    free(ids);
     return chains;
 }
 
@@ -82,7 +95,8 @@ static json_t *ligands_json(const mm_mol *m, const mm_model *md)
             continue;
         }
         if (!cur || new_residue(a - 1, a)) {
-            cur = json_pack("{s:s,s:s,s:i,s:i}", "resname", a->resname, "chain", a->chain,
+            cur = json_pack("{s:o,s:o,s:i,s:i}", "resname", mm_report_text(a->resname),
+                            "chain", mm_report_text(a->chain),
                             "resseq", a->resseq, "atoms", 0);
             json_array_append_new(lig, cur);
         }
@@ -102,7 +116,7 @@ static json_t *info_json(const char *path, const mm_mol *m, const mm_input_opts 
     for (size_t k = 0; k < m->nmodels; k++)
         json_array_append_new(models, json_pack("{s:i,s:i}", "number", m->models[k].number,
                                                 "atoms", (int)m->models[k].count));
-    json_t *o = json_pack("{s:s,s:s,s:o,s:i,s:i,s:i}", "file", path, "format", m->format,
+    json_t *o = json_pack("{s:o,s:s,s:o,s:i,s:i,s:i}", "file", mm_report_text(path), "format", m->format,
                           "models", models, "model", in->policy.model,
                           "atoms", (int)md->count, "residues", (int)residues);
     json_object_set_new(o, "chains", chains_json(m, md));

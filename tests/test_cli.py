@@ -132,8 +132,36 @@ def test_voids(tmp):
     check(f"VOI {len(voi)}" in pml.stdout, f"PyMOL sees the VOI atoms: {pml.stdout.strip()}")
 
 
+def test_odd_names(tmp):
+    """Bytes that are not UTF-8 in chain and residue names: the JSON stays
+    whole (every lining atom listed, odd bytes as U+FFFD, checked against
+    the same file with plain names) and info keeps the chain and the ligand."""
+    import json
+    with open("data/c60.pdb", "rb") as fh:
+        plain = fh.read()
+    odd = plain.replace(b" C60 A ", b" C\xe90 \xff ")
+    path = os.path.join(tmp, "odd.pdb")
+    with open(path, "wb") as fh:
+        fh.write(odd)
+    a = json.loads(run("voids", "data/c60.pdb", "--json", "-q").stdout)
+    p = run("voids", path, "--json", "-q")
+    check(p.returncode == 0, f"voids on odd names: exit {p.returncode}")
+    b = json.loads(p.stdout.decode("utf-8"))
+    check(len(b["voids"]) == len(a["voids"]) >= 1, "the same voids with odd names")
+    check(all(len(x["atoms"]) == len(y["atoms"]) > 0 for x, y in zip(a["voids"], b["voids"])),
+          "every lining atom is kept when names are not UTF-8")
+    names = {(t["chain"], t["resname"]) for v in b["voids"] for t in v["atoms"]}
+    check(names == {("\ufffd", "C\ufffd0")}, f"odd bytes become U+FFFD: {names}")
+    info = run("info", path, "--json")
+    j = json.loads(info.stdout.decode("utf-8"))
+    check(info.returncode == 0 and [c["id"] for c in j["chains"]] == ["\ufffd"],
+          f"info keeps the chain: {j.get('chains')}")
+    check([l["resname"] for l in j["ligands"]] == ["C\ufffd0"], f"info keeps the ligand: {j.get('ligands')}")
+
+
 def main():
     with tempfile.TemporaryDirectory() as tmp:
+        test_odd_names(tmp)
         test_help()
         test_bad_input(tmp)
         test_streams(tmp)
