@@ -9,7 +9,7 @@
 #include "molmorph/viz_commands.h"
 #include "molmorph/render_scene.h"
 #include "viz/image.h"
-#include "viz/scene.h"
+#include "viz/chart.h"
 
 /* Series colours, documented in the help so that a reader (and the tests)
  * can tell the lines apart: tab10's blue, red, green, then purple, orange,

@@ -9,6 +9,7 @@
 #include "molmorph/cli.h"
 #include "molmorph/viz_commands.h"
 #include "molmorph/render_scene.h"
+#include "viz/session.h"
 
 static const char kKeys[] =
     "  n, Right       next frame\n"

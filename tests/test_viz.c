@@ -17,7 +17,9 @@
 #include "core/err.h"
 #include "viz/image.h"
 #include "viz/palette.h"
+#include "viz/chart.h"
 #include "viz/scene.h"
+#include "viz/session.h"
 #include "viz/xvfb.h"
 
 #define W 640

@@ -1,4 +1,4 @@
-// viz/guard.hpp — what the two C++ adapters (scene.cpp, image.cpp) share:
+// viz/guard.hpp — what the C++ adapters (viz/*.cpp) share:
 // running a body that may throw and turning any exception into a status
 // code and a message, so that no exception crosses their C headers.
 #ifndef MM_VIZ_GUARD_HPP

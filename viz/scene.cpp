@@ -11,26 +11,20 @@
 // The molecule mapper reports bounds padded by a fixed 3 Å, which would clip
 // larger spheres, so the scene sets its own clipping range from the real
 // sphere extents before every render (an observer on the renderer).
+//
+// The interactive session (viz/session.cpp) and the charts (viz/chart.cpp)
+// live beside this file; viz/display.cpp opens the X display for all three.
 #include "viz/guard.hpp"
 #include "viz/scene.h"
-
-#include <X11/Xlib.h>
+#include "viz/scene_impl.hpp"
+#include "viz/display.hpp"
 
 #include <vtkActor.h>
-#include <vtkAutoInit.h>
-#include <vtkAxis.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
-#include <vtkChartLegend.h>
-#include <vtkChartXY.h>
-#include <vtkContextScene.h>
-#include <vtkContextView.h>
 #include <vtkDataSetAttributes.h>
-#include <vtkDoubleArray.h>
 #include <vtkFloatArray.h>
-#include <vtkImageData.h>
-#include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkLight.h>
 #include <vtkLightKit.h>
 #include <vtkMath.h>
@@ -39,47 +33,27 @@
 #include <vtkObjectFactory.h>
 #include <vtkOpenGLMoleculeMapper.h>
 #include <vtkOpenGLSphereMapper.h>
-#include <vtkPen.h>
-#include <vtkPlot.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
-#include <vtkProperty2D.h>
 #include <vtkRenderWindow.h>
-#include <vtkRenderWindowInteractor.h>
 #include <vtkRenderer.h>
-#include <vtkSliderRepresentation2D.h>
 #include <vtkShaderProperty.h>
 #include <vtkSliderWidget.h>
-#include <vtkStringArray.h>
 #include <vtkSmartPointer.h>
-#include <vtkTable.h>
-#include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
-#include <vtkWindowToImageFilter.h>
 
 #include <algorithm>
 #include <cmath>
-#include <dlfcn.h>
 #include <cstdlib>
 #include <cstring>
-#include <exception>
 #include <memory>
-#include <new>
-#include <sstream>
-#include <unistd.h>
 #include <string>
 #include <vector>
 
 #include "viz/palette.h"
-
-VTK_MODULE_INIT(vtkRenderingOpenGL2);
-VTK_MODULE_INIT(vtkInteractionStyle);
-VTK_MODULE_INIT(vtkRenderingFreeType);
-VTK_MODULE_INIT(vtkRenderingContextOpenGL2);
-VTK_MODULE_INIT(vtkDomainsChemistryOpenGL2);
 
 namespace {
 
@@ -183,85 +157,12 @@ struct Ball {
 };
 
 using mm_viz::guarded;
-
-// VTK 9.1 aborts the process when it cannot open the X display, so the
-// scene opens it and hands it to VTK.  Xvfb under load occasionally drops a
-// new connection (seen here: a few percent of rapid connects get EOF before
-// the setup reply), so the open is retried briefly before giving up.
-// Mesa's software GL driver is loaded and unloaded with every X connection
-// that creates a context, and each load leaves a few small blocks behind in
-// code that is gone by exit, which LeakSanitizer (make test SAN=1) reports
-// but can neither name nor suppress.  Keeping the driver loaded, as any
-// long-running viewer does, leaves nothing to report; elsewhere (another
-// driver, another path) nothing is pinned and nothing else changes.
-void pin_gl_driver()
-{
-    static const char *const paths[] = {
-        "/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so",
-        "/usr/lib/aarch64-linux-gnu/dri/swrast_dri.so",
-        "/usr/lib/dri/swrast_dri.so",
-    };
-    for (const char *p : paths)
-        if (dlopen(p, RTLD_NOW | RTLD_NODELETE))
-            return;
-}
-
-Display *open_display(const char *what, mm_err *err)
-{
-    pin_gl_driver();
-    const char *name = getenv("DISPLAY");
-    if (!name || !*name) {
-        mm_err_set(err, MM_EUNSUP, "%s: no X display (DISPLAY is unset); VTK "
-                   "renders through X11: start Xvfb (viz/xvfb.h) or run under "
-                   "xvfb-run", what);
-        return nullptr;
-    }
-    for (int attempt = 0; attempt < 25; attempt++) {
-        Display *d = XOpenDisplay(nullptr);
-        if (d)
-            return d;
-        usleep(20000);
-    }
-    mm_err_set(err, MM_EUNSUP, "%s: cannot open X display '%s'", what, name);
-    return nullptr;
-}
+using mm_viz::grab_rgba;
+using mm_viz::open_display;
 
 bool finite3(const double *p)
 {
     return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-}
-
-// Copies a render window's back buffer (RGB, bottom row first) into a
-// caller's RGBA buffer, top row first, alpha 255.
-int grab_rgba(vtkRenderWindow *win, int w, int h, unsigned char *rgba,
-              const char *what, mm_err *err)
-{
-    vtkNew<vtkWindowToImageFilter> grab;
-    grab->SetInput(win);
-    grab->SetInputBufferTypeToRGB();
-    grab->ReadFrontBufferOff();
-    grab->ShouldRerenderOff();
-    grab->Update();
-    vtkImageData *im = grab->GetOutput();
-    int *dims = im->GetDimensions();
-    if (dims[0] != w || dims[1] != h || im->GetNumberOfScalarComponents() != 3)
-        return mm_err_set(err, MM_EINTERNAL,
-                          "%s: grabbed %dx%d image with %d channels, wanted "
-                          "%dx%d RGB", what, dims[0], dims[1],
-                          im->GetNumberOfScalarComponents(), w, h);
-    const unsigned char *src =
-        static_cast<const unsigned char *>(im->GetScalarPointer());
-    for (int y = 0; y < h; y++) {
-        const unsigned char *row = src + (size_t)(h - 1 - y) * (size_t)w * 3;
-        unsigned char *out = rgba + (size_t)y * (size_t)w * 4;
-        for (int x = 0; x < w; x++) {
-            out[4 * x + 0] = row[3 * x + 0];
-            out[4 * x + 1] = row[3 * x + 1];
-            out[4 * x + 2] = row[3 * x + 2];
-            out[4 * x + 3] = 255;
-        }
-    }
-    return MM_OK;
 }
 
 } // namespace
@@ -1067,26 +968,6 @@ int mm_scene_get_camera(const mm_scene *s, mm_camera *cam, mm_err *err)
     });
 }
 
-int mm_scene_set_camera(mm_scene *s, const mm_camera *cam, mm_err *err)
-{
-    return guarded(err, "scene: camera", [&]() -> int {
-        if (!s || !cam)
-            return mm_err_set(err, MM_EINVAL, "scene: camera: no scene");
-        if (!finite3(cam->position) || !finite3(cam->focal) ||
-            !finite3(cam->up) || !(cam->view_angle > 0 && cam->view_angle < 180))
-            return mm_err_set(err, MM_EINVAL, "scene: camera: bad values");
-        vtkCamera *c = s->ren->GetActiveCamera();
-        c->SetPosition(cam->position[0], cam->position[1], cam->position[2]);
-        c->SetFocalPoint(cam->focal[0], cam->focal[1], cam->focal[2]);
-        c->SetViewUp(cam->up[0], cam->up[1], cam->up[2]);
-        c->SetViewAngle(cam->view_angle);
-        c->SetParallelScale(cam->parallel_scale);
-        c->SetParallelProjection(cam->parallel ? 1 : 0);
-        c->OrthogonalizeViewUp();
-        s->framed = true;
-        return MM_OK;
-    });
-}
 
 // Depth peeling costs about a fifth of the frame time even with nothing
 // translucent to sort, so it is on only while something translucent shows.
@@ -1206,485 +1087,56 @@ extern "C" int mm_scene_pick(mm_scene *s, int x, int y, int *layer,
     });
 }
 
-// ---------------------------------------------------------------- interaction
+// ---------------------------------------------------------------- for the session
 
-namespace {
+namespace mm_viz {
 
-const char kHelp[] =
-    "molmorph viewer\n"
-    "  left drag      rotate\n"
-    "  right drag     zoom (also the mouse wheel)\n"
-    "  middle drag    pan (also shift + left drag)\n"
-    "  left click     pick a sphere\n"
-    "  r              reset the view\n"
-    "  h              this help\n"
-    "  q, Escape      close the window\n";
-
-struct Session {
-    mm_scene *s = nullptr;
-    const mm_interact *cb = nullptr;
-    vtkRenderWindowInteractor *iren = nullptr;
-    vtkSliderWidget *time_w = nullptr, *lod_w = nullptr;
-    std::vector<std::string> script;
-    size_t next = 0;
-    int script_timer = -1, tick_timer = -1;
-    bool done = false;
-
-    void finish(int rc)
-    {
-        if (rc != 0 && !done) {
-            done = true;
-            iren->TerminateApp();
-        }
-    }
-    void after(int rc)
-    {
-        finish(rc);
-        if (done)
-            return;
-        s->ren->SetUseDepthPeeling(s->opts.depth_peeling && has_translucent(s));
-        s->win->Render();
-    }
-    void help()
-    {
-        std::string text = kHelp;
-        if (cb->help)
-            text += cb->help;
-        if (cb->on_help)
-            cb->on_help(cb->user, text.c_str());
-    }
-    void key(const char *sym);
-    void click(int x, int y);
-};
-
-void Session::key(const char *sym)
+const mm_scene_opts &scene_opts(const mm_scene *s)
 {
-    if (!sym || done)
-        return;
-    std::string k = sym;
-    if (k == "q" || k == "Q" || k == "Escape") {
-        finish(1);
-    } else if (k == "h" || k == "H") {
-        help();
-    } else if (k == "r" || k == "R") {
-        bool frozen = s->frozen;
-        s->frozen = false;
-        frame_now(s, MM_VIEW_BEST, nullptr);
-        s->frozen = frozen;
-        s->win->Render();
-    } else if (cb->on_key) {
-        after(cb->on_key(cb->user, s, sym));
-    }
+    return s->opts;
 }
 
-void Session::click(int x, int y)
+vtkRenderWindow *scene_window(mm_scene *s)
 {
-    int layer = -1;
-    size_t index = 0;
-    if (done || !cb->on_pick || !pick_sphere(s, x + 0.5, y + 0.5, &layer, &index))
-        return;
-    after(cb->on_pick(cb->user, s, layer, index));
+    return s->win;
 }
 
-// Trackball camera without VTK's one-letter shortcuts (w, s, e, 3, ...): keys
-// go to the session; a press and release within 3 pixels is a click.
-class MMStyle : public vtkInteractorStyleTrackballCamera
+int scene_prepare(mm_scene *s, mm_err *err)
 {
-public:
-    static MMStyle *New();
-    vtkTypeMacro(MMStyle, vtkInteractorStyleTrackballCamera);
-    Session *session = nullptr;
-
-    void OnChar() override {}
-    void OnKeyPress() override { session->key(this->Interactor->GetKeySym()); }
-    void OnLeftButtonDown() override
-    {
-        this->Interactor->GetEventPosition(this->press_);
-        this->Superclass::OnLeftButtonDown();
-    }
-    void OnLeftButtonUp() override
-    {
-        int pos[2];
-        this->Interactor->GetEventPosition(pos);
-        this->Superclass::OnLeftButtonUp();
-        if (std::abs(pos[0] - press_[0]) <= 3 && std::abs(pos[1] - press_[1]) <= 3)
-            session->click(pos[0], pos[1]);
-    }
-
-protected:
-    MMStyle() = default;
-    ~MMStyle() override = default;
-
-private:
-    int press_[2] = {0, 0};
-    MMStyle(const MMStyle &) = delete;
-    void operator=(const MMStyle &) = delete;
-};
-vtkStandardNewMacro(MMStyle);
-
-void on_slider(vtkObject *caller, unsigned long, void *client, void *)
-{
-    Session *ss = static_cast<Session *>(client);
-    vtkSliderWidget *w = static_cast<vtkSliderWidget *>(caller);
-    double v = static_cast<vtkSliderRepresentation *>(w->GetRepresentation())
-                   ->GetValue();
-    if (w == ss->time_w && ss->cb->on_time)
-        ss->after(ss->cb->on_time(ss->cb->user, ss->s, v));
-    else if (w == ss->lod_w && ss->cb->on_lod)
-        ss->after(ss->cb->on_lod(ss->cb->user, ss->s, v));
+    return prepare_render(s, err);
 }
 
-// One scripted event: a keysym, a click, or a slider move.
-void run_token(Session &ss, const std::string &tok)
+void scene_rerender(mm_scene *s)
 {
-    vtkRenderWindowInteractor *iren = ss.iren;
-    int x = 0, y = 0;
-    double v = 0.0;
-    if (sscanf(tok.c_str(), "pick:%d,%d", &x, &y) == 2) {
-        int vy = ss.s->opts.height - 1 - y;
-        iren->SetEventInformation(x, vy, 0, 0, 0, 0);
-        iren->InvokeEvent(vtkCommand::LeftButtonPressEvent, nullptr);
-        iren->InvokeEvent(vtkCommand::LeftButtonReleaseEvent, nullptr);
-    } else if ((sscanf(tok.c_str(), "time:%lf", &v) == 1 && ss.time_w) ||
-               (sscanf(tok.c_str(), "lod:%lf", &v) == 1 && ss.lod_w)) {
-        vtkSliderWidget *w = tok[0] == 't' ? ss.time_w : ss.lod_w;
-        static_cast<vtkSliderRepresentation *>(w->GetRepresentation())->SetValue(v);
-        w->InvokeEvent(vtkCommand::InteractionEvent, nullptr);
-    } else {
-        char code = tok.size() == 1 ? tok[0] : 0;
-        iren->SetKeyEventInformation(0, 0, code, 1, tok.c_str());
-        iren->InvokeEvent(vtkCommand::KeyPressEvent, nullptr);
-        iren->InvokeEvent(vtkCommand::KeyReleaseEvent, nullptr);
-    }
-}
-
-void on_timer(vtkObject *, unsigned long, void *client, void *call)
-{
-    Session *ss = static_cast<Session *>(client);
-    int id = call ? *static_cast<int *>(call) : -1;
-    if (ss->done)
-        return;
-    if (id == ss->script_timer) {
-        if (ss->next < ss->script.size())
-            run_token(*ss, ss->script[ss->next++]);
-        if (ss->next >= ss->script.size() && ss->script_timer >= 0) {
-            ss->iren->DestroyTimer(ss->script_timer);
-            ss->script_timer = -1;
-        }
-    } else if (id == ss->tick_timer && ss->cb->on_tick) {
-        ss->after(ss->cb->on_tick(ss->cb->user, ss->s));
-    }
-}
-
-vtkSmartPointer<vtkSliderWidget> make_slider(Session &ss, const char *title,
-                                             double lo, double hi, double value,
-                                             const double p1[2], const double p2[2])
-{
-    vtkNew<vtkSliderRepresentation2D> rep;
-    rep->SetMinimumValue(lo);
-    rep->SetMaximumValue(hi > lo ? hi : lo + 1.0);
-    rep->SetValue(value);
-    rep->SetTitleText(title);
-    rep->GetPoint1Coordinate()->SetCoordinateSystemToNormalizedDisplay();
-    rep->GetPoint1Coordinate()->SetValue(p1[0], p1[1]);
-    rep->GetPoint2Coordinate()->SetCoordinateSystemToNormalizedDisplay();
-    rep->GetPoint2Coordinate()->SetValue(p2[0], p2[1]);
-    double fg = ss.s->opts.background == MM_BG_BLACK ? 0.9 : 0.15;
-    rep->GetTitleProperty()->SetColor(fg, fg, fg);
-    rep->GetLabelProperty()->SetColor(fg, fg, fg);
-    rep->GetTubeProperty()->SetColor(0.6, 0.6, 0.6);
-    rep->GetSliderProperty()->SetColor(0.85, 0.35, 0.1);
-    rep->SetSliderLength(0.02);
-    rep->SetTubeWidth(0.006);
-    auto w = vtkSmartPointer<vtkSliderWidget>::New();
-    w->SetInteractor(ss.iren);
-    w->SetRepresentation(rep);
-    w->SetAnimationModeToJump();
-    vtkNew<vtkCallbackCommand> cmd;
-    cmd->SetCallback(on_slider);
-    cmd->SetClientData(&ss);
-    w->AddObserver(vtkCommand::InteractionEvent, cmd);
-    w->EnabledOn();
-    return w;
-}
-
-void split_script(const char *script, std::vector<std::string> &out)
-{
-    std::istringstream in(script ? script : "");
-    std::string tok;
-    while (in >> tok)
-        out.push_back(tok);
-}
-
-int run_session(mm_scene *s, const mm_interact *cb)
-{
-    Session ss;
-    ss.s = s;
-    ss.cb = cb;
-    split_script(cb->script, ss.script);
-    vtkNew<vtkRenderWindowInteractor> iren;
-    vtkNew<MMStyle> style;
-    style->session = &ss;
-    ss.iren = iren;
-    iren->SetRenderWindow(s->win);
-    iren->SetInteractorStyle(style);
-    s->win->SetWindowName(cb->title ? cb->title : "molmorph");
-    iren->Initialize();
-    static const double t1[2] = {0.15, 0.07}, t2[2] = {0.85, 0.07};
-    static const double l1[2] = {0.9, 0.25}, l2[2] = {0.9, 0.8};
-    vtkSmartPointer<vtkSliderWidget> tw, lw;
-    if (cb->on_time)
-        ss.time_w = tw = make_slider(ss, "time", cb->time_min, cb->time_max,
-                                     cb->time_value, t1, t2);
-    if (cb->on_lod)
-        ss.lod_w = lw = make_slider(ss, "LOD", cb->lod_min, cb->lod_max,
-                                    cb->lod_value, l1, l2);
-    vtkNew<vtkCallbackCommand> timer;
-    timer->SetCallback(on_timer);
-    timer->SetClientData(&ss);
-    iren->AddObserver(vtkCommand::TimerEvent, timer);
-    if (!ss.script.empty())
-        ss.script_timer = iren->CreateRepeatingTimer(30);
-    if (cb->on_tick && cb->tick_ms > 0)
-        ss.tick_timer = iren->CreateRepeatingTimer((unsigned long)cb->tick_ms);
-    s->time_slider = tw;
-    s->lod_slider = lw;
+    s->ren->SetUseDepthPeeling(s->opts.depth_peeling && has_translucent(s));
     s->win->Render();
-    iren->Start();
-    s->time_slider = s->lod_slider = nullptr;
-    if (tw)
-        tw->EnabledOff();
-    if (lw)
-        lw->EnabledOff();
-    if (ss.script_timer >= 0)
-        iren->DestroyTimer(ss.script_timer);
-    if (ss.tick_timer >= 0)
-        iren->DestroyTimer(ss.tick_timer);
-    s->win->Finalize();
-    s->win->SetInteractor(nullptr);
-    return MM_OK;
 }
 
-} // namespace
-
-extern "C" {
-
-void mm_interact_default(mm_interact *cb)
+void scene_reset_view(mm_scene *s)
 {
-    memset(cb, 0, sizeof *cb);
-    cb->time_max = 1.0;
-    cb->lod_max = 1.0;
+    bool frozen = s->frozen;
+    s->frozen = false;
+    frame_now(s, MM_VIEW_BEST, nullptr);
+    s->frozen = frozen;
 }
 
-void mm_scene_set_sliders(mm_scene *s, double time, double lod)
+bool scene_pick_at(mm_scene *s, double x, double y, int *layer, size_t *index)
 {
-    vtkSliderWidget *w[2] = {s ? s->time_slider : nullptr, s ? s->lod_slider : nullptr};
-    double v[2] = {time, lod};
-    try {
-        for (int i = 0; i < 2; i++)
-            if (w[i] && std::isfinite(v[i]))
-                static_cast<vtkSliderRepresentation *>(w[i]->GetRepresentation())
-                    ->SetValue(v[i]);
-    } catch (...) {
-        // A slider that cannot move is not worth failing a callback for.
-    }
+    return pick_sphere(s, x, y, layer, index);
 }
 
-int mm_scene_interact(mm_scene *s, const mm_interact *cb, mm_err *err)
+void scene_set_sliders_widgets(mm_scene *s, vtkSliderWidget *time,
+                               vtkSliderWidget *lod)
 {
-    return guarded(err, "scene: interact", [&]() -> int {
-        mm_interact none;
-        mm_interact_default(&none);
-        if (!s)
-            return mm_err_set(err, MM_EINVAL, "scene: interact: no scene");
-        if (s->opts.offscreen)
-            return mm_err_set(err, MM_EINVAL, "scene: interact: the scene was "
-                              "created off screen (set opts.offscreen = 0)");
-        int rc = prepare_render(s, err);
-        if (rc != MM_OK)
-            return rc;
-        return run_session(s, cb ? cb : &none);
-    });
+    s->time_slider = time;
+    s->lod_slider = lod;
 }
 
-} // extern "C"
-
-// ---------------------------------------------------------------- charts
-
-namespace {
-
-int check_plot(const mm_plot *p, mm_err *err)
+void scene_sliders_widgets(const mm_scene *s, vtkSliderWidget **time,
+                           vtkSliderWidget **lod)
 {
-    if (!p || p->width < 50 || p->height < 50 || p->width > 16384 ||
-        p->height > 16384)
-        return mm_err_set(err, MM_EINVAL, "plot: size out of range");
-    if (p->n_series == 0 || !p->series)
-        return mm_err_set(err, MM_EEMPTY, "plot: no series");
-    for (size_t i = 0; i < p->n_series; i++) {
-        const mm_plot_series &sr = p->series[i];
-        if (sr.n == 0 || !sr.x || !sr.y)
-            return mm_err_set(err, MM_EEMPTY, "plot: series %zu is empty", i);
-        for (size_t j = 0; j < sr.n; j++)
-            if (!std::isfinite(sr.x[j]) || !std::isfinite(sr.y[j]))
-                return mm_err_set(err, MM_EINVAL, "plot: series %zu point %zu "
-                                  "is not finite", i, j);
-    }
-    return MM_OK;
+    *time = s->time_slider;
+    *lod = s->lod_slider;
 }
 
-void add_series(vtkChartXY *chart, const mm_plot_series &sr, size_t i,
-                double width)
-{
-    vtkNew<vtkTable> table;
-    vtkNew<vtkDoubleArray> x, y;
-    std::string name = sr.name && *sr.name ? sr.name : "series " + std::to_string(i + 1);
-    x->SetName("x");
-    y->SetName(name.c_str());
-    x->SetNumberOfTuples((vtkIdType)sr.n);
-    y->SetNumberOfTuples((vtkIdType)sr.n);
-    for (size_t j = 0; j < sr.n; j++) {
-        x->SetValue((vtkIdType)j, sr.x[j]);
-        y->SetValue((vtkIdType)j, sr.y[j]);
-    }
-    table->AddColumn(x);
-    table->AddColumn(y);
-    unsigned char c[3];
-    if (sr.rgb)
-        memcpy(c, sr.rgb, 3);
-    else
-        mm_palette_category(i, c);
-    vtkPlot *line = chart->AddPlot(vtkChart::LINE);
-    line->SetInputData(table, 0, 1);
-    line->SetColor(c[0], c[1], c[2], 255);
-    line->SetWidth((float)width);
-    line->SetLabel(name);
-}
-
-void style_axis(vtkAxis *axis, const char *title)
-{
-    axis->SetTitle(title ? title : "");
-    axis->GetTitleProperties()->SetFontSize(16);
-    axis->GetTitleProperties()->BoldOn();
-    axis->GetLabelProperties()->SetFontSize(13);
-}
-
-// Custom ticks at whole numbers (mm_plot_integer_ticks), labelled as
-// integers, so that a count axis never shows 0.5.
-void integer_ticks(vtkAxis *axis, double lo, double hi)
-{
-    double t[16];
-    size_t n = mm_plot_integer_ticks(lo, hi, t, 16);
-    vtkNew<vtkDoubleArray> pos;
-    vtkNew<vtkStringArray> labels;
-    for (size_t i = 0; i < n && i < 16; i++) {
-        char buf[32];
-        snprintf(buf, sizeof buf, "%.0f", t[i]);
-        pos->InsertNextValue(t[i]);
-        labels->InsertNextValue(buf);
-    }
-    if (pos->GetNumberOfTuples() > 0)
-        axis->SetCustomTickPositions(pos, labels);
-}
-
-void y_range(const mm_plot *p, double *lo, double *hi)
-{
-    *lo = HUGE_VAL;
-    *hi = -HUGE_VAL;
-    for (size_t i = 0; i < p->n_series; i++)
-        for (size_t j = 0; j < p->series[i].n; j++) {
-            *lo = std::min(*lo, p->series[i].y[j]);
-            *hi = std::max(*hi, p->series[i].y[j]);
-        }
-}
-
-void x_range(const mm_plot *p, double *lo, double *hi)
-{
-    *lo = HUGE_VAL;
-    *hi = -HUGE_VAL;
-    for (size_t i = 0; i < p->n_series; i++)
-        for (size_t j = 0; j < p->series[i].n; j++) {
-            *lo = std::min(*lo, p->series[i].x[j]);
-            *hi = std::max(*hi, p->series[i].x[j]);
-        }
-}
-
-} // namespace
-
-// Renders the chart on display d.  The view's interactor is dropped: a
-// render would initialise it, and VTK 9.1 keeps initialised X interactors in
-// a static list that a later event loop walks after they are gone.
-static int render_plot(const mm_plot *p, Display *d, unsigned char *rgba,
-                       mm_err *err)
-{
-    vtkNew<vtkContextView> view;
-    vtkRenderWindow *win = view->GetRenderWindow();
-    win->SetInteractor(nullptr);
-    win->SetDisplayId(d);
-    win->SetOffScreenRendering(1);
-    win->SetMultiSamples(0);
-    win->SetSize(p->width, p->height);
-    view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
-    vtkNew<vtkChartXY> chart;
-    view->GetScene()->AddItem(chart);
-    double lw = p->line_width > 0 ? p->line_width : 2.0;
-    for (size_t i = 0; i < p->n_series; i++)
-        add_series(chart, p->series[i], i, lw);
-    style_axis(chart->GetAxis(vtkAxis::BOTTOM), p->x_title);
-    style_axis(chart->GetAxis(vtkAxis::LEFT), p->y_title);
-    if (p->x_integer) {
-        double lo, hi;
-        x_range(p, &lo, &hi);
-        integer_ticks(chart->GetAxis(vtkAxis::BOTTOM), lo, hi);
-    }
-    if (p->y_integer) {
-        double lo, hi;
-        y_range(p, &lo, &hi);
-        integer_ticks(chart->GetAxis(vtkAxis::LEFT), std::floor(lo), std::ceil(hi));
-    }
-    if (p->title) {
-        chart->SetTitle(p->title);
-        chart->GetTitleProperties()->SetFontSize(18);
-    }
-    chart->SetShowLegend(true);
-    chart->GetLegend()->GetLabelProperties()->SetFontSize(14);
-    win->Render();
-    int rc = grab_rgba(win, p->width, p->height, rgba, "plot", err);
-    win->Finalize();
-    return rc;
-}
-
-extern "C" size_t mm_plot_integer_ticks(double lo, double hi, double *ticks, size_t max)
-{
-    if (!(lo <= hi) || !std::isfinite(lo) || !std::isfinite(hi))
-        return 0;
-    double step = 1.0;
-    for (int k = 0; (hi - lo) / step > 11.0 && k < 60; k++)
-        step *= (k % 3 == 1) ? 2.5 : 2.0;
-    size_t n = 0;
-    for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9; t += step, n++)
-        if (n < max)
-            ticks[n] = t;
-    return n;
-}
-
-extern "C" int mm_plot_lines(const mm_plot *p, unsigned char *rgba, mm_err *err)
-{
-    return guarded(err, "plot", [&]() -> int {
-        int rc = check_plot(p, err);
-        if (rc != MM_OK)
-            return rc;
-        if (!rgba)
-            return mm_err_set(err, MM_EINVAL, "plot: no output buffer");
-        Display *d = open_display("plot", err);
-        if (!d)
-            return err ? err->code : MM_EUNSUP;
-        try {
-            rc = render_plot(p, d, rgba, err);
-        } catch (...) {
-            XCloseDisplay(d);
-            throw;
-        }
-        XCloseDisplay(d);
-        return rc;
-    });
-}
+} // namespace mm_viz

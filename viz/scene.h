@@ -1,6 +1,6 @@
 /* viz/scene.h — the VTK adapter: scenes of spheres, bonds, skeletons and
- * voids, rendered off screen to RGBA8 buffers or shown in a window, plus
- * line charts.
+ * voids, rendered off screen to RGBA8 buffers.  The interactive window is
+ * viz/session.h, the line charts viz/chart.h.
  *
  * Only arrays, ints and doubles cross this header; the scene is an opaque
  * handle.  mm_scene_create returns a scene the caller owns and releases with
@@ -151,7 +151,6 @@ typedef struct mm_camera {
 } mm_camera;
 
 int mm_scene_get_camera(const mm_scene *s, mm_camera *cam, mm_err *err);
-int mm_scene_set_camera(mm_scene *s, const mm_camera *cam, mm_err *err);
 
 /* Renders and copies the image into rgba (width*height*4 bytes, top row
  * first). */
@@ -165,82 +164,6 @@ int mm_scene_pick(mm_scene *s, int x, int y, int *layer, size_t *index,
 
 /* The image size of the scene. */
 void mm_scene_size(const mm_scene *s, int *width, int *height);
-
-/* Interactive window.  Every callback may be NULL; those returning int close
- * the window when they return non-zero.  Callbacks may change the scene
- * (update spheres, show layers, ...); the window re-renders after each. */
-typedef struct mm_interact {
-    void *user;
-    /* A click (press and release without dragging) on a sphere of a pickable
-     * layer: the nearest sphere under the cursor. */
-    int (*on_pick)(void *user, mm_scene *s, int layer, size_t index);
-    /* Any key other than the built-in ones, by its X keysym name ("Right",
-     * "space", "n", ...). */
-    int (*on_key)(void *user, mm_scene *s, const char *key);
-    /* The time slider (shown when on_time is set) moved to t. */
-    int (*on_time)(void *user, mm_scene *s, double t);
-    /* The level-of-detail slider (shown when on_lod is set) moved to v. */
-    int (*on_lod)(void *user, mm_scene *s, double v);
-    /* Repeating timer every tick_ms milliseconds (when tick_ms > 0). */
-    int (*on_tick)(void *user, mm_scene *s);
-    /* Receives the shortcut help when `h` is pressed. */
-    void (*on_help)(void *user, const char *text);
-    double time_min, time_max, time_value;
-    double lod_min, lod_max, lod_value;
-    int tick_ms;
-    const char *title;        /* window title (NULL: "molmorph") */
-    const char *help;         /* extra help lines (keys on_key handles) */
-    /* Events sent to the window once it is shown, one per 30 ms, for tests
-     * and scripted demos: space-separated tokens, each a keysym ("Right",
-     * "h", "q"), "pick:X,Y" (a click at pixel X,Y from the top left),
-     * "time:V" or "lod:V" (move a slider to V).  NULL: none. */
-    const char *script;
-} mm_interact;
-
-/* Zeroes cb and sets slider ranges to [0,1], values 0. */
-void mm_interact_default(mm_interact *cb);
-
-/* Opens the scene's window (the scene must have been created with
- * offscreen = 0) and runs the event loop until `q`, Escape, closing the
- * window, or a callback asking to close.  Built-in keys: h help, r reset view,
- * q/Escape quit; mouse: left drag rotates, right drag or wheel zooms, middle
- * drag pans, a left click picks. */
-int mm_scene_interact(mm_scene *s, const mm_interact *cb, mm_err *err);
-
-/* From a callback of a running mm_scene_interact: moves the time and LOD
- * sliders to these values (NAN leaves one where it is) without calling
- * on_time / on_lod, e.g. after a key stepped the frame.  A no-op outside an
- * interaction or for a slider that is not shown. */
-void mm_scene_set_sliders(mm_scene *s, double time, double lod);
-
-/* Line charts, rendered off screen through vtkChartXY. */
-typedef struct mm_plot_series {
-    const char *name;           /* legend entry */
-    size_t n;                   /* number of points, >= 1 */
-    const double *x, *y;        /* n values each */
-    const unsigned char *rgb;   /* NULL: categorical colour of its index */
-} mm_plot_series;
-
-typedef struct mm_plot {
-    const char *title;          /* may be NULL */
-    const char *x_title, *y_title;
-    int width, height;          /* pixels */
-    size_t n_series;
-    const mm_plot_series *series;
-    double line_width;          /* pixels; 0 means 2 */
-    int x_integer;              /* 1: bottom-axis ticks at whole numbers only
-                                   (frame numbers), at most about 12 */
-    int y_integer;              /* 1: the same for the left axis (counts) */
-} mm_plot;
-
-/* Whole-number tick positions for an axis spanning [lo, hi]: a step of 1,
- * 2 or 5 times a power of ten that gives at most 12 ticks.  Writes up to
- * max of them to ticks and returns how many there are. */
-size_t mm_plot_integer_ticks(double lo, double hi, double *ticks, size_t max);
-
-/* Renders the chart (white background, axes with titles, legend) into rgba
- * (width*height*4 bytes, top row first). */
-int mm_plot_lines(const mm_plot *p, unsigned char *rgba, mm_err *err);
 
 #ifdef __cplusplus
 }

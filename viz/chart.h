@@ -1,0 +1,50 @@
+/* viz/chart.h — line charts rendered off screen through VTK's vtkChartXY
+ * into RGBA8 buffers (the caller's: width*height*4 bytes, top row first).
+ * Every array is borrowed for the duration of the call.  Needs an X display,
+ * as viz/scene.h does.
+ */
+#ifndef MM_VIZ_CHART_H
+#define MM_VIZ_CHART_H
+
+#include <stddef.h>
+
+#include "core/err.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Line charts, rendered off screen through vtkChartXY. */
+typedef struct mm_plot_series {
+    const char *name;           /* legend entry */
+    size_t n;                   /* number of points, >= 1 */
+    const double *x, *y;        /* n values each */
+    const unsigned char *rgb;   /* NULL: categorical colour of its index */
+} mm_plot_series;
+
+typedef struct mm_plot {
+    const char *title;          /* may be NULL */
+    const char *x_title, *y_title;
+    int width, height;          /* pixels */
+    size_t n_series;
+    const mm_plot_series *series;
+    double line_width;          /* pixels; 0 means 2 */
+    int x_integer;              /* 1: bottom-axis ticks at whole numbers only
+                                   (frame numbers), at most about 12 */
+    int y_integer;              /* 1: the same for the left axis (counts) */
+} mm_plot;
+
+/* Whole-number tick positions for an axis spanning [lo, hi]: a step of 1,
+ * 2 or 5 times a power of ten that gives at most 12 ticks.  Writes up to
+ * max of them to ticks and returns how many there are. */
+size_t mm_plot_integer_ticks(double lo, double hi, double *ticks, size_t max);
+
+/* Renders the chart (white background, axes with titles, legend) into rgba
+ * (width*height*4 bytes, top row first). */
+int mm_plot_lines(const mm_plot *p, unsigned char *rgba, mm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
