@@ -6,11 +6,32 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
 #include "molmorph/viz_commands.h"
+
+/* Software OpenGL (Mesa's llvmpipe) under VTK needs about 1.1 GiB of
+ * address space for an 800x600 render on two cores, more with more cores.
+ * Below this, loading VTK, creating the GL context or starting llvmpipe's
+ * threads fails in ways that end in abort() or SIGSEGV deep inside Mesa, so
+ * a lower `ulimit -v` is refused before anything is loaded. */
+#define MIN_ADDRESS_SPACE_MIB 2048
+
+/* 1 when the address-space limit leaves room to render; else prints why. */
+static int address_space_ok(const char *cmd)
+{
+    struct rlimit rl;
+    if (getrlimit(RLIMIT_AS, &rl) != 0 || rl.rlim_cur == RLIM_INFINITY ||
+        rl.rlim_cur >= (rlim_t)MIN_ADDRESS_SPACE_MIB << 20)
+        return 1;
+    fprintf(stderr, "molmorph %s: the address-space limit (ulimit -v) is %llu MiB; "
+            "rendering with OpenGL needs at least %d MiB\n", cmd,
+            (unsigned long long)(rl.rlim_cur >> 20), MIN_ADDRESS_SPACE_MIB);
+    return 0;
+}
 
 /* Loads the plugin once per process; NULL with a message printed. */
 static const mm_viz_table *plugin(const char *cmd)
@@ -46,6 +67,8 @@ static const mm_viz_table *plugin(const char *cmd)
 
 int mm_cmd_render(int argc, char **argv)
 {
+    if (!address_space_ok("render"))
+        return MM_EXIT_INPUT;
     const mm_viz_table *t = plugin("render");
     return t ? t->render(argc, argv) : MM_EXIT_INTERNAL;
 }
@@ -59,6 +82,8 @@ void mm_help_render(FILE *out)
 
 int mm_cmd_view(int argc, char **argv)
 {
+    if (!address_space_ok("view"))
+        return MM_EXIT_INPUT;
     const mm_viz_table *t = plugin("view");
     return t ? t->view(argc, argv) : MM_EXIT_INTERNAL;
 }
@@ -72,6 +97,8 @@ void mm_help_view(FILE *out)
 
 int mm_cmd_plot(int argc, char **argv)
 {
+    if (!address_space_ok("plot"))
+        return MM_EXIT_INPUT;
     const mm_viz_table *t = plugin("plot");
     return t ? t->plot(argc, argv) : MM_EXIT_INTERNAL;
 }

@@ -10,6 +10,7 @@
 #include <vtkRenderWindow.h>
 #include <vtkWindowToImageFilter.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <dlfcn.h>
 #include <unistd.h>
@@ -24,7 +25,6 @@ VTK_MODULE_INIT(vtkRenderingContextOpenGL2);
 VTK_MODULE_INIT(vtkDomainsChemistryOpenGL2);
 
 namespace mm_viz {
-
 
 // VTK 9.1 aborts the process when it cannot open the X display, so the
 // scene opens it and hands it to VTK.  Xvfb under load occasionally drops a
@@ -48,6 +48,38 @@ static void pin_gl_driver()
             return;
 }
 
+// Xlib's default handlers print and exit(1), our usage-error status, from
+// wherever the X call happened (a lost server in the middle of a render, a
+// protocol error).  Xlib allows no return from a lost connection, so these
+// handlers say what happened and end the process with status 2, the status
+// of an unusable environment; the private Xvfb dies with us (it gets
+// SIGTERM when its parent goes, see viz/xvfb.c).
+static int on_x_io_error(Display *d)
+{
+    const char *name = d ? DisplayString(d) : nullptr;
+    fprintf(stderr, "molmorph: lost the connection to X display '%s'; "
+            "nothing was written\n", name ? name : "?");
+    _exit(2);
+}
+
+static int on_x_error(Display *d, XErrorEvent *e)
+{
+    char text[256];
+    XGetErrorText(d, e->error_code, text, sizeof text);
+    fprintf(stderr, "molmorph: X error on display '%s': %s (request %d.%d)\n",
+            DisplayString(d), text, (int)e->request_code, (int)e->minor_code);
+    _exit(2);
+}
+
+// VTK needs OpenGL through GLX; without it vtkXOpenGLRenderWindow calls
+// abort() when it finds no visual.  A server without the GLX extension (Xvfb
+// -extension GLX, some remote displays) is refused here instead.
+static bool has_glx(Display *d)
+{
+    int opcode = 0, event = 0, error = 0;
+    return XQueryExtension(d, "GLX", &opcode, &event, &error) == True;
+}
+
 Display *open_display(const char *what, mm_err *err)
 {
     pin_gl_driver();
@@ -58,8 +90,18 @@ Display *open_display(const char *what, mm_err *err)
                    "xvfb-run", what);
         return nullptr;
     }
+    XSetIOErrorHandler(on_x_io_error);
+    XSetErrorHandler(on_x_error);
     for (int attempt = 0; attempt < 25; attempt++) {
         Display *d = XOpenDisplay(nullptr);
+        if (d && !has_glx(d)) {
+            XCloseDisplay(d);
+            mm_err_set(err, MM_EUNSUP, "%s: X display '%s' has no GLX "
+                       "extension, which OpenGL rendering needs: use a server "
+                       "with GLX, or unset DISPLAY to render on a private "
+                       "Xvfb", what, name);
+            return nullptr;
+        }
         if (d)
             return d;
         usleep(20000);

@@ -3,13 +3,11 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/socket.h>
-#include <sys/stat.h>
-#include <sys/un.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -71,14 +69,20 @@ static void read_log_line(int fd, char *buf, size_t size)
     buf[strcspn(buf, "\n")] = '\0';
 }
 
-/* Runs in the child: wires the log, then execs Xvfb. */
-static void exec_server(const char *exe, int display, int log_fd, int w, int h)
+/* Runs in the child: wires the log and the display pipe, then execs Xvfb.
+ * `-displayfd` makes the server choose a free display itself (it binds the
+ * display's sockets, which fails atomically when another server holds
+ * them, and takes its lock file) and write the number to that pipe once it
+ * accepts connections, so two of us starting at once never share one. */
+static void exec_server(const char *exe, int pipe_fd, int log_fd, int w, int h)
 {
-    char screen[48], disp[16];
+    char screen[48], fdarg[16];
 #ifdef __linux__
     /* The server must not outlive us if we crash before mm_xvfb_stop. */
     prctl(PR_SET_PDEATHSIG, SIGTERM);
 #endif
+    if (pipe_fd < 3)
+        pipe_fd = fcntl(pipe_fd, F_DUPFD, 3);
     int devnull = open("/dev/null", O_RDWR);
     if (devnull >= 0) {
         dup2(devnull, 0);
@@ -86,43 +90,51 @@ static void exec_server(const char *exe, int display, int log_fd, int w, int h)
     }
     if (log_fd >= 0)
         dup2(log_fd, 2);
+    fcntl(pipe_fd, F_SETFD, 0);
     snprintf(screen, sizeof screen, "%dx%dx24", w, h);
-    snprintf(disp, sizeof disp, ":%d", display);
-    execl(exe, "Xvfb", disp, "-screen", "0", screen,
+    snprintf(fdarg, sizeof fdarg, "%d", pipe_fd);
+    execl(exe, "Xvfb", "-displayfd", fdarg, "-screen", "0", screen,
           "-nolisten", "tcp", (char *)NULL);
     _exit(127);
 }
 
-/* 1 when display d accepts connections on its Unix socket. */
-static int socket_ready(int d)
+/* Reads the display number the server writes to the pipe when it is ready.
+ * Returns it, or -1 when the server died (status set) or the time ran out
+ * (status -1). */
+static int read_display(pid_t pid, int fd, double timeout_s, int *status)
 {
-    struct sockaddr_un addr;
-    memset(&addr, 0, sizeof addr);
-    addr.sun_family = AF_UNIX;
-    snprintf(addr.sun_path, sizeof addr.sun_path, "/tmp/.X11-unix/X%d", d);
-    int fd = socket(AF_UNIX, SOCK_STREAM, 0);
-    if (fd < 0)
-        return 0;
-    int ok = connect(fd, (struct sockaddr *)&addr, sizeof addr) == 0;
-    close(fd);
-    return ok;
-}
-
-/* Waits until the server accepts connections.  Returns 1 when ready, 0 when
- * it died (status set) or the time ran out (status -1). */
-static int wait_ready(pid_t pid, int display, double timeout_s, int *status)
-{
+    char buf[32];
+    size_t len = 0;
     double end = now_s() + timeout_s;
     *status = -1;
-    while (now_s() < end) {
-        if (waitpid(pid, status, WNOHANG) == pid)
-            return 0;
-        if (socket_ready(display))
-            return 1;
-        usleep(20000);
+    while (len + 1 < sizeof buf) {
+        double left = end - now_s();
+        struct pollfd p = {fd, POLLIN, 0};
+        if (left <= 0)
+            return -1;
+        int n = poll(&p, 1, (int)(left * 1000.0) + 1);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return -1;
+        ssize_t got = read(fd, buf + len, sizeof buf - 1 - len);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got <= 0)
+            break;
+        len += (size_t)got;
+        buf[len] = '\0';
+        if (strchr(buf, '\n'))
+            break;
     }
-    *status = -1;
-    return 0;
+    buf[len] = '\0';
+    char *endp;
+    long d = strtol(buf, &endp, 10);
+    if (endp != buf && *endp == '\n' && d >= 0 && d < 65536)
+        return (int)d;
+    if (waitpid(pid, status, 0) != pid)
+        *status = -1;
+    return -1;
 }
 
 static void kill_and_reap(pid_t pid)
@@ -137,17 +149,6 @@ static void kill_and_reap(pid_t pid)
     waitpid(pid, NULL, 0);
 }
 
-static int display_in_use(int d)
-{
-    char path[64];
-    struct stat st;
-    snprintf(path, sizeof path, "/tmp/.X%d-lock", d);
-    if (stat(path, &st) == 0)
-        return 1;
-    snprintf(path, sizeof path, "/tmp/.X11-unix/X%d", d);
-    return stat(path, &st) == 0;
-}
-
 static void set_display_env(mm_xvfb *x, int display)
 {
     char value[32];
@@ -158,36 +159,46 @@ static void set_display_env(mm_xvfb *x, int display)
     setenv("DISPLAY", value, 1);
 }
 
-/* Forks a server for display `display` and waits until it is ready. */
-static int spawn(mm_xvfb *x, const char *exe, int display,
-                 const mm_xvfb_opts *o, mm_err *err)
+static void close_fd(int fd)
 {
-    int status;
+    if (fd >= 0)
+        close(fd);
+}
+
+/* Forks a server and waits until it reports its display. */
+static int spawn(mm_xvfb *x, const char *exe, const mm_xvfb_opts *o, mm_err *err)
+{
+    int status, fds[2];
     char logname[] = "/tmp/mm-xvfb-log-XXXXXX", line[256];
+    if (pipe(fds) != 0)
+        return mm_err_set(err, MM_EIO, "Xvfb: pipe: %s", strerror(errno));
+    fcntl(fds[0], F_SETFD, FD_CLOEXEC);
+    fcntl(fds[1], F_SETFD, FD_CLOEXEC);
     int log_fd = mkstemp(logname);
     if (log_fd >= 0)
         unlink(logname);
     pid_t pid = fork();
     if (pid < 0) {
         int e = errno;
-        if (log_fd >= 0)
-            close(log_fd);
+        close_fd(log_fd);
+        close_fd(fds[0]);
+        close_fd(fds[1]);
         return mm_err_set(err, MM_EIO, "Xvfb: fork: %s", strerror(e));
     }
     if (pid == 0)
-        exec_server(exe, display, log_fd, o->width, o->height);
-    int ready = wait_ready(pid, display, o->timeout_s, &status);
-    if (!ready) {
+        exec_server(exe, fds[1], log_fd, o->width, o->height);
+    close(fds[1]);
+    int display = read_display(pid, fds[0], o->timeout_s, &status);
+    close(fds[0]);
+    if (display < 0) {
         read_log_line(log_fd, line, sizeof line);
-        if (log_fd >= 0)
-            close(log_fd);
+        close_fd(log_fd);
         if (status == -1)
             kill_and_reap(pid);
-        return mm_err_set(err, MM_EIO, "Xvfb (%s) :%d did not become ready%s%s",
-                          exe, display, line[0] ? ": " : "", line);
+        return mm_err_set(err, MM_EIO, "Xvfb (%s) did not become ready%s%s",
+                          exe, line[0] ? ": " : "", line);
     }
-    if (log_fd >= 0)
-        close(log_fd);
+    close_fd(log_fd);
     x->pid = pid;
     x->display = display;
     set_display_env(x, display);
@@ -216,22 +227,7 @@ int mm_xvfb_start(mm_xvfb *x, const mm_xvfb_opts *opts, mm_err *err)
         return MM_OK;
     if (!find_xvfb(exe, sizeof exe))
         return mm_err_set(err, MM_EUNSUP, "%s", xvfb_missing);
-    /* Take the first display from :99 up with neither a lock file nor a
-     * socket (the X servers' own convention); a server that loses a race for
-     * it fails to start, and the next number is tried. */
-    int rc = MM_EIO, tries = 0;
-    for (int d = 99; d < 99 + 400 && tries < 4; d++) {
-        if (display_in_use(d))
-            continue;
-        tries++;
-        rc = spawn(x, exe, d, &o, err);
-        if (rc == MM_OK)
-            return MM_OK;
-    }
-    if (tries == 0)
-        return mm_err_set(err, MM_EIO, "Xvfb: no free display number in "
-                          ":99..:498");
-    return rc;
+    return spawn(x, exe, &o, err);
 }
 
 int mm_xvfb_stop(mm_xvfb *x, mm_err *err)

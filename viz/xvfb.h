@@ -2,10 +2,12 @@
  *
  * Debian's VTK 9.1 renders only through X11, so a run without a display
  * (a CI job, an ssh session) needs a virtual one.  mm_xvfb_start starts
- * `Xvfb :N -screen 0 WxHx24 -nolisten tcp` on the first display from :99 up
- * with neither a lock file (/tmp/.X<N>-lock) nor a socket, waits until its
- * socket accepts connections, sets DISPLAY for this process and remembers
- * what to undo; mm_xvfb_stop kills it, reaps it and restores DISPLAY.
+ * `Xvfb -displayfd FD -screen 0 WxHx24 -nolisten tcp`: the server picks a
+ * free display number itself, taking its sockets and lock file atomically
+ * (so concurrent starts never share a server), and writes the number to
+ * the pipe FD once it accepts connections.  start sets DISPLAY for this
+ * process and remembers what to undo; mm_xvfb_stop kills the server, reaps
+ * it and restores DISPLAY.
  *
  * The caller owns the mm_xvfb (usually on the stack); no global state.  When
  * DISPLAY is already set and `force` is 0, start does nothing and stop is a
