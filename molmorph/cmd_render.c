@@ -51,6 +51,21 @@ static int is_animation(const char *path)
     return has_ext(path, ".gif") || has_ext(path, ".tif") || has_ext(path, ".tiff");
 }
 
+/* A strip holds every frame's pixels and then the whole mosaic in memory
+ * before it is written, so its size is checked before anything renders:
+ * at most 2 GiB of RGBA pixels (frames x width x height x 4 bytes). */
+#define STRIP_MAX_BYTES ((double)(2u << 30))
+
+static int check_strip(size_t n, int w, int h, mm_err *err)
+{
+    double bytes = (double)n * (double)w * (double)h * 4.0;
+    if (bytes <= STRIP_MAX_BYTES)
+        return MM_OK;
+    return mm_err_set(err, MM_EINVAL, "a strip of %zu frames of %dx%d is %.1f GiB of pixels, over "
+                      "the limit of %.0f GiB: use fewer frames (--frame) or a smaller --size",
+                      n, w, h, bytes / (1u << 30), STRIP_MAX_BYTES / (1u << 30));
+}
+
 /* Renders frames[0..n-1] into the animation, the strip or the one image. */
 static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
                          const render_opts *ro, int show, mm_err *err)
@@ -160,6 +175,8 @@ int mm_viz_cmd_render(int argc, char **argv)
         return mm_cli_usage("render", "%zu frames need an animation (.gif, .tif), --strip, or "
                             "--frame K for one of them", n);
     }
+    if (!rc && n > 1 && o.strip)
+        rc = check_strip(n, ro.width, ro.height, &err);
     if (!rc)
         rc = mm_rscene_fit(rs, frames, n, ro.lod, &err);
     if (!rc)

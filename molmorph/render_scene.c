@@ -727,9 +727,10 @@ int mm_rscene_open(const char *cmd, const char *const *paths, size_t npaths,
         rc = load_report(r, &err);
     if (!rc && (o->lod > 0 || o->color == MM_RCOLOR_LEVEL || o->need_levels))
         rc = ensure_hierarchy(r, &err);
-    if (!rc && o->lod > 0 && (size_t)o->lod >= r->h->nlevels && !in->quiet)
-        fprintf(stderr, "molmorph %s: warning: the hierarchy has levels 0-%zu; showing %zu\n", cmd,
-                r->h->nlevels - 1, r->h->nlevels - 1);
+    /* The same refusal, wording and status as `hierarchy --level`. */
+    if (!rc && o->lod > 0 && (size_t)o->lod >= r->h->nlevels)
+        rc = mm_err_set(&err, MM_EINVAL, "no level %d (the hierarchy has %zu)", o->lod,
+                        r->h->nlevels);
     if (rc) {
         mm_rscene_free(r);
         return mm_cli_fail(cmd, &err);

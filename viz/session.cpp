@@ -182,11 +182,14 @@ void on_timer(vtkObject *, unsigned long, void *client, void *call)
     if (ss->done)
         return;
     if (id == ss->script_timer) {
-        if (ss->next < ss->script.size())
+        // One tick after the last event (so that its render is shown), the
+        // end of the script ends the session: a scripted run always exits.
+        if (ss->next < ss->script.size()) {
             run_token(*ss, ss->script[ss->next++]);
-        if (ss->next >= ss->script.size() && ss->script_timer >= 0) {
+        } else {
             ss->iren->DestroyTimer(ss->script_timer);
             ss->script_timer = -1;
+            ss->finish(1);
         }
     } else if (id == ss->tick_timer && ss->cb->on_tick) {
         ss->after(ss->cb->on_tick(ss->cb->user, ss->s));
@@ -261,7 +264,7 @@ int run_session(mm_scene *s, const mm_interact *cb)
     timer->SetCallback(on_timer);
     timer->SetClientData(&ss);
     iren->AddObserver(vtkCommand::TimerEvent, timer);
-    if (!ss.script.empty())
+    if (cb->script)
         ss.script_timer = iren->CreateRepeatingTimer(30);
     if (cb->on_tick && cb->tick_ms > 0)
         ss.tick_timer = iren->CreateRepeatingTimer((unsigned long)cb->tick_ms);

@@ -44,7 +44,9 @@ typedef struct mm_interact {
     /* Events sent to the window once it is shown, one per 30 ms, for tests
      * and scripted demos: space-separated tokens, each a keysym ("Right",
      * "h", "q"), "pick:X,Y" (a click at pixel X,Y from the top left),
-     * "time:V" or "lod:V" (move a slider to V).  NULL: none. */
+     * "time:V" or "lod:V" (move a slider to V).  The session ends after
+     * the last event, as if `q` followed it (an empty script ends it at
+     * once).  NULL: no script; the window stays until closed. */
     const char *script;
 } mm_interact;
 
@@ -53,8 +55,8 @@ void mm_interact_default(mm_interact *cb);
 
 /* Opens the scene's window (the scene must have been created with
  * offscreen = 0) and runs the event loop until `q`, Escape, closing the
- * window, or a callback asking to close.  Built-in keys: h help, r reset view,
- * q/Escape quit; mouse: left drag rotates, right drag or wheel zooms, middle
+ * window, the end of the script, or a callback asking to close.  Built-in
+ * keys: h help, r reset view, q/Escape quit; mouse: left drag rotates, right drag or wheel zooms, middle
  * drag pans, a left click picks. */
 int mm_scene_interact(mm_scene *s, const mm_interact *cb, mm_err *err);
 
