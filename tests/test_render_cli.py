@@ -13,11 +13,14 @@ headless run has DISPLAY unset, so molmorph starts and removes its own Xvfb.
 import json
 import os
 import re
+import resource
 import shutil
 import struct
 import subprocess
 import sys
 import tempfile
+import threading
+import time
 import zlib
 
 import numpy as np
@@ -54,44 +57,64 @@ def headless_env(**extra):
     return env
 
 
-def x_locks():
-    return sorted(f for f in os.listdir("/tmp") if re.match(r"^\.X\d+-lock$", f))
+RUN_TAG = "MM_TEST_RUN_TAG"
 
 
-def orphaned_servers(before):
-    """X servers that appeared since `before` and outlived the molmorph that
-    started them (a leftover server is re-parented to init or a subreaper).
-    Servers of other molmorph runs going on at the same time still have
-    their molmorph parent."""
-    left = []
-    for lock in set(x_locks()) - set(before):
+def tagged_processes(tag):
+    """Processes whose environment holds RUN_TAG=tag: the servers a molmorph
+    run started inherit its environment, and no other process has the tag.
+    Servers of other programs (another test's Xvfb, xvfb-run, a concurrent
+    `make test` of another checkout) are never counted, whatever their
+    parent is.  Returns (pid, comm) pairs."""
+    want = ("%s=%s" % (RUN_TAG, tag)).encode()
+    found = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
         try:
-            pid = int(open(os.path.join("/tmp", lock)).read().strip())
-            stat = open("/proc/%d/stat" % pid).read()
-        except (OSError, ValueError):
-            continue  # gone by now, or half-written: not left behind
-        ppid = int(stat.rsplit(")", 1)[1].split()[1])
-        try:
-            parent = open("/proc/%d/comm" % ppid).read().strip()
+            with open("/proc/%s/environ" % d, "rb") as f:
+                env = f.read().split(b"\0")
+            comm = open("/proc/%s/comm" % d).read().strip()
         except OSError:
-            parent = ""
-        if parent != "molmorph":
-            left.append(lock)
-    return left
+            continue  # gone by now, or a zombie: not left behind
+        if want in env:
+            found.append((int(d), comm))
+    return found
 
 
-def run(*args, env=None, timeout=120):
-    """Runs molmorph headless; also checks it left no X server behind.  Under
+def orphaned_servers(tag):
+    """X servers a finished molmorph run left running: molmorph stops and
+    reaps its own server before it exits, so any process still carrying the
+    run's tag is one it left behind."""
+    return [p for p in tagged_processes(tag) if p[1].startswith("Xvfb")]
+
+
+def run(*args, env=None, timeout=120, preexec_fn=None):
+    """Runs molmorph headless; also checks it left no X server behind.  A
+    run that outlives `timeout` is killed and returns exit status None.  Under
     `make test SAN=1`, LeakSanitizer's own tracer now and then crashes while
     stopping llvmpipe's threads at exit ("LeakSanitizer has encountered a
     fatal error", no report): that run, and only that, is repeated once."""
-    before = x_locks()
+    tag = "%d-%s" % (os.getpid(), os.urandom(6).hex())
+    env = dict(env or headless_env())
+    env[RUN_TAG] = tag
     for attempt in range(2):
-        p = subprocess.run([MOLMORPH] + [str(a) for a in args], capture_output=True, text=True,
-                           env=env or headless_env(), timeout=timeout)
+        try:
+            p = subprocess.run([MOLMORPH] + [str(a) for a in args], capture_output=True,
+                               text=True, env=env, timeout=timeout, preexec_fn=preexec_fn)
+        except subprocess.TimeoutExpired as e:
+            out = e.stdout.decode() if isinstance(e.stdout, bytes) else (e.stdout or "")
+            err = e.stderr.decode() if isinstance(e.stderr, bytes) else (e.stderr or "")
+            p = subprocess.CompletedProcess(e.cmd, None, out, err)
         if "LeakSanitizer has encountered a fatal error" not in p.stderr:
             break
-    check(not orphaned_servers(before), "X server left behind by %s" % " ".join(map(str, args)))
+    left = orphaned_servers(tag)
+    check(not left, "X server left behind by %s: %s" % (" ".join(map(str, args)), left))
+    for pid, _ in left:
+        try:
+            os.kill(pid, 9)
+        except OSError:
+            pass
     return p
 
 
@@ -443,10 +466,191 @@ def test_headless_errors():
     check(not [f for f in os.listdir(TMP) if ".tmp" in f], "temporary files left behind")
 
 
+def private_xvfb(*extra):
+    """A server of our own for the GL tests, its display taken with
+    -displayfd (no race with other servers).  Returns (process, ":N"), or
+    (None, None) when it does not start."""
+    r, w = os.pipe()
+    proc = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", "640x480x24",
+                             "-nolisten", "tcp"] + list(extra), pass_fds=(w,),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(w)
+    with os.fdopen(r, "rb") as f:
+        line = f.readline().decode().strip()
+    if not line.isdigit():
+        proc.kill()
+        proc.wait()
+        return None, None
+    return proc, ":" + line
+
+
+def stop_xvfb(proc):
+    proc.terminate()
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+def no_core():
+    resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+
+
+def c60_models(n):
+    """C60 as an n-model PDB (the same model n times)."""
+    path = tmp("c60x%d.pdb" % n)
+    atoms = [l for l in open(C60) if l.startswith(("ATOM", "HETATM"))]
+    with open(path, "w") as f:
+        for m in range(n):
+            f.write("MODEL     %4d\n" % (m + 1))
+            f.writelines(atoms)
+            f.write("ENDMDL\n")
+        f.write("END\n")
+    return path
+
+
+def numbered_xvfb():
+    """An old-style server on a numbered display with a lock file, as
+    xvfb-run and other programs start them (the kind the harness once
+    blamed on molmorph).  Returns (process, display)."""
+    for d in range(900, 1000):
+        if os.path.exists("/tmp/.X%d-lock" % d) or os.path.exists("/tmp/.X11-unix/X%d" % d):
+            continue
+        proc = subprocess.Popen(["Xvfb", ":%d" % d, "-nolisten", "tcp"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        for _ in range(200):
+            if os.path.exists("/tmp/.X11-unix/X%d" % d) or proc.poll() is not None:
+                break
+            time.sleep(0.02)
+        if proc.poll() is None:
+            return proc, ":%d" % d
+    return None, None
+
+
+def test_left_behind_check():
+    """The harness's own check: a server of another program started while
+    molmorph runs is not blamed on it, and a server a run really left
+    behind is found."""
+    foreign = []
+    starter = threading.Timer(0.3, lambda: foreign.append(numbered_xvfb()))
+    starter.start()
+    p = run("render", C60, "-o", tmp("attr.png"), "--size", "64x48")
+    starter.join()
+    check(p.returncode == 0, "render beside a foreign server: %s" % p.stderr)
+    for proc, _ in foreign:
+        if proc:
+            stop_xvfb(proc)
+    tag = "leftover-%s" % os.urandom(4).hex()
+    left = subprocess.Popen(["Xvfb", "-displayfd", "1", "-nolisten", "tcp"],
+                            env=dict(os.environ, **{RUN_TAG: tag}),
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    left.stdout.readline()
+    check(orphaned_servers(tag) == [(left.pid, "Xvfb")], "a tagged leftover server is found")
+    stop_xvfb(left)
+
+
+def test_view_script_end():
+    p = run("view", C60, "--size", "200x150", "--script", "h r", timeout=60)
+    check(p.returncode == 0, "view --script without q ends: exit %s" % p.returncode)
+    check("q, Escape" in p.stdout, "the script ran before the end: %r" % p.stdout[:200])
+    p = run("view", C60, "--size", "200x150", "--script", "", timeout=60)
+    check(p.returncode == 0, "view with an empty script ends: exit %s" % p.returncode)
+
+
+def test_lod_range():
+    h = run("hierarchy", C60, "--json")
+    levels = json.loads(h.stdout)["levels_count"] if h.returncode == 0 else 0
+    bad = run("hierarchy", C60, "--level", "999", "-o", tmp("l999.xyzr"))
+    want = "no level 999 (the hierarchy has %d)" % levels
+    check(bad.returncode == 2 and want in bad.stderr, "hierarchy --level 999: %s" % bad.stderr)
+    out = tmp("lod999.png")
+    p = run("render", C60, "--lod", "999", "-o", out, "--size", "64x48")
+    check(p.returncode == bad.returncode and p.stderr.strip() == "molmorph render: " + want,
+          "render --lod 999: exit %s %r" % (p.returncode, p.stderr))
+    check(not os.path.exists(out), "render --lod 999 wrote nothing")
+    p = run("view", C60, "--lod", "999", "--script", "q", timeout=60)
+    check(p.returncode == 2 and p.stderr.strip() == "molmorph view: " + want,
+          "view --lod 999: exit %s %r" % (p.returncode, p.stderr))
+    p = run("render", C60, "--lod", str(levels - 1), "-o", out, "--size", "64x48")
+    check(p.returncode == 0, "render --lod %d (the top level): %s" % (levels - 1, p.stderr))
+
+
+def test_strip_cap():
+    src = c60_models(12)
+    out = tmp("huge_strip.png")
+    p = run("render", src, "--strip", "--size", "8192x8192", "-o", out, timeout=120)
+    check(p.returncode == 2 and "over the limit of 2 GiB" in p.stderr,
+          "12 x 8192x8192 strip refused: exit %s %r" % (p.returncode, p.stderr[-300:]))
+    check(not os.path.exists(out), "refused strip: no output")
+    p = run("render", src, "--strip", "--size", "64x48", "-o", out)
+    check(p.returncode == 0 and png_header(out)[:2] == (64 * 10, 48 * 2),
+          "a small strip of the same frames: %s" % p.stderr)
+
+
+def test_no_glx():
+    proc, display = private_xvfb("-extension", "GLX")
+    if not check(proc is not None, "a private Xvfb without GLX starts"):
+        return
+    try:
+        env = dict(os.environ, DISPLAY=display)
+        rep = tmp("c60_track.json")
+        t = run("track", c60_models(3), "--json", "-o", rep, "-q")
+        cases = [("render", C60, "-o", tmp("noglx.png"), "--size", "64x48"),
+                 ("view", C60, "--script", "q"),
+                 ("plot", rep, "-o", tmp("noglx_plot.png"))]
+        check(t.returncode == 0, "track for the plot: %s" % t.stderr)
+        for args in cases:
+            p = run(*args, env=env, preexec_fn=no_core, timeout=60)
+            check(p.returncode == 2 and "no GLX extension" in p.stderr,
+                  "%s without GLX: exit %s %r" % (args[0], p.returncode, p.stderr[-300:]))
+        check(not os.path.exists(tmp("noglx.png")) and not os.path.exists(tmp("noglx_plot.png")),
+              "nothing written without GLX")
+    finally:
+        stop_xvfb(proc)
+
+
+def test_low_ulimit():
+    def limit():
+        no_core()
+        resource.setrlimit(resource.RLIMIT_AS, (600 << 20, 600 << 20))
+    out = tmp("ulimit.png")
+    for args in (("render", C60, "-o", out, "--size", "64x48"), ("view", C60, "--script", "q")):
+        p = run(*args, preexec_fn=limit, timeout=60)
+        check(p.returncode == 2 and "ulimit -v" in p.stderr,
+              "%s under ulimit -v 600 MiB: exit %s %r" % (args[0], p.returncode, p.stderr[-300:]))
+    check(not os.path.exists(out), "nothing written under a low ulimit -v")
+
+
+def test_x_server_lost():
+    """The X server going away mid-session ends molmorph with status 2 and
+    a message, not Xlib's exit(1)."""
+    proc, display = private_xvfb()
+    if not check(proc is not None, "a private Xvfb starts"):
+        return
+    env = dict(os.environ, DISPLAY=display)
+    view = subprocess.Popen([MOLMORPH, "view", C60, "--size", "200x150", "--script",
+                             " ".join(["r"] * 600)], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, preexec_fn=no_core)
+    first = view.stdout.readline()
+    time.sleep(0.5)
+    stop_xvfb(proc)
+    try:
+        out, err = view.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        view.kill()
+        out, err = view.communicate()
+    check(first.startswith("frame 1/1"), "view started: %r" % first)
+    check(view.returncode == 2 and "lost the connection to X display" in err,
+          "X server lost: exit %s %r" % (view.returncode, err[-300:]))
+
+
 def main():
     for t in (test_adk_png, test_trajectory_gif_and_strip, test_match_colours,
               test_skeleton_and_voids, test_lod_level, test_view, test_plot,
-              test_headless_errors):
+              test_headless_errors, test_left_behind_check, test_view_script_end,
+              test_lod_range, test_strip_cap, test_no_glx, test_low_ulimit,
+              test_x_server_lost):
         try:
             t()
         except Exception as e:  # a crash in one test is a failure, not an abort

@@ -736,7 +736,8 @@ static void test_xvfb(void)
     char want[32];
     snprintf(want, sizeof want, ":%d", x.display);
     CHECK_STR(getenv("DISPLAY") ? getenv("DISPLAY") : "", want);
-    snprintf(lock, sizeof lock, "/tmp/.X%d-lock", x.display);
+    /* -displayfd servers make no lock file; the display's socket is theirs */
+    snprintf(lock, sizeof lock, "/tmp/.X11-unix/X%d", x.display);
     struct stat sb;
     CHECK(stat(lock, &sb) == 0);
     CHECK(process_alive(x.pid));

@@ -72,8 +72,8 @@ static void read_log_line(int fd, char *buf, size_t size)
 /* Runs in the child: wires the log and the display pipe, then execs Xvfb.
  * `-displayfd` makes the server choose a free display itself (it binds the
  * display's sockets, which fails atomically when another server holds
- * them, and takes its lock file) and write the number to that pipe once it
- * accepts connections, so two of us starting at once never share one. */
+ * them) and write the number to that pipe once it accepts connections, so
+ * two of us starting at once never share one. */
 static void exec_server(const char *exe, int pipe_fd, int log_fd, int w, int h)
 {
     char screen[48], fdarg[16];

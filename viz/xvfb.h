@@ -3,9 +3,11 @@
  * Debian's VTK 9.1 renders only through X11, so a run without a display
  * (a CI job, an ssh session) needs a virtual one.  mm_xvfb_start starts
  * `Xvfb -displayfd FD -screen 0 WxHx24 -nolisten tcp`: the server picks a
- * free display number itself, taking its sockets and lock file atomically
- * (so concurrent starts never share a server), and writes the number to
- * the pipe FD once it accepts connections.  start sets DISPLAY for this
+ * free display number itself, from :0 up, by binding the display's
+ * sockets, which fails atomically when another server holds them (Linux's
+ * abstract socket namespace), so concurrent starts never share a server; it
+ * writes the number to the pipe FD once it accepts connections.  Such a
+ * server makes no /tmp/.X<N>-lock file.  start sets DISPLAY for this
  * process and remembers what to undo; mm_xvfb_stop kills the server, reaps
  * it and restores DISPLAY.
  *
