@@ -99,14 +99,13 @@ static void exec_server(const char *exe, int pipe_fd, int log_fd, int w, int h)
 }
 
 /* Reads the display number the server writes to the pipe when it is ready.
- * Returns it, or -1 when the server died (status set) or the time ran out
- * (status -1). */
-static int read_display(pid_t pid, int fd, double timeout_s, int *status)
+ * Returns it, or -1 when the pipe closed without one (the server failed)
+ * or the time ran out. */
+static int read_display(int fd, double timeout_s)
 {
     char buf[32];
     size_t len = 0;
     double end = now_s() + timeout_s;
-    *status = -1;
     while (len + 1 < sizeof buf) {
         double left = end - now_s();
         struct pollfd p = {fd, POLLIN, 0};
@@ -132,8 +131,6 @@ static int read_display(pid_t pid, int fd, double timeout_s, int *status)
     long d = strtol(buf, &endp, 10);
     if (endp != buf && *endp == '\n' && d >= 0 && d < 65536)
         return (int)d;
-    if (waitpid(pid, status, 0) != pid)
-        *status = -1;
     return -1;
 }
 
@@ -168,7 +165,7 @@ static void close_fd(int fd)
 /* Forks a server and waits until it reports its display. */
 static int spawn(mm_xvfb *x, const char *exe, const mm_xvfb_opts *o, mm_err *err)
 {
-    int status, fds[2];
+    int fds[2];
     char logname[] = "/tmp/mm-xvfb-log-XXXXXX", line[256];
     if (pipe(fds) != 0)
         return mm_err_set(err, MM_EIO, "Xvfb: pipe: %s", strerror(errno));
@@ -188,13 +185,12 @@ static int spawn(mm_xvfb *x, const char *exe, const mm_xvfb_opts *o, mm_err *err
     if (pid == 0)
         exec_server(exe, fds[1], log_fd, o->width, o->height);
     close(fds[1]);
-    int display = read_display(pid, fds[0], o->timeout_s, &status);
+    int display = read_display(fds[0], o->timeout_s);
     close(fds[0]);
     if (display < 0) {
+        kill_and_reap(pid);
         read_log_line(log_fd, line, sizeof line);
         close_fd(log_fd);
-        if (status == -1)
-            kill_and_reap(pid);
         return mm_err_set(err, MM_EIO, "Xvfb (%s) did not become ready%s%s",
                           exe, line[0] ? ": " : "", line);
     }
