@@ -17,7 +17,9 @@
 #include "core/err.h"
 #include "viz/image.h"
 #include "viz/palette.h"
+#include "viz/chart.h"
 #include "viz/scene.h"
+#include "viz/session.h"
 #include "viz/xvfb.h"
 
 #define W 640
@@ -734,7 +736,8 @@ static void test_xvfb(void)
     char want[32];
     snprintf(want, sizeof want, ":%d", x.display);
     CHECK_STR(getenv("DISPLAY") ? getenv("DISPLAY") : "", want);
-    snprintf(lock, sizeof lock, "/tmp/.X%d-lock", x.display);
+    /* -displayfd servers make no lock file; the display's socket is theirs */
+    snprintf(lock, sizeof lock, "/tmp/.X11-unix/X%d", x.display);
     struct stat sb;
     CHECK(stat(lock, &sb) == 0);
     CHECK(process_alive(x.pid));
