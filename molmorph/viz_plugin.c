@@ -20,16 +20,27 @@
  * a lower `ulimit -v` is refused before anything is loaded. */
 #define MIN_ADDRESS_SPACE_MIB 2048
 
-/* 1 when the address-space limit leaves room to render; else prints why. */
-static int address_space_ok(const char *cmd)
+/* 0 when the address-space limit leaves room to render; else MM_EINVAL
+ * with the reason in err. */
+static int address_space_check(mm_err *err)
 {
     struct rlimit rl;
     if (getrlimit(RLIMIT_AS, &rl) != 0 || rl.rlim_cur == RLIM_INFINITY ||
         rl.rlim_cur >= (rlim_t)MIN_ADDRESS_SPACE_MIB << 20)
+        return MM_OK;
+    return mm_err_set(err, MM_EINVAL, "the address-space limit (ulimit -v) is %llu MiB; "
+                      "rendering with OpenGL needs at least %d MiB",
+                      (unsigned long long)(rl.rlim_cur >> 20), MIN_ADDRESS_SPACE_MIB);
+}
+
+/* 1 when the address-space limit leaves room to render; else prints why. */
+static int address_space_ok(const char *cmd)
+{
+    mm_err err;
+    mm_err_clear(&err);
+    if (address_space_check(&err) == MM_OK)
         return 1;
-    fprintf(stderr, "molmorph %s: the address-space limit (ulimit -v) is %llu MiB; "
-            "rendering with OpenGL needs at least %d MiB\n", cmd,
-            (unsigned long long)(rl.rlim_cur >> 20), MIN_ADDRESS_SPACE_MIB);
+    fprintf(stderr, "molmorph %s: %s\n", cmd, err.msg);
     return 0;
 }
 
@@ -76,6 +87,9 @@ static const mm_viz_table *plugin(const char *cmd)
 int mm_cmd_plot_report(const json_t *report, const char *name, const char *outpath,
                        const mm_viz_plot_opts *o, mm_err *err)
 {
+    int rc = address_space_check(err);
+    if (rc != MM_OK)
+        return rc;
     char why[PATH_MAX + 256];
     const mm_viz_table *t = load(why, sizeof why);
     return t ? t->plot_report(report, name, outpath, o, err)
