@@ -11,6 +11,7 @@
 #include "core/mol.h"
 #include "core/select.h"
 #include "core/spheres.h"
+#include "formats/outfile.h"
 
 enum { MM_EXIT_OK = 0, MM_EXIT_USAGE = 1, MM_EXIT_INPUT = 2, MM_EXIT_INTERNAL = 3 };
 
@@ -82,17 +83,43 @@ int mm_input_option(const char *cmd, int opt, const char *arg, mm_input_opts *o)
 int mm_cli_load(const char *cmd, const char *path, const mm_input_opts *o, mm_mol **mol,
                 mm_selection **sel, mm_spheres **sph);
 
-/* An output that is either stdout ("-" or NULL) or a temporary file renamed
- * onto its path by mm_out_commit, so a failed run leaves nothing behind. */
+/* An output that is either stdout ("-" or NULL) or a file written by the
+ * rules of formats/outfile.h: a regular file (or a symbolic link's target)
+ * through a temporary renamed into place, a device or FIFO directly.  The
+ * CLI defers every rename to the end of the command (mm_cli_outputs_finish),
+ * so a failed or interrupted run leaves nothing new and nothing half-written
+ * behind.  f is a stdio stream whose write errors are kept with their
+ * reason. */
 typedef struct mm_out {
     FILE *f;
-    char *path;
-    char *tmp;
+    mm_outfile file;
 } mm_out;
 
 int mm_out_open(const char *path, mm_out *o, mm_err *err);
 int mm_out_commit(mm_out *o, mm_err *err);
 void mm_out_abort(mm_out *o);
+
+/* Ends an output whose writer returned rc: commits it when rc is 0, else
+ * discards it; when the stream saw a write error the message becomes
+ * "PATH: write error: REASON" whatever the writer said.  Returns the status. */
+int mm_out_done(mm_out *o, int rc, mm_err *err);
+
+/* The hooks that register every temporary file with the CLI (for the signal
+ * handler) and defer its rename to mm_cli_outputs_finish; for viz/image.h. */
+const mm_outfile_hooks *mm_cli_out_hooks(void);
+
+/* Called by main() before a command runs: on SIGINT, SIGTERM, SIGHUP and
+ * SIGPIPE every registered temporary file is removed and the process dies of
+ * the signal.  Also checks that the OpenMP threads can be started, falling
+ * back to one thread (with a warning) when they cannot. */
+void mm_cli_init(void);
+
+/* Called by main() with the command's exit code: on 0 renames every finished
+ * temporary onto its target, in the order they were created, with the
+ * signals above held off so that they all land or none does; otherwise
+ * removes them.  Returns the exit code (2 after a failed rename, with the
+ * message printed). */
+int mm_cli_outputs_finish(const char *cmd, int code);
 
 /* Parses a finite double / an int in [lo, hi]; 0 on success. */
 int mm_cli_double(const char *s, double *v);

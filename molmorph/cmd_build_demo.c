@@ -29,11 +29,7 @@ static int write_one(const char *dir, const char *name, mm_mol *m, mm_err *err)
         return rc;
     fprintf(out.f, "REMARK   built by molmorph build-demo from idealized geometry\n");
     rc = mm_pdb_write(out.f, m->atoms, m->natoms, NULL, 1, 0, err);
-    if (!rc)
-        rc = mm_out_commit(&out, err);
-    else
-        mm_out_abort(&out);
-    return rc;
+    return mm_out_done(&out, rc, err);
 }
 
 int mm_cmd_build_demo(int argc, char **argv)

@@ -75,9 +75,7 @@ static int write_level(const mm_hierarchy *h, int level, const char *outpath, mm
         return rc;
     if (!(rc = mm_out_open(outpath, &out, err))) {
         rc = mm_xyzr_write(out.f, s, err);
-        rc = rc ? rc : mm_out_commit(&out, err);
-        if (rc)
-            mm_out_abort(&out);
+        rc = mm_out_done(&out, rc, err);
     }
     mm_spheres_free(s);
     return rc;

@@ -127,6 +127,9 @@ static int morph_option(int opt, const char *arg, morph_args *m)
     case 'p':
         if (m->npair_text == 256)
             return mm_cli_usage("morph", "at most 256 --pair options"), -1;
+        if (!mm_morph_pair_wellformed(arg))
+            return mm_cli_usage("morph", "--pair needs 'A:chain/resseq/name=B:chain/resseq/name', "
+                                "not '%s'", arg), -1;
         m->pair_text[m->npair_text++] = arg;
         return 1;
     default:
@@ -205,10 +208,7 @@ static int write_trajectory(const char *path, const mm_particles *p, const mm_mo
     rc = xyz ? mm_xyz_write(out.f, p->atoms, p->n, r->xyz, r->frames, "molmorph morph", err)
              : mm_pdb_write_b(out.f, p->atoms, p->n, r->xyz, radii_b ? r->r : NULL, r->frames, 1,
                               err);
-    rc = rc ? rc : mm_out_commit(&out, err);
-    if (rc)
-        mm_out_abort(&out);
-    return rc;
+    return mm_out_done(&out, rc, err);
 }
 
 static int write_report(const char *path, json_t *o, mm_err *err)
@@ -217,11 +217,8 @@ static int write_report(const char *path, json_t *o, mm_err *err)
     int rc = mm_out_open(path, &out, err);
     if (rc)
         return rc;
-    rc = mm_report_dump(o, out.f) ? mm_err_set(err, MM_EIO, "%s: write error", path)
-                                  : mm_out_commit(&out, err);
-    if (rc)
-        mm_out_abort(&out);
-    return rc;
+    rc = mm_report_dump(o, out.f) ? mm_err_set(err, MM_EIO, "%s: write error", path) : MM_OK;
+    return mm_out_done(&out, rc, err);
 }
 
 /* Voids along the morph: every frame's particles as spheres, identified by

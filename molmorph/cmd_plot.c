@@ -214,7 +214,7 @@ int mm_viz_cmd_plot(int argc, char **argv)
     if (!rc)
         rc = draw(&d, title, ro.width, ro.height, rgba, &err);
     if (!rc)
-        rc = mm_image_write(outpath, ro.width, ro.height, 4, rgba, &err);
+        rc = mm_image_write_h(outpath, mm_cli_out_hooks(), ro.width, ro.height, 4, rgba, &err);
     mm_xvfb_stop(&x, NULL);
     free(rgba);
     data_free(&d);

@@ -65,7 +65,7 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
     unsigned char *px = malloc(bytes);
     int rc = px && (!strip || keep) ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc && anim)
-        rc = mm_anim_open(ro->out, w, h, ro->fps, &a, err);
+        rc = mm_anim_open_h(ro->out, mm_cli_out_hooks(), w, h, ro->fps, &a, err);
     for (size_t i = 0; i < n && !rc; i++) {
         rc = mm_rscene_show(r, frames[i], lod, err);
         if (!rc)
@@ -83,9 +83,10 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
         rc = mm_anim_close(a, err);
         a = NULL;
     } else if (!rc && strip) {
-        rc = mm_image_write_strip(ro->out, w, h, n, (const unsigned char *const *)keep, cols, err);
+        rc = mm_image_write_strip_h(ro->out, mm_cli_out_hooks(), w, h, n,
+                                    (const unsigned char *const *)keep, cols, err);
     } else if (!rc) {
-        rc = mm_image_write(ro->out, w, h, 4, px, err);
+        rc = mm_image_write_h(ro->out, mm_cli_out_hooks(), w, h, 4, px, err);
     }
     mm_anim_free(a);
     for (size_t i = 0; keep && i < n; i++)

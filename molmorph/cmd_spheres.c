@@ -45,10 +45,8 @@ int mm_cmd_spheres(int argc, char **argv)
     mm_out out;
     mm_err err;
     int rc = mm_out_open(outpath, &out, &err);
-    if (!rc && (rc = mm_xyzr_write(out.f, sph, &err)) == MM_OK)
-        rc = mm_out_commit(&out, &err);
-    if (rc)
-        mm_out_abort(&out);
+    if (!rc)
+        rc = mm_out_done(&out, mm_xyzr_write(out.f, sph, &err), &err);
     mm_spheres_free(sph);
     mm_mol_free(mol);
     return rc ? mm_cli_fail("spheres", &err) : MM_EXIT_OK;

@@ -85,9 +85,7 @@ static int write_pdb(const char *path, const mm_mol *m, const mm_selection *sel,
     int rc = mm_out_open(path, &out, err);
     if (!rc) {
         rc = mm_pdb_write(out.f, atoms, n, NULL, 1, 0, err);
-        rc = rc ? rc : mm_out_commit(&out, err);
-        if (rc)
-            mm_out_abort(&out);
+        rc = mm_out_done(&out, rc, err);
     }
     free(atoms);
     return rc;
@@ -123,7 +121,8 @@ int mm_cmd_voids(int argc, char **argv)
     mm_spheres *sph;
     mm_track_frame tf;
     mm_err err;
-    mm_out out = {NULL, NULL, NULL};
+    mm_out out;
+    memset(&out, 0, sizeof out);
     if ((r = mm_cli_load("voids", argv[optind], &in, &mol, &sel, &sph)))
         return r;
     uint64_t *keys = mm_report_keys(mol, sel);
@@ -145,9 +144,7 @@ int mm_cmd_voids(int argc, char **argv)
         } else {
             print_table(out.f, argv[optind], &tf, in.policy.probe);
         }
-        rc = rc ? rc : mm_out_commit(&out, &err);
-        if (rc)
-            mm_out_abort(&out);
+        rc = mm_out_done(&out, rc, &err);
     }
     free(keys);
     mm_track_frame_free(&tf);

@@ -91,5 +91,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "molmorph: no command '%s' (see 'molmorph --help')\n", cmd);
         exit(MM_EXIT_USAGE);
     }
-    exit(c->run(argc - 1, argv + 1));
+    /* Outputs are renamed into place only once the command has succeeded
+     * (all of them, one right after the other). */
+    mm_cli_init();
+    exit(mm_cli_outputs_finish(cmd, c->run(argc - 1, argv + 1)));
 }

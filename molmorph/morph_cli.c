@@ -36,16 +36,27 @@ static long find_atom(const mm_side *s, const char *spec)
     return -1;
 }
 
+/* Splits 'A:left=B:right' (left copied out); 0 on success. */
+static int split_pair(const char *text, char left[128], const char **right)
+{
+    const char *eq = strchr(text, '=');
+    if (!eq || strncmp(text, "A:", 2) || strncmp(eq + 1, "B:", 2) || eq - text >= 128)
+        return -1;
+    snprintf(left, 128, "%.*s", (int)(eq - text - 2), text + 2);
+    *right = eq + 3;
+    return 0;
+}
+
 int mm_morph_parse_pair(const char *text, const mm_side *a, const mm_side *b, size_t out[2],
                         mm_err *err)
 {
     char left[128];
-    const char *eq = strchr(text, '=');
-    if (!eq || strncmp(text, "A:", 2) || strncmp(eq + 1, "B:", 2) || (size_t)(eq - text) >= sizeof left)
-        return mm_err_set(err, MM_EINVAL, "pair '%s' is not 'A:chain/resseq/name=B:chain/resseq/name'",
-                          text);
-    snprintf(left, sizeof left, "%.*s", (int)(eq - text - 2), text + 2);
-    long ia = find_atom(a, left), ib = find_atom(b, eq + 3);
+    const char *right;
+    long ia = -2, ib = -2;
+    if (!split_pair(text, left, &right)) {
+        ia = find_atom(a, left);
+        ib = find_atom(b, right);
+    }
     if (ia == -2 || ib == -2)
         return mm_err_set(err, MM_EINVAL, "pair '%s' is not 'A:chain/resseq/name=B:chain/resseq/name'",
                           text);
@@ -55,6 +66,18 @@ int mm_morph_parse_pair(const char *text, const mm_side *a, const mm_side *b, si
     out[0] = (size_t)ia;
     out[1] = (size_t)ib;
     return MM_OK;
+}
+
+int mm_morph_pair_wellformed(const char *text)
+{
+    mm_selection none;
+    memset(&none, 0, sizeof none);
+    mm_side empty = {NULL, &none, NULL};
+    char left[128];
+    const char *right;
+    /* With no atoms to look at, find_atom tells only the form apart. */
+    return !split_pair(text, left, &right) && find_atom(&empty, left) != -2 &&
+           find_atom(&empty, right) != -2;
 }
 
 int mm_morph_read_pairs(const char *path, const mm_side *a, const mm_side *b,

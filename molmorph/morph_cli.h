@@ -27,6 +27,10 @@ void mm_side_free(mm_side *s);
 int mm_morph_parse_pair(const char *text, const mm_side *a, const mm_side *b, size_t out[2],
                         mm_err *err);
 
+/* 1 when text has the form 'A:chain/resseq/name=B:chain/resseq/name' (the
+ * atoms it names are looked up later, by mm_morph_parse_pair). */
+int mm_morph_pair_wellformed(const char *text);
+
 /* Reads pairs, one per line ('#' comments), appending to *pairs. */
 int mm_morph_read_pairs(const char *path, const mm_side *a, const mm_side *b,
                         size_t (**pairs)[2], size_t *n, mm_err *err);

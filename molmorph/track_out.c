@@ -137,6 +137,18 @@ int mm_track_write_json(const mm_track_report *r, FILE *f)
     return rc;
 }
 
+/* One CSV field in double quotes, an embedded quote doubled (RFC 4180). */
+static void csv_field(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        if (*s == '"')
+            fputc('"', f);
+        fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
 int mm_track_write_csv(const mm_track_report *r, FILE *f)
 {
     char res[8192];
@@ -150,10 +162,13 @@ int mm_track_write_csv(const mm_track_report *r, FILE *f)
             for (char *c = res; *c; c++)
                 if (*c == ',')
                     *c = ';';
-            fprintf(f, "%zu,\"%s\",%ld,%ld,%ld,%zu,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%zu,\"%s\"\n",
-                    k + 1, r->frames[k].label, t->betti[0], t->betti[1], t->betti[2], v + 1,
-                    s->track + 1, s->volume, s->area, s->clearance, s->centre[0], s->centre[1],
-                    s->centre[2], s->n_lining, res);
+            fprintf(f, "%zu,", k + 1);
+            csv_field(f, r->frames[k].label);
+            fprintf(f, ",%ld,%ld,%ld,%zu,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%zu,", t->betti[0],
+                    t->betti[1], t->betti[2], v + 1, s->track + 1, s->volume, s->area,
+                    s->clearance, s->centre[0], s->centre[1], s->centre[2], s->n_lining);
+            csv_field(f, res);
+            fputc('\n', f);
         }
     }
     return ferror(f) ? -1 : 0;
@@ -274,18 +289,13 @@ int mm_track_write_all(const mm_track_report *rep, const char *outpath, const ch
     mm_out out;
     int rc = MM_OK;
     if (pdbpath && !(rc = mm_out_open(pdbpath, &out, err))) {
-        rc = mm_track_write_pdb(rep, out.f, err);
-        rc = rc ? rc : mm_out_commit(&out, err);
-        if (rc)
-            mm_out_abort(&out);
+        rc = mm_out_done(&out, mm_track_write_pdb(rep, out.f, err), err);
     }
     if (!rc && !(rc = mm_out_open(outpath, &out, err))) {
         int bad = format == 'j' ? mm_track_write_json(rep, out.f)
                 : format == 'c' ? mm_track_write_csv(rep, out.f) : mm_track_write_text(rep, out.f);
-        rc = bad ? mm_err_set(err, MM_EIO, "%s: write error", outpath ? outpath : "-")
-                 : mm_out_commit(&out, err);
-        if (rc)
-            mm_out_abort(&out);
+        rc = bad ? mm_err_set(err, MM_EIO, "%s: write error", outpath ? outpath : "-") : MM_OK;
+        rc = mm_out_done(&out, rc, err);
     }
     if (!rc && plotpath)
         rc = plot_report(rep, plotpath, err);

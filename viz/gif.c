@@ -296,7 +296,7 @@ int mm_gif_add(mm_gif *g, const unsigned char *rgba, mm_err *err)
     fputc(8, g->f);
     compress(&g->z, g->idx, (size_t)g->w * g->h);
     if (ferror(g->f))
-        return mm_err_set(err, MM_EIO, "gif: write error: %s", strerror(errno));
+        return mm_err_set(err, MM_EIO, "write error: %s", strerror(errno));
     return MM_OK;
 }
 
@@ -310,7 +310,7 @@ int mm_gif_close(mm_gif *g, mm_err *err)
     g->f = NULL;
     int e = errno;
     mm_gif_free(g);
-    return bad ? mm_err_set(err, MM_EIO, "gif: write error: %s", strerror(e)) : MM_OK;
+    return bad ? mm_err_set(err, MM_EIO, "write error: %s", strerror(e)) : MM_OK;
 }
 
 void mm_gif_free(mm_gif *g)

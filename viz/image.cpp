@@ -6,8 +6,10 @@
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -18,6 +20,7 @@
 #include <memory>
 #include <new>
 #include <string>
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <vector>
@@ -54,40 +57,81 @@ std::string lower_ext(const std::string &path)
     return e;
 }
 
-// A hidden temporary file beside `path` with the same extension (some
-// writers look at it), created empty so the name is ours.
-int make_temp(const std::string &path, std::string &tmp, mm_err *err)
+// An OpenImageIO proxy writing to an mm_outfile's descriptor: every write
+// is checked here (some writers, PNG's among them, ignore short writes), and
+// the first error stays in o->werr for mm_outfile_commit to report.  A
+// device or FIFO is written in order only.
+class FdProxy : public OIIO::Filesystem::IOProxy {
+public:
+    FdProxy(mm_outfile *o, bool seekable)
+        : IOProxy(mm_outfile_path(o), Write), o_(o), seekable_(seekable) {}
+    const char *proxytype() const override { return "mm_outfile"; }
+    size_t write(const void *buf, size_t size) override
+    {
+        size_t n = pwrite(buf, size, m_pos);
+        m_pos += (int64_t)n;
+        return n;
+    }
+    size_t pwrite(const void *buf, size_t size, int64_t offset) override
+    {
+        if (o_->werr)
+            return 0;
+        if (!seekable_) {
+            mm_err e;
+            if (offset != end_)
+                o_->werr = ESPIPE;
+            else if (mm_outfile_write(o_, buf, size, &e) == MM_OK)
+                end_ += (int64_t)size;
+            return o_->werr ? 0 : size;
+        }
+        const char *p = (const char *)buf;
+        for (size_t done = 0; done < size;) {
+            ssize_t k = ::pwrite(o_->fd, p + done, size - done, (off_t)(offset + (int64_t)done));
+            if (k < 0 && errno == EINTR)
+                continue;
+            if (k <= 0) {
+                o_->werr = k < 0 ? errno : EIO;
+                return done;
+            }
+            done += (size_t)k;
+        }
+        end_ = std::max(end_, offset + (int64_t)size);
+        return size;
+    }
+    size_t pread(void *buf, size_t size, int64_t offset) override
+    {
+        ssize_t k = seekable_ ? ::pread(o_->fd, buf, size, (off_t)offset) : -1;
+        return k > 0 ? (size_t)k : 0;
+    }
+    size_t read(void *buf, size_t size) override
+    {
+        size_t n = pread(buf, size, m_pos);
+        m_pos += (int64_t)n;
+        return n;
+    }
+    size_t size() const override { return (size_t)end_; }
+
+private:
+    mm_outfile *o_;
+    bool seekable_;
+    int64_t end_ = 0;
+};
+
+bool is_regular(int fd)
 {
-    size_t slash = path.rfind('/');
-    std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-    std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-    std::string ext = lower_ext(path);
-    std::string tmpl = dir + "." + base + ".tmp-XXXXXX" + ext;
-    std::vector<char> buf(tmpl.begin(), tmpl.end());
-    buf.push_back('\0');
-    int fd = mkstemps(buf.data(), (int)ext.size());
-    if (fd < 0)
-        return mm_err_set(err, MM_EIO, "%s: cannot create a temporary file: %s",
-                          path.c_str(), strerror(errno));
-    // mkstemps makes the file private (0600); the image gets the mode any
-    // new file would (0666 less the umask), since it is renamed into place.
-    mode_t mask = umask(0);
-    umask(mask);
-    fchmod(fd, 0666 & ~mask);
-    close(fd);
-    tmp.assign(buf.data());
-    return MM_OK;
+    struct stat st;
+    return fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
 }
 
-int commit_temp(const std::string &tmp, const std::string &path, mm_err *err)
+// "PATH: reason" for a failed write: the descriptor's own error when there
+// was one, else what the writer said.
+int write_failed(mm_outfile *o, const std::string &path, const std::string &msg, mm_err *err)
 {
-    if (rename(tmp.c_str(), path.c_str()) != 0) {
-        int e = errno;
-        unlink(tmp.c_str());
-        return mm_err_set(err, MM_EIO, "%s: cannot rename the finished file "
-                          "into place: %s", path.c_str(), strerror(e));
-    }
-    return MM_OK;
+    int rc = o->werr ? mm_err_set(err, MM_EIO, "%s: write error: %s", path.c_str(),
+                                  strerror(o->werr))
+                     : mm_err_set(err, MM_EIO, "%s: %s", path.c_str(), msg.c_str());
+    mm_outfile_discard(o);
+    return rc;
 }
 
 // The channels actually stored: GIF and JPEG hold no alpha.
@@ -140,34 +184,36 @@ int check_size(const char *path, int w, int h, int channels, const void *px,
 }
 
 int write_single(const std::string &path, int w, int h, int channels,
-                 const unsigned char *px, mm_err *err)
+                 const unsigned char *px, const mm_outfile_hooks *hooks, mm_err *err)
 {
-    std::string tmp;
-    int rc = make_temp(path, tmp, err);
-    if (rc != MM_OK)
-        return rc;
     auto out = ImageOutput::create(path);
-    if (!out) {
-        unlink(tmp.c_str());
+    if (!out)
         return mm_err_set(err, MM_EUNSUP, "%s: no image writer for this "
                           "extension: %s", path.c_str(),
                           one_line(OIIO::geterror()).c_str());
-    }
+    mm_outfile of;
+    int rc = mm_outfile_open(path.c_str(), 1, hooks, &of, err);
+    if (rc != MM_OK)
+        return rc;
+    // Through our proxy where the writer takes one; otherwise the writer
+    // opens the file by name and checks its own writes.
+    FdProxy proxy(&of, is_regular(of.fd));
+    if (out->supports("ioproxy"))
+        out->set_ioproxy(&proxy);
     ImageSpec spec = make_spec(path, w, h, stored_channels(path, channels));
-    bool ok = out->open(tmp, spec) && write_pixels(out.get(), w, channels, px);
+    bool ok = out->open(mm_outfile_path(&of), spec) && write_pixels(out.get(), w, channels, px);
     ok = out->close() && ok;
-    if (!ok) {
-        std::string msg = one_line(out->geterror());
-        unlink(tmp.c_str());
-        return mm_err_set(err, MM_EIO, "%s: %s", path.c_str(), msg.c_str());
-    }
-    return commit_temp(tmp, path, err);
+    if (!ok || of.werr)
+        return write_failed(&of, path, one_line(out->geterror()), err);
+    return mm_outfile_commit(&of, err);
 }
 
 } // namespace
 
 struct mm_anim {
-    std::string path, tmp;
+    std::string path;
+    mm_outfile of;          // the file being written (formats/outfile.h)
+    bool open = false;
     mm_gif *gif = nullptr;  // GIFs: our encoder (viz/gif.h); others: OpenImageIO
     std::unique_ptr<ImageOutput> out;
     ImageSpec spec;
@@ -185,15 +231,21 @@ void mm_image_free(mm_image *im)
     free(im);
 }
 
-int mm_image_write(const char *path, int width, int height, int channels,
-                   const unsigned char *px, mm_err *err)
+int mm_image_write_h(const char *path, const mm_outfile_hooks *hooks, int width, int height,
+                     int channels, const unsigned char *px, mm_err *err)
 {
     return guarded(err, "image: write", [&]() -> int {
         int rc = check_size(path, width, height, channels, px, err);
         if (rc != MM_OK)
             return rc;
-        return write_single(path, width, height, channels, px, err);
+        return write_single(path, width, height, channels, px, hooks, err);
     });
+}
+
+int mm_image_write(const char *path, int width, int height, int channels,
+                   const unsigned char *px, mm_err *err)
+{
+    return mm_image_write_h(path, NULL, width, height, channels, px, err);
 }
 
 static int read_first(const char *path, mm_image *im, mm_err *err)
@@ -282,13 +334,16 @@ void set_fps(ImageSpec &spec, double fps)
     spec.attribute("oiio:LoopCount", 0);
 }
 
-int anim_start(mm_anim *a, double fps, mm_err *err)
+// The GIF encoder and OpenImageIO's multi-page writers open the file by name
+// (the temporary, or the device itself) and check their own writes.
+int anim_start(mm_anim *a, double fps, const mm_outfile_hooks *hooks, mm_err *err)
 {
-    int rc = make_temp(a->path, a->tmp, err);
+    int rc = mm_outfile_open(a->path.c_str(), 1, hooks, &a->of, err);
     if (rc != MM_OK)
         return rc;
+    a->open = true;
     if (lower_ext(a->path) == ".gif")
-        return mm_gif_open(a->tmp.c_str(), a->width, a->height, fps, &a->gif, err);
+        return mm_gif_open(mm_outfile_path(&a->of), a->width, a->height, fps, &a->gif, err);
     a->out = ImageOutput::create(a->path);
     if (!a->out)
         return mm_err_set(err, MM_EUNSUP, "%s: no image writer for this "
@@ -316,8 +371,8 @@ void mm_anim_free(mm_anim *a)
         mm_gif_free(a->gif);
         if (a->out && a->frames > 0)
             a->out->close();
-        if (!a->tmp.empty())
-            unlink(a->tmp.c_str());
+        if (a->open)
+            mm_outfile_discard(&a->of);
         delete a;
     } catch (...) {
         // Discarding: nothing to report.
@@ -326,6 +381,12 @@ void mm_anim_free(mm_anim *a)
 
 int mm_anim_open(const char *path, int width, int height, double fps,
                  mm_anim **out, mm_err *err)
+{
+    return mm_anim_open_h(path, NULL, width, height, fps, out, err);
+}
+
+int mm_anim_open_h(const char *path, const mm_outfile_hooks *hooks, int width, int height,
+                   double fps, mm_anim **out, mm_err *err)
 {
     return guarded(err, "image: animation", [&]() -> int {
         unsigned char probe = 0;
@@ -341,7 +402,7 @@ int mm_anim_open(const char *path, int width, int height, double fps,
         a->path = path;
         a->width = width;
         a->height = height;
-        rc = anim_start(a.get(), fps, err);
+        rc = anim_start(a.get(), fps, hooks, err);
         if (rc != MM_OK) {
             mm_anim_free(a.release());
             return rc;
@@ -357,13 +418,15 @@ int mm_anim_add(mm_anim *a, const unsigned char *rgba, mm_err *err)
         if (!a || !rgba)
             return mm_err_set(err, MM_EINVAL, "animation: no writer or frame");
         if (a->gif) {
-            int rc = mm_gif_add(a->gif, rgba, err);
-            a->frames += rc == MM_OK;
-            return rc;
+            mm_err gerr;
+            if (mm_gif_add(a->gif, rgba, &gerr) != MM_OK)
+                return mm_err_set(err, gerr.code, "%s: %s", a->path.c_str(), gerr.msg);
+            a->frames++;
+            return MM_OK;
         }
         ImageOutput::OpenMode mode =
             a->frames == 0 ? ImageOutput::Create : ImageOutput::AppendSubimage;
-        bool ok = a->out->open(a->tmp, a->spec, mode) &&
+        bool ok = a->out->open(mm_outfile_path(&a->of), a->spec, mode) &&
                   write_pixels(a->out.get(), a->width, 4, rgba);
         if (!ok)
             return mm_err_set(err, MM_EIO, "%s: frame %zu: %s", a->path.c_str(),
@@ -390,9 +453,8 @@ int mm_anim_close(mm_anim *a, mm_err *err)
         if (!ok)
             return mm_err_set(err, MM_EIO, "%s: %s", a->path.c_str(),
                               one_line(a->out->geterror()).c_str());
-        int r = commit_temp(a->tmp, a->path, err);
-        a->tmp.clear();
-        return r;
+        a->open = false;
+        return mm_outfile_commit(&a->of, err);
     });
     mm_anim_free(a);
     return rc;
@@ -466,11 +528,18 @@ int mm_image_write_strip(const char *path, int width, int height, size_t n,
                          const unsigned char *const *frames, int columns,
                          mm_err *err)
 {
+    return mm_image_write_strip_h(path, NULL, width, height, n, frames, columns, err);
+}
+
+int mm_image_write_strip_h(const char *path, const mm_outfile_hooks *hooks, int width,
+                           int height, size_t n, const unsigned char *const *frames,
+                           int columns, mm_err *err)
+{
     mm_image *im = nullptr;
     int rc = mm_image_mosaic(width, height, n, frames, columns, &im, err);
     if (rc != MM_OK)
         return rc;
-    rc = mm_image_write(path, im->width, im->height, 4, im->px, err);
+    rc = mm_image_write_h(path, hooks, im->width, im->height, 4, im->px, err);
     mm_image_free(im);
     return rc;
 }

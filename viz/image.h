@@ -5,9 +5,13 @@
  * .tif/.tiff, .exr, .gif, .jpg, anything OpenImageIO writes); EXR stores
  * half floats in [0,1], GIF and JPEG drop the alpha channel.
  *
- * No writer leaves a truncated file: each writes a hidden temporary file
- * beside the target and renames it into place only when the whole image (or
- * animation) is written.
+ * No writer leaves a truncated file: each follows formats/outfile.h — a
+ * hidden temporary file beside the target (a symbolic link's target; the
+ * replaced file's mode kept), renamed into place only when the whole image
+ * (or animation) is written and flushed; a device or FIFO written directly.
+ * Every write is checked ("PATH: write error: REASON").  The _h variants
+ * take hooks (may be NULL) that hear of each temporary file and may defer
+ * its rename (the CLI's signal cleanup and end-of-command commit).
  *
  * Ownership: mm_image_read and mm_image_mosaic return an mm_image the caller
  * releases with mm_image_free; mm_anim_open returns a writer that
@@ -20,6 +24,7 @@
 #include <stddef.h>
 
 #include "core/err.h"
+#include "formats/outfile.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -35,6 +40,8 @@ void mm_image_free(mm_image *im);
 /* Writes one image (channels 1, 3 or 4). */
 int mm_image_write(const char *path, int width, int height, int channels,
                    const unsigned char *px, mm_err *err);
+int mm_image_write_h(const char *path, const mm_outfile_hooks *hooks, int width, int height,
+                     int channels, const unsigned char *px, mm_err *err);
 
 /* Reads the first subimage of a file, converted to 8 bits per channel. */
 int mm_image_read(const char *path, mm_image **out, mm_err *err);
@@ -51,6 +58,8 @@ typedef struct mm_anim mm_anim;
  * width x height. */
 int mm_anim_open(const char *path, int width, int height, double fps,
                  mm_anim **out, mm_err *err);
+int mm_anim_open_h(const char *path, const mm_outfile_hooks *hooks, int width, int height,
+                   double fps, mm_anim **out, mm_err *err);
 int mm_anim_add(mm_anim *a, const unsigned char *rgba, mm_err *err);
 /* Finishes the file and renames it into place; frees a in every case.  An
  * animation with no frame is an error (MM_EEMPTY) and leaves no file. */
@@ -73,6 +82,9 @@ int mm_image_mosaic(int width, int height, size_t n,
 int mm_image_write_strip(const char *path, int width, int height, size_t n,
                          const unsigned char *const *frames, int columns,
                          mm_err *err);
+int mm_image_write_strip_h(const char *path, const mm_outfile_hooks *hooks, int width,
+                           int height, size_t n, const unsigned char *const *frames,
+                           int columns, mm_err *err);
 
 typedef struct mm_image_diff {
     double mean_abs;    /* mean absolute difference over all channel values,
