@@ -265,11 +265,17 @@ int mm_track_write_pdb(const mm_track_report *r, FILE *f, mm_err *err)
 static int plot_report(const mm_track_report *rep, const char *png, mm_err *err)
 {
     char tmp[] = "/tmp/molmorph-track-XXXXXX.json";
+    const mm_outfile_hooks *h = mm_cli_out_hooks();
     int fd = mkstemps(tmp, 5);
+    if (fd >= 0)
+        h->created(h->ctx, tmp, tmp);  /* so that a signal removes it too */
     FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
     if (!f) {
-        if (fd >= 0)
+        if (fd >= 0) {
             close(fd);
+            unlink(tmp);
+            h->removed(h->ctx, tmp);
+        }
         return mm_err_set(err, MM_EIO, "cannot create a temporary file for --plot");
     }
     int bad = mm_track_write_json(rep, f);
@@ -277,6 +283,7 @@ static int plot_report(const mm_track_report *rep, const char *png, mm_err *err)
     char *argv[] = {"plot", tmp, "-o", (char *)png, NULL};
     int code = bad ? MM_EXIT_INTERNAL : mm_cmd_plot(4, argv);
     unlink(tmp);
+    h->removed(h->ctx, tmp);
     if (code)
         return mm_err_set(err, code == MM_EXIT_INPUT ? MM_EIO : MM_EINTERNAL,
                           "%s: the plot was not written", png);
