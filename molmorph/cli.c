@@ -269,6 +269,17 @@ static tmp_slot *next_ready(void)
     return best;
 }
 
+/* For an exit() we do not control (Xlib's I/O error handler, libgomp's
+ * fatal errors): nothing half-written stays behind either. */
+static void remove_all(void)
+{
+    for (int i = 0; i < MM_CLI_SLOTS; i++)
+        if (slots[i].used) {
+            unlink(slots[i].tmp);
+            __atomic_store_n(&slots[i].used, 0, __ATOMIC_SEQ_CST);
+        }
+}
+
 int mm_cli_outputs_finish(const char *cmd, int code)
 {
     sigset_t block, saved;
@@ -283,11 +294,7 @@ int mm_cli_outputs_finish(const char *cmd, int code)
         } else
             __atomic_store_n(&s->used, 0, __ATOMIC_SEQ_CST);
     }
-    for (int i = 0; i < MM_CLI_SLOTS; i++)
-        if (slots[i].used) {
-            unlink(slots[i].tmp);
-            __atomic_store_n(&slots[i].used, 0, __ATOMIC_SEQ_CST);
-        }
+    remove_all();
     pthread_sigmask(SIG_SETMASK, &saved, NULL);
     return code;
 }
@@ -334,6 +341,7 @@ static void check_threads(void)
 
 void mm_cli_init(void)
 {
+    atexit(remove_all);
     static const int sigs[] = {SIGINT, SIGTERM, SIGHUP, SIGPIPE};
     for (size_t i = 0; i < sizeof sigs / sizeof *sigs; i++) {
         struct sigaction sa, old;
