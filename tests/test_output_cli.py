@@ -18,7 +18,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from oracle import check, report, MOLMORPH, DATA  # noqa: E402
+from oracle import check, report, BUILD, MOLMORPH, DATA  # noqa: E402
 
 CLOSED = os.path.join(DATA, "adk", "adk_closed.pdb")
 OPEN = os.path.join(DATA, "adk", "adk_open.pdb")
@@ -259,6 +259,11 @@ def test_exit_codes(d):
     p = run("morph", CLOSED, OPEN, "--pair", "A:A/9999/CA=B:A/1/CA", "-o", "-")
     check(p.returncode == 2, f"--pair naming an atom that is not there is bad input: "
           f"{p.returncode}")
+    if BUILD.rstrip("/").endswith("-san"):
+        # AddressSanitizer's shadow memory alone exceeds the address-space
+        # limit this check needs.
+        print("SKIP: thread start-up check under the sanitizers", file=sys.stderr)
+        return
     dcd = os.path.join(DATA, "adk", "adk_dims.dcd")
     args = ["track", dcd, "--top", CLOSED, "--json", "-q"]
     want = run(*args).stdout
