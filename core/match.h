@@ -240,6 +240,10 @@ const char *mm_match_mode_name(int mode);
  * success. */
 int mm_match_parse_pair(const char *text, const mm_match_input *a, const mm_match_input *b,
                         size_t out[2], mm_err *err);
+
+/* 1 when text has the form 'A:chain/resseq/name=B:chain/resseq/name' (the
+ * atoms it names are looked up later, by mm_match_parse_pair), else 0. */
+int mm_match_pair_wellformed(const char *text);
 int mm_match_mode_parse(const char *name);
 
 #ifdef __cplusplus

@@ -279,6 +279,18 @@ int mm_report_tracking_write_json(const mm_tracking_result *r, FILE *f)
     return rc;
 }
 
+/* One CSV field in double quotes, an embedded quote doubled (RFC 4180). */
+static void csv_field(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        if (*s == '"')
+            fputc('"', f);
+        fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
 int mm_report_tracking_write_csv(const mm_tracking_result *r, FILE *f)
 {
     char res[8192];
@@ -292,10 +304,13 @@ int mm_report_tracking_write_csv(const mm_tracking_result *r, FILE *f)
             for (char *c = res; *c; c++)
                 if (*c == ',')
                     *c = ';';
-            fprintf(f, "%zu,\"%s\",%ld,%ld,%ld,%zu,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%zu,\"%s\"\n",
-                    k + 1, r->frames[k].label, t->betti[0], t->betti[1], t->betti[2], v + 1,
-                    s->track + 1, s->volume, s->area, s->clearance, s->centre[0], s->centre[1],
-                    s->centre[2], s->n_lining, res);
+            fprintf(f, "%zu,", k + 1);
+            csv_field(f, r->frames[k].label);
+            fprintf(f, ",%ld,%ld,%ld,%zu,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%zu,", t->betti[0],
+                    t->betti[1], t->betti[2], v + 1, s->track + 1, s->volume, s->area,
+                    s->clearance, s->centre[0], s->centre[1], s->centre[2], s->n_lining);
+            csv_field(f, res);
+            fputc('\n', f);
         }
     }
     return ferror(f) ? -1 : 0;

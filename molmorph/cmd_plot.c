@@ -202,7 +202,7 @@ int mm_viz_plot_report(const json_t *report, const char *name, const char *outpa
     if (!rc)
         rc = draw(&d, title, o->width, o->height, rgba, err);
     if (!rc)
-        rc = mm_image_write(outpath, o->width, o->height, 4, rgba, err);
+        rc = mm_image_write_h(outpath, mm_cli_out_hooks(), o->width, o->height, 4, rgba, err);
     mm_xvfb_stop(&x, NULL);
     free(rgba);
     data_free(&d);

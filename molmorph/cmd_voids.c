@@ -35,9 +35,7 @@ static int write_pdb(const char *path, const mm_mol *m, const mm_selection *sel,
     int rc = mm_out_open(path, &out, err);
     if (!rc) {
         rc = mm_report_voids_write_pdb(out.f, m, sel, t, err);
-        rc = rc ? rc : mm_out_commit(&out, err);
-        if (rc)
-            mm_out_abort(&out);
+        rc = mm_out_done(&out, rc, err);
     }
     return rc;
 }
@@ -72,7 +70,8 @@ int mm_cmd_voids(int argc, char **argv)
     mm_spheres *sph;
     mm_tracking_frame tf;
     mm_err err;
-    mm_out out = {NULL, NULL, NULL};
+    mm_out out;
+    memset(&out, 0, sizeof out);
     if ((r = mm_cli_load("voids", argv[optind], &in, &mol, &sel, &sph)))
         return r;
     memset(&tf, 0, sizeof tf);
@@ -91,9 +90,7 @@ int mm_cmd_voids(int argc, char **argv)
             if (mm_report_voids_write_text(out.f, argv[optind], &tf, in.policy.probe))
                 rc = mm_err_set(&err, MM_EIO, "%s: write error", outpath ? outpath : "-");
         }
-        rc = rc ? rc : mm_out_commit(&out, &err);
-        if (rc)
-            mm_out_abort(&out);
+        rc = mm_out_done(&out, rc, &err);
     }
     mm_tracking_frame_free(&tf);
     mm_spheres_free(sph);

@@ -30,17 +30,13 @@ int mm_cli_track_write(const mm_tracking_result *rep, const char *outpath, const
     mm_out out;
     int rc = MM_OK;
     if (pdbpath && !(rc = mm_out_open(pdbpath, &out, err))) {
-        rc = mm_report_tracking_write_pdb(rep, out.f, err);
-        rc = rc ? rc : mm_out_commit(&out, err);
-        if (rc)
-            mm_out_abort(&out);
+        rc = mm_out_done(&out, mm_report_tracking_write_pdb(rep, out.f, err), err);
     }
     if (!rc && !(rc = mm_out_open(outpath, &out, err))) {
         rc = write_report(rep, out.f, format)
                  ? mm_err_set(err, MM_EIO, "%s: write error", outpath ? outpath : "-")
-                 : mm_out_commit(&out, err);
-        if (rc)
-            mm_out_abort(&out);
+                 : MM_OK;
+        rc = mm_out_done(&out, rc, err);
     }
     if (!rc && plotpath)
         rc = plot_report(rep, plotpath, err);
