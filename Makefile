@@ -17,7 +17,7 @@ CC := gcc
 CXX := g++
 WARN := -Wall -Wextra -Wshadow
 comma := ,
-SANFLAGS := $(if $(SAN),-fsanitize=address$(comma)undefined -fno-omit-frame-pointer)
+SANFLAGS := $(if $(SAN),-fsanitize=address$(comma)undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 OPT := $(if $(SAN),-O1,-O2)
 CPPFLAGS := -I. -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -MMD -MP
 CFLAGS := -std=c11 $(OPT) -g $(WARN) -Wstrict-prototypes -fopenmp -fPIC $(SANFLAGS)

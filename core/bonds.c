@@ -122,7 +122,7 @@ static long find_serial(const serial_pos *s, size_t n, int serial)
  * count. */
 static int conect_bonds(const mm_mol *m, const size_t *idx, size_t n, bond_list *l)
 {
-    if (m->nconect == 0)
+    if (m->nconect == 0 || n == 0)
         return 0;
     serial_pos *s = malloc(n * sizeof *s);
     if (!s)
@@ -168,7 +168,9 @@ int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *x
         free(l.v);
         return st;
     }
-    qsort(l.v, l.n, sizeof *l.v, by_pair);
+    /* With no atoms or no bonds l.v is NULL, which qsort must not be given. */
+    if (l.n)
+        qsort(l.v, l.n, sizeof *l.v, by_pair);
     size_t k = 0;
     for (size_t i = 0; i < l.n; i++)
         if (k == 0 || l.v[i].i != l.v[k - 1].i || l.v[i].j != l.v[k - 1].j)
