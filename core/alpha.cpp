@@ -876,12 +876,16 @@ int check_input(size_t n, const double *xyz, const double *r, mm_err *err)
                                           "coordinates or radii", n);
     for (size_t i = 0; i < n; i++) {
         for (int k = 0; k < 3; k++)
-            if (!std::isfinite(xyz[3 * i + k]))
+            if (!std::isfinite(xyz[3 * i + k] * xyz[3 * i + k]))
                 return mm_err_set(err, MM_EINVAL, "alpha shape: sphere %zu: "
-                                  "coordinate %d is not finite", i, k);
-        if (!std::isfinite(r[i]) || r[i] < 0)
+                                  "coordinate %d is not finite or too large "
+                                  "to square", i, k);
+        /* The weight is r²: a finite radius whose square is not would
+         * reach GMP as infinity (SIGFPE). */
+        if (!std::isfinite(r[i] * r[i]) || r[i] < 0)
             return mm_err_set(err, MM_EINVAL, "alpha shape: sphere %zu: "
-                              "radius %g is negative or not finite", i, r[i]);
+                              "radius %g is negative or its square is not "
+                              "finite", i, r[i]);
     }
     return MM_OK;
 }

@@ -16,6 +16,13 @@
 extern "C" {
 #endif
 
+/* The largest coordinate magnitude and radius the readers accept (Å).  A
+ * tenth of a millimetre is far beyond any molecule, and the bound keeps squares, sums
+ * and the exact arithmetic of the alpha shape finite (a radius of 1e300
+ * would make r² infinite). */
+#define MM_COORD_MAX 1e6
+#define MM_RADIUS_MAX 1e6
+
 typedef struct mm_atom {
     int serial;              /* decoded (hybrid-36); 0 when the file had none */
     char name[5];            /* atom name, blanks trimmed */

@@ -135,7 +135,7 @@ int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *e
             s->atom[s->n++] = md->first + i;
     }
     free(drop);
-    if (s->n == 0) {
+    if (s->n == 0 && !p->allow_empty) {
         mm_selection_free(s);
         return mm_err_set(err, MM_EEMPTY, "%s: no atoms left after the atom policy (model %d%s%s%s)",
                           m->source, p->model, p->keep_water ? "" : ", no water",

@@ -23,6 +23,7 @@ typedef struct mm_policy {
     int keep_hydrogens;
     const char *chains;   /* chain ids to keep ("AB" or "A,B"), NULL for all; borrowed */
     double probe;         /* added to every radius (Å) */
+    int allow_empty;      /* 1: keeping no atom is a result (info), not an error */
 } mm_policy;
 
 void mm_policy_default(mm_policy *p);
@@ -38,7 +39,8 @@ typedef struct mm_selection {
 } mm_selection;
 
 /* Fails with MM_EINVAL when the model does not exist and MM_EEMPTY when no
- * atom is left, both with a message naming the source. */
+ * atom is left (unless p->allow_empty), both with a message naming the
+ * source. */
 int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *err);
 
 void mm_selection_free(mm_selection *s);

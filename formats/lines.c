@@ -15,6 +15,7 @@ struct mm_lines {
     size_t cap;
     size_t lineno;
     size_t bpos, blen;
+    int started;        /* the first block has been read (and a BOM skipped) */
     char blk[1 << 15];
 };
 
@@ -67,12 +68,19 @@ fail:
 }
 
 /* Refills the block buffer; returns bytes read, 0 at the end, -1 on a
- * stream error. */
+ * stream error.  gzread waits for a whole block (or the end), so a UTF-8
+ * byte-order mark at the start of the input is always in the first block;
+ * it is skipped there, so no reader sees it glued to its first record. */
 static int refill(mm_lines *r)
 {
     int n = gzread(r->gz, r->blk, (unsigned)sizeof r->blk);
     r->bpos = 0;
     r->blen = n > 0 ? (size_t)n : 0;
+    if (!r->started && r->blen >= 3 && memcmp(r->blk, "\xEF\xBB\xBF", 3) == 0)
+        r->bpos = 3;
+    r->started = 1;
+    if (n > 0 && r->bpos == r->blen)
+        return refill(r);
     if (n == 0) {
         /* zlib reports a gzip stream cut short only through gzerror. */
         int zerr = Z_OK;
@@ -83,9 +91,22 @@ static int refill(mm_lines *r)
     return n;
 }
 
+int mm_lines_peek(mm_lines *r, const char **data, size_t *len, mm_err *err)
+{
+    if (!r->started && refill(r) < 0) {
+        int zerr;
+        const char *msg = gzerror(r->gz, &zerr);
+        return mm_err_set(err, MM_EPARSE, "%s:1: corrupt or truncated compressed data (%s)",
+                          r->name, msg);
+    }
+    *data = r->blk + r->bpos;
+    *len = r->blen - r->bpos;
+    return MM_OK;
+}
+
 /* Copies the next raw line (without '\n') into r->buf.  Returns its length,
- * or RAW_END, RAW_ZERR, RAW_NOMEM, RAW_NUL. */
-enum { RAW_END = -1, RAW_ZERR = -2, RAW_NOMEM = -3, RAW_NUL = -4 };
+ * or RAW_END, RAW_ZERR, RAW_NOMEM, RAW_NUL, RAW_LONG. */
+enum { RAW_END = -1, RAW_ZERR = -2, RAW_NOMEM = -3, RAW_NUL = -4, RAW_LONG = -5 };
 
 static long read_raw(mm_lines *r)
 {
@@ -106,6 +127,8 @@ static long read_raw(mm_lines *r)
         size_t take = nl ? (size_t)(nl - start) : avail;
         if (memchr(start, '\0', take))
             return RAW_NUL;
+        if (len + take > MM_LINES_MAX)
+            return RAW_LONG;
         if (len + take + 1 > r->cap) {
             size_t nc = r->cap;
             while (len + take + 1 > nc)
@@ -138,6 +161,9 @@ int mm_lines_next(mm_lines *r, const char **line, size_t *len, mm_err *err)
     if (n == RAW_NUL)
         return mm_err_set(err, MM_EPARSE, "%s:%zu: binary data (NUL byte) in a text file",
                           r->name, r->lineno + 1);
+    if (n == RAW_LONG)
+        return mm_err_set(err, MM_EPARSE, "%s:%zu: line longer than %d bytes (1 MiB); not a "
+                          "text structure file", r->name, r->lineno + 1, MM_LINES_MAX);
     if (n == RAW_END)
         return MM_EEMPTY;
     r->lineno++;

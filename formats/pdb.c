@@ -659,9 +659,41 @@ static int fast_numbers(const mm_atom *a, int serial, const double *xyz, double 
     return serial > -10000 && serial < 100000;
 }
 
+/* 1 when v printed as %.<prec>f takes at most w characters (so the columns
+ * after it stay where the format puts them).  Values safely inside
+ * (lo, hi) need no printing; near the ends the rounding decides. */
+static int fits(double v, int prec, int w, double lo, double hi)
+{
+    char d[64];
+    if (v > lo && v < hi)
+        return 1;
+    return isfinite(v) && fabs(v) < 1e9 && snprintf(d, sizeof d, "%.*f", prec, v) <= w;
+}
+
+/* A number wider than its fixed field would shift every later column, and
+ * every reader (ours included) would read the record wrong: refuse it. */
+static int check_fields(const mm_atom *a, int serial, const double *xyz, double bfactor,
+                        mm_err *err)
+{
+    static const char axis[3] = {'x', 'y', 'z'};
+    for (int d = 0; d < 3; d++)
+        if (!fits(xyz[d], 3, 8, -999.999, 9999.999))
+            return mm_err_set(err, MM_EINVAL, "atom %d (%s %s %d%s%s): %c = %.3f does not fit the "
+                              "PDB coordinate field (-999.999 to 9999.999 Å); write XYZ instead",
+                              serial, a->name, a->resname, a->resseq, a->chain[0] ? " chain " : "",
+                              a->chain, axis[d], xyz[d]);
+    if (!fits(a->occupancy, 2, 6, -99.99, 999.99) || !fits(bfactor, 2, 6, -99.99, 999.99))
+        return mm_err_set(err, MM_EINVAL, "atom %d (%s %s %d): occupancy %.2f or B-factor %.2f does "
+                          "not fit its PDB field (-99.99 to 999.99)", serial, a->name, a->resname,
+                          a->resseq, a->occupancy, bfactor);
+    return MM_OK;
+}
+
 static int write_atom(FILE *f, const mm_atom *a, int serial, const double *xyz, double bfactor,
                       mm_err *err)
 {
+    if (check_fields(a, serial, xyz, bfactor, err))
+        return MM_EINVAL;
     if (!fast_numbers(a, serial, xyz, bfactor))
         return write_atom_printf(f, a, serial, xyz, bfactor, err);
     char line[160], res[8], *p = line;

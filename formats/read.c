@@ -49,42 +49,52 @@ static int count_numbers(const char *s)
     }
 }
 
-static const char *sniff(const char *path, mm_err *err, int *rc)
+/* Guesses the format from the first non-blank line of the input's first
+ * block, which the reader lends without consuming: the input is read only
+ * once, so a pipe or FIFO loses nothing. */
+static const char *sniff(const char *data, size_t len)
 {
-    mm_lines *r;
-    const char *line, *fmt = "pdb";
-    size_t len;
-    *rc = mm_lines_open(path, &r, err);
-    if (*rc)
-        return NULL;
-    while ((*rc = mm_lines_next(r, &line, &len, err)) == MM_OK) {
+    size_t i = 0;
+    while (i < len) {
+        size_t j = i;
+        while (j < len && data[j] != '\n')
+            j++;
+        char line[1024];
+        size_t n = j - i < sizeof line - 1 ? j - i : sizeof line - 1;
+        memcpy(line, data + i, n);
+        line[n] = '\0';
+        if (n && line[n - 1] == '\r')
+            line[n - 1] = '\0';
         const char *p = line;
         while (*p == ' ' || *p == '\t')
             p++;
-        if (!*p)
-            continue;
-        int k = count_numbers(p);
-        if (k == 1 && strchr(p, '.') == NULL)
-            fmt = "xyz";
-        else if (k == 4)
-            fmt = "xyzr";
-        break;
+        if (*p) {
+            int k = count_numbers(p);
+            if (k == 1 && strchr(p, '.') == NULL)
+                return "xyz";
+            return k == 4 ? "xyzr" : "pdb";
+        }
+        i = j + 1;
     }
-    mm_lines_close(r);
-    if (*rc == MM_EEMPTY)
-        *rc = MM_OK;
-    return *rc ? NULL : fmt;
+    return "pdb";
 }
 
 int mm_read(const char *path, const char *format, mm_mol **out, mm_err *err)
 {
-    int rc = MM_OK;
+    int rc;
     const char *fmt = format ? format : mm_read_format_from_name(path);
-    if (!fmt && !(fmt = sniff(path, err, &rc)))
-        return rc;
     mm_lines *r;
     if ((rc = mm_lines_open(path, &r, err)))
         return rc;
+    if (!fmt) {
+        const char *data;
+        size_t len;
+        if ((rc = mm_lines_peek(r, &data, &len, err))) {
+            mm_lines_close(r);
+            return rc;
+        }
+        fmt = sniff(data, len);
+    }
     if (strcmp(fmt, "pdb") == 0)
         rc = mm_pdb_read_lines(r, out, err);
     else if (strcmp(fmt, "xyz") == 0)

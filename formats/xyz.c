@@ -16,6 +16,20 @@ static int fail_at(mm_lines *r, int code, const char *what, mm_err *err)
     return mm_err_set(err, code, "%s:%zu: %s", mm_lines_name(r), mm_lines_number(r), what);
 }
 
+/* Refuses the absurd numbers a finite double still allows (see MM_COORD_MAX). */
+static int check_range(mm_lines *r, const double *xyz, double radius, mm_err *err)
+{
+    for (int k = 0; k < 3; k++)
+        if (fabs(xyz[k]) > MM_COORD_MAX)
+            return mm_err_set(err, MM_EPARSE, "%s:%zu: coordinate %g is beyond the accepted "
+                              "range (|x| <= %g Å)", mm_lines_name(r), mm_lines_number(r), xyz[k],
+                              MM_COORD_MAX);
+    if (radius > MM_RADIUS_MAX)
+        return mm_err_set(err, MM_EPARSE, "%s:%zu: radius %g is beyond the accepted range "
+                          "(<= %g Å)", mm_lines_name(r), mm_lines_number(r), radius, MM_RADIUS_MAX);
+    return MM_OK;
+}
+
 static const char *skip_ws(const char *s)
 {
     while (*s == ' ' || *s == '\t')
@@ -70,6 +84,8 @@ static int parse_row(mm_lines *r, const char *line, size_t index, mm_atom *a, mm
     for (int k = 0; k < 3; k++)
         if (next_real(&p, &a->xyz[k]))
             return fail_at(r, MM_EPARSE, "atom row needs a name and three finite coordinates", err);
+    if (check_range(r, a->xyz, 0, err))
+        return MM_EPARSE;
     snprintf(a->name, sizeof a->name, "%.4s", tok);
     xyz_element(tok, a->element);
     a->element_inferred = strcmp(tok, a->element) != 0;
@@ -172,6 +188,8 @@ int mm_xyzr_read_lines(mm_lines *r, mm_mol **out, mm_err *err)
             rc = fail_at(r, MM_EPARSE, "expected 'x y z r' with a positive radius", err);
             goto fail;
         }
+        if ((rc = check_range(r, a.xyz, a.radius, err)))
+            goto fail;
         snprintf(a.name, sizeof a.name, "S");
         snprintf(a.element, sizeof a.element, "X");
         snprintf(a.resname, sizeof a.resname, "SPH");

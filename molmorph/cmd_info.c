@@ -177,6 +177,9 @@ int mm_cmd_info(int argc, char **argv)
         return mm_cli_usage("info", "needs exactly one input FILE");
     mm_mol *mol;
     mm_selection *sel;
+    /* info reports what the policy keeps, and keeping nothing is a report
+     * (kept 0); the commands that need atoms still refuse. */
+    in.policy.allow_empty = 1;
     if ((r = mm_cli_load("info", argv[optind], &in, &mol, &sel, NULL)))
         return r;
     json_t *o = info_json(argv[optind], mol, &in, sel);
