@@ -20,6 +20,7 @@ struct mm_dcd {
     double delta;
     size_t natoms, nframes;
     int truncated;
+    char warning[256];  /* what the body says against the header, or "" */
     off_t header_size, frame_size;
     float *buf;
 };
@@ -135,6 +136,88 @@ static int read_title_and_atoms(mm_dcd *d, mm_err *err)
     return rc;
 }
 
+/* Record r of a frame: the cell record (48 bytes) comes first when the
+ * header announces cells, then x, y, z (and the 4th dimension) of 4 bytes
+ * per atom. */
+static int frame_records(const mm_dcd *d)
+{
+    return (d->has_cell ? 1 : 0) + (d->four_d ? 4 : 3);
+}
+
+static int32_t record_bytes(const mm_dcd *d, int r)
+{
+    return d->has_cell && r == 0 ? 48 : (int32_t)(4 * d->natoms);
+}
+
+static const char *layout(const mm_dcd *d)
+{
+    return d->has_cell ? (d->four_d ? "unit cell, 4 dimensions" : "unit cell, 3 dimensions")
+                       : (d->four_d ? "no unit cell, 4 dimensions" : "no unit cell, 3 dimensions");
+}
+
+/* Walks the records of the frame starting at pos as the header lays them
+ * out.  Returns MM_OK with *cut = 0 for a whole frame; with *cut = 1 when
+ * the file ends inside one of its records (a trajectory cut short while
+ * being written); an error when a marker disagrees with the header or the
+ * file ends between two records of the frame (then the header's cell or
+ * 4-D flag cannot be right). */
+static int walk_frame(mm_dcd *d, off_t pos, off_t size, size_t k, int *cut, mm_err *err)
+{
+    *cut = 0;
+    for (int r = 0; r < frame_records(d); r++) {
+        unsigned char m[4], e[4];
+        int32_t want = record_bytes(d, r);
+        if (r > 0 && pos == size)
+            return mm_err_set(err, MM_EPARSE, "%s: frame %zu ends after %d of its %d records: the "
+                              "header's layout (%s) does not match the body", d->path, k + 1, r,
+                              frame_records(d), layout(d));
+        if (pos + 8 + want > size) {
+            *cut = 1;
+            return MM_OK;
+        }
+        if (fseeko(d->f, pos, SEEK_SET) != 0 || fread(m, 1, 4, d->f) != 4
+            || fseeko(d->f, pos + 4 + want, SEEK_SET) != 0 || fread(e, 1, 4, d->f) != 4)
+            return mm_err_set(err, MM_EIO, "%s: cannot read frame %zu", d->path, k + 1);
+        if (get_i32(d, m) != want || get_i32(d, e) != want)
+            return mm_err_set(err, MM_EPARSE, "%s: frame %zu, record %d holds %d bytes where the "
+                              "header's layout (%zu atoms, %s) has %d", d->path, k + 1, r + 1,
+                              (int)get_i32(d, m), d->natoms, layout(d), (int)want);
+        pos += 8 + want;
+    }
+    return MM_OK;
+}
+
+/* Checks the body against the header: the first and the last whole frame
+ * have the records the header announces, and what follows them is a frame
+ * cut inside a record.  A cut frame and a frame count in the header other
+ * than the file's are warnings (mm_dcd_warning); the rest are errors. */
+static int check_body(mm_dcd *d, off_t size, mm_err *err)
+{
+    off_t body = size - d->header_size;
+    int cut;
+    d->nframes = body > 0 ? (size_t)(body / d->frame_size) : 0;
+    if (d->nframes == 0 && body > 0 && walk_frame(d, d->header_size, size, 0, &cut, err))
+        return MM_EPARSE;
+    if (d->nframes == 0)
+        return mm_err_set(err, MM_EEMPTY, "%s: no complete frame", d->path);
+    size_t last = d->nframes - 1;
+    off_t tail = d->header_size + (off_t)d->nframes * d->frame_size;
+    if (walk_frame(d, d->header_size, size, 0, &cut, err)
+        || walk_frame(d, d->header_size + (off_t)last * d->frame_size, size, last, &cut, err)
+        || (tail < size && walk_frame(d, tail, size, d->nframes, &cut, err)))
+        return MM_EPARSE;
+    d->truncated = tail < size;
+    size_t n = 0;
+    if (d->truncated)
+        n += (size_t)snprintf(d->warning, sizeof d->warning, "the last frame is cut short (%lld "
+                              "of %lld bytes) and left out", (long long)(size - tail),
+                              (long long)d->frame_size);
+    if (d->header_frames != (long)d->nframes)
+        snprintf(d->warning + n, sizeof d->warning - n, "%sthe header claims %ld frames, the file "
+                 "holds %zu", n ? "; " : "", d->header_frames, d->nframes);
+    return MM_OK;
+}
+
 int mm_dcd_open(const char *path, mm_dcd **out, mm_err *err)
 {
     struct stat st;
@@ -157,13 +240,8 @@ int mm_dcd_open(const char *path, mm_dcd **out, mm_err *err)
     d->header_size = ftello(d->f);
     off_t coords = 3 * (8 + 4 * (off_t)d->natoms);
     d->frame_size = coords + (d->has_cell ? 56 : 0) + (d->four_d ? 8 + 4 * (off_t)d->natoms : 0);
-    off_t body = st.st_size - d->header_size;
-    d->nframes = body > 0 ? (size_t)(body / d->frame_size) : 0;
-    d->truncated = body > 0 && body % d->frame_size != 0;
-    if (d->nframes == 0) {
-        rc = mm_err_set(err, MM_EEMPTY, "%s: no complete frame", path);
+    if ((rc = check_body(d, st.st_size, err)))
         goto fail;
-    }
     if (!(d->buf = malloc(d->natoms * sizeof *d->buf))) {
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
         goto fail;
@@ -180,6 +258,7 @@ size_t mm_dcd_nframes(const mm_dcd *d) { return d->nframes; }
 long mm_dcd_header_frames(const mm_dcd *d) { return d->header_frames; }
 int mm_dcd_has_cell(const mm_dcd *d) { return d->has_cell; }
 int mm_dcd_truncated(const mm_dcd *d) { return d->truncated; }
+const char *mm_dcd_warning(const mm_dcd *d) { return d->warning[0] ? d->warning : NULL; }
 double mm_dcd_timestep(const mm_dcd *d) { return d->delta; }
 
 /* One frame record of n values, its markers checked; floats or doubles. */

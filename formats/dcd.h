@@ -4,9 +4,15 @@
  * Both byte orders, the CHARMM flavour (with optional unit-cell records and
  * the 4th-dimension flag) and the X-PLOR/NAMD flavour.  Files with fixed
  * atoms are refused with a clear error.  The frame count comes from the file
- * size, never from the header (which is often wrong); a trailing partial
- * frame is left out and reported by mm_dcd_truncated.  The handle owns its
- * open file; mm_dcd_close releases it.
+ * size, never from the header (which is often wrong).  The body must agree
+ * with the header's layout (atom count, unit-cell and 4-D flags): the first
+ * and last whole frames' record markers are checked, and a body that ends
+ * between two records of a frame is an error (MM_EPARSE naming the file,
+ * frame and record).  Two disagreements are only warnings, given as one
+ * sentence by mm_dcd_warning for the caller to show: a trailing frame cut
+ * inside a record (left out; also mm_dcd_truncated) and a header frame
+ * count other than the file's.  The handle owns its open file;
+ * mm_dcd_close releases it.
  */
 #ifndef MM_FORMATS_DCD_H
 #define MM_FORMATS_DCD_H
@@ -24,6 +30,7 @@ size_t mm_dcd_nframes(const mm_dcd *d);       /* complete frames in the file */
 long mm_dcd_header_frames(const mm_dcd *d);   /* what the header claims */
 int mm_dcd_has_cell(const mm_dcd *d);
 int mm_dcd_truncated(const mm_dcd *d);        /* 1 when a partial frame was left out */
+const char *mm_dcd_warning(const mm_dcd *d);  /* NULL, or the warnings (owned by d) */
 double mm_dcd_timestep(const mm_dcd *d);      /* header DELTA, AKMA units */
 
 /* Reads frame k (0-based) into xyz (3 * natoms doubles, Å) and, when cell is

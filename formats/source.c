@@ -141,6 +141,11 @@ size_t mm_source_nframes(const mm_source *s)
     return s->nframes;
 }
 
+const char *mm_source_warning(const mm_source *s)
+{
+    return s->dcd ? mm_dcd_warning(s->dcd) : NULL;
+}
+
 int mm_source_fixed_atoms(const mm_source *s)
 {
     return s->kind != SRC_LIST;

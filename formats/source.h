@@ -35,6 +35,11 @@ int mm_source_open(const char *const *paths, size_t npaths, const char *top,
 
 size_t mm_source_nframes(const mm_source *s);
 
+/* NULL, or what the input says against itself that was not an error (a
+ * DCD's cut last frame or wrong header frame count; see formats/dcd.h), for
+ * the caller to show as a warning.  Owned by s. */
+const char *mm_source_warning(const mm_source *s);
+
 /* 1 when the frames all share one atom list (a trajectory), 0 for lists. */
 int mm_source_fixed_atoms(const mm_source *s);
 

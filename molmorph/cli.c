@@ -113,16 +113,26 @@ int mm_input_option(const char *cmd, int opt, const char *arg, mm_input_opts *o)
     }
 }
 
+int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
+                       const mm_input_opts *o, mm_source **src, mm_err *err)
+{
+    int rc = mm_source_open(paths, npaths, o->top, o->format, src, err);
+    const char *w = rc ? NULL : mm_source_warning(*src);
+    if (w && !o->quiet)
+        fprintf(stderr, "molmorph %s: warning: %s: %s\n", cmd, paths[0], w);
+    return rc;
+}
+
 /* The molecule to use: the file itself, or one frame of it when --frame or
  * a DCD asks for that; *model is then the frame's model. */
-static int load_frame(const char *path, const mm_input_opts *o, mm_mol **m, int *model,
-                      mm_err *err)
+static int load_frame(const char *cmd, const char *path, const mm_input_opts *o, mm_mol **m,
+                      int *model, mm_err *err)
 {
     if (!o->frame && !mm_source_is_dcd(path))
         return mm_read(path, o->format, m, err);
     mm_source *src;
     mm_frame f;
-    int rc = mm_source_open(&path, 1, o->top, o->format, &src, err);
+    int rc = mm_cli_source_open(cmd, &path, 1, o, &src, err);
     if (rc)
         return rc;
     rc = mm_source_frame(src, (size_t)(o->frame ? o->frame - 1 : 0), &f, err);
@@ -148,7 +158,7 @@ int mm_cli_load(const char *cmd, const char *path, const mm_input_opts *o, mm_mo
     char missing[256];
     mm_policy policy = o->policy;
     mm_err_clear(&err);
-    int rc = load_frame(path, o, &m, &policy.model, &err);
+    int rc = load_frame(cmd, path, o, &m, &policy.model, &err);
     if (!rc)
         rc = mm_select(m, &policy, &s, &err);
     if (!rc && sph)

@@ -11,6 +11,7 @@
 #include "core/mol.h"
 #include "core/select.h"
 #include "core/spheres.h"
+#include "formats/source.h"
 
 enum { MM_EXIT_OK = 0, MM_EXIT_USAGE = 1, MM_EXIT_INPUT = 2, MM_EXIT_INTERNAL = 3 };
 
@@ -81,6 +82,11 @@ int mm_input_option(const char *cmd, int opt, const char *arg, mm_input_opts *o)
  * owns *mol, *sel and *sph. */
 int mm_cli_load(const char *cmd, const char *path, const mm_input_opts *o, mm_mol **mol,
                 mm_selection **sel, mm_spheres **sph);
+
+/* Opens a frame source (mm_source_open) and prints its warning, if any, to
+ * stderr unless o->quiet.  On failure fills err and returns the status. */
+int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
+                       const mm_input_opts *o, mm_source **src, mm_err *err);
 
 /* An output that is either stdout ("-" or NULL) or a temporary file renamed
  * onto its path by mm_out_commit, so a failed run leaves nothing behind. */

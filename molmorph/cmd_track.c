@@ -157,8 +157,8 @@ int mm_cmd_track(int argc, char **argv)
         return mm_cli_usage("track", "--frame does not apply: track uses every frame");
     mm_source *src = NULL;
     mm_err err;
-    int rc = mm_source_open((const char *const *)argv + optind, (size_t)(argc - optind), in.top,
-                            in.format, &src, &err);
+    int rc = mm_cli_source_open("track", (const char *const *)argv + optind,
+                                (size_t)(argc - optind), &in, &src, &err);
     if (!rc)
         rc = mm_track_source(src, argv[optind], &in, &to, outpath, pdbpath, plotpath, format, &err);
     mm_source_free(src);

@@ -715,7 +715,7 @@ int mm_rscene_open(const char *cmd, const char *const *paths, size_t npaths,
         rc = open_scene(r, &err);
     }
     if (!rc)
-        rc = mm_source_open(paths, npaths, in->top, in->format, &r->src, &err);
+        rc = mm_cli_source_open(cmd, paths, npaths, in, &r->src, &err);
     if (!rc && !(r->nframes = mm_source_nframes(r->src)))
         rc = mm_err_set(&err, MM_EEMPTY, "%s: no frames", paths[0]);
     if (!rc && in->frame && (size_t)in->frame > r->nframes)

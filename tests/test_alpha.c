@@ -457,6 +457,16 @@ static void test_errors(void)
     CHECK_INT(mm_alpha_create(2, p, r, &a, &err), MM_EINVAL);
     CHECK_INT(mm_alpha_create(2, NULL, r, &a, &err), MM_EINVAL);
     CHECK(a == NULL);
+    /* Finite numbers whose squares are not: the weight r² (or a squared
+     * coordinate) would reach GMP as infinity and crash it (SIGFPE). */
+    p[4] = 0;
+    r[0] = 1e300;
+    CHECK_INT(mm_alpha_create(2, p, r, &a, &err), MM_EINVAL);
+    CHECK(strstr(err.msg, "square") != NULL);
+    r[0] = 1;
+    p[0] = -1e300;
+    CHECK_INT(mm_alpha_create(2, p, r, &a, &err), MM_EINVAL);
+    CHECK(a == NULL);
 }
 
 /* The components of the spheres joined by the given edges, as each

@@ -1,6 +1,7 @@
 /* DCD reader: synthetic files in both byte orders, with and without unit
- * cells, truncated and fixed-atom files; and the real adk_dims.dcd, whose
- * header claims 500 frames while the file holds 98. */
+ * cells, truncated and fixed-atom files, headers whose cell or 4-D flag the
+ * body contradicts; and the real adk_dims.dcd, whose header claims 500
+ * frames while the file holds 98 (a warning). */
 #include <unistd.h>
 
 #include "check.h"
@@ -60,6 +61,8 @@ static void test_truncated_and_bad(void)
     CHECK(mm_dcd_open(path, &d, &err) == MM_OK);
     CHECK_INT(mm_dcd_nframes(d), F - 1);
     CHECK_INT(mm_dcd_truncated(d), 1);
+    CHECK_MSG(mm_dcd_warning(d) && strstr(mm_dcd_warning(d), "last frame is cut short"), "%s",
+              mm_dcd_warning(d) ? mm_dcd_warning(d) : "no warning");
     mm_dcd_close(d);
     /* Fixed atoms: NAMNF is icntrl[8], at byte 4 + 4 + 32. */
     CHECK(mm_dcd_write(path, N, F, xyz, NULL, 0, &err) == MM_OK);
@@ -80,6 +83,55 @@ static void test_truncated_and_bad(void)
     CHECK(mm_dcd_open("/nonexistent.dcd", &d, &err) == MM_EIO);
 }
 
+/* Sets icntrl[k] (k = 10: cells, 11: 4 dimensions) of the file at path. */
+static void set_flag(int k, int v)
+{
+    FILE *f = fopen(path, "r+b");
+    fseek(f, 8 + 4 * k, SEEK_SET);
+    fwrite(&v, 4, 1, f);
+    fclose(f);
+}
+
+/* A header whose layout the body does not follow is an error naming the
+ * frame; a whole number of frames under the claimed 4-D layout can only be
+ * caught by the header's frame count, which then warns. */
+static void test_layout(void)
+{
+    enum { N = 7 };
+    double xyz[3 * N * 5], c[6 * 5];
+    mm_dcd *d = NULL;
+    mm_err err;
+    fill(xyz, N, 5);
+    for (int k = 0; k < 6 * 5; k++)
+        c[k] = 90;
+    CHECK(mm_dcd_write(path, N, 5, xyz, NULL, 0, &err) == MM_OK);
+    set_flag(11, 1);   /* 15 records of 3-D frames read as frames of 4 */
+    CHECK(mm_dcd_open(path, &d, &err) == MM_EPARSE);
+    CHECK_MSG(strstr(err.msg, "4 dimensions") && strstr(err.msg, "frame 4"), "%s", err.msg);
+    CHECK(d == NULL);
+    CHECK(mm_dcd_write(path, N, 4, xyz, NULL, 0, &err) == MM_OK);
+    set_flag(11, 1);   /* 12 records: 3 whole 4-D frames, the header says 4 */
+    CHECK(mm_dcd_open(path, &d, &err) == MM_OK);
+    CHECK(d && mm_dcd_nframes(d) == 3);
+    CHECK(d && mm_dcd_warning(d) && strstr(mm_dcd_warning(d), "claims 4 frames, the file holds 3"));
+    mm_dcd_close(d);
+    d = NULL;
+    CHECK(mm_dcd_write(path, N, 5, xyz, NULL, 0, &err) == MM_OK);
+    set_flag(10, 1);   /* a cell record announced but absent */
+    CHECK(mm_dcd_open(path, &d, &err) == MM_EPARSE);
+    CHECK_MSG(strstr(err.msg, "record 1 holds 28 bytes") != NULL, "%s", err.msg);
+    CHECK(mm_dcd_write(path, N, 5, xyz, c, 0, &err) == MM_OK);
+    set_flag(10, 0);   /* cell records present but not announced */
+    CHECK(mm_dcd_open(path, &d, &err) == MM_EPARSE);
+    CHECK_MSG(strstr(err.msg, "holds 48 bytes") != NULL, "%s", err.msg);
+    CHECK(d == NULL);
+    /* A consistent file has no warning. */
+    CHECK(mm_dcd_write(path, N, 5, xyz, c, 0, &err) == MM_OK);
+    CHECK(mm_dcd_open(path, &d, &err) == MM_OK);
+    CHECK(d && mm_dcd_warning(d) == NULL);
+    mm_dcd_close(d);
+}
+
 static void test_adk(void)
 {
     mm_dcd *d;
@@ -92,6 +144,8 @@ static void test_adk(void)
     CHECK_INT(mm_dcd_nframes(d), 98);
     CHECK_INT(mm_dcd_header_frames(d), 500);
     CHECK_INT(mm_dcd_truncated(d), 0);
+    CHECK(mm_dcd_warning(d) && strcmp(mm_dcd_warning(d), "the header claims 500 frames, the file "
+                                      "holds 98") == 0);
     double *xyz = malloc(3 * 3341 * sizeof *xyz);
     CHECK(mm_dcd_read_frame(d, 97, xyz, NULL, &err) == MM_OK);
     CHECK(mm_dcd_read_frame(d, 0, xyz, NULL, &err) == MM_OK);
@@ -112,6 +166,7 @@ int main(void)
     RUN(test_cells);
     RUN(test_cells_swapped);
     RUN(test_truncated_and_bad);
+    RUN(test_layout);
     RUN(test_adk);
     unlink(path);
     return check_report();

@@ -62,8 +62,10 @@ int main(int argc, char **argv)
         rc = 3;
     else if (strcmp(mode, "dump") == 0)
         dump(m, f);
-    else if (write_all(m, mode, f, &err))
+    else if (write_all(m, mode, f, &err)) {
+        fprintf(stderr, "%s\n", err.msg);
         rc = 2;
+    }
     if (f && f != stdout)
         fclose(f);
     mm_mol_free(m);
