@@ -43,29 +43,77 @@ static int by_pair(const void *pa, const void *pb)
     return (a->kind > b->kind) - (a->kind < b->kind);
 }
 
+typedef struct pos_idx {
+    double x[3];
+    size_t i;
+} pos_idx;
+
+/* By position, then index: atoms at one position become consecutive. */
+static int by_pos(const void *pa, const void *pb)
+{
+    const pos_idx *a = pa, *b = pb;
+    for (int k = 0; k < 3; k++)
+        if (a->x[k] != b->x[k])
+            return a->x[k] < b->x[k] ? -1 : 1;
+    return (a->i > b->i) - (a->i < b->i);
+}
+
+/* The bonds between the atoms of two positions (a position's own atoms
+ * are 0 Å apart, which is never a bond). */
+static int bond_groups(const pos_idx *p, const size_t *first, size_t g, size_t h, double dd,
+                       const double *rc, bond_list *l)
+{
+    for (size_t a = first[g]; a < first[g + 1]; a++)
+        for (size_t b = first[h]; b < first[h + 1]; b++) {
+            double cut = rc[p[a].i] + rc[p[b].i] + MM_BOND_TOLERANCE;
+            if (dd < cut * cut && add(l, p[a].i, p[b].i, MM_BOND_COVALENT))
+                return -1;
+        }
+    return 0;
+}
+
+/* Atoms closer than 0.4 Å are not bonded (a clash or a duplicate, as Open
+ * Babel has it).  Atoms at exactly one position share their neighbours, so
+ * the tree holds each position once: n coincident atoms cost one query, not
+ * n queries of n hits each.  Atoms without a covalent radius (metals) are
+ * left out from the start. */
 static int distance_bonds(const double *xyz, const double *rc, size_t n, bond_list *l, mm_err *err)
 {
-    mm_kdtree *tree;
+    pos_idx *p = malloc(n * sizeof *p);
+    size_t *first = malloc((n + 1) * sizeof *first), m = 0, ng = 0;
+    double *ux = malloc(3 * n * sizeof *ux);
+    mm_kdtree *tree = NULL;
     mm_kdtree_hits hits = {NULL, NULL, 0, 0};
-    int rc_ = mm_kdtree_create(n, xyz, &tree, err);
-    if (rc_)
-        return rc_;
-    for (size_t i = 0; i < n && !rc_; i++) {
-        if (rc[i] <= 0)
-            continue;
-        if ((rc_ = mm_kdtree_radius(tree, xyz + 3 * i, 2 * 1.39 + MM_BOND_TOLERANCE, &hits, err)))
-            break;
-        for (size_t h = 0; h < hits.n; h++) {
-            size_t j = hits.idx[h];
-            double cut = rc[i] + rc[j] + MM_BOND_TOLERANCE;
-            if (j > i && rc[j] > 0 && hits.d2[h] < cut * cut && hits.d2[h] > 0.16
-                && add(l, i, j, MM_BOND_COVALENT))
-                rc_ = mm_err_set(err, MM_ENOMEM, "out of memory");
+    int st = p && first && ux ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t i = 0; !st && i < n; i++)
+        if (rc[i] > 0) {
+            memcpy(p[m].x, xyz + 3 * i, sizeof p[m].x);
+            p[m++].i = i;
         }
+    if (!st && m)
+        qsort(p, m, sizeof *p, by_pos);
+    for (size_t i = 0; !st && i < m; i++)
+        if (i == 0 || memcmp(p[i - 1].x, p[i].x, sizeof p[i].x) != 0) {
+            memcpy(ux + 3 * ng, p[i].x, 3 * sizeof *ux);
+            first[ng++] = i;
+        }
+    first[ng] = m;
+    if (!st)
+        st = mm_kdtree_create(ng, ux, &tree, err);
+    for (size_t g = 0; !st && g < ng; g++) {
+        if ((st = mm_kdtree_radius(tree, ux + 3 * g, 2 * 1.39 + MM_BOND_TOLERANCE, &hits, err)))
+            break;
+        for (size_t h = 0; h < hits.n && !st; h++)
+            if (hits.idx[h] > g && hits.d2[h] > 0.16
+                && bond_groups(p, first, g, hits.idx[h], hits.d2[h], rc, l))
+                st = mm_err_set(err, MM_ENOMEM, "out of memory");
     }
     mm_kdtree_hits_free(&hits);
     mm_kdtree_free(tree);
-    return rc_;
+    free(p);
+    free(first);
+    free(ux);
+    return st;
 }
 
 static double d2(const double *a, const double *b)
@@ -177,5 +225,90 @@ int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *x
             l.v[k++] = l.v[i];
     *bonds = l.v;
     *nbonds = k;
+    return MM_OK;
+}
+
+/* Particles by atom: those of atom i are list[first[i] .. first[i + 1]). */
+static int by_atom(size_t n, const size_t *atom, size_t natoms, size_t **first, size_t **list)
+{
+    *first = calloc(natoms + 1, sizeof **first);
+    *list = malloc((n ? n : 1) * sizeof **list);
+    if (!*first || !*list)
+        return -1;
+    for (size_t k = 0; k < n; k++)
+        (*first)[atom[k] + 1]++;
+    for (size_t i = 0; i < natoms; i++)
+        (*first)[i + 1] += (*first)[i];
+    size_t *fill = malloc((natoms + 1) * sizeof *fill);
+    if (!fill)
+        return -1;
+    memcpy(fill, *first, (natoms + 1) * sizeof *fill);
+    for (size_t k = 0; k < n; k++)
+        (*list)[fill[atom[k]]++] = k;
+    free(fill);
+    return 0;
+}
+
+static const mm_bond *find_bond(const mm_bond *b, size_t nb, size_t i, size_t j)
+{
+    mm_bond key = {i < j ? i : j, i < j ? j : i, -1};
+    size_t lo = 0, hi = nb;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (b[mid].i < key.i || (b[mid].i == key.i && b[mid].j < key.j))
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < nb && b[lo].i == key.i && b[lo].j == key.j ? &b[lo] : NULL;
+}
+
+static double copies(const mm_bond *b, size_t nb, const size_t *first)
+{
+    double c = 0;
+    for (size_t e = 0; e < nb; e++)
+        c += (double)(first[b[e].i + 1] - first[b[e].i]) * (double)(first[b[e].j + 1] - first[b[e].j]);
+    return c;
+}
+
+/* Walks the bonds of one side (s: its atoms per particle, first/list its
+ * particles by atom) and keeps the particle pairs bonded on the other (o). */
+static int join_side(const mm_bond *bs, size_t nbs, const size_t *first, const size_t *list,
+                     const size_t *o, const mm_bond *bo, size_t nbo, int kind_from_s, bond_list *l)
+{
+    for (size_t e = 0; e < nbs; e++)
+        for (size_t x = first[bs[e].i]; x < first[bs[e].i + 1]; x++)
+            for (size_t y = first[bs[e].j]; y < first[bs[e].j + 1]; y++) {
+                size_t k = list[x], m = list[y];
+                const mm_bond *other = find_bond(bo, nbo, o[k], o[m]);
+                if (other && add(l, k, m, kind_from_s ? bs[e].kind : other->kind))
+                    return -1;
+            }
+    return 0;
+}
+
+int mm_bonds_join(size_t n, const size_t *pa, const size_t *pb, size_t na, const mm_bond *ba,
+                  size_t nba, size_t nb, const mm_bond *bb, size_t nbb, mm_bond **out,
+                  size_t *nout, mm_err *err)
+{
+    bond_list l = {NULL, 0, 0};
+    size_t *fa = NULL, *la = NULL, *fb = NULL, *lb = NULL;
+    int bad = by_atom(n, pa, na, &fa, &la) || by_atom(n, pb, nb, &fb, &lb);
+    if (!bad && copies(ba, nba, fa) <= copies(bb, nbb, fb))
+        bad = join_side(ba, nba, fa, la, pb, bb, nbb, 1, &l);
+    else if (!bad)
+        bad = join_side(bb, nbb, fb, lb, pa, ba, nba, 0, &l);
+    free(fa);
+    free(la);
+    free(fb);
+    free(lb);
+    if (bad) {
+        free(l.v);
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    if (l.n)
+        qsort(l.v, l.n, sizeof *l.v, by_pair);
+    *out = l.v;
+    *nout = l.n;
     return MM_OK;
 }

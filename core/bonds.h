@@ -32,6 +32,20 @@ enum { MM_BOND_COVALENT = 0, MM_BOND_CA = 1 };
 int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *xyz,
                    mm_bond **bonds, size_t *nbonds, mm_err *err);
 
+/* The bonds of morph particles: particle k stands for atom pa[k] of side A
+ * (0 .. na-1) and atom pb[k] of side B (0 .. nb-1), and ba / bb are the
+ * bonds of each side's atoms (as mm_bonds_infer gives them).  Particles k
+ * and l are bonded when their atoms are bonded on both sides: a bond is a
+ * length the morph keeps, and only a bond at both ends has one.  (Bonding
+ * every copy of an A atom to every copy of its A neighbours, as one-to-many
+ * shape pairs make copies, gave 265,680 bonds for 4 atoms against AdK.)
+ * The count is at most the smaller side's sum over bonds of the copies at
+ * its two ends, and the work is of that order too.  The kind is A's.
+ * *out (caller frees) is sorted as mm_bonds_infer's. */
+int mm_bonds_join(size_t n, const size_t *pa, const size_t *pb, size_t na, const mm_bond *ba,
+                  size_t nba, size_t nb, const mm_bond *bb, size_t nbb, mm_bond **out,
+                  size_t *nout, mm_err *err);
+
 #ifdef __cplusplus
 }
 #endif

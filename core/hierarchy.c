@@ -75,21 +75,39 @@ static int push(cand_list *l, const mm_hnode *lv, size_t a, size_t b)
     return 0;
 }
 
+typedef struct hidden_link {
+    size_t visible, hidden;
+} hidden_link;
+
+static int by_visible(const void *pa, const void *pb)
+{
+    const hidden_link *x = pa, *y = pb;
+    if (x->visible != y->visible)
+        return x->visible < y->visible ? -1 : 1;
+    return (x->hidden > y->hidden) - (x->hidden < y->hidden);
+}
+
 /* Links every hidden sphere to its nearest visible one: a ball inside the
- * union has no alpha-shape edge, yet must merge with something. */
+ * union has no alpha-shape edge, yet must merge with something.  The hidden
+ * spheres that share a visible one are also chained to each other (in
+ * index order): with only the star of links to the visible sphere, a level
+ * could merge one pair of them, and n coincident atoms would make n levels
+ * of up to n nodes each (quadratic); with the chain they pair off among
+ * themselves and each level halves them. */
 static int link_hidden(const mm_alpha_view *v, const mm_hnode *lv, cand_list *l, size_t *uf,
                        mm_err *err)
 {
     if (v->n_hidden == 0)
         return MM_OK;
-    size_t nv = v->n_vertices;
+    size_t nv = v->n_vertices, nh = 0;
     double *pts = malloc(3 * (nv ? nv : 1) * sizeof *pts);
+    hidden_link *hl = malloc(v->n_hidden * sizeof *hl);
     mm_kdtree *tree = NULL;
-    if (!pts)
-        return mm_err_set(err, MM_ENOMEM, "out of memory");
-    for (size_t i = 0; i < nv; i++)
+    int rc = pts && hl ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t i = 0; !rc && i < nv; i++)
         memcpy(pts + 3 * i, lv[v->vertices[i]].c, 3 * sizeof *pts);
-    int rc = mm_kdtree_create(nv, pts, &tree, err);
+    if (!rc)
+        rc = mm_kdtree_create(nv, pts, &tree, err);
     for (size_t i = 0; !rc && i < v->n_spheres; i++) {
         if (v->status[i] != MM_ALPHA_HIDDEN)
             continue;
@@ -101,9 +119,17 @@ static int link_hidden(const mm_alpha_view *v, const mm_hnode *lv, cand_list *l,
         if (push(l, lv, i, k))
             rc = mm_err_set(err, MM_ENOMEM, "out of memory");
         mm_uf_union(uf, i, k);
+        hl[nh].visible = k;
+        hl[nh++].hidden = i;
     }
+    if (!rc && nh)
+        qsort(hl, nh, sizeof *hl, by_visible);
+    for (size_t i = 1; !rc && i < nh; i++)
+        if (hl[i].visible == hl[i - 1].visible && push(l, lv, hl[i - 1].hidden, hl[i].hidden))
+            rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     mm_kdtree_free(tree);
     free(pts);
+    free(hl);
     return rc;
 }
 

@@ -25,6 +25,7 @@ struct mm_kdtree {
     size_t n;
     kd_pt *pt;
     unsigned char *axis;  /* split axis of the median of each range */
+    size_t *minid;        /* at each median: the smallest id of its range */
 };
 
 static int pt_less(const kd_pt *a, const kd_pt *b, int ax)
@@ -98,6 +99,37 @@ static void build(mm_kdtree *t, size_t lo, size_t hi)
     }
 }
 
+/* Fills minid for the range [lo, hi) and returns its smallest id. */
+static size_t build_minid(mm_kdtree *t, size_t lo, size_t hi)
+{
+    size_t m = (size_t)-1;
+    if (hi - lo <= LEAF) {
+        for (size_t i = lo; i < hi; i++)
+            if (t->pt[i].id < m)
+                m = t->pt[i].id;
+        return m;
+    }
+    size_t mid = lo + (hi - lo) / 2, a = build_minid(t, lo, mid), b = build_minid(t, mid + 1, hi);
+    m = t->pt[mid].id;
+    if (a < m)
+        m = a;
+    if (b < m)
+        m = b;
+    t->minid[mid] = m;
+    return m;
+}
+
+static size_t range_minid(const mm_kdtree *t, size_t lo, size_t hi)
+{
+    if (hi - lo > LEAF)
+        return t->minid[lo + (hi - lo) / 2];
+    size_t m = (size_t)-1;
+    for (size_t i = lo; i < hi; i++)
+        if (t->pt[i].id < m)
+            m = t->pt[i].id;
+    return m;
+}
+
 int mm_kdtree_create(size_t n, const double *xyz, mm_kdtree **out,
                      mm_err *err)
 {
@@ -114,14 +146,17 @@ int mm_kdtree_create(size_t n, const double *xyz, mm_kdtree **out,
     t->n = n;
     t->pt = malloc((n ? n : 1) * sizeof *t->pt);
     t->axis = calloc(n ? n : 1, 1);
-    if (!t->pt || !t->axis)
+    t->minid = malloc((n ? n : 1) * sizeof *t->minid);
+    if (!t->pt || !t->axis || !t->minid)
         goto fail;
     for (size_t i = 0; i < n; i++) {
         memcpy(t->pt[i].x, xyz + 3 * i, sizeof t->pt[i].x);
         t->pt[i].id = i;
     }
-    if (n)
+    if (n) {
         build(t, 0, n);
+        build_minid(t, 0, n);
+    }
     *out = t;
     return MM_OK;
 fail:
@@ -135,6 +170,7 @@ void mm_kdtree_free(mm_kdtree *tree)
         return;
     free(tree->pt);
     free(tree->axis);
+    free(tree->minid);
     free(tree);
 }
 
@@ -214,12 +250,18 @@ static void knn_rec(const mm_kdtree *t, size_t lo, size_t hi,
         int ax = t->axis[mid];
         double diff = q[ax] - t->pt[mid].x[ax];
         heap_offer(h, dist2(q, t->pt[mid].x), t->pt[mid].id);
-        size_t nlo = diff < 0 ? lo : mid + 1, nhi = diff < 0 ? mid : hi;
-        size_t flo = diff < 0 ? mid + 1 : lo, fhi = diff < 0 ? hi : mid;
+        /* On the plane itself the lower side first: it holds the smaller
+         * indices of the points that share the plane's coordinate. */
+        size_t nlo = diff <= 0 ? lo : mid + 1, nhi = diff <= 0 ? mid : hi;
+        size_t flo = diff <= 0 ? mid + 1 : lo, fhi = diff <= 0 ? hi : mid;
         knn_rec(t, nlo, nhi, q, h);
-        /* Equal distance must still be visited: a tie may have a smaller
-         * index on the far side. */
-        if (diff * diff > heap_bound(h))
+        /* Equal distance must still be visited when a tie may have a
+         * smaller index on the far side; when all its indices are larger
+         * than the worst kept one it cannot (without this, n coincident
+         * points made every query visit all n). */
+        double bound = heap_bound(h);
+        if (diff * diff > bound
+            || (diff * diff == bound && range_minid(t, flo, fhi) > h->idx[0]))
             return;
         lo = flo;
         hi = fhi;

@@ -132,13 +132,38 @@ static size_t residue_group(const mm_side *s, size_t i)
     return i;
 }
 
+/* Bonds of each side's selected atoms (at its sphere centres). */
+static int side_bonds(const mm_side *s, mm_bond **bonds, size_t *nbonds, mm_err *err)
+{
+    return mm_bonds_infer(s->mol, s->sel->atom, s->sel->n, s->sph->xyz, bonds, nbonds, err);
+}
+
+/* The particles' bonds: bonded on both sides (see mm_bonds_join). */
+static int particle_bonds(const mm_side *a, const mm_side *b, const mm_match_result *r,
+                          mm_particles *p, mm_err *err)
+{
+    mm_bond *ba = NULL, *bb = NULL;
+    size_t nba = 0, nbb = 0, m = r->n ? r->n : 1;
+    size_t *pa = malloc(m * sizeof *pa), *pb = malloc(m * sizeof *pb);
+    int rc = pa && pb ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t k = 0; !rc && k < r->n; k++) {
+        pa[k] = r->pairs[k].a;
+        pb[k] = r->pairs[k].b;
+    }
+    if (!rc && !(rc = side_bonds(a, &ba, &nba, err)) && !(rc = side_bonds(b, &bb, &nbb, err)))
+        rc = mm_bonds_join(r->n, pa, pb, a->sel->n, ba, nba, b->sel->n, bb, nbb, &p->bonds,
+                           &p->nbonds, err);
+    free(pa);
+    free(pb);
+    free(ba);
+    free(bb);
+    return rc;
+}
+
 int mm_particles_from_atoms(const mm_side *a, const mm_side *b, const mm_match_result *r,
                             mm_particles *p, mm_err *err)
 {
     if (particles_alloc(p, r->n))
-        goto nomem;
-    size_t *idx = malloc((r->n ? r->n : 1) * sizeof *idx);
-    if (!idx)
         goto nomem;
     for (size_t k = 0; k < r->n; k++) {
         size_t ia = r->pairs[k].a, ib = r->pairs[k].b;
@@ -149,10 +174,8 @@ int mm_particles_from_atoms(const mm_side *a, const mm_side *b, const mm_match_r
         p->group[k] = residue_group(a, ia);
         p->atoms[k] = a->mol->atoms[a->sel->atom[ia]];
         p->atoms[k].serial = (int)k + 1;
-        idx[k] = a->sel->atom[ia];
     }
-    int rc = mm_bonds_infer(a->mol, idx, r->n, p->a, &p->bonds, &p->nbonds, err);
-    free(idx);
+    int rc = particle_bonds(a, b, r, p, err);
     if (rc)
         mm_particles_free(p);
     return rc;
