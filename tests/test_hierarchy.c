@@ -166,8 +166,48 @@ static void test_proteins(void)
     }
 }
 
+/* n spheres at one centre: every level must pair most of them off, so the
+ * levels number about log2 n and the nodes about 2n (a level that merged
+ * one pair made n levels and n²/2 nodes: 80 s and 5 GB at n = 10,000). */
+static void coincident(size_t n)
+{
+    mm_spheres *s;
+    mm_hierarchy *h;
+    mm_err err;
+    CHECK(mm_spheres_create(n, &s, &err) == MM_OK);
+    for (size_t i = 0; i < n; i++) {
+        s->xyz[3 * i] = 1;
+        s->xyz[3 * i + 1] = 2;
+        s->xyz[3 * i + 2] = 3;
+        s->r[i] = 1.7;
+    }
+    if (mm_hierarchy_build(s, &h, &err) != MM_OK) {
+        CHECK_MSG(0, "%s", err.msg);
+        mm_spheres_free(s);
+        return;
+    }
+    size_t nodes = 0, log2n = 0;
+    for (size_t k = 0; k < h->nlevels; k++)
+        nodes += h->count[k];
+    while (((size_t)1 << log2n) < n)
+        log2n++;
+    CHECK_MSG(h->nlevels <= 2 * log2n + 2, "%zu coincident spheres: %zu levels", n, h->nlevels);
+    CHECK_MSG(nodes <= 3 * n, "%zu coincident spheres: %zu nodes", n, nodes);
+    CHECK_INT(h->count[h->nlevels - 1], 1);
+    CHECK_INT(h->level[h->nlevels - 1][0].leaf_count, n);
+    mm_hierarchy_free(h);
+    mm_spheres_free(s);
+}
+
+static void test_coincident(void)
+{
+    coincident(1000);
+    coincident(4000);
+}
+
 int main(void)
 {
+    RUN(test_coincident);
     RUN(test_tiny);
     RUN(test_shapes);
     RUN(test_proteins);

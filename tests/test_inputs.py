@@ -22,7 +22,7 @@ import zlib
 
 import gemmi
 import numpy as np
-from oracle import check, report, MOLMORPH, BUILD  # noqa: E402
+from oracle import check, report, MOLMORPH, BUILD, DATA  # noqa: E402
 
 CONVERT = os.path.join(BUILD, "tools", "mmconvert")
 
@@ -160,6 +160,28 @@ def test_pdb_range(tmp):
     check(res.returncode == 0, f"the same morph to XYZ: {res.stderr.decode().strip()}")
 
 
+def test_shape_bonds(tmp):
+    """4 atoms shape-matched onto AdK: 1656 one-to-many pairs.  Particles are
+    bonded only when bonded on both sides, so the bonds are at most B's
+    (each B atom is in one pair); copying A's bonds to every pair of copies
+    gave 547,241."""
+    top = os.path.join(DATA, "adk", "adk_open.pdb")
+    four = os.path.join(tmp, "four.pdb")
+    heavy = [l for l in open(os.path.join(DATA, "adk", "adk_closed.pdb"))
+             if l.startswith("ATOM") and l[12:16].strip()[0] != "H"][:4]
+    with open(four, "w") as f:
+        f.writelines(heavy)
+    rep = os.path.join(tmp, "r.json")
+    res = run("morph", four, top, "--match", "shape", "--frames", "2", "-o",
+              os.path.join(tmp, "m.pdb"), "--report", rep)
+    import json
+    ok = res.returncode == 0
+    r = json.load(open(rep)) if ok else {}
+    pairs = len(r.get("pairs", []))
+    check(ok and pairs == 1656 and 0 < r["bonds"] <= pairs, f"4 atoms -> AdK: exit "
+          f"{res.returncode}, {r.get('bonds')} bonds for {pairs} pairs")
+
+
 def record(payload):
     return struct.pack("<i", len(payload)) + payload + struct.pack("<i", len(payload))
 
@@ -246,7 +268,7 @@ def test_all_water(tmp):
 def main():
     with tempfile.TemporaryDirectory() as tmp:
         for t in (test_pipes, test_bom, test_long_line, test_numbers, test_pdb_range, test_dcd,
-                  test_all_water):
+                  test_all_water, test_shape_bonds):
             d = os.path.join(tmp, t.__name__)
             os.mkdir(d)
             t(d)
