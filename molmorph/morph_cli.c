@@ -119,17 +119,19 @@ static int particles_alloc(mm_particles *p, size_t n)
     return p->a && p->b && p->ra && p->rb && p->group && p->atoms ? 0 : -1;
 }
 
-/* A residue's rigid group is the selection index of its first atom. */
-static size_t residue_group(const mm_side *s, size_t i)
+/* A residue's rigid group is the selection index of its first atom:
+ * start[i] for each selected atom, in one pass (walking back from every
+ * atom was quadratic in the size of a residue, and an XYZ file is one). */
+static size_t *residue_starts(const mm_side *s)
 {
-    const mm_atom *a = &s->mol->atoms[s->sel->atom[i]];
-    while (i > 0) {
-        const mm_atom *p = &s->mol->atoms[s->sel->atom[i - 1]];
-        if (strcmp(p->chain, a->chain) || p->resseq != a->resseq || p->icode != a->icode)
-            break;
-        i--;
+    size_t *start = malloc((s->sel->n ? s->sel->n : 1) * sizeof *start);
+    for (size_t i = 0; start && i < s->sel->n; i++) {
+        const mm_atom *a = &s->mol->atoms[s->sel->atom[i]];
+        const mm_atom *p = i ? &s->mol->atoms[s->sel->atom[i - 1]] : NULL;
+        start[i] = p && !strcmp(p->chain, a->chain) && p->resseq == a->resseq
+                   && p->icode == a->icode ? start[i - 1] : i;
     }
-    return i;
+    return start;
 }
 
 /* Bonds of each side's selected atoms (at its sphere centres). */
@@ -163,18 +165,22 @@ static int particle_bonds(const mm_side *a, const mm_side *b, const mm_match_res
 int mm_particles_from_atoms(const mm_side *a, const mm_side *b, const mm_match_result *r,
                             mm_particles *p, mm_err *err)
 {
-    if (particles_alloc(p, r->n))
+    size_t *start = residue_starts(a);
+    if (!start || particles_alloc(p, r->n)) {
+        free(start);
         goto nomem;
+    }
     for (size_t k = 0; k < r->n; k++) {
         size_t ia = r->pairs[k].a, ib = r->pairs[k].b;
         memcpy(p->a + 3 * k, a->sph->xyz + 3 * ia, 3 * sizeof *p->a);
         memcpy(p->b + 3 * k, b->sph->xyz + 3 * ib, 3 * sizeof *p->b);
         p->ra[k] = a->sph->r[ia];
         p->rb[k] = b->sph->r[ib];
-        p->group[k] = residue_group(a, ia);
+        p->group[k] = start[ia];
         p->atoms[k] = a->mol->atoms[a->sel->atom[ia]];
         p->atoms[k].serial = (int)k + 1;
     }
+    free(start);
     int rc = particle_bonds(a, b, r, p, err);
     if (rc)
         mm_particles_free(p);
