@@ -1,7 +1,9 @@
 #!/bin/sh
 # Builds one libFuzzer binary per reader into build/fuzz/ and, when given a
 # number of seconds, runs each that long on a corpus seeded from
-# ../shared/data.  Not part of CI:  make fuzz FUZZ_SECONDS=600
+# ../shared/data and from the adversarial inputs of tests/fuzz/corpus/
+# (text files per format, binary ones written by corpus/gen_binary.py).
+# Not part of CI:  make fuzz FUZZ_SECONDS=600
 set -e
 SECONDS_EACH=${1:-0}
 DATA=${MM_SHARED_DATA:-../shared/data}
@@ -22,6 +24,9 @@ for fmt in pdb xyz xyzr dcd; do
         xyzr) printf '1 2 3 1.5\n0 0 0 1\n' > "$corpus/seed.xyzr" ;;
         dcd) head -c 200000 "$DATA/adk/adk_dims.dcd" > "$corpus/adk_head.dcd" ;;
     esac
+    [ -d tests/fuzz/corpus/$fmt ] && cp tests/fuzz/corpus/$fmt/* "$corpus/"
+    /usr/bin/python3 tests/fuzz/corpus/gen_binary.py "$OUT/corpus_gen"
+    [ -d "$OUT/corpus_gen/$fmt" ] && cp "$OUT/corpus_gen/$fmt"/* "$corpus/"
     echo "built $OUT/fuzz_$fmt"
     if [ "$SECONDS_EACH" -gt 0 ]; then
         "$OUT/fuzz_$fmt" -max_total_time="$SECONDS_EACH" -max_len=65536 -rss_limit_mb=4096 \
