@@ -126,6 +126,23 @@ static void test_lattice_ties(void)
     check_queries(n, p, q, 300, 1.5);
 }
 
+/* Many coincident points, interleaved in index order with others: the
+ * equal-distance pruning by smallest index must still return exactly what
+ * a brute-force scan returns (ties by index). */
+static void test_many_coincident(void)
+{
+    enum { N = 3000 };
+    double *p = malloc(3 * N * sizeof *p), q[9] = {1, 2, 3, 1, 2, 3.5, -4, 0, 0};
+    for (int i = 0; i < N; i++) {
+        int dup = i % 3 != 2;
+        p[3 * i] = dup ? 1.0 : (double)(i % 17) - 8;
+        p[3 * i + 1] = dup ? 2.0 : (double)(i % 13) * 0.5;
+        p[3 * i + 2] = dup ? 3.0 : (double)(i % 7);
+    }
+    check_queries(N, p, q, 3, 0.5);
+    free(p);
+}
+
 static void test_duplicates_and_empty(void)
 {
     double p[3 * 40];
@@ -185,6 +202,7 @@ int main(void)
     RUN(test_random_cloud);
     RUN(test_lattice_ties);
     RUN(test_duplicates_and_empty);
+    RUN(test_many_coincident);
     RUN(test_knn_all);
     return check_report();
 }
