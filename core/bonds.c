@@ -267,7 +267,8 @@ static double copies(const mm_bond *b, size_t nb, const size_t *first)
 {
     double c = 0;
     for (size_t e = 0; e < nb; e++)
-        c += (double)(first[b[e].i + 1] - first[b[e].i]) * (double)(first[b[e].j + 1] - first[b[e].j]);
+        c += (double)(first[b[e].i + 1] - first[b[e].i])
+             * (double)(first[b[e].j + 1] - first[b[e].j]);
     return c;
 }
 

@@ -26,7 +26,8 @@ static int check_range(mm_lines *r, const double *xyz, double radius, mm_err *er
                               MM_COORD_MAX);
     if (radius > MM_RADIUS_MAX)
         return mm_err_set(err, MM_EPARSE, "%s:%zu: radius %g is beyond the accepted range "
-                          "(<= %g Å)", mm_lines_name(r), mm_lines_number(r), radius, MM_RADIUS_MAX);
+                          "(<= %g Å)", mm_lines_name(r), mm_lines_number(r), radius,
+                          MM_RADIUS_MAX);
     return MM_OK;
 }
 
