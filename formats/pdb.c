@@ -684,8 +684,8 @@ static int check_fields(const mm_atom *a, int serial, const double *xyz, double 
                               a->chain, axis[d], xyz[d]);
     if (!fits(a->occupancy, 2, 6, -99.99, 999.99) || !fits(bfactor, 2, 6, -99.99, 999.99))
         return mm_err_set(err, MM_EINVAL, "atom %d (%s %s %d): occupancy %.2f or B-factor %.2f "
-                          "does not fit its PDB field (-99.99 to 999.99)", serial, a->name, a->resname,
-                          a->resseq, a->occupancy, bfactor);
+                          "does not fit its PDB field (-99.99 to 999.99)", serial, a->name,
+                          a->resname, a->resseq, a->occupancy, bfactor);
     return MM_OK;
 }
 
