@@ -77,7 +77,10 @@ def test_bad_input(tmp):
         check(not [f for f in os.listdir(tmp) if ".tmp" in f], f"{name}: no temporary left behind")
     p = run("spheres", os.path.join(tmp, "letters.pdb"))
     check(b"letters.pdb:2: x coordinate" in p.stderr, "message is FILE:LINE: what")
+    # info reports an empty selection (kept 0); commands that need atoms refuse it.
     p = run("info", os.path.join(DATA, "adk", "adk_closed.pdb"), "--chain", "Q")
+    check(p.returncode == 0 and b"kept 0;" in p.stdout, "info reports an empty selection")
+    p = run("spheres", os.path.join(DATA, "adk", "adk_closed.pdb"), "--chain", "Q")
     check(p.returncode == 2 and b"no atoms left" in p.stderr, "empty selection exits 2")
     check(run("info", os.path.join(DATA, "adk", "adk_closed.pdb"), "--model", "2").returncode == 2,
           "missing model exits 2")
