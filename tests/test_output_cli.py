@@ -18,11 +18,11 @@ import subprocess
 import sys
 import tempfile
 import time
-from oracle import check, report, BUILD, MOLMORPH, DATA  # noqa: E402
+from oracle import check, report, BUILD, MOLMORPH, data  # noqa: E402
 
-CLOSED = os.path.join(DATA, "adk", "adk_closed.pdb")
-OPEN = os.path.join(DATA, "adk", "adk_open.pdb")
-SMALL = os.path.join(DATA, "pdb", "1ATP.pdb")
+CLOSED = data("adk/adk_closed.pdb")
+OPEN = data("adk/adk_open.pdb")
+SMALL = data("pdb/1ATP.pdb")
 
 
 def run(*args, **kw):
@@ -264,7 +264,7 @@ def test_exit_codes(d):
         # limit this check needs.
         print("SKIP: thread start-up check under the sanitizers", file=sys.stderr)
         return
-    dcd = os.path.join(DATA, "adk", "adk_dims.dcd")
+    dcd = data("adk/adk_dims.dcd") or data("adk/adk_dims_excerpt.dcd")
     args = ["track", dcd, "--top", CLOSED, "--json", "-q"]
     want = run(*args).stdout
 
