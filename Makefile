@@ -7,6 +7,8 @@
 #   make data       rebuild data/ from idealized geometry
 #   make bench      run the benchmarks under tests/bench/
 #   make fuzz       build the libFuzzer targets (FUZZ_SECONDS=N to run them)
+#   make install    PREFIX=/usr/local DESTDIR= : binary, plugin, library, headers,
+#                   molmorph.pc, man page (make uninstall removes them)
 
 SAN ?=
 BUILD := build$(if $(SAN),-san)
@@ -20,8 +22,10 @@ comma := ,
 SANFLAGS := $(if $(SAN),-fsanitize=address$(comma)undefined -fno-omit-frame-pointer)
 OPT := $(if $(SAN),-O1,-O2)
 CPPFLAGS := -I. -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -MMD -MP
-CFLAGS := -std=c11 $(OPT) -g $(WARN) -Wstrict-prototypes -fopenmp -fPIC $(SANFLAGS)
-CXXFLAGS := -std=c++17 $(OPT) -g $(WARN) -fopenmp -fPIC $(SANFLAGS) \
+VISIBILITY := -fvisibility=hidden
+CFLAGS := -std=c11 $(OPT) -g $(WARN) -Wstrict-prototypes -fopenmp -fPIC $(VISIBILITY) $(SANFLAGS)
+CXXFLAGS := -std=c++17 $(OPT) -g $(WARN) -fopenmp -fPIC $(VISIBILITY) -fvisibility-inlines-hidden \
+            $(SANFLAGS) \
             -I/usr/include/vtk-9.1 -DCGAL_DISABLE_ROUNDING_MATH_CHECK
 LDFLAGS := -fopenmp $(SANFLAGS) -Wl,--as-needed
 
@@ -34,13 +38,44 @@ VTK_LIBS := $(patsubst %,-lvtk%-9.1,RenderingOpenGL2 DomainsChemistryOpenGL2 \
 CORE_LIBS := -ljansson -lz -lgmp -lmpfr -lm -lpthread -ldl
 VIZ_LIBS := $(VTK_LIBS) -lOpenImageIO -lOpenImageIO_Util -lX11
 
+# Install locations (GNU names; BINDIR above is the build tree's).
+PREFIX ?= /usr/local
+DESTDIR ?=
+bindir ?= $(PREFIX)/bin
+libdir ?= $(PREFIX)/lib
+includedir ?= $(PREFIX)/include
+mandir ?= $(PREFIX)/share/man
+pkglibdir ?= $(libdir)/molmorph
+pkgconfigdir ?= $(libdir)/pkgconfig
+relpath = $(shell realpath -m --relative-to=$(1) $(2))
+
+# The library's version comes from core/version.h.
+version_of = $(shell sed -n 's/^\#define MM_VERSION_$(1) \([0-9]*\)$$/\1/p' core/version.h)
+VERSION := $(call version_of,MAJOR).$(call version_of,MINOR).$(call version_of,PATCH)
+SONAME := libmolmorph.so.$(call version_of,MAJOR)
+SHLIB := $(BUILD)/libmolmorph.so.$(VERSION)
+SHLIB_LINKS := $(BUILD)/$(SONAME) $(BUILD)/libmolmorph.so
+# The public headers: core/molmorph.h and what it includes.
+PUBLIC_H := $(shell sed -n 's/^\#include "\(.*\)"/\1/p' core/molmorph.h)
+# Both shared objects export only what MM_API marks (core/api.h): hidden
+# visibility for everything, and a version script for the template
+# instantiations of CGAL and the standard library that stay visible.
+EXPORTS := -Wl,--version-script=core/molmorph.map -Wl,--exclude-libs,ALL -Wl,--no-undefined
+# The executable and the plugin find libmolmorph.so.N by a relative rpath:
+# the build tree's here, the installed tree's when make install relinks them.
+RPATH_BUILD := -Wl,-rpath,'$$ORIGIN/$(call relpath,$(BINDIR),$(BUILD))'
+RPATH_BIN := -Wl,-rpath,'$$ORIGIN/$(call relpath,$(bindir),$(libdir))'
+RPATH_PLUGIN := -Wl,-rpath,'$$ORIGIN/$(call relpath,$(pkglibdir),$(libdir))'
+
 # The rendering commands and the VTK/OpenImageIO adapters form a plugin,
 # $(BINDIR)/molmorph-viz.so, loaded only by render, view and plot: linked
 # into the executable, VTK's 300-odd shared objects would cost every
-# command half a second at start-up.  The executable exports its own
-# functions (-rdynamic, whole archive) for the plugin to call.
+# command half a second at start-up.  The plugin links libmolmorph.so and
+# its own copy of the CLI helpers it uses (PLUGIN_SHARED_CLI), so it works
+# in any process that dlopens it.  Installed, it lives in $(pkglibdir).
 PLUGIN_CLI := molmorph/cmd_render.c molmorph/cmd_view.c molmorph/cmd_plot.c \
   molmorph/render_scene.c molmorph/viz_entry.c
+PLUGIN_SHARED_CLI := molmorph/cli.c
 LIB_C := $(wildcard core/*.c formats/*.c)
 LIB_CXX := $(wildcard core/*.cpp)
 VIZ_SRC := $(wildcard viz/*.c viz/*.cpp)
@@ -48,10 +83,12 @@ CLI_C := $(filter-out $(PLUGIN_CLI),$(wildcard molmorph/*.c))
 LIB_OBJ := $(LIB_C:%.c=$(BUILD)/%.o) $(LIB_CXX:%.cpp=$(BUILD)/%.o)
 VIZ_OBJ := $(patsubst %,$(BUILD)/%.o,$(basename $(VIZ_SRC)))
 CLI_OBJ := $(CLI_C:%.c=$(BUILD)/%.o)
-PLUGIN_OBJ := $(PLUGIN_CLI:%.c=$(BUILD)/%.o)
+PLUGIN_OBJ := $(PLUGIN_CLI:%.c=$(BUILD)/%.o) $(PLUGIN_SHARED_CLI:%.c=$(BUILD)/%.o)
 LIB := $(BUILD)/libmolmorph.a
 VIZLIB := $(BUILD)/libmolmorph-viz.a
 PLUGIN := $(BINDIR)/molmorph-viz.so
+MANPAGE := $(BUILD)/molmorph.1
+PCFILE := $(BUILD)/molmorph.pc
 
 TEST_C := $(wildcard tests/test_*.c)
 TEST_BIN := $(TEST_C:tests/%.c=$(BUILD)/tests/%)
@@ -60,21 +97,52 @@ TOOL_BIN := $(TOOL_C:tests/tools/%.c=$(BUILD)/tools/%)
 
 DEB_BUILD := gcc g++ make libcgal-dev libgmp-dev libmpfr-dev libvtk9-dev \
   libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth
-DEB_TEST := time python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel
+DEB_TEST := time pkg-config man-db python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel
 DEB_FUZZ := clang libclang-rt-14-dev
 
-.PHONY: all deps test demo data bench fuzz clean
-all: $(MOLMORPH) $(PLUGIN)
+.PHONY: all deps test demo data bench fuzz clean install uninstall
+all: $(MOLMORPH) $(PLUGIN) $(LIB) $(MANPAGE) $(PCFILE)
 
-$(MOLMORPH): $(CLI_OBJ) $(LIB)
-	@mkdir -p $(@D)
-	$(CXX) $(LDFLAGS) -rdynamic -o $@ $(CLI_OBJ) -Wl,--whole-archive $(LIB) \
-	  -Wl,--no-whole-archive $(CORE_LIBS)
+# The link lines of the executable and the plugin; make install relinks
+# them with the installed tree's rpath.
+#   $(call LINK_BIN,OUT,OBJECTS,RPATH)   $(call LINK_PLUGIN,OUT,RPATH)
+LINK_BIN = $(CC) $(LDFLAGS) -o $(1) $(2) $(SHLIB) $(3) -ljansson -lm -ldl
+LINK_PLUGIN = $(CXX) $(LDFLAGS) -shared -Wl,-Bsymbolic $(EXPORTS) -o $(1) $(PLUGIN_OBJ) \
+  $(VIZLIB) $(SHLIB) $(2) $(VIZ_LIBS) -ljansson -lm
 
-$(PLUGIN): $(PLUGIN_OBJ) $(VIZLIB)
+$(MOLMORPH): $(CLI_OBJ) $(SHLIB_LINKS)
 	@mkdir -p $(@D)
-	$(CXX) $(LDFLAGS) -shared -Wl,-Bsymbolic -o $@ $(PLUGIN_OBJ) -Wl,--whole-archive $(VIZLIB) \
-	  -Wl,--no-whole-archive $(VIZ_LIBS)
+	$(call LINK_BIN,$@,$(CLI_OBJ),$(RPATH_BUILD))
+
+$(PLUGIN): $(PLUGIN_OBJ) $(VIZLIB) $(SHLIB_LINKS) core/molmorph.map
+	@mkdir -p $(@D)
+	$(call LINK_PLUGIN,$@,$(RPATH_BUILD))
+
+$(SHLIB): $(LIB_OBJ) core/molmorph.map
+	@mkdir -p $(@D)
+	$(CXX) $(LDFLAGS) -shared -Wl,-soname,$(SONAME) -Wl,-Bsymbolic $(EXPORTS) -o $@ \
+	  $(LIB_OBJ) $(CORE_LIBS)
+
+$(SHLIB_LINKS): $(SHLIB)
+	ln -sf $(notdir $<) $@
+
+# The plugin's installed folder, relative to the binary's (molmorph/viz_plugin.c).
+$(BUILD)/molmorph/viz_plugin.o: CPPFLAGS += -DMM_VIZ_PLUGIN_REL='"$(call relpath,$(bindir),$(pkglibdir))"'
+
+$(MANPAGE): $(MOLMORPH) $(PLUGIN) molmorph/mkman.sh
+	sh molmorph/mkman.sh $(MOLMORPH) $(VERSION) >$@.tmp && mv $@.tmp $@
+
+# Libs.private: what a static link of libmolmorph.a needs beyond the
+# packages of Requires.private (which have their own .pc files).
+$(PCFILE): core/version.h Makefile
+	@mkdir -p $(@D)
+	printf '%s\n' 'prefix=$(PREFIX)' 'libdir=$(libdir)' 'includedir=$(includedir)' '' \
+	  'Name: molmorph' \
+	  'Description: topology, voids, matching and morphing of molecular conformations' \
+	  'Version: $(VERSION)' 'Requires.private: jansson zlib gmp mpfr' \
+	  'Cflags: -I$${includedir}/molmorph' 'Libs: -L$${libdir} -lmolmorph' \
+	  'Libs.private: -fopenmp -lstdc++ -lm -lpthread -ldl' \
+	  | sed 's|=$(PREFIX)/|=$${prefix}/|' >$@
 
 $(LIB): $(LIB_OBJ)
 	@mkdir -p $(@D)
@@ -123,6 +191,36 @@ FUZZ_SECONDS ?= 0
 fuzz: $(LIB_C)
 	@sh tests/deps.sh $(DEB_FUZZ)
 	@sh tests/fuzz/build.sh $(FUZZ_SECONDS)
+
+# Relinks the binary and the plugin with the installed tree's rpath (the
+# build tree's copies keep theirs), then copies everything.
+install: all
+	@mkdir -p $(BUILD)/install
+	$(CC) $(CPPFLAGS) $(CFLAGS) -DMM_VIZ_PLUGIN_REL='"$(call relpath,$(bindir),$(pkglibdir))"' \
+	  -c -o $(BUILD)/install/viz_plugin.o molmorph/viz_plugin.c
+	$(call LINK_BIN,$(BUILD)/install/molmorph,$(filter-out %/viz_plugin.o,$(CLI_OBJ)) \
+	  $(BUILD)/install/viz_plugin.o,$(RPATH_BIN))
+	$(call LINK_PLUGIN,$(BUILD)/install/molmorph-viz.so,$(RPATH_PLUGIN))
+	install -d $(DESTDIR)$(bindir) $(DESTDIR)$(libdir) $(DESTDIR)$(pkglibdir) \
+	  $(DESTDIR)$(pkgconfigdir) $(DESTDIR)$(mandir)/man1 $(DESTDIR)$(includedir)/molmorph
+	install -m 755 $(BUILD)/install/molmorph $(DESTDIR)$(bindir)/molmorph
+	install -m 755 $(BUILD)/install/molmorph-viz.so $(DESTDIR)$(pkglibdir)/molmorph-viz.so
+	install -m 755 $(SHLIB) $(DESTDIR)$(libdir)/
+	ln -sf $(notdir $(SHLIB)) $(DESTDIR)$(libdir)/$(SONAME)
+	ln -sf $(SONAME) $(DESTDIR)$(libdir)/libmolmorph.so
+	install -m 644 $(LIB) $(DESTDIR)$(libdir)/libmolmorph.a
+	install -m 644 core/molmorph.h $(DESTDIR)$(includedir)/molmorph/molmorph.h
+	for h in $(PUBLIC_H); do \
+	  install -D -m 644 $$h $(DESTDIR)$(includedir)/molmorph/$$h || exit 1; done
+	install -m 644 $(PCFILE) $(DESTDIR)$(pkgconfigdir)/molmorph.pc
+	install -m 644 $(MANPAGE) $(DESTDIR)$(mandir)/man1/molmorph.1
+
+uninstall:
+	rm -f $(DESTDIR)$(bindir)/molmorph $(DESTDIR)$(pkglibdir)/molmorph-viz.so \
+	  $(DESTDIR)$(libdir)/libmolmorph.so* $(DESTDIR)$(libdir)/libmolmorph.a \
+	  $(DESTDIR)$(pkgconfigdir)/molmorph.pc $(DESTDIR)$(mandir)/man1/molmorph.1
+	rm -rf $(DESTDIR)$(includedir)/molmorph
+	-rmdir $(DESTDIR)$(pkglibdir) 2>/dev/null
 
 clean:
 	rm -rf build build-san bin

@@ -25,6 +25,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/err.h"
 #include "core/kdtree.h"
 
@@ -50,14 +51,14 @@ typedef struct mm_align_result {
     double weight;       /* total weight of the pairs used */
 } mm_align_result;
 
-void mm_xform_identity(mm_xform *xf);
+MM_API void mm_xform_identity(mm_xform *xf);
 /* out = scale · R p + t; out may alias p. */
-void mm_xform_apply(const mm_xform *xf, const double p[3], double out[3]);
+MM_API void mm_xform_apply(const mm_xform *xf, const double p[3], double out[3]);
 /* Applies xf to n points; out may alias in. */
-void mm_xform_apply_n(const mm_xform *xf, size_t n, const double *in,
+MM_API void mm_xform_apply_n(const mm_xform *xf, size_t n, const double *in,
                       double *out);
 /* out = second ∘ first (first applied first); out may alias either. */
-void mm_xform_compose(const mm_xform *second, const mm_xform *first,
+MM_API void mm_xform_compose(const mm_xform *second, const mm_xform *first,
                       mm_xform *out);
 
 /* Weighted least-squares fit of a onto b (n pairs; w may be NULL for unit
@@ -65,33 +66,33 @@ void mm_xform_compose(const mm_xform *second, const mm_xform *first,
  * weight 0 are ignored.  flags: 0 or MM_ALIGN_SCALE.  Returns MM_OK,
  * MM_EEMPTY (n == 0) or MM_EINVAL (NULL arrays, non-finite values, negative
  * or all-zero weights). */
-int mm_align_fit(size_t n, const double *a, const double *b, const double *w,
+MM_API int mm_align_fit(size_t n, const double *a, const double *b, const double *w,
                  unsigned flags, mm_align_result *out, mm_err *err);
 
 /* Weighted RMSD between xf(a_i) and b_i (w may be NULL); 0 when the total
  * weight is 0. */
-double mm_align_rmsd(size_t n, const double *a, const double *b,
+MM_API double mm_align_rmsd(size_t n, const double *a, const double *b,
                      const double *w, const mm_xform *xf);
 
 /* ---- rotations ---- */
 
 /* Quaternion (w >= 0) of a proper rotation (Shepperd's method). */
-void mm_align_rotation_to_quat(const double R[9], double q[4]);
+MM_API void mm_align_rotation_to_quat(const double R[9], double q[4]);
 /* Rotation of q (normalised first; the zero quaternion gives identity). */
-void mm_align_quat_to_rotation(const double q[4], double R[9]);
+MM_API void mm_align_quat_to_rotation(const double q[4], double R[9]);
 /* The rotation a fraction t of the way from the identity to R along the
  * shortest arc (slerp): same axis, t times the angle (t may lie outside
  * [0, 1]).  For a 180° rotation the axis is the one R's quaternion gives. */
-void mm_align_rotation_lerp(const double R[9], double t, double out[9]);
+MM_API void mm_align_rotation_lerp(const double R[9], double t, double out[9]);
 /* Angle in degrees, in [0, 180], of the rotation taking R1 to R2
  * (that is, of R1ᵀ R2). */
-double mm_align_rotation_angle(const double R1[9], const double R2[9]);
+MM_API double mm_align_rotation_angle(const double R1[9], const double R2[9]);
 /* The transform a fraction t of the way from identity to xf for morphing:
  * rotation by slerp, scale linear (1 + t·(scale − 1)), and the translation
  * chosen so that the pivot point (usually A's centroid) moves on the straight
  * line from pivot to xf(pivot), so frames turn about the body, not about
  * the origin.  t = 0 gives identity, t = 1 gives xf. */
-void mm_align_xform_lerp(const mm_xform *xf, const double pivot[3], double t,
+MM_API void mm_align_xform_lerp(const mm_xform *xf, const double pivot[3], double t,
                          mm_xform *out);
 
 /* ---- robust paired fit: the largest part that moves as one body ---- */
@@ -108,7 +109,7 @@ typedef struct mm_robust_opts {
 
 /* cutoff 2.0 Å, k_median off, drop_fraction 0.1, min_fraction 0.1,
  * max_iter 100, no scale. */
-void mm_robust_opts_default(mm_robust_opts *o);
+MM_API void mm_robust_opts_default(mm_robust_opts *o);
 
 typedef struct mm_robust_result {
     mm_align_result fit;  /* fit and RMSDs over the inliers only */
@@ -126,7 +127,7 @@ typedef struct mm_robust_result {
  * pair within the threshold under the current fit and refit, until the set
  * no longer changes.  inlier (caller-owned, n entries, may be NULL) gets
  * 1/0.  Ties in residual are broken by index.  Errors as mm_align_fit. */
-int mm_align_robust(size_t n, const double *a, const double *b,
+MM_API int mm_align_robust(size_t n, const double *a, const double *b,
                     const double *w, const mm_robust_opts *opts,
                     mm_robust_result *out, unsigned char *inlier, mm_err *err);
 
@@ -139,7 +140,7 @@ typedef struct mm_icp_opts {
 } mm_icp_opts;
 
 /* keep_fraction 0.6, max_iter 100, tol 1e-7. */
-void mm_icp_opts_default(mm_icp_opts *o);
+MM_API void mm_icp_opts_default(mm_icp_opts *o);
 
 typedef struct mm_icp_result {
     mm_xform xf;
@@ -157,7 +158,7 @@ typedef struct mm_icp_result {
  * on them; the scale stays start's.  The trimmed RMSD never increases.
  * tree_b may be NULL (built internally) or a tree over exactly b.  Returns
  * MM_OK, MM_EEMPTY (na or nb is 0), MM_EINVAL, MM_ENOMEM. */
-int mm_align_icp(size_t na, const double *a, size_t nb, const double *b,
+MM_API int mm_align_icp(size_t na, const double *a, size_t nb, const double *b,
                  const mm_kdtree *tree_b, const mm_xform *start,
                  const mm_icp_opts *opts, mm_icp_result *out, mm_err *err);
 

@@ -37,6 +37,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/err.h"
 #include "core/spheres.h"
 
@@ -113,7 +114,7 @@ typedef struct mm_alpha_view {
  * *out is the caller's, set only on success; free it with mm_alpha_free.
  * Errors: MM_EINVAL (negative or non-finite value), MM_ENOMEM,
  * MM_EINTERNAL (an exception from CGAL). */
-int mm_alpha_create(size_t n, const double *xyz, const double *r,
+MM_API int mm_alpha_create(size_t n, const double *xyz, const double *r,
                     mm_alpha **out, mm_err *err);
 
 /* Flags of mm_alpha_create_flags. */
@@ -130,24 +131,24 @@ int mm_alpha_create(size_t n, const double *xyz, const double *r,
                              1.4 is a quarter of them. */
 
 /* mm_alpha_create with flags (0: everything, as mm_alpha_create). */
-int mm_alpha_create_flags(size_t n, const double *xyz, const double *r,
+MM_API int mm_alpha_create_flags(size_t n, const double *xyz, const double *r,
                           unsigned flags, mm_alpha **out, mm_err *err);
 
 /* The same from an mm_spheres (the atom indices are not used). */
-int mm_alpha_create_spheres(const mm_spheres *s, mm_alpha **out,
+MM_API int mm_alpha_create_spheres(const mm_spheres *s, mm_alpha **out,
                             mm_err *err);
 
 /* For benchmarks: builds and frees only the regular triangulation of the
  * n spheres (the weighted points and CGAL's insertion, what every use of
  * this module pays at least) and sets *seconds to its CPU time.  Same inputs and errors as
  * mm_alpha_create. */
-int mm_alpha_bench_triangulate(size_t n, const double *xyz, const double *r,
+MM_API int mm_alpha_bench_triangulate(size_t n, const double *xyz, const double *r,
                                double *seconds, mm_err *err);
 
 /* Fills *view with pointers into a (owned by a). */
-void mm_alpha_get_view(const mm_alpha *a, mm_alpha_view *view);
+MM_API void mm_alpha_get_view(const mm_alpha *a, mm_alpha_view *view);
 
-void mm_alpha_free(mm_alpha *a);
+MM_API void mm_alpha_free(mm_alpha *a);
 
 #ifdef __cplusplus
 }

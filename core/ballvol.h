@@ -21,6 +21,10 @@
 #ifndef MM_CORE_BALLVOL_H
 #define MM_CORE_BALLVOL_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Volume of B1 ∩ B2 (radii r1, r2, centres d apart), and the areas of the
  * sphere S1 inside B2 (*a1) and of S2 inside B1 (*a2); either pointer may
  * be NULL. */
@@ -45,5 +49,9 @@ double mm_ballvol_triple(const double *c, const double *r, double *a);
 void mm_ballvol_cell(const double *p, const double *r, unsigned in_v,
                      unsigned in_e, unsigned in_f, double *empty,
                      double *area);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

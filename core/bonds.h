@@ -12,6 +12,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/mol.h"
 
 #ifdef __cplusplus
@@ -29,7 +30,7 @@ enum { MM_BOND_COVALENT = 0, MM_BOND_CA = 1 };
 
 /* Bonds among the atoms m->atoms[idx[0..n-1]] at their coordinates xyz
  * (3n; NULL to use the atoms' own). */
-int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *xyz,
+MM_API int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *xyz,
                    mm_bond **bonds, size_t *nbonds, mm_err *err);
 
 #ifdef __cplusplus

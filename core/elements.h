@@ -5,6 +5,8 @@
 #ifndef MM_CORE_ELEMENTS_H
 #define MM_CORE_ELEMENTS_H
 
+#include "core/api.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -13,18 +15,18 @@ extern "C" {
 
 /* Atomic number of a symbol in any letter case ("FE", "fe", "Fe"), D and T
  * counting as hydrogen; 0 when it names no element. */
-int mm_element_number(const char *symbol);
+MM_API int mm_element_number(const char *symbol);
 
 /* Canonical symbol ("Fe") of atomic number z, or "X" when out of range. */
-const char *mm_element_symbol(int z);
+MM_API const char *mm_element_symbol(int z);
 
 /* Bondi radius in Å of atomic number z, or 0 when Bondi gives none. */
-double mm_element_bondi(int z);
+MM_API double mm_element_bondi(int z);
 
 /* Covalent radius in Å (Cordero et al. 2008) of the elements that form
  * covalent bonds in biomolecules and ligands, 0 for the others (metals,
  * noble gases), which bond inference leaves alone. */
-double mm_element_covalent(int z);
+MM_API double mm_element_covalent(int z);
 
 #ifdef __cplusplus
 }

@@ -9,6 +9,8 @@
 #ifndef MM_CORE_ERR_H
 #define MM_CORE_ERR_H
 
+#include "core/api.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -33,17 +35,17 @@ typedef struct mm_err {
 
 /* Records code and a printf-style message in err (which may be NULL) and
  * returns code, so a failing path can say `return mm_err_set(err, ...)`. */
-int mm_err_set(mm_err *err, int code, const char *fmt, ...)
+MM_API int mm_err_set(mm_err *err, int code, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
 #endif
     ;
 
 /* Clears err to MM_OK with an empty message; err may be NULL. */
-void mm_err_clear(mm_err *err);
+MM_API void mm_err_clear(mm_err *err);
 
 /* A short English name for a status code ("parse error", ...). */
-const char *mm_err_name(int code);
+MM_API const char *mm_err_name(int code);
 
 #ifdef __cplusplus
 }

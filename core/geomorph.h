@@ -33,6 +33,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/align.h"
 #include "core/err.h"
 #include "core/hierarchy.h"
@@ -65,13 +66,13 @@ typedef struct mm_geomorph_result {
 
 /* The lowest level of h with at most max_spheres spheres (the root's level
  * when none has). */
-size_t mm_geomorph_start_level(const mm_hierarchy *h, size_t max_spheres);
+MM_API size_t mm_geomorph_start_level(const mm_hierarchy *h, size_t max_spheres);
 
 /* Errors: MM_EINVAL (frames < 2, a start level beyond A's levels, a pair
  * out of range), MM_ENOMEM.  *out is set only on success. */
-int mm_geomorph_run(const mm_geomorph_input *in, mm_geomorph_result **out, mm_err *err);
+MM_API int mm_geomorph_run(const mm_geomorph_input *in, mm_geomorph_result **out, mm_err *err);
 
-void mm_geomorph_result_free(mm_geomorph_result *r);
+MM_API void mm_geomorph_result_free(mm_geomorph_result *r);
 
 #ifdef __cplusplus
 }

@@ -23,6 +23,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/err.h"
 #include "core/spheres.h"
 
@@ -54,20 +55,20 @@ typedef struct mm_hierarchy {
 } mm_hierarchy;
 
 /* Builds the levels (no signatures yet).  The spheres need n >= 1. */
-int mm_hierarchy_build(const mm_spheres *s, mm_hierarchy **out, mm_err *err);
+MM_API int mm_hierarchy_build(const mm_spheres *s, mm_hierarchy **out, mm_err *err);
 
 /* Computes the signatures top-down from the root (see above). */
-int mm_hierarchy_signatures(mm_hierarchy *h, mm_err *err);
+MM_API int mm_hierarchy_signatures(mm_hierarchy *h, mm_err *err);
 
 /* The spheres of level k (atom[i] = MM_NO_ATOM except at level 0, where it
  * is the level-0 index). */
-int mm_hierarchy_level_spheres(const mm_hierarchy *h, size_t k, mm_spheres **out, mm_err *err);
+MM_API int mm_hierarchy_level_spheres(const mm_hierarchy *h, size_t k, mm_spheres **out, mm_err *err);
 
 /* The smallest sphere enclosing spheres a and b. */
-void mm_hierarchy_enclose(const double *ca, double ra, const double *cb, double rb,
+MM_API void mm_hierarchy_enclose(const double *ca, double ra, const double *cb, double rb,
                           double *c, double *r);
 
-void mm_hierarchy_free(mm_hierarchy *h);
+MM_API void mm_hierarchy_free(mm_hierarchy *h);
 
 #ifdef __cplusplus
 }

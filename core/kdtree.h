@@ -18,6 +18,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/err.h"
 
 #ifdef __cplusplus
@@ -35,35 +36,35 @@ typedef struct mm_kdtree_hits {
 
 /* Builds a tree over xyz[3*i .. 3*i+2], i < n (n may be 0).  Coordinates
  * must be finite (MM_EINVAL otherwise).  *out is set only on success. */
-int mm_kdtree_create(size_t n, const double *xyz, mm_kdtree **out,
+MM_API int mm_kdtree_create(size_t n, const double *xyz, mm_kdtree **out,
                      mm_err *err);
 
 /* Frees the tree; accepts NULL. */
-void mm_kdtree_free(mm_kdtree *tree);
+MM_API void mm_kdtree_free(mm_kdtree *tree);
 
 /* Number of points in the tree. */
-size_t mm_kdtree_size(const mm_kdtree *tree);
+MM_API size_t mm_kdtree_size(const mm_kdtree *tree);
 
 /* Index of the point nearest to q (the smallest index among equally near
  * points) and its squared distance in *d2 (may be NULL); -1 when the tree is
  * empty. */
-long mm_kdtree_nearest(const mm_kdtree *tree, const double q[3], double *d2);
+MM_API long mm_kdtree_nearest(const mm_kdtree *tree, const double q[3], double *d2);
 
 /* The min(k, n) nearest points to q, closest first (ties by index), into
  * idx[] and d2[] (caller-owned, k entries each, both required).  Returns how
  * many were written (0 for an empty tree or k == 0). */
-size_t mm_kdtree_knn(const mm_kdtree *tree, const double q[3], size_t k,
+MM_API size_t mm_kdtree_knn(const mm_kdtree *tree, const double q[3], size_t k,
                      size_t *idx, double *d2);
 
 /* Every point with squared distance <= r*r from q, into hits (previous
  * contents are replaced), sorted by (d2, index).  Returns MM_OK or
  * MM_ENOMEM (hits then holds a partial list; still free it). */
-int mm_kdtree_radius(const mm_kdtree *tree, const double q[3], double r,
+MM_API int mm_kdtree_radius(const mm_kdtree *tree, const double q[3], double r,
                      mm_kdtree_hits *hits, mm_err *err);
 
 /* Releases the buffers of hits (not hits itself) and zeroes it; accepts NULL
  * and a zeroed struct. */
-void mm_kdtree_hits_free(mm_kdtree_hits *hits);
+MM_API void mm_kdtree_hits_free(mm_kdtree_hits *hits);
 
 #ifdef __cplusplus
 }

@@ -31,6 +31,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/err.h"
 
 #ifdef __cplusplus
@@ -42,7 +43,7 @@ extern "C" {
  * with the assigned column of each row or -1, and *total (may be NULL) with
  * the summed cost of the assigned pairs, and returns MM_OK.  nr or nc may be
  * 0 (every row gets -1, total 0).  On failure the outputs are untouched. */
-int mm_lap_solve(size_t nr, size_t nc, const double *cost, long *row_to_col,
+MM_API int mm_lap_solve(size_t nr, size_t nc, const double *cost, long *row_to_col,
                  double *total, mm_err *err);
 
 #ifdef __cplusplus

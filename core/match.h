@@ -107,6 +107,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/align.h"
 #include "core/err.h"
 #include "core/hierarchy.h"
@@ -155,7 +156,7 @@ typedef struct mm_match_opts {
     mm_robust_opts robust; /* final rigid fit (mm_robust_opts_default) */
 } mm_match_opts;
 
-void mm_match_opts_default(mm_match_opts *o);
+MM_API void mm_match_opts_default(mm_match_opts *o);
 
 typedef struct mm_match_pair {
     size_t a, b;
@@ -219,20 +220,20 @@ typedef struct mm_match_result {
  * pair out of range, a passed hierarchy without signatures when c2 > 0),
  * MM_EEMPTY (no sphere, or names/sequence found no pair), MM_ENOMEM, and
  * whatever the hierarchy or the fits return.  *out is set only on success. */
-int mm_match(const mm_match_input *a, const mm_match_input *b,
+MM_API int mm_match(const mm_match_input *a, const mm_match_input *b,
              const mm_match_opts *o, mm_match_result **out, mm_err *err);
 
-void mm_match_result_free(mm_match_result *r);
+MM_API void mm_match_result_free(mm_match_result *r);
 
 /* The step of a shape result whose A side is hierarchy level k (for
  * morphing at level of detail k); NULL when there is none (not shape mode,
  * or k beyond A's levels).  For k = 0 it is the last step. */
-const mm_match_level *mm_match_lod(const mm_match_result *r, size_t k);
+MM_API const mm_match_level *mm_match_lod(const mm_match_result *r, size_t k);
 
 /* The name of a mode ("auto", "names", "sequence", "shape"), and the mode
  * of a name (-1 when unknown). */
-const char *mm_match_mode_name(int mode);
-int mm_match_mode_parse(const char *name);
+MM_API const char *mm_match_mode_name(int mode);
+MM_API int mm_match_mode_parse(const char *name);
 
 #ifdef __cplusplus
 }

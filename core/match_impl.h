@@ -19,6 +19,10 @@
 #include "core/kdtree.h"
 #include "core/match.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct mm_pairvec {
     mm_match_pair *v;
     size_t n, cap;
@@ -124,5 +128,9 @@ double mm_shape_dt(const mm_match_opts *o, const mm_hnode *a,
  * (updated as it refits); fills r->steps / r->nsteps and the final pairs. */
 int mm_shape_refine(mm_shape_ctx *c, mm_match_result *r, mm_pairvec *out,
                     mm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

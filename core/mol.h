@@ -10,6 +10,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/err.h"
 
 #ifdef __cplusplus
@@ -59,30 +60,30 @@ typedef struct mm_mol {
 } mm_mol;
 
 /* An empty molecule named after source (copied). */
-int mm_mol_create(const char *source, const char *format, mm_mol **out, mm_err *err);
+MM_API int mm_mol_create(const char *source, const char *format, mm_mol **out, mm_err *err);
 
 /* Appends a copy of *a to the current (last) model, opening model 1 when no
  * model was opened yet.  Grows the arrays geometrically. */
-int mm_mol_add_atom(mm_mol *m, const mm_atom *a, mm_err *err);
+MM_API int mm_mol_add_atom(mm_mol *m, const mm_atom *a, mm_err *err);
 
 /* Opens a new model numbered number; later atoms go into it. */
-int mm_mol_add_model(mm_mol *m, int number, mm_err *err);
+MM_API int mm_mol_add_model(mm_mol *m, int number, mm_err *err);
 
 /* Records a bond between two serials (duplicates and self-bonds ignored). */
-int mm_mol_add_conect(mm_mol *m, int a, int b, mm_err *err);
+MM_API int mm_mol_add_conect(mm_mol *m, int a, int b, mm_err *err);
 
 /* A new molecule holding model `model` (1-based) of m as its only model,
  * with the source name and title of m. */
-int mm_mol_copy_model(const mm_mol *m, int model, mm_mol **out, mm_err *err);
+MM_API int mm_mol_copy_model(const mm_mol *m, int model, mm_mol **out, mm_err *err);
 
-void mm_mol_free(mm_mol *m);
+MM_API void mm_mol_free(mm_mol *m);
 
 /* Residue names that count as water by default. */
-int mm_mol_is_water(const char *resname);
+MM_API int mm_mol_is_water(const char *resname);
 
 /* 1 for the standard amino acids and nucleotides (and their usual variants:
  * HSD, HSE, MSE, DA, ...), 0 otherwise. */
-int mm_mol_is_polymer_residue(const char *resname);
+MM_API int mm_mol_is_polymer_residue(const char *resname);
 
 #ifdef __cplusplus
 }

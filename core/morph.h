@@ -17,6 +17,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/align.h"
 #include "core/bonds.h"
 #include "core/err.h"
@@ -46,7 +47,7 @@ typedef struct mm_morph_opts {
     int iterations;           /* restoration sweeps per frame (default 200) */
 } mm_morph_opts;
 
-void mm_morph_opts_default(mm_morph_opts *o);
+MM_API void mm_morph_opts_default(mm_morph_opts *o);
 
 typedef struct mm_morph_result {
     double *xyz;              /* frames * npairs * 3 */
@@ -57,10 +58,10 @@ typedef struct mm_morph_result {
     double linear_max_bond_dev; /* what straight-line interpolation would give */
 } mm_morph_result;
 
-int mm_morph_run(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_result **out,
+MM_API int mm_morph_run(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_result **out,
                  mm_err *err);
 
-void mm_morph_result_free(mm_morph_result *r);
+MM_API void mm_morph_result_free(mm_morph_result *r);
 
 #ifdef __cplusplus
 }

@@ -10,6 +10,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/mol.h"
 #include "core/spheres.h"
 
@@ -25,7 +26,7 @@ typedef struct mm_policy {
     double probe;         /* added to every radius (Å) */
 } mm_policy;
 
-void mm_policy_default(mm_policy *p);
+MM_API void mm_policy_default(mm_policy *p);
 
 typedef struct mm_selection {
     size_t n;
@@ -39,15 +40,15 @@ typedef struct mm_selection {
 
 /* Fails with MM_EINVAL when the model does not exist and MM_EEMPTY when no
  * atom is left, both with a message naming the source. */
-int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *err);
+MM_API int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *err);
 
-void mm_selection_free(mm_selection *s);
+MM_API void mm_selection_free(mm_selection *s);
 
 /* Spheres for the selected atoms: Bondi radius by element (or the radius
  * the file gave) plus probe.  Elements without a Bondi radius get 1.80 Å;
  * their symbols are listed, space-separated and each once, in missing
  * (which may be NULL; missing_size bytes). */
-int mm_select_spheres(const mm_mol *m, const mm_selection *sel, double probe,
+MM_API int mm_select_spheres(const mm_mol *m, const mm_selection *sel, double probe,
                       mm_spheres **out, char *missing, size_t missing_size, mm_err *err);
 
 #ifdef __cplusplus

@@ -30,6 +30,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/err.h"
 
 #ifdef __cplusplus
@@ -57,30 +58,30 @@ typedef struct mm_seqalign {
 } mm_seqalign;
 
 /* open 10, extend 0.5, end gaps free, protein. */
-void mm_seqalign_opts_default(mm_seqalign_opts *o);
+MM_API void mm_seqalign_opts_default(mm_seqalign_opts *o);
 
 /* Aligns a against b globally (opts NULL: defaults).  Either sequence may
  * be empty.  *out is set only on success. */
-int mm_seqalign_global(const char *a, const char *b,
+MM_API int mm_seqalign_global(const char *a, const char *b,
                        const mm_seqalign_opts *opts, mm_seqalign **out,
                        mm_err *err);
 
 /* Frees a result; accepts NULL. */
-void mm_seqalign_free(mm_seqalign *al);
+MM_API void mm_seqalign_free(mm_seqalign *al);
 
 /* Substitution score of two one-letter codes under kind's scheme. */
-int mm_seqalign_pair_score(char x, char y, int kind);
+MM_API int mm_seqalign_pair_score(char x, char y, int kind);
 
 /* One-letter amino-acid code of a residue name (case-insensitive, blanks
  * ignored): the standard 20, MSE→M, SEP→S, TPO→T, PTR→Y, the protonation
  * variants HID/HIE/HIP/HSD/HSE/HSP→H, CYX/CYM→C, ASH→D, GLH→E, LYN→K,
  * ASX→B, GLX→Z; 'X' for anything else. */
-char mm_seqalign_residue_code(const char *resname);
+MM_API char mm_seqalign_residue_code(const char *resname);
 
 /* One-letter nucleotide code (A, C, G, T or U) of a residue name: A C G U T,
  * DA DC DG DT DU, RA RC RG RU, ADE CYT GUA THY URA, and the AMBER terminal
  * forms with a trailing 5 or 3 (DA5, RU3, ...); 0 when it is none of these. */
-char mm_seqalign_nucleotide_code(const char *resname);
+MM_API char mm_seqalign_nucleotide_code(const char *resname);
 
 #ifdef __cplusplus
 }

@@ -11,6 +11,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/err.h"
 
 #ifdef __cplusplus
@@ -28,12 +29,12 @@ typedef struct mm_spheres {
 
 /* Allocates n spheres with zeroed coordinates and radii and atom[i] =
  * MM_NO_ATOM.  n may be 0.  *out is the caller's, set only on success. */
-int mm_spheres_create(size_t n, mm_spheres **out, mm_err *err);
+MM_API int mm_spheres_create(size_t n, mm_spheres **out, mm_err *err);
 
 /* A deep copy of s. */
-int mm_spheres_copy(const mm_spheres *s, mm_spheres **out, mm_err *err);
+MM_API int mm_spheres_copy(const mm_spheres *s, mm_spheres **out, mm_err *err);
 
-void mm_spheres_free(mm_spheres *s);
+MM_API void mm_spheres_free(mm_spheres *s);
 
 #ifdef __cplusplus
 }

@@ -25,6 +25,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/alpha.h"
 #include "core/err.h"
 
@@ -56,14 +57,14 @@ typedef struct mm_topology {
 /* Computes the topology of the shape a.  *out is the caller's, set only on
  * success; free it with mm_topology_free.  Errors: MM_ENOMEM, MM_EINTERNAL
  * (an inconsistent complex). */
-int mm_topology_compute(const mm_alpha *a, mm_topology **out, mm_err *err);
+MM_API int mm_topology_compute(const mm_alpha *a, mm_topology **out, mm_err *err);
 
 /* Convenience: builds the alpha-shape of n spheres (see mm_alpha_create),
  * computes its topology and frees the shape. */
-int mm_topology_of_spheres(size_t n, const double *xyz, const double *r,
+MM_API int mm_topology_of_spheres(size_t n, const double *xyz, const double *r,
                            mm_topology **out, mm_err *err);
 
-void mm_topology_free(mm_topology *t);
+MM_API void mm_topology_free(mm_topology *t);
 
 #ifdef __cplusplus
 }

@@ -28,6 +28,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "core/api.h"
 #include "core/err.h"
 #include "core/spheres.h"
 
@@ -41,7 +42,7 @@ typedef struct mm_track_opts {
                             and still come back (default: any) */
 } mm_track_opts;
 
-void mm_track_opts_default(mm_track_opts *o);
+MM_API void mm_track_opts_default(mm_track_opts *o);
 
 typedef struct mm_void_summary {
     double volume, area, clearance;
@@ -65,15 +66,15 @@ typedef struct mm_frame_topo {
 } mm_frame_topo;
 
 /* keys: n identity keys, one per sphere (may be NULL: sphere index). */
-int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, mm_frame_topo **out,
+MM_API int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, mm_frame_topo **out,
                      mm_err *err);
 
-void mm_frame_topo_free(mm_frame_topo *f);
+MM_API void mm_frame_topo_free(mm_frame_topo *f);
 
 /* Where point p lies in frame f: MM_WHERE_UNION (inside a ball), a void
  * index (>= 0) or MM_WHERE_EXTERIOR. */
 enum { MM_WHERE_UNION = -1, MM_WHERE_EXTERIOR = -2 };
-long mm_frame_topo_locate(const mm_frame_topo *f, const double p[3]);
+MM_API long mm_frame_topo_locate(const mm_frame_topo *f, const double p[3]);
 
 enum {
     MM_EVENT_APPEARS,    /* a void no earlier track accounts for */
@@ -109,16 +110,16 @@ typedef struct mm_tracks {
 
 /* Links the voids of nframes summaries (in frame order) into tracks; sets
  * every void's `track`. */
-int mm_track_link(mm_frame_topo **frames, size_t nframes, const mm_track_opts *o,
+MM_API int mm_track_link(mm_frame_topo **frames, size_t nframes, const mm_track_opts *o,
                   mm_tracks **out, mm_err *err);
 
-void mm_tracks_free(mm_tracks *t);
+MM_API void mm_tracks_free(mm_tracks *t);
 
-const char *mm_track_event_name(int type);
+MM_API const char *mm_track_event_name(int type);
 
 /* The identity key of an atom: FNV-1a over chain, residue number, icode and
  * name. */
-uint64_t mm_track_atom_key(const char *chain, int resseq, char icode, const char *name);
+MM_API uint64_t mm_track_atom_key(const char *chain, int resseq, char icode, const char *name);
 
 #ifdef __cplusplus
 }

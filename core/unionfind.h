@@ -8,6 +8,10 @@
 
 #include <stddef.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 static inline size_t mm_uf_find(size_t *parent, size_t x)
 {
     while (parent[x] != x) {
@@ -30,5 +34,9 @@ static inline int mm_uf_union(size_t *parent, size_t a, size_t b)
         parent[a] = b;
     return 1;
 }
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -40,6 +40,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/alpha.h"
 #include "core/err.h"
 #include "core/topology.h"
@@ -70,16 +71,16 @@ typedef struct mm_voids {
 /* Measures every void of t, which must come from a (full or lean mode).
  * *out is the caller's, set only on success; free it with mm_voids_free.
  * Errors: MM_EINVAL (t not from a), MM_ENOMEM. */
-int mm_voids_compute(const mm_alpha *a, const mm_topology *t,
+MM_API int mm_voids_compute(const mm_alpha *a, const mm_topology *t,
                      mm_voids **out, mm_err *err);
 
 /* 1 if a probe ball of radius `probe` (Å) fits in v, i.e. its clearance is
  * at least probe; 0 otherwise.  The spheres a void was computed from may
  * already include a probe radius (solvent-accessible model), in which case
  * every void fits that probe and probe here is an extra margin. */
-int mm_void_probe_fits(const mm_void *v, double probe);
+MM_API int mm_void_probe_fits(const mm_void *v, double probe);
 
-void mm_voids_free(mm_voids *v);
+MM_API void mm_voids_free(mm_voids *v);
 
 #ifdef __cplusplus
 }

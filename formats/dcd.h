@@ -13,30 +13,39 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/err.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 typedef struct mm_dcd mm_dcd;
 
-int mm_dcd_open(const char *path, mm_dcd **out, mm_err *err);
+MM_API int mm_dcd_open(const char *path, mm_dcd **out, mm_err *err);
 
-size_t mm_dcd_natoms(const mm_dcd *d);
-size_t mm_dcd_nframes(const mm_dcd *d);       /* complete frames in the file */
-long mm_dcd_header_frames(const mm_dcd *d);   /* what the header claims */
-int mm_dcd_has_cell(const mm_dcd *d);
-int mm_dcd_truncated(const mm_dcd *d);        /* 1 when a partial frame was left out */
-double mm_dcd_timestep(const mm_dcd *d);      /* header DELTA, AKMA units */
+MM_API size_t mm_dcd_natoms(const mm_dcd *d);
+MM_API size_t mm_dcd_nframes(const mm_dcd *d);       /* complete frames in the file */
+MM_API long mm_dcd_header_frames(const mm_dcd *d);   /* what the header claims */
+MM_API int mm_dcd_has_cell(const mm_dcd *d);
+MM_API int mm_dcd_truncated(const mm_dcd *d);        /* 1 when a partial frame was left out */
+MM_API double mm_dcd_timestep(const mm_dcd *d);      /* header DELTA, AKMA units */
 
 /* Reads frame k (0-based) into xyz (3 * natoms doubles, Å) and, when cell is
  * not NULL and the file has unit cells, the cell (a, b, c, alpha, beta,
  * gamma) into cell; without a cell record cell is filled with zeros.  Safe
  * to call from one thread at a time per handle. */
-int mm_dcd_read_frame(mm_dcd *d, size_t k, double *xyz, double *cell, mm_err *err);
+MM_API int mm_dcd_read_frame(mm_dcd *d, size_t k, double *xyz, double *cell, mm_err *err);
 
-void mm_dcd_close(mm_dcd *d);
+MM_API void mm_dcd_close(mm_dcd *d);
 
 /* Writes a CHARMM-flavour DCD (native byte order unless swap) of nframes
  * frames of natoms atoms, for tests and exports; cells may be NULL. */
-int mm_dcd_write(const char *path, size_t natoms, size_t nframes, const double *xyz,
+MM_API int mm_dcd_write(const char *path, size_t natoms, size_t nframes, const double *xyz,
                  const double *cells, int swap, mm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -12,22 +12,31 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/err.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 typedef struct mm_lines mm_lines;
 
-int mm_lines_open(const char *path, mm_lines **out, mm_err *err);
+MM_API int mm_lines_open(const char *path, mm_lines **out, mm_err *err);
 
 /* Sets *line and *len to the next line and returns MM_OK; returns MM_EEMPTY
  * at the end of the input (err untouched) and another status on error. */
-int mm_lines_next(mm_lines *r, const char **line, size_t *len, mm_err *err);
+MM_API int mm_lines_next(mm_lines *r, const char **line, size_t *len, mm_err *err);
 
 /* 1-based number of the line last returned. */
-size_t mm_lines_number(const mm_lines *r);
+MM_API size_t mm_lines_number(const mm_lines *r);
 
 /* The name used in messages (the path, or "-"). */
-const char *mm_lines_name(const mm_lines *r);
+MM_API const char *mm_lines_name(const mm_lines *r);
 
-void mm_lines_close(mm_lines *r);
+MM_API void mm_lines_close(mm_lines *r);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -12,25 +12,30 @@
 
 #include <stdio.h>
 
+#include "core/api.h"
 #include "core/mol.h"
 #include "formats/lines.h"
 
-int mm_pdb_read(const char *path, mm_mol **out, mm_err *err);
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+MM_API int mm_pdb_read(const char *path, mm_mol **out, mm_err *err);
 
 /* Reads from an opened line reader (the caller keeps and closes it). */
-int mm_pdb_read_lines(mm_lines *r, mm_mol **out, mm_err *err);
+MM_API int mm_pdb_read_lines(mm_lines *r, mm_mol **out, mm_err *err);
 
 /* Decodes a hybrid-36 field of the given width (5 for serials, 4 for
  * residue numbers); returns 0 and sets *v, or -1 when it is not a number. */
-int mm_pdb_hy36_decode(const char *field, size_t width, int *v);
+MM_API int mm_pdb_hy36_decode(const char *field, size_t width, int *v);
 
 /* Encodes v in hybrid-36 into out (width characters + NUL), right-aligned;
  * returns -1 when v does not fit. */
-int mm_pdb_hy36_encode(int v, size_t width, char *out);
+MM_API int mm_pdb_hy36_encode(int v, size_t width, char *out);
 
 /* The element inferred from a raw 4-column atom name (columns 13-16) and its
  * residue; writes a canonical symbol or "X" into out[3]. */
-void mm_pdb_infer_element(const char *name_raw, const char *resname, char out[3]);
+MM_API void mm_pdb_infer_element(const char *name_raw, const char *resname, char out[3]);
 
 /* Writes nframes models of natoms atoms: atoms[i] gives the records, frame
  * f's coordinates are xyz[3 * (f * natoms + i)] (or atoms[i].xyz when xyz
@@ -38,16 +43,20 @@ void mm_pdb_infer_element(const char *name_raw, const char *resname, char out[3]
  * records in every model, serials renumbered from 1 in hybrid-36. */
 /* Just the ATOM/HETATM records of natoms atoms (coordinates from xyz, 3 per
  * atom, or the atoms' own when xyz is NULL): no MODEL, ENDMDL or END. */
-int mm_pdb_write_records(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
+MM_API int mm_pdb_write_records(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                          mm_err *err);
 
-int mm_pdb_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
+MM_API int mm_pdb_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                  size_t nframes, int always_models, mm_err *err);
 
 /* As mm_pdb_write, with frame f's B-factor of atom i taken from
  * bfactor[f * natoms + i] (the atoms' own when bfactor is NULL): radii of
  * morphed spheres, which change from frame to frame. */
-int mm_pdb_write_b(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
+MM_API int mm_pdb_write_b(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                    const double *bfactor, size_t nframes, int always_models, mm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -9,12 +9,21 @@
 #ifndef MM_FORMATS_READ_H
 #define MM_FORMATS_READ_H
 
+#include "core/api.h"
 #include "core/mol.h"
 
-int mm_read(const char *path, const char *format, mm_mol **out, mm_err *err);
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+MM_API int mm_read(const char *path, const char *format, mm_mol **out, mm_err *err);
 
 /* The format that mm_read would use for path, or NULL if the content must
  * decide; format names are static strings. */
-const char *mm_read_format_from_name(const char *path);
+MM_API const char *mm_read_format_from_name(const char *path);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -17,7 +17,12 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/mol.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 typedef struct mm_source mm_source;
 
@@ -30,22 +35,26 @@ typedef struct mm_frame {
 
 /* paths: npaths inputs (one path may be a list file).  top: the topology
  * for a DCD (required then, ignored otherwise).  format: as in mm_read. */
-int mm_source_open(const char *const *paths, size_t npaths, const char *top,
+MM_API int mm_source_open(const char *const *paths, size_t npaths, const char *top,
                    const char *format, mm_source **out, mm_err *err);
 
-size_t mm_source_nframes(const mm_source *s);
+MM_API size_t mm_source_nframes(const mm_source *s);
 
 /* 1 when the frames all share one atom list (a trajectory), 0 for lists. */
-int mm_source_fixed_atoms(const mm_source *s);
+MM_API int mm_source_fixed_atoms(const mm_source *s);
 
 /* Frame k (0-based). */
-int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err);
+MM_API int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err);
 
-void mm_frame_release(mm_frame *f);
+MM_API void mm_frame_release(mm_frame *f);
 
-void mm_source_free(mm_source *s);
+MM_API void mm_source_free(mm_source *s);
 
 /* 1 when path names a DCD file (by its extension). */
-int mm_source_is_dcd(const char *path);
+MM_API int mm_source_is_dcd(const char *path);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -10,20 +10,29 @@
 
 #include <stdio.h>
 
+#include "core/api.h"
 #include "core/mol.h"
 #include "core/spheres.h"
 #include "formats/lines.h"
 
-int mm_xyz_read_lines(mm_lines *r, mm_mol **out, mm_err *err);
-int mm_xyzr_read_lines(mm_lines *r, mm_mol **out, mm_err *err);
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+MM_API int mm_xyz_read_lines(mm_lines *r, mm_mol **out, mm_err *err);
+MM_API int mm_xyzr_read_lines(mm_lines *r, mm_mol **out, mm_err *err);
 
 /* nframes frames of natoms atoms; coordinates as in mm_pdb_write.  comment
  * (may be NULL) goes on each frame's second line, followed by the frame
  * number when there are several. */
-int mm_xyz_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
+MM_API int mm_xyz_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                  size_t nframes, const char *comment, mm_err *err);
 
 /* One line "x y z r" per sphere, %.4f. */
-int mm_xyzr_write(FILE *f, const mm_spheres *s, mm_err *err);
+MM_API int mm_xyzr_write(FILE *f, const mm_spheres *s, mm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

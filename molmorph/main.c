@@ -5,10 +5,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/version.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
-
-#define MM_VERSION "0.1.0"
 
 static const mm_command commands[] = {
     {"info", mm_cmd_info, "models, chains, residues, elements and what the atom policy keeps",
@@ -71,7 +70,7 @@ int main(int argc, char **argv)
         exit(MM_EXIT_OK);
     }
     if (!strcmp(cmd, "--version") || !strcmp(cmd, "-V")) {
-        printf("molmorph %s\n", MM_VERSION);
+        printf("molmorph %s\n", mm_version());
         exit(MM_EXIT_OK);
     }
     if (!strcmp(cmd, "help")) {

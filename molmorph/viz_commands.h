@@ -4,14 +4,17 @@
  * OpenImageIO adapters, because those libraries (over 300 shared objects
  * with their static initialisers) would otherwise cost every molmorph
  * command half a second and 150 MB at start-up.  The plugin exports one
- * symbol, mm_viz_plugin, returning its command table; molmorph/viz_plugin.c
- * loads it on first use.  The plugin resolves molmorph's own functions from
- * the executable, which exports them.
+ * symbol, mm_viz_plugin (MM_API: everything else is hidden), returning its
+ * command table; molmorph/viz_plugin.c loads it on first use.  The plugin
+ * links libmolmorph.so (and its own copy of molmorph/cli.c), so it needs
+ * nothing from the executable that loads it.
  */
 #ifndef MM_VIZ_COMMANDS_H
 #define MM_VIZ_COMMANDS_H
 
 #include <stdio.h>
+
+#include "core/api.h"
 
 /* Bumped whenever the table below changes shape. */
 #define MM_VIZ_ABI 1
@@ -26,7 +29,7 @@ typedef struct mm_viz_table {
     void (*help_plot)(FILE *out);
 } mm_viz_table;
 
-const mm_viz_table *mm_viz_plugin(void);
+MM_API const mm_viz_table *mm_viz_plugin(void);
 
 int mm_viz_cmd_render(int argc, char **argv);
 void mm_viz_help_render(FILE *out);

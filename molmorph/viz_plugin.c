@@ -1,6 +1,9 @@
 /* The render, view and plot commands as the executable sees them: each
- * loads the rendering plugin (molmorph-viz.so beside the executable, or
- * $MOLMORPH_VIZ_PLUGIN) on first use and calls into it. */
+ * loads the rendering plugin on first use and calls into it.  The plugin is
+ * $MOLMORPH_VIZ_PLUGIN when set, else molmorph-viz.so beside the executable
+ * (the build tree), else MM_VIZ_PLUGIN_REL/molmorph-viz.so relative to the
+ * executable's folder (the installed tree: ../lib/molmorph by default; the
+ * Makefile defines it from bindir and pkglibdir). */
 #include <dlfcn.h>
 #include <limits.h>
 #include <stdio.h>
@@ -12,22 +15,42 @@
 #include "molmorph/commands.h"
 #include "molmorph/viz_commands.h"
 
+#ifndef MM_VIZ_PLUGIN_REL
+#define MM_VIZ_PLUGIN_REL "../lib/molmorph"
+#endif
+
+/* Writes the plugin's path into path (PATH_MAX bytes). */
+static void plugin_path(char *path)
+{
+    const char *env = getenv("MOLMORPH_VIZ_PLUGIN");
+    if (env && *env) {
+        snprintf(path, PATH_MAX, "%s", env);
+        return;
+    }
+    char dir[PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", dir, sizeof dir - 1);
+    if (n <= 0)
+        n = 0;
+    dir[n] = '\0';
+    char *slash = strrchr(dir, '/');
+    if (slash)
+        *slash = '\0';
+    else
+        snprintf(dir, sizeof dir, ".");
+    /* A path too long for PATH_MAX would name no file: dlopen reports it. */
+    int k = snprintf(path, PATH_MAX, "%s/molmorph-viz.so", dir);
+    if (k > 0 && k < PATH_MAX && access(path, F_OK) == 0)
+        return;
+    k = snprintf(path, PATH_MAX, "%s/%s/molmorph-viz.so", dir, MM_VIZ_PLUGIN_REL);
+    if (k < 0 || k >= PATH_MAX)
+        path[0] = '\0';
+}
+
 /* Loads the plugin once per process; NULL with a message printed. */
 static const mm_viz_table *plugin(const char *cmd)
 {
     char path[PATH_MAX];
-    const char *env = getenv("MOLMORPH_VIZ_PLUGIN");
-    if (env && *env) {
-        snprintf(path, sizeof path, "%s", env);
-    } else {
-        ssize_t n = readlink("/proc/self/exe", path, sizeof path - 32);
-        if (n <= 0)
-            n = 0;
-        path[n] = '\0';
-        char *slash = strrchr(path, '/');
-        snprintf(slash ? slash + 1 : path, sizeof path - (size_t)(slash ? slash + 1 - path : 0),
-                 "molmorph-viz.so");
-    }
+    plugin_path(path);
     void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!h) {
         fprintf(stderr, "molmorph %s: cannot load the rendering plugin %s: %s\n", cmd, path,
