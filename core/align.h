@@ -7,15 +7,10 @@
  * transform with b_i ≈ scale · R a_i + t.  Quaternions are (w, x, y, z),
  * unit length, with w >= 0.
  *
- * The fit is Horn's closed form (1987): the optimal rotation is the unit
- * quaternion of largest eigenvalue of a 4×4 symmetric matrix built from the
- * weighted cross-covariance, found here by cyclic Jacobi iteration.  A
- * quaternion is always a proper rotation, so mirrored inputs get the best
- * proper rotation, not a reflection.  Degenerate inputs have a set of
- * equally good rotations; the fit then returns the one of SMALLEST ANGLE:
- * collinear points get the minimal rotation taking one line onto the other
- * (no spin about it), coincident points or a single point get the identity
- * (the translation then matches the weighted centroids).
+ * Fits are Horn's closed form (HACKING.md, "Algorithms: rigid fit"): always
+ * a proper rotation, never a reflection; among equally good rotations of a
+ * degenerate input (collinear, coincident or single points) the one of
+ * smallest angle.
  *
  * Ownership: all arrays are caller-owned; nothing here keeps a pointer after
  * returning.  Results are written only on success.
@@ -51,6 +46,7 @@ typedef struct mm_align_result {
     double weight;       /* total weight of the pairs used */
 } mm_align_result;
 
+/* Sets *xf to the identity (R = I, t = 0, scale 1). */
 MM_API void mm_xform_identity(mm_xform *xf);
 /* out = scale · R p + t; out may alias p. */
 MM_API void mm_xform_apply(const mm_xform *xf, const double p[3], double out[3]);

@@ -27,8 +27,8 @@
  * predicates CGAL uses), and the complement of the union is connected.
  *
  * Ownership: an mm_alpha owns everything the view points to except xyz and
- * r, which are the caller's input arrays (not copied: at 7 cells per sphere
- * every byte touched counts) and must stay unchanged until mm_alpha_free.
+ * r, which are the caller's input arrays (not copied, see HACKING.md) and
+ * must stay unchanged until mm_alpha_free.
  * The other pointers stay valid until mm_alpha_free.  An mm_alpha is
  * immutable after creation: several threads may read it.
  */
@@ -126,9 +126,7 @@ MM_API int mm_alpha_create(size_t n, const double *xyz, const double *r,
                              complement does not join to the infinite side),
                              with their adjacency (MM_ALPHA_UNLISTED across
                              the shape); triangles, tetrahedra and tri_edges
-                             are NULL.  Only the cells not in the shape are
-                             looked at beyond one test each, which at probe
-                             1.4 is a quarter of them. */
+                             are NULL (why it is faster: HACKING.md). */
 
 /* mm_alpha_create with flags (0: everything, as mm_alpha_create). */
 MM_API int mm_alpha_create_flags(size_t n, const double *xyz, const double *r,
@@ -148,6 +146,7 @@ MM_API int mm_alpha_bench_triangulate(size_t n, const double *xyz, const double 
 /* Fills *view with pointers into a (owned by a). */
 MM_API void mm_alpha_get_view(const mm_alpha *a, mm_alpha_view *view);
 
+/* Releases a and everything its views point to (not the caller's xyz and r); accepts NULL. */
 MM_API void mm_alpha_free(mm_alpha *a);
 
 #ifdef __cplusplus

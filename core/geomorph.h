@@ -72,6 +72,7 @@ MM_API size_t mm_geomorph_start_level(const mm_hierarchy *h, size_t max_spheres)
  * out of range), MM_ENOMEM.  *out is set only on success. */
 MM_API int mm_geomorph_run(const mm_geomorph_input *in, mm_geomorph_result **out, mm_err *err);
 
+/* Releases r and its arrays; accepts NULL. */
 MM_API void mm_geomorph_result_free(mm_geomorph_result *r);
 
 #ifdef __cplusplus

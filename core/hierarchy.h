@@ -68,6 +68,7 @@ MM_API int mm_hierarchy_level_spheres(const mm_hierarchy *h, size_t k, mm_sphere
 MM_API void mm_hierarchy_enclose(const double *ca, double ra, const double *cb, double rb,
                           double *c, double *r);
 
+/* Releases h and all its levels; accepts NULL. */
 MM_API void mm_hierarchy_free(mm_hierarchy *h);
 
 #ifdef __cplusplus

@@ -2,9 +2,9 @@
  *
  * Solves the rectangular linear assignment problem on a dense nr × nc cost
  * matrix: choose min(nr, nc) (row, column) pairs, no row or column twice,
- * minimising the summed cost.  The algorithm is the dense shortest augmenting
- * path method of Jonker and Volgenant in the form of Crouse (2016), the one
- * scipy.optimize.linear_sum_assignment uses.
+ * minimising the summed cost (the algorithm, that of
+ * scipy.optimize.linear_sum_assignment: HACKING.md, "Algorithms: linear
+ * assignment").
  *
  * Forbidden edges.  A cost of +INFINITY means "no edge".  The solver then
  * works with lexicographic costs (number of forbidden edges used, finite
@@ -23,8 +23,6 @@
  * Costs may be negative; finite ones should stay far from DBL_MAX (sums of
  * a few costs must not overflow).  NaN and -INFINITY are rejected with
  * MM_EINVAL.
- * Work is O(nr · nc · min(nr, nc)) in the worst case, memory O(nr + nc)
- * beyond the matrix (O(nr · nc) extra when nr > nc, for the transpose).
  */
 #ifndef MM_CORE_LAP_H
 #define MM_CORE_LAP_H

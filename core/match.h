@@ -36,66 +36,10 @@
  * for spheres from mm_select_spheres is the i-th selected atom (policy
  * order).  Every pair (a, b) uses those 0-based indices.
  *
- * Shape matching.
- *  1. Hierarchies of both sides (mm_hierarchy_build; mm_hierarchy_signatures
- *     when c2 > 0), unless the caller passes them.
- *  2. Global alignment.  Translation takes A's root centre to B's (scale =
- *     ratio of root radii only with opts.scale).  Rotations: n_rotations
- *     samples of a super-Fibonacci spiral (uniform on SO(3), deterministic),
- *     each scored by the share of A's sphere centres (at most 4000, evenly
- *     strided) inside B's union inflated by 1 Å, on a 0.5 Å voxel grid.
- *     Candidates: the best n_refine samples at least 20° apart (three times
- *     as many when c2 or c4 steer), the paper's exhaustive assignment of
- *     the coarsest spheres (the finest step with at most 6 spheres a side,
- *     every injective assignment, best volume-weighted fit), and with
- *     c4 > 0 and 3 user pairs or more the fit of the user pairs.  Each is
- *     refined by trimmed ICP (mm_align_icp, closest 60%) on at most 600 of
- *     A's centres and scores
- *       overlap − c2 · Dt(coarse) − c4 · violated user pairs,
- *     where overlap is the exact share of A's centres inside B's union,
- *     Dt(coarse) sums Dt over the assignment the candidate induces (by the
- *     offset power distance alone) at every coarse step with at most 64
- *     spheres a side, and a user pair is violated when its two spheres do
- *     not overlap after the transform.  The best score wins (equal scores:
- *     the lower trimmed ICP RMSD); the winner is polished by ICP on all of
- *     A's centres.  Never a reflection.
- *  3. Progressive refinement.  Steps go from the roots down; step s uses
- *     level max(0, nlevels − 1 − s) of each side (a level-0 sphere is its
- *     own child when the other side is deeper).  Every group of matched
- *     spheres (a star: one sphere and its partners) hands down its
- *     children; edges between the children weigh
- *       W = c1·π̂ + c2·Dt + c3·|Va − Vb| / V̄ + c4·fu,
- *     with π̂ = (π + 2·ra·rb) / r̄² = (d² − (ra − rb)²) / r̄², where
- *     π = d² − ra² − rb² is the power distance after the current transform
- *     (d between centres, A's radius scaled), r̄² the mean squared radius and
- *     V̄ the mean volume of the two levels.  π itself is negative for
- *     overlapping spheres and lowest for big ones; the offset 2·ra·rb makes
- *     equal concentric spheres cost 0 (a constant offset would let a small
- *     and a large atom 1.3 Å apart beat two small atoms 0.3 Å apart), and
- *     dividing by r̄² makes levels comparable, so one dimensionless
- *     tolerance serves every level.  Dt = w1·|β1a − β1b| + w2·|β2a − β2b|
- *     (hierarchy signatures); fu = number of user pairs for which exactly
- *     one of the two spheres contains its atom.  No edge above the
- *     tolerance.  Assignments are solved by mm_lap_solve.  A sphere may only
- *     gain a partner whose partners all have no other partner, so pairs are
- *     one-to-one or one-to-many, never many-to-many.  Order (one-to-one
- *     first): (a) in every group, unmatched against unmatched within the
- *     tolerance; (b) migration: a sphere still unmatched takes the best
- *     unmatched sphere of the other side anywhere at that level within the
- *     tolerance (k-d tree); (c) in every group, unmatched against unmatched
- *     beyond the tolerance; (d) one assignment between all unmatched
- *     spheres of the level, edges up to 16 × tolerance (skipped above 1200
- *     a side); (e) the paper's passes: A's unmatched children against every
- *     open child of B in the group, repeated until all are matched, then
- *     the same for B's leftovers; (f) migration to matched spheres; (g) the
- *     best edge in the group ignoring the tolerance, then the nearest
- *     sphere of the level; so every sphere of both sides ends up matched.
- *     After each step the rotation is refitted on all matched centres
- *     (robust fit, cutoff max(2 Å, r̄)) and kept when it does not raise the
- *     trimmed ICP RMSD of A's atoms.  With opts.local, every subtree under
- *     a sphere of A's first level with at least local_nodes spheres gets
- *     its own rigid motion, refitted the same way on its own pairs and kept
- *     when it does not raise its own atoms' trimmed RMSD (hinge motions).
+ * Shape matching: the hierarchies of both sides, a sampled global
+ * alignment refined by trimmed ICP, then progressive refinement from the
+ * roots down, so that every sphere of both sides ends up matched; the
+ * algorithm is in HACKING.md, "Algorithms: shape matching".
  *
  * Ownership.  Inputs are borrowed for the call only.  A result is the
  * caller's and is freed with mm_match_result_free; hierarchies it built are
@@ -156,6 +100,7 @@ typedef struct mm_match_opts {
     mm_robust_opts robust; /* final rigid fit (mm_robust_opts_default) */
 } mm_match_opts;
 
+/* Fills *o with the defaults given in parentheses above. */
 MM_API void mm_match_opts_default(mm_match_opts *o);
 
 typedef struct mm_match_pair {
@@ -223,6 +168,7 @@ typedef struct mm_match_result {
 MM_API int mm_match(const mm_match_input *a, const mm_match_input *b,
              const mm_match_opts *o, mm_match_result **out, mm_err *err);
 
+/* Releases r, its pairs and steps, and the hierarchies it built (not those the caller passed); accepts NULL. */
 MM_API void mm_match_result_free(mm_match_result *r);
 
 /* The step of a shape result whose A side is hierarchy level k (for
@@ -230,8 +176,8 @@ MM_API void mm_match_result_free(mm_match_result *r);
  * or k beyond A's levels).  For k = 0 it is the last step. */
 MM_API const mm_match_level *mm_match_lod(const mm_match_result *r, size_t k);
 
-/* The name of a mode ("auto", "names", "sequence", "shape"), and the mode
- * of a name (-1 when unknown). */
+/* The name of a mode ("auto", "names", "sequence", "shape"; a static
+ * string), and the mode of a name (-1 when unknown). */
 MM_API const char *mm_match_mode_name(int mode);
 MM_API int mm_match_mode_parse(const char *name);
 

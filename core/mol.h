@@ -76,6 +76,7 @@ MM_API int mm_mol_add_conect(mm_mol *m, int a, int b, mm_err *err);
  * with the source name and title of m. */
 MM_API int mm_mol_copy_model(const mm_mol *m, int model, mm_mol **out, mm_err *err);
 
+/* Releases m and all its arrays; accepts NULL. */
 MM_API void mm_mol_free(mm_mol *m);
 
 /* Residue names that count as water by default. */

@@ -10,7 +10,8 @@
  * rotation by slerp about pivot plus a linear translation.  Frame 0 is A
  * exactly and the last frame is B exactly (in B's coordinates).
  *
- * The caller owns the returned coordinates (free()).
+ * Ownership: the input is borrowed for the call; the result is the
+ * caller's (mm_morph_result_free).
  */
 #ifndef MM_CORE_MORPH_H
 #define MM_CORE_MORPH_H
@@ -47,6 +48,7 @@ typedef struct mm_morph_opts {
     int iterations;           /* restoration sweeps per frame (default 200) */
 } mm_morph_opts;
 
+/* Fills *o with the defaults above. */
 MM_API void mm_morph_opts_default(mm_morph_opts *o);
 
 typedef struct mm_morph_result {
@@ -58,9 +60,14 @@ typedef struct mm_morph_result {
     double linear_max_bond_dev; /* what straight-line interpolation would give */
 } mm_morph_result;
 
+/* Computes opts->frames frames of in->npairs particles (o NULL: defaults).
+ * Coordinates in Å; particle k of frame f is xyz[3 * (f * npairs + k)].
+ * *out is the caller's, set only on success (mm_morph_result_free).
+ * Errors: MM_EINVAL (fewer than 2 frames), MM_ENOMEM. */
 MM_API int mm_morph_run(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_result **out,
                  mm_err *err);
 
+/* Releases r and its arrays; accepts NULL. */
 MM_API void mm_morph_result_free(mm_morph_result *r);
 
 #ifdef __cplusplus

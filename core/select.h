@@ -26,6 +26,8 @@ typedef struct mm_policy {
     double probe;         /* added to every radius (Å) */
 } mm_policy;
 
+/* Fills *p with the default policy (model 1, no water, no hydrogens, every
+ * chain, probe 0). */
 MM_API void mm_policy_default(mm_policy *p);
 
 typedef struct mm_selection {
@@ -42,6 +44,7 @@ typedef struct mm_selection {
  * atom is left, both with a message naming the source. */
 MM_API int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *err);
 
+/* Releases s and its index array; accepts NULL. */
 MM_API void mm_selection_free(mm_selection *s);
 
 /* Spheres for the selected atoms: Bondi radius by element (or the radius

@@ -34,6 +34,7 @@ MM_API int mm_spheres_create(size_t n, mm_spheres **out, mm_err *err);
 /* A deep copy of s. */
 MM_API int mm_spheres_copy(const mm_spheres *s, mm_spheres **out, mm_err *err);
 
+/* Releases s and its three arrays; accepts NULL. */
 MM_API void mm_spheres_free(mm_spheres *s);
 
 #ifdef __cplusplus

@@ -64,6 +64,7 @@ MM_API int mm_topology_compute(const mm_alpha *a, mm_topology **out, mm_err *err
 MM_API int mm_topology_of_spheres(size_t n, const double *xyz, const double *r,
                            mm_topology **out, mm_err *err);
 
+/* Releases t and its arrays; accepts NULL. */
 MM_API void mm_topology_free(mm_topology *t);
 
 #ifdef __cplusplus

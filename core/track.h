@@ -42,36 +42,42 @@ typedef struct mm_track_opts {
                             and still come back (default: any) */
 } mm_track_opts;
 
+/* Fills *o with the defaults (overlap 0.5, any reopen gap). */
 MM_API void mm_track_opts_default(mm_track_opts *o);
 
 typedef struct mm_void_summary {
-    double volume, area, clearance;
-    double centre[3];
+    double volume, area, clearance;  /* Å³, Å², Å (as mm_void) */
+    double centre[3];                /* Å */
     size_t n_lining;
     size_t *lining;      /* sphere indices of the frame, ascending */
     uint64_t *keys;      /* identity keys of the lining, ascending, unique */
     size_t n_keys;
     size_t n_tets;
-    double *tets;        /* 12 * n_tets corner coordinates */
-    size_t track;        /* filled by mm_track_link */
+    double *tets;        /* 12 * n_tets corner coordinates (Å) */
+    size_t track;        /* 0-based track id, filled by mm_track_link */
 } mm_void_summary;
 
 typedef struct mm_frame_topo {
     long betti[3];
     size_t n_spheres;
     size_t n_voids;
-    mm_void_summary *voids;
+    mm_void_summary *voids;  /* void k is void k of the frame's mm_topology */
     double *xyz, *r;     /* the frame's spheres, for point queries */
     uint64_t *keys;      /* per sphere */
 } mm_frame_topo;
 
-/* keys: n identity keys, one per sphere (may be NULL: sphere index). */
+/* Analyses one frame's spheres (coordinates and radii in Å).  keys: s->n
+ * identity keys, one per sphere (may be NULL: the sphere index is the key);
+ * borrowed.  *out is the caller's, set only on success
+ * (mm_frame_topo_free); it copies the spheres it needs.  Errors: those of
+ * mm_alpha_create and mm_voids_compute. */
 MM_API int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, mm_frame_topo **out,
                      mm_err *err);
 
+/* Releases f, its voids and their arrays; accepts NULL. */
 MM_API void mm_frame_topo_free(mm_frame_topo *f);
 
-/* Where point p lies in frame f: MM_WHERE_UNION (inside a ball), a void
+/* Where point p (Å) lies in frame f: MM_WHERE_UNION (inside a ball), a void
  * index (>= 0) or MM_WHERE_EXTERIOR. */
 enum { MM_WHERE_UNION = -1, MM_WHERE_EXTERIOR = -2 };
 MM_API long mm_frame_topo_locate(const mm_frame_topo *f, const double p[3]);
@@ -108,13 +114,16 @@ typedef struct mm_tracks {
     mm_track *tracks;
 } mm_tracks;
 
-/* Links the voids of nframes summaries (in frame order) into tracks; sets
- * every void's `track`. */
+/* Links the voids of nframes summaries (in frame order; borrowed, but every
+ * void's `track` is set) into tracks.  o may be NULL (defaults).  *out is
+ * the caller's, set only on success (mm_tracks_free).  Errors: MM_ENOMEM. */
 MM_API int mm_track_link(mm_frame_topo **frames, size_t nframes, const mm_track_opts *o,
                   mm_tracks **out, mm_err *err);
 
+/* Releases t, its tracks and their events; accepts NULL. */
 MM_API void mm_tracks_free(mm_tracks *t);
 
+/* The name of an MM_EVENT_* type ("appears", ...; a static string). */
 MM_API const char *mm_track_event_name(int type);
 
 /* The identity key of an atom: FNV-1a over chain, residue number, icode and

@@ -16,21 +16,10 @@
  *     bent void, it is always inside the void, and a ball of radius
  *     `clearance` there is one that really fits.
  *
- * Volume and area are exact (up to rounding): the inclusion–exclusion
- * formula of the union of balls over the zero alpha-shape, split among the
- * void's cells by solid, dihedral and half angles (core/ballvol.h); nothing
- * is sampled.  Checked against brute-force lattices: within 0.4% of
- * flood-filled 0.05 Å grids on the largest voids of 2P0R and AdK (the
- * grid's own error), to 3 digits on voids of 0.0001–0.0005 Å³ of 1ATP and
- * 1g50 with 0.003–0.004 Å lattices, 0.0001% of the exact volume of a
- * hollow shell (tests/test_voids.c).
- * The clearance is the best Apollonius point (equidistant from four ball
- * surfaces) of the void's cells that lies in the void and is that far from
- * every ball, improved by jumps to better Apollonius points of the nearest
- * balls, each polished by a pattern search (which also starts from the
- * emptiest lattice point of a sliver void that has no usable Apollonius
- * point): a lower bound of the exact value.  Deterministic: same input,
- * same numbers.
+ * Volume and area are exact (up to rounding; nothing is sampled); the
+ * clearance is a lower bound of the exact value.  Deterministic: same
+ * input, same numbers.  How they are computed and what they were checked
+ * against: HACKING.md, "Algorithms: void volume, area and clearance".
  *
  * Ownership: an mm_voids owns its voids and their lining arrays; it does not
  * keep pointers to the mm_alpha or mm_topology it was computed from.
@@ -80,6 +69,7 @@ MM_API int mm_voids_compute(const mm_alpha *a, const mm_topology *t,
  * every void fits that probe and probe here is an extra margin. */
 MM_API int mm_void_probe_fits(const mm_void *v, double probe);
 
+/* Releases v, its voids and their lining arrays; accepts NULL. */
 MM_API void mm_voids_free(mm_voids *v);
 
 #ifdef __cplusplus

@@ -22,8 +22,12 @@ extern "C" {
 
 typedef struct mm_dcd mm_dcd;
 
+/* Opens a DCD and reads its header.  *out is the caller's, set only on
+ * success (mm_dcd_close).  Errors: MM_EIO, MM_EPARSE (not a DCD),
+ * MM_EUNSUP (fixed atoms), MM_EEMPTY, MM_ENOMEM. */
 MM_API int mm_dcd_open(const char *path, mm_dcd **out, mm_err *err);
 
+/* Atoms per frame, and the header facts below. */
 MM_API size_t mm_dcd_natoms(const mm_dcd *d);
 MM_API size_t mm_dcd_nframes(const mm_dcd *d);       /* complete frames in the file */
 MM_API long mm_dcd_header_frames(const mm_dcd *d);   /* what the header claims */
@@ -37,6 +41,7 @@ MM_API double mm_dcd_timestep(const mm_dcd *d);      /* header DELTA, AKMA units
  * to call from one thread at a time per handle. */
 MM_API int mm_dcd_read_frame(mm_dcd *d, size_t k, double *xyz, double *cell, mm_err *err);
 
+/* Releases the handle and closes its file; accepts NULL. */
 MM_API void mm_dcd_close(mm_dcd *d);
 
 /* Writes a CHARMM-flavour DCD (native byte order unless swap) of nframes

@@ -21,6 +21,8 @@ extern "C" {
 
 typedef struct mm_lines mm_lines;
 
+/* Opens path ("-": standard input).  *out is the caller's, set only on
+ * success (mm_lines_close).  Errors: MM_EIO, MM_ENOMEM. */
 MM_API int mm_lines_open(const char *path, mm_lines **out, mm_err *err);
 
 /* Sets *line and *len to the next line and returns MM_OK; returns MM_EEMPTY
@@ -33,6 +35,7 @@ MM_API size_t mm_lines_number(const mm_lines *r);
 /* The name used in messages (the path, or "-"). */
 MM_API const char *mm_lines_name(const mm_lines *r);
 
+/* Releases the reader and closes its file (not standard input); accepts NULL. */
 MM_API void mm_lines_close(mm_lines *r);
 
 #ifdef __cplusplus

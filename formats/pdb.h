@@ -20,6 +20,9 @@
 extern "C" {
 #endif
 
+/* Reads a PDB file (path, "-" for standard input, .gz allowed).  *out is
+ * the caller's, set only on success (mm_mol_free).  Errors: MM_EIO,
+ * MM_EPARSE (with file:line), MM_EEMPTY (no atom), MM_ENOMEM. */
 MM_API int mm_pdb_read(const char *path, mm_mol **out, mm_err *err);
 
 /* Reads from an opened line reader (the caller keeps and closes it). */
@@ -37,15 +40,17 @@ MM_API int mm_pdb_hy36_encode(int v, size_t width, char *out);
  * residue; writes a canonical symbol or "X" into out[3]. */
 MM_API void mm_pdb_infer_element(const char *name_raw, const char *resname, char out[3]);
 
-/* Writes nframes models of natoms atoms: atoms[i] gives the records, frame
- * f's coordinates are xyz[3 * (f * natoms + i)] (or atoms[i].xyz when xyz
- * is NULL).  One MODEL per frame when nframes > 1 (or always_models), same
- * records in every model, serials renumbered from 1 in hybrid-36. */
 /* Just the ATOM/HETATM records of natoms atoms (coordinates from xyz, 3 per
  * atom, or the atoms' own when xyz is NULL): no MODEL, ENDMDL or END. */
 MM_API int mm_pdb_write_records(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                          mm_err *err);
 
+/* Writes nframes models of natoms atoms to f (the caller's, left open):
+ * atoms[i] gives the records, frame f's coordinates (Å) are
+ * xyz[3 * (f * natoms + i)] (or atoms[i].xyz when xyz is NULL).  One MODEL
+ * per frame when nframes > 1 (or always_models), same records in every
+ * model, serials renumbered from 1 in hybrid-36.  Errors: MM_EIO,
+ * MM_EINVAL (a serial that does not fit hybrid-36). */
 MM_API int mm_pdb_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                  size_t nframes, int always_models, mm_err *err);
 

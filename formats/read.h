@@ -16,6 +16,9 @@
 extern "C" {
 #endif
 
+/* Reads path (see above).  *out is the caller's, set only on success
+ * (mm_mol_free).  Errors: MM_EIO, MM_EPARSE (file:line: what), MM_EEMPTY,
+ * MM_EINVAL (unknown format), MM_ENOMEM. */
 MM_API int mm_read(const char *path, const char *format, mm_mol **out, mm_err *err);
 
 /* The format that mm_read would use for path, or NULL if the content must

@@ -38,16 +38,21 @@ typedef struct mm_frame {
 MM_API int mm_source_open(const char *const *paths, size_t npaths, const char *top,
                    const char *format, mm_source **out, mm_err *err);
 
+/* Number of frames. */
 MM_API size_t mm_source_nframes(const mm_source *s);
 
 /* 1 when the frames all share one atom list (a trajectory), 0 for lists. */
 MM_API int mm_source_fixed_atoms(const mm_source *s);
 
-/* Frame k (0-based). */
+/* Frame k (0-based) into *f, which the caller passes to mm_frame_release
+ * when done; f->mol stays valid until then (and until mm_source_free). */
 MM_API int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err);
 
+/* Frees what f owns (f->owned) and clears f; the source's own molecules
+ * stay.  Accepts a zeroed frame. */
 MM_API void mm_frame_release(mm_frame *f);
 
+/* Releases s and every molecule it read (frames lent from it become invalid); accepts NULL. */
 MM_API void mm_source_free(mm_source *s);
 
 /* 1 when path names a DCD file (by its extension). */

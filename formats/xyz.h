@@ -19,6 +19,9 @@
 extern "C" {
 #endif
 
+/* Read from an opened line reader (the caller keeps and closes it); *out
+ * is the caller's, set only on success (mm_mol_free).  Errors: MM_EIO,
+ * MM_EPARSE (file:line), MM_EEMPTY, MM_ENOMEM. */
 MM_API int mm_xyz_read_lines(mm_lines *r, mm_mol **out, mm_err *err);
 MM_API int mm_xyzr_read_lines(mm_lines *r, mm_mol **out, mm_err *err);
 
