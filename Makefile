@@ -88,7 +88,6 @@ LIB := $(BUILD)/libmolmorph.a
 VIZLIB := $(BUILD)/libmolmorph-viz.a
 PLUGIN := $(BINDIR)/molmorph-viz.so
 MANPAGE := $(BUILD)/molmorph.1
-PCFILE := $(BUILD)/molmorph.pc
 
 TEST_C := $(wildcard tests/test_*.c)
 TEST_BIN := $(TEST_C:tests/%.c=$(BUILD)/tests/%)
@@ -97,11 +96,11 @@ TOOL_BIN := $(TOOL_C:tests/tools/%.c=$(BUILD)/tools/%)
 
 DEB_BUILD := gcc g++ make libcgal-dev libgmp-dev libmpfr-dev libvtk9-dev \
   libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth
-DEB_TEST := time pkg-config man-db python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel
+DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel
 DEB_FUZZ := clang libclang-rt-14-dev
 
 .PHONY: all deps test demo data bench fuzz clean install uninstall
-all: $(MOLMORPH) $(PLUGIN) $(LIB) $(MANPAGE) $(PCFILE)
+all: $(MOLMORPH) $(PLUGIN) $(LIB) $(MANPAGE)
 
 # The link lines of the executable and the plugin; make install relinks
 # them with the installed tree's rpath.
@@ -132,17 +131,16 @@ $(BUILD)/molmorph/viz_plugin.o: CPPFLAGS += -DMM_VIZ_PLUGIN_REL='"$(call relpath
 $(MANPAGE): $(MOLMORPH) $(PLUGIN) molmorph/mkman.sh
 	sh molmorph/mkman.sh $(MOLMORPH) $(VERSION) >$@.tmp && mv $@.tmp $@
 
-# Libs.private: what a static link of libmolmorph.a needs beyond the
+# molmorph.pc for the install directories of this make run (install writes
+# it).  Libs.private: what a static link of libmolmorph.a needs beyond the
 # packages of Requires.private (which have their own .pc files).
-$(PCFILE): core/version.h Makefile
-	@mkdir -p $(@D)
-	printf '%s\n' 'prefix=$(PREFIX)' 'libdir=$(libdir)' 'includedir=$(includedir)' '' \
-	  'Name: molmorph' \
-	  'Description: topology, voids, matching and morphing of molecular conformations' \
-	  'Version: $(VERSION)' 'Requires.private: jansson zlib gmp mpfr' \
-	  'Cflags: -I$${includedir}/molmorph' 'Libs: -L$${libdir} -lmolmorph' \
-	  'Libs.private: -fopenmp -lstdc++ -lm -lpthread -ldl' \
-	  | sed 's|=$(PREFIX)/|=$${prefix}/|' >$@
+WRITE_PC = printf '%s\n' 'prefix=$(PREFIX)' 'libdir=$(libdir)' 'includedir=$(includedir)' '' \
+  'Name: molmorph' \
+  'Description: topology, voids, matching and morphing of molecular conformations' \
+  'Version: $(VERSION)' 'Requires.private: jansson zlib gmp mpfr' \
+  'Cflags: -I$${includedir}/molmorph' 'Libs: -L$${libdir} -lmolmorph' \
+  'Libs.private: -fopenmp -lstdc++ -lm -lpthread -ldl' \
+  | sed 's|=$(PREFIX)/|=$${prefix}/|' >$(1)
 
 $(LIB): $(LIB_OBJ)
 	@mkdir -p $(@D)
@@ -201,6 +199,7 @@ install: all
 	$(call LINK_BIN,$(BUILD)/install/molmorph,$(filter-out %/viz_plugin.o,$(CLI_OBJ)) \
 	  $(BUILD)/install/viz_plugin.o,$(RPATH_BIN))
 	$(call LINK_PLUGIN,$(BUILD)/install/molmorph-viz.so,$(RPATH_PLUGIN))
+	$(call WRITE_PC,$(BUILD)/install/molmorph.pc)
 	install -d $(DESTDIR)$(bindir) $(DESTDIR)$(libdir) $(DESTDIR)$(pkglibdir) \
 	  $(DESTDIR)$(pkgconfigdir) $(DESTDIR)$(mandir)/man1 $(DESTDIR)$(includedir)/molmorph
 	install -m 755 $(BUILD)/install/molmorph $(DESTDIR)$(bindir)/molmorph
@@ -212,7 +211,7 @@ install: all
 	install -m 644 core/molmorph.h $(DESTDIR)$(includedir)/molmorph/molmorph.h
 	for h in $(PUBLIC_H); do \
 	  install -D -m 644 $$h $(DESTDIR)$(includedir)/molmorph/$$h || exit 1; done
-	install -m 644 $(PCFILE) $(DESTDIR)$(pkgconfigdir)/molmorph.pc
+	install -m 644 $(BUILD)/install/molmorph.pc $(DESTDIR)$(pkgconfigdir)/molmorph.pc
 	install -m 644 $(MANPAGE) $(DESTDIR)$(mandir)/man1/molmorph.1
 
 uninstall:

@@ -28,10 +28,10 @@ def run(cmd, env=None, **kw):
     return subprocess.run(cmd, capture_output=True, text=True, env=env, **kw)
 
 
-def make(target, dest):
+def make(target, dest, prefix=PREFIX):
     """make TARGET in a clean environment (no jobserver of an outer make)."""
     env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
-    cmd = ["make", "-s", "-C", ROOT, target, "DESTDIR=" + dest, "PREFIX=" + PREFIX]
+    cmd = ["make", "-s", "-C", ROOT, target, "DESTDIR=" + dest, "PREFIX=" + prefix]
     return run(cmd + (["SAN=1"] if SAN else []), env=env)
 
 
@@ -245,6 +245,24 @@ def check_man(dest):
         check(first in p.stdout, f"man page has the help of {c}: {first}")
 
 
+def check_other_prefix(tmp):
+    """PREFIX without DESTDIR: molmorph.pc names that prefix, and the binary
+    run from there finds its library and plugin."""
+    prefix = os.path.join(tmp, "opt")
+    p = make("install", "", prefix)
+    if not check(p.returncode == 0, f"make install PREFIX={prefix}: {p.stderr[-1000:]}"):
+        return
+    env = dict(os.environ, PKG_CONFIG_PATH=prefix + "/lib/pkgconfig")
+    libs = run(["pkg-config", "--libs", "molmorph"], env=env).stdout.split()
+    check(libs[:1] == ["-L" + prefix + "/lib"], f"molmorph.pc of PREFIX={prefix}: {libs}")
+    exe = prefix + "/bin/molmorph"
+    p = run([exe, "plot", "--help"])
+    check(p.returncode == 0 and "usage: molmorph plot" in p.stdout, f"{exe} plot --help: {p.stderr}")
+    p = make("uninstall", "", prefix)
+    left = [os.path.join(d, f) for d, _, fs in os.walk(prefix) for f in fs]
+    check(p.returncode == 0 and not left, f"make uninstall PREFIX={prefix} leaves {left[:5]}")
+
+
 def main():
     tmp = tempfile.mkdtemp(prefix="mm-install-")
     try:
@@ -262,6 +280,7 @@ def main():
         p = make("uninstall", dest)
         left = [os.path.join(d, f) for d, _, fs in os.walk(dest) for f in fs]
         check(p.returncode == 0 and not left, f"make uninstall leaves {left[:5]} {p.stderr}")
+        check_other_prefix(tmp)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return report()
