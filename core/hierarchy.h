@@ -62,7 +62,8 @@ MM_API int mm_hierarchy_signatures(mm_hierarchy *h, mm_err *err);
 
 /* The spheres of level k (atom[i] = MM_NO_ATOM except at level 0, where it
  * is the level-0 index). */
-MM_API int mm_hierarchy_level_spheres(const mm_hierarchy *h, size_t k, mm_spheres **out, mm_err *err);
+MM_API int mm_hierarchy_level_spheres(const mm_hierarchy *h, size_t k, mm_spheres **out,
+                                      mm_err *err);
 
 /* The smallest sphere enclosing spheres a and b. */
 MM_API void mm_hierarchy_enclose(const double *ca, double ra, const double *cb, double rb,

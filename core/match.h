@@ -168,7 +168,8 @@ typedef struct mm_match_result {
 MM_API int mm_match(const mm_match_input *a, const mm_match_input *b,
              const mm_match_opts *o, mm_match_result **out, mm_err *err);
 
-/* Releases r, its pairs and steps, and the hierarchies it built (not those the caller passed); accepts NULL. */
+/* Releases r, its pairs and steps, and the hierarchies it built (not those
+ * the caller passed); accepts NULL. */
 MM_API void mm_match_result_free(mm_match_result *r);
 
 /* The step of a shape result whose A side is hierarchy level k (for

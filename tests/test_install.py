@@ -94,7 +94,7 @@ def check_symbols(dest, tmp):
     check(decl - syms == set(), f"declared but not exported: {sorted(decl - syms)}")
     check(syms - decl == set(), f"exported but in no public header: {sorted(syms - decl)}")
     plugin = exported(dest + PREFIX + "/lib/molmorph/molmorph-viz.so")
-    check(plugin == {"mm_viz_plugin"}, f"the plugin exports only mm_viz_plugin: {sorted(plugin)[:10]}")
+    check(plugin == {"mm_viz_plugin"}, f"the plugin exports only mm_viz_plugin: {sorted(plugin)}")
 
 
 def check_headers(dest, tmp):
@@ -123,7 +123,8 @@ def build_example(dest, tmp, lang, static):
     if lang == "c":
         cmd = ["gcc", "-std=c11", "-Wall", "-Wextra", "-Werror", EXAMPLE]
     else:
-        cmd = ["g++", "-x", "c++", "-std=c++17", "-Wall", "-Wextra", "-Werror", EXAMPLE, "-x", "none"]
+        cmd = ["g++", "-x", "c++", "-std=c++17", "-Wall", "-Wextra", "-Werror", EXAMPLE,
+               "-x", "none"]
     cflags = pkg_config(dest, "--cflags")
     libs = pkg_config(dest, *(["--static", "--libs"] if static else ["--libs"]))
     if static:
@@ -169,7 +170,8 @@ def check_examples(dest, tmp):
         if static:
             check("libmolmorph" not in ldd, f"static example links no libmolmorph.so: {ldd}")
         else:
-            check(resolved(ldd, "libmolmorph.so.0") == os.path.realpath(libdir + "/libmolmorph.so.0"),
+            lib = os.path.realpath(libdir + "/libmolmorph.so.0")
+            check(resolved(ldd, "libmolmorph.so.0") == lib,
                   f"example uses the installed library: {ldd}")
         for path in inputs:
             p = run([exe, path], env=env)
@@ -202,7 +204,8 @@ def check_binary(dest):
     check(resolved(ldd, "libmolmorph.so.0") == lib, f"installed binary's library: {ldd}")
     check(version(exe) == version(MOLMORPH), "installed --version")
     p = run([exe, "render", "--help"], env=dict(env, LD_DEBUG="files"))
-    check(p.returncode == 0 and "usage: molmorph render" in p.stdout, f"render --help: {p.stderr[-500:]}")
+    check(p.returncode == 0 and "usage: molmorph render" in p.stdout,
+          f"render --help: {p.stderr[-500:]}")
     plugin = dest + PREFIX + "/lib/molmorph/molmorph-viz.so"
     loaded = re.findall(r"file=(\S*molmorph-viz\.so) \[0\];\s+dynamically loaded", p.stderr)
     check([os.path.realpath(f) for f in loaded] == [os.path.realpath(plugin)],
@@ -257,7 +260,8 @@ def check_other_prefix(tmp):
     check(libs[:1] == ["-L" + prefix + "/lib"], f"molmorph.pc of PREFIX={prefix}: {libs}")
     exe = prefix + "/bin/molmorph"
     p = run([exe, "plot", "--help"])
-    check(p.returncode == 0 and "usage: molmorph plot" in p.stdout, f"{exe} plot --help: {p.stderr}")
+    check(p.returncode == 0 and "usage: molmorph plot" in p.stdout,
+          f"{exe} plot --help: {p.stderr}")
     p = make("uninstall", "", prefix)
     left = [os.path.join(d, f) for d, _, fs in os.walk(prefix) for f in fs]
     check(p.returncode == 0 and not left, f"make uninstall PREFIX={prefix} leaves {left[:5]}")
