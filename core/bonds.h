@@ -12,6 +12,7 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/mol.h"
 
 #ifdef __cplusplus
@@ -29,7 +30,7 @@ enum { MM_BOND_COVALENT = 0, MM_BOND_CA = 1 };
 
 /* Bonds among the atoms m->atoms[idx[0..n-1]] at their coordinates xyz
  * (3n; NULL to use the atoms' own). */
-int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *xyz,
+MM_API int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *xyz,
                    mm_bond **bonds, size_t *nbonds, mm_err *err);
 
 /* The bonds of morph particles: particle k stands for atom pa[k] of side A
@@ -42,7 +43,7 @@ int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *x
  * The count is at most the smaller side's sum over bonds of the copies at
  * its two ends, and the work is of that order too.  The kind is A's.
  * *out (caller frees) is sorted as mm_bonds_infer's. */
-int mm_bonds_join(size_t n, const size_t *pa, const size_t *pb, size_t na, const mm_bond *ba,
+MM_API int mm_bonds_join(size_t n, const size_t *pa, const size_t *pb, size_t na, const mm_bond *ba,
                   size_t nba, size_t nb, const mm_bond *bb, size_t nbb, mm_bond **out,
                   size_t *nout, mm_err *err);
 

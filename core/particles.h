@@ -12,6 +12,8 @@
 #ifndef MM_CORE_PARTICLES_H
 #define MM_CORE_PARTICLES_H
 
+#include "core/api.h"
+
 #include <stddef.h>
 
 #include "core/bonds.h"
@@ -37,21 +39,21 @@ typedef struct mm_particles {
 
 /* The atom pairs of r (a and b: the inputs r was matched from).  Errors:
  * MM_ENOMEM, those of mm_bonds_infer; *p is zeroed on failure. */
-int mm_particles_from_atoms(const mm_match_input *a, const mm_match_input *b,
+MM_API int mm_particles_from_atoms(const mm_match_input *a, const mm_match_input *b,
                             const mm_match_result *r, mm_particles *p, mm_err *err);
 
 /* The sphere pairs of one hierarchy level of a shape match (mm_match_lod):
  * no groups, no bonds, radius in the B-factor. */
-int mm_particles_from_level(const mm_match_result *r, const mm_match_level *lv, mm_particles *p,
+MM_API int mm_particles_from_level(const mm_match_result *r, const mm_match_level *lv, mm_particles *p,
                             mm_err *err);
 
 /* Zeroes p after freeing its arrays; accepts an already zeroed p. */
-void mm_particles_free(mm_particles *p);
+MM_API void mm_particles_free(mm_particles *p);
 
 /* The morph input of p under r's global motion.  With atoms (p made by
  * mm_particles_from_atoms), the rotation turns about the centroid of the
  * rigid part (r->rigid), else about the origin. */
-void mm_particles_morph_input(const mm_particles *p, const mm_match_result *r, int atoms,
+MM_API void mm_particles_morph_input(const mm_particles *p, const mm_match_result *r, int atoms,
                               mm_morph_input *in);
 
 /* Progressive morph: geomorphs the atom-level frames of mr through A's and
@@ -61,7 +63,7 @@ void mm_particles_morph_input(const mm_particles *p, const mm_match_result *r, i
  * gets the levels; *t_hierarchy the seconds spent building hierarchies.
  * Errors: MM_EINVAL (lod beyond A's levels), those of the hierarchy and the
  * geomorph. */
-int mm_particles_progressive(const mm_match_result *r, const mm_spheres *sph_a,
+MM_API int mm_particles_progressive(const mm_match_result *r, const mm_spheres *sph_a,
                              const mm_spheres *sph_b, const mm_morph_input *in, int lod,
                              mm_morph_result *mr, mm_geomorph_result **g, double *t_hierarchy,
                              mm_err *err);

@@ -17,6 +17,8 @@
 #ifndef MM_CORE_TRACKING_H
 #define MM_CORE_TRACKING_H
 
+#include "core/api.h"
+
 #include <stddef.h>
 #include <stdint.h>
 
@@ -52,40 +54,40 @@ typedef struct mm_tracking_result {
 
 /* One identity key (mm_track_atom_key) per selected atom into *out (caller
  * frees). */
-int mm_tracking_keys(const mm_mol *m, const mm_selection *sel, uint64_t **out, mm_err *err);
+MM_API int mm_tracking_keys(const mm_mol *m, const mm_selection *sel, uint64_t **out, mm_err *err);
 
 /* Analyses frame i (spheres sph[i], identity keys keys[i], which may be
  * NULL) into out[i].topo for i < n, in parallel.  When frames fail, the
  * lowest failing frame's error is returned, prefixed with its label
  * (labels[i], or "frame i+1" when labels is NULL); out[] then holds what
  * did succeed (free it with mm_tracking_frame_free). */
-int mm_tracking_analyze(mm_spheres *const *sph, const uint64_t *const *keys,
+MM_API int mm_tracking_analyze(mm_spheres *const *sph, const uint64_t *const *keys,
                         const char *const *labels, size_t n, mm_tracking_frame *out,
                         mm_err *err);
 
 /* Labels f and copies the lining atoms of every void of f->topo from
  * (m, sel): lining sphere i is selected atom i. */
-int mm_tracking_frame_keep(mm_tracking_frame *f, const mm_mol *m, const mm_selection *sel,
+MM_API int mm_tracking_frame_keep(mm_tracking_frame *f, const mm_mol *m, const mm_selection *sel,
                            const char *label, mm_err *err);
 
 /* The voids of one structure: identity keys, analysis and lining atoms of
  * the spheres sph of (m, sel) into *out (labelled label; zeroed first).  On
  * failure *out holds nothing to free beyond mm_tracking_frame_free. */
-int mm_tracking_frame_analyze(const mm_spheres *sph, const mm_mol *m, const mm_selection *sel,
+MM_API int mm_tracking_frame_analyze(const mm_spheres *sph, const mm_mol *m, const mm_selection *sel,
                               const char *label, mm_tracking_frame *out, mm_err *err);
 
 /* Frees what f owns and zeroes it; accepts NULL. */
-void mm_tracking_frame_free(mm_tracking_frame *f);
+MM_API void mm_tracking_frame_free(mm_tracking_frame *f);
 
 /* Links nf analysed and kept frames into a result that takes them over
  * (the frames array itself must come from malloc; it is freed with the
  * result, also on failure). */
-int mm_tracking_link(mm_tracking_frame *frames, size_t nf, const char *source, double probe,
+MM_API int mm_tracking_link(mm_tracking_frame *frames, size_t nf, const char *source, double probe,
                      const mm_track_opts *to, mm_tracking_result **out, mm_err *err);
 
 /* Tracks nf frames of spheres sharing one atom list (m, sel; keys: one per
  * sphere, may be NULL), frames labelled "frame 1", "frame 2", ... */
-int mm_tracking_spheres(mm_spheres *const *sph, size_t nf, const uint64_t *keys,
+MM_API int mm_tracking_spheres(mm_spheres *const *sph, size_t nf, const uint64_t *keys,
                         const mm_mol *m, const mm_selection *sel, const char *source,
                         double probe, const mm_track_opts *to, mm_tracking_result **out,
                         mm_err *err);
@@ -93,10 +95,10 @@ int mm_tracking_spheres(mm_spheres *const *sph, size_t nf, const uint64_t *keys,
 /* Voids along a morph: every frame of r as spheres (r->r's radii when set,
  * else p->ra), identified by p's atom records (hierarchy spheres "S"/"SPH"
  * by particle index).  Source name "morph". */
-int mm_tracking_particles(const mm_particles *p, const mm_morph_result *r, double probe,
+MM_API int mm_tracking_particles(const mm_particles *p, const mm_morph_result *r, double probe,
                           const mm_track_opts *to, mm_tracking_result **out, mm_err *err);
 
-void mm_tracking_result_free(mm_tracking_result *r);
+MM_API void mm_tracking_result_free(mm_tracking_result *r);
 
 #ifdef __cplusplus
 }

@@ -6,7 +6,13 @@
 #ifndef MM_CORE_UNIONFIND_H
 #define MM_CORE_UNIONFIND_H
 
+#include "core/api.h"
+
 #include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 static inline size_t mm_uf_find(size_t *parent, size_t x)
 {
@@ -30,5 +36,9 @@ static inline int mm_uf_union(size_t *parent, size_t a, size_t b)
         parent[a] = b;
     return 1;
 }
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -24,6 +24,8 @@
 #ifndef MM_FORMATS_OUTFILE_H
 #define MM_FORMATS_OUTFILE_H
 
+#include "core/api.h"
+
 #include <signal.h>
 #include <stddef.h>
 
@@ -58,28 +60,28 @@ typedef struct mm_outfile {
  * ".NAME.tmp-XXXXXX.EXT" (image writers look at the extension), else
  * "NAME.tmpXXXXXX".  hooks may be NULL.  A FIFO blocks until a reader opens
  * it, as for any writer. */
-int mm_outfile_open(const char *path, int hidden, const mm_outfile_hooks *hooks,
+MM_API int mm_outfile_open(const char *path, int hidden, const mm_outfile_hooks *hooks,
                     mm_outfile *o, mm_err *err);
 
 /* The name to write to by name (the temporary, or the target itself). */
-const char *mm_outfile_path(const mm_outfile *o);
+MM_API const char *mm_outfile_path(const mm_outfile *o);
 
 /* Writes all n bytes at the current position, retrying short writes.  The
  * first error is kept in o->werr and reported as "PATH: write error: ...". */
-int mm_outfile_write(mm_outfile *o, const void *buf, size_t n, mm_err *err);
+MM_API int mm_outfile_write(mm_outfile *o, const void *buf, size_t n, mm_err *err);
 
 /* Flushes (fsync for a regular file) and closes, then renames the temporary
  * onto the target (or hands it to hooks->commit).  Any error so far (o->werr,
  * fsync, close, rename) fails it, removes the temporary and reports
  * "PATH: write error: REASON".  o is released in every case. */
-int mm_outfile_commit(mm_outfile *o, mm_err *err);
+MM_API int mm_outfile_commit(mm_outfile *o, mm_err *err);
 
 /* Closes and removes the temporary (nothing is renamed); accepts a zeroed or
  * released o. */
-void mm_outfile_discard(mm_outfile *o);
+MM_API void mm_outfile_discard(mm_outfile *o);
 
 /* The signals the CLI cleans up after (SIGINT, SIGTERM, SIGHUP, SIGPIPE). */
-void mm_outfile_signals(sigset_t *set);
+MM_API void mm_outfile_signals(sigset_t *set);
 
 #ifdef __cplusplus
 }

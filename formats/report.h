@@ -10,6 +10,8 @@
 #ifndef MM_FORMATS_REPORT_H
 #define MM_FORMATS_REPORT_H
 
+#include "core/api.h"
+
 #include <jansson.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -31,61 +33,61 @@ extern "C" {
 /* {"id", ["track",] "volume", "area", "clearance", "center", "atoms",
  * "lining_residues"}; lining holds v->n_lining atoms in lining order;
  * track < 0 leaves it out. */
-json_t *mm_report_void_json(const mm_atom *lining, const mm_void_summary *v, int id, long track);
+MM_API json_t *mm_report_void_json(const mm_atom *lining, const mm_void_summary *v, int id, long track);
 
 /* "ILE 52, VAL 54, ..." for the residues of lining (v->n_lining atoms in
  * lining order), into buf. */
-void mm_report_lining_residues(const mm_atom *lining, const mm_void_summary *v, char *buf,
+MM_API void mm_report_lining_residues(const mm_atom *lining, const mm_void_summary *v, char *buf,
                                size_t size);
 
 /* A void pseudo-atom: HETATM, residue VOI, chain V, residue number id,
  * radius in the B-factor column, occupancy occ. */
-void mm_report_void_atom(mm_atom *a, int id, const double *centre, double radius, double occ);
+MM_API void mm_report_void_atom(mm_atom *a, int id, const double *centre, double radius, double occ);
 
 /* A JSON string of s as valid UTF-8: every byte that does not begin a
  * well-formed UTF-8 sequence (a Latin-1 chain name, a stray control byte of
  * a damaged file) becomes U+FFFD, so one odd name never makes jansson drop
  * the object it sits in.  NULL s gives "".  New reference (caller owns). */
-json_t *mm_report_text(const char *s);
+MM_API json_t *mm_report_text(const char *s);
 
 /* Dumps o as indented JSON (keys in insertion order) to f; 0 or -1 on a
  * write error. */
-int mm_report_dump(json_t *o, FILE *f);
+MM_API int mm_report_dump(json_t *o, FILE *f);
 
 /* The voids of one structure (tf from mm_tracking_frame_analyze; path names
  * it): {"file", "atoms", "probe", "betti", "voids": [void JSON]}; NULL when
  * out of memory. */
-json_t *mm_report_voids_json(const char *path, const mm_tracking_frame *tf, double probe);
+MM_API json_t *mm_report_voids_json(const char *path, const mm_tracking_frame *tf, double probe);
 
 /* The same as a table (Betti numbers, one line per void); 0 or -1 on a
  * write error. */
-int mm_report_voids_write_text(FILE *f, const char *path, const mm_tracking_frame *tf,
+MM_API int mm_report_voids_write_text(FILE *f, const char *path, const mm_tracking_frame *tf,
                                double probe);
 
 /* The selected atoms of m, then one pseudo-atom per void of t (see
  * mm_report_void_atom; radius of equal volume, serials after the atoms').
  * MM_OK, MM_ENOMEM, or the PDB writer's error. */
-int mm_report_voids_write_pdb(FILE *f, const mm_mol *m, const mm_selection *sel,
+MM_API int mm_report_voids_write_pdb(FILE *f, const mm_mol *m, const mm_selection *sel,
                               const mm_frame_topo *t, mm_err *err);
 
 /* The tracking report as JSON: {"source", "probe", "overlap",
  * "frames_count", "frames": [{"frame", "label", "betti", "voids"}],
  * "tracks": [{"id", "first", "last", "frames_present", "max_volume",
  * "events", "lining_residues"}]}; NULL when out of memory. */
-json_t *mm_report_tracking_json(const mm_tracking_result *r);
+MM_API json_t *mm_report_tracking_json(const mm_tracking_result *r);
 
 /* The tracking report written to f: JSON (as above, indented), CSV (one
  * row per void per frame) or a text summary (one line per track).  0, or
  * -1 on a write error or when out of memory. */
-int mm_report_tracking_write_json(const mm_tracking_result *r, FILE *f);
-int mm_report_tracking_write_csv(const mm_tracking_result *r, FILE *f);
-int mm_report_tracking_write_text(const mm_tracking_result *r, FILE *f);
+MM_API int mm_report_tracking_write_json(const mm_tracking_result *r, FILE *f);
+MM_API int mm_report_tracking_write_csv(const mm_tracking_result *r, FILE *f);
+MM_API int mm_report_tracking_write_text(const mm_tracking_result *r, FILE *f);
 
 /* One MODEL per frame with one pseudo-atom per track: where the track's
  * void is in that frame (the largest, if it has several; radius of equal
  * volume in the B-factor), or parked where it was last seen with occupancy
  * 0.  MM_OK, MM_ENOMEM, MM_EIO. */
-int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *err);
+MM_API int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *err);
 
 /* Seconds per stage of a morph beyond the match's own: hierarchies built
  * for the progressive morph (added to the match's), frames, writing, total. */
@@ -97,7 +99,7 @@ typedef struct mm_morph_times {
  * counts, deviations, "progressive" when g is given (the geomorph's
  * levels), "timing" when t is given, and the pairs (0-based sphere
  * indices).  NULL when out of memory. */
-json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
+MM_API json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
                         const mm_morph_result *m, const mm_particles *p,
                         const mm_geomorph_result *g, const mm_morph_times *t);
 

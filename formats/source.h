@@ -17,7 +17,12 @@
 
 #include <stddef.h>
 
+#include "core/api.h"
 #include "core/mol.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 typedef struct mm_source mm_source;
 
@@ -30,27 +35,36 @@ typedef struct mm_frame {
 
 /* paths: npaths inputs (one path may be a list file).  top: the topology
  * for a DCD (required then, ignored otherwise).  format: as in mm_read. */
-int mm_source_open(const char *const *paths, size_t npaths, const char *top,
+MM_API int mm_source_open(const char *const *paths, size_t npaths, const char *top,
                    const char *format, mm_source **out, mm_err *err);
 
-size_t mm_source_nframes(const mm_source *s);
+/* Number of frames. */
+MM_API size_t mm_source_nframes(const mm_source *s);
 
 /* NULL, or what the input says against itself that was not an error (a
  * DCD's cut last frame or wrong header frame count; see formats/dcd.h), for
  * the caller to show as a warning.  Owned by s. */
-const char *mm_source_warning(const mm_source *s);
+MM_API const char *mm_source_warning(const mm_source *s);
 
 /* 1 when the frames all share one atom list (a trajectory), 0 for lists. */
-int mm_source_fixed_atoms(const mm_source *s);
+MM_API int mm_source_fixed_atoms(const mm_source *s);
 
-/* Frame k (0-based). */
-int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err);
+/* Frame k (0-based) into *f, which the caller passes to mm_frame_release
+ * when done; f->mol stays valid until then (and until mm_source_free). */
+MM_API int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err);
 
-void mm_frame_release(mm_frame *f);
+/* Frees what f owns (f->owned) and clears f; the source's own molecules
+ * stay.  Accepts a zeroed frame. */
+MM_API void mm_frame_release(mm_frame *f);
 
-void mm_source_free(mm_source *s);
+/* Releases s and every molecule it read (frames lent from it become invalid); accepts NULL. */
+MM_API void mm_source_free(mm_source *s);
 
 /* 1 when path names a DCD file (by its extension). */
-int mm_source_is_dcd(const char *path);
+MM_API int mm_source_is_dcd(const char *path);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -8,6 +8,8 @@
 #ifndef MM_FORMATS_SOURCE_TRACK_H
 #define MM_FORMATS_SOURCE_TRACK_H
 
+#include "core/api.h"
+
 #include <stddef.h>
 
 #include "core/err.h"
@@ -28,7 +30,7 @@ typedef void (*mm_source_progress_fn)(size_t done, size_t total, void *ctx);
  * the input; progress may be NULL.  *out (caller frees with
  * mm_tracking_result_free) is set only on success.  Errors: those of the
  * source, the selection, the analysis, MM_ENOMEM. */
-int mm_source_track(mm_source *src, const char *source, const mm_policy *policy,
+MM_API int mm_source_track(mm_source *src, const char *source, const mm_policy *policy,
                     const mm_track_opts *to, mm_source_progress_fn progress, void *ctx,
                     mm_tracking_result **out, mm_err *err);
 

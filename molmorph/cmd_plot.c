@@ -177,7 +177,7 @@ void mm_viz_plot_opts_default(mm_viz_plot_opts *o)
 }
 
 int mm_viz_plot_report(const json_t *report, const char *name, const char *outpath,
-                       const mm_viz_plot_opts *o, mm_err *err)
+                       const mm_viz_plot_opts *o, const mm_outfile_hooks *hooks, mm_err *err)
 {
     series_data d;
     mm_xvfb x;
@@ -202,7 +202,7 @@ int mm_viz_plot_report(const json_t *report, const char *name, const char *outpa
     if (!rc)
         rc = draw(&d, title, o->width, o->height, rgba, err);
     if (!rc)
-        rc = mm_image_write_h(outpath, mm_cli_out_hooks(), o->width, o->height, 4, rgba, err);
+        rc = mm_image_write_h(outpath, hooks, o->width, o->height, 4, rgba, err);
     mm_xvfb_stop(&x, NULL);
     free(rgba);
     data_free(&d);
@@ -210,7 +210,7 @@ int mm_viz_plot_report(const json_t *report, const char *name, const char *outpa
 }
 
 static int plot_file(const char *path, const char *outpath, const mm_viz_plot_opts *o,
-                     mm_err *err)
+                     const mm_outfile_hooks *hooks, mm_err *err)
 {
     json_error_t je;
     json_t *j = json_load_file(path, 0, &je);
@@ -218,12 +218,12 @@ static int plot_file(const char *path, const char *outpath, const mm_viz_plot_op
         return mm_err_set(err, MM_EIO, "%s: %s", path, je.text);
     if (!j)
         return mm_err_set(err, MM_EPARSE, "%s:%d: %s", path, je.line, je.text);
-    int rc = mm_viz_plot_report(j, path, outpath, o, err);
+    int rc = mm_viz_plot_report(j, path, outpath, o, hooks, err);
     json_decref(j);
     return rc;
 }
 
-int mm_viz_cmd_plot(int argc, char **argv)
+int mm_viz_cmd_plot(int argc, char **argv, const mm_outfile_hooks *hooks)
 {
     static const struct option longopts[] = {
         {"output", required_argument, NULL, 'o'}, {"size", required_argument, NULL, 'S'},
@@ -257,6 +257,6 @@ int mm_viz_cmd_plot(int argc, char **argv)
     po.height = ro.height;
     mm_err err;
     mm_err_clear(&err);
-    int rc = plot_file(argv[optind], outpath, &po, &err);
+    int rc = plot_file(argv[optind], outpath, &po, hooks, &err);
     return rc ? mm_cli_fail("plot", &err) : MM_EXIT_OK;
 }

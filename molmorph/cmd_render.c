@@ -38,6 +38,7 @@ typedef struct render_opts {
     const char *out;
     double fps;
     int strip, columns;
+    const mm_outfile_hooks *hooks; /* the executable's output registry */
 } render_opts;
 
 static int has_ext(const char *path, const char *ext)
@@ -80,7 +81,7 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
     unsigned char *px = malloc(bytes);
     int rc = px && (!strip || keep) ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc && anim)
-        rc = mm_anim_open_h(ro->out, mm_cli_out_hooks(), w, h, ro->fps, &a, err);
+        rc = mm_anim_open_h(ro->out, ro->hooks, w, h, ro->fps, &a, err);
     for (size_t i = 0; i < n && !rc; i++) {
         rc = mm_rscene_show(r, frames[i], lod, err);
         if (!rc)
@@ -98,10 +99,10 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
         rc = mm_anim_close(a, err);
         a = NULL;
     } else if (!rc && strip) {
-        rc = mm_image_write_strip_h(ro->out, mm_cli_out_hooks(), w, h, n,
+        rc = mm_image_write_strip_h(ro->out, ro->hooks, w, h, n,
                                     (const unsigned char *const *)keep, cols, err);
     } else if (!rc) {
-        rc = mm_image_write_h(ro->out, mm_cli_out_hooks(), w, h, 4, px, err);
+        rc = mm_image_write_h(ro->out, ro->hooks, w, h, 4, px, err);
     }
     mm_anim_free(a);
     for (size_t i = 0; keep && i < n; i++)
@@ -145,11 +146,11 @@ static int parse(int argc, char **argv, mm_input_opts *in, mm_rscene_opts *ro, r
     return mm_rscene_check("render", ro) ? MM_EXIT_USAGE : 0;
 }
 
-int mm_viz_cmd_render(int argc, char **argv)
+int mm_viz_cmd_render(int argc, char **argv, const mm_outfile_hooks *hooks)
 {
     mm_input_opts in;
     mm_rscene_opts ro;
-    render_opts o = {NULL, 10.0, 0, 0};
+    render_opts o = {NULL, 10.0, 0, 0, hooks};
     mm_input_opts_default(&in);
     mm_rscene_opts_default(&ro);
     int r = parse(argc, argv, &in, &ro, &o);

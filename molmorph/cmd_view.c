@@ -191,8 +191,9 @@ static int run(view_state *v, const mm_input_opts *in, const mm_rscene_opts *ro,
     return rc;
 }
 
-int mm_viz_cmd_view(int argc, char **argv)
+int mm_viz_cmd_view(int argc, char **argv, const mm_outfile_hooks *hooks)
 {
+    (void)hooks; /* view writes no file */
     static const struct option longopts[] = {
         {"fps", required_argument, NULL, 'f'}, {"script", required_argument, NULL, 'X'},
         MM_RSCENE_LONGOPTS, MM_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};

@@ -1,6 +1,9 @@
 /* The render, view and plot commands as the executable sees them: each
- * loads the rendering plugin (molmorph-viz.so beside the executable, or
- * $MOLMORPH_VIZ_PLUGIN) on first use and calls into it. */
+ * loads the rendering plugin on first use and calls into it.  The plugin is
+ * $MOLMORPH_VIZ_PLUGIN when set, else molmorph-viz.so beside the executable
+ * (the build tree), else MM_VIZ_PLUGIN_REL/molmorph-viz.so relative to the
+ * executable's folder (the installed tree: ../lib/molmorph by default; the
+ * Makefile defines it from bindir and pkglibdir). */
 #include <dlfcn.h>
 #include <limits.h>
 #include <stdio.h>
@@ -44,22 +47,42 @@ static int address_space_ok(const char *cmd)
     return 0;
 }
 
+#ifndef MM_VIZ_PLUGIN_REL
+#define MM_VIZ_PLUGIN_REL "../lib/molmorph"
+#endif
+
+/* Writes the plugin's path into path (PATH_MAX bytes). */
+static void plugin_path(char *path)
+{
+    const char *env = getenv("MOLMORPH_VIZ_PLUGIN");
+    if (env && *env) {
+        snprintf(path, PATH_MAX, "%s", env);
+        return;
+    }
+    char dir[PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", dir, sizeof dir - 1);
+    if (n <= 0)
+        n = 0;
+    dir[n] = '\0';
+    char *slash = strrchr(dir, '/');
+    if (slash)
+        *slash = '\0';
+    else
+        snprintf(dir, sizeof dir, ".");
+    /* A path too long for PATH_MAX would name no file: dlopen reports it. */
+    int k = snprintf(path, PATH_MAX, "%s/molmorph-viz.so", dir);
+    if (k > 0 && k < PATH_MAX && access(path, F_OK) == 0)
+        return;
+    k = snprintf(path, PATH_MAX, "%s/%s/molmorph-viz.so", dir, MM_VIZ_PLUGIN_REL);
+    if (k < 0 || k >= PATH_MAX)
+        path[0] = '\0';
+}
+
 /* Loads the plugin once per process; NULL with a message in why. */
 static const mm_viz_table *load(char *why, size_t size)
 {
     char path[PATH_MAX];
-    const char *env = getenv("MOLMORPH_VIZ_PLUGIN");
-    if (env && *env) {
-        snprintf(path, sizeof path, "%s", env);
-    } else {
-        ssize_t n = readlink("/proc/self/exe", path, sizeof path - 32);
-        if (n <= 0)
-            n = 0;
-        path[n] = '\0';
-        char *slash = strrchr(path, '/');
-        snprintf(slash ? slash + 1 : path, sizeof path - (size_t)(slash ? slash + 1 - path : 0),
-                 "molmorph-viz.so");
-    }
+    plugin_path(path);
     void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!h) {
         snprintf(why, size, "cannot load the rendering plugin %s: %s", path, dlerror());
@@ -92,7 +115,7 @@ int mm_cmd_plot_report(const json_t *report, const char *name, const char *outpa
         return rc;
     char why[PATH_MAX + 256];
     const mm_viz_table *t = load(why, sizeof why);
-    return t ? t->plot_report(report, name, outpath, o, err)
+    return t ? t->plot_report(report, name, outpath, o, mm_cli_out_hooks(), err)
              : mm_err_set(err, MM_EINTERNAL, "%s", why);
 }
 
@@ -101,7 +124,7 @@ int mm_cmd_render(int argc, char **argv)
     if (!address_space_ok("render"))
         return MM_EXIT_INPUT;
     const mm_viz_table *t = plugin("render");
-    return t ? t->render(argc, argv) : MM_EXIT_INTERNAL;
+    return t ? t->render(argc, argv, mm_cli_out_hooks()) : MM_EXIT_INTERNAL;
 }
 
 void mm_help_render(FILE *out)
@@ -116,7 +139,7 @@ int mm_cmd_view(int argc, char **argv)
     if (!address_space_ok("view"))
         return MM_EXIT_INPUT;
     const mm_viz_table *t = plugin("view");
-    return t ? t->view(argc, argv) : MM_EXIT_INTERNAL;
+    return t ? t->view(argc, argv, mm_cli_out_hooks()) : MM_EXIT_INTERNAL;
 }
 
 void mm_help_view(FILE *out)
@@ -131,7 +154,7 @@ int mm_cmd_plot(int argc, char **argv)
     if (!address_space_ok("plot"))
         return MM_EXIT_INPUT;
     const mm_viz_table *t = plugin("plot");
-    return t ? t->plot(argc, argv) : MM_EXIT_INTERNAL;
+    return t ? t->plot(argc, argv, mm_cli_out_hooks()) : MM_EXIT_INTERNAL;
 }
 
 void mm_help_plot(FILE *out)
