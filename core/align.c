@@ -11,6 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+
 static const double PI = 3.14159265358979323846;
 
 void mm_xform_identity(mm_xform *xf)
@@ -546,11 +548,11 @@ int mm_align_robust(size_t n, const double *a, const double *b,
     if (rc != MM_OK)
         return rc;
     robust_work r = {.n = n, .a = a, .b = b, .w = w, .flags = o.flags};
-    r.in = malloc(n);
-    unsigned char *next = malloc(n);
-    r.wm = malloc(n * sizeof *r.wm);
-    r.res = malloc(n * sizeof *r.res);
-    r.rank = malloc(n * sizeof *r.rank);
+    r.in = mm_alloc_array(n, 1);
+    unsigned char *next = mm_alloc_array(n, 1);
+    r.wm = mm_alloc_array(n, sizeof *r.wm);
+    r.res = mm_alloc_array(n, sizeof *r.res);
+    r.rank = mm_alloc_array(n, sizeof *r.rank);
     if (!r.in || !next || !r.wm || !r.res || !r.rank) {
         rc = mm_err_set(err, MM_ENOMEM, "align: out of memory");
         goto fail;
@@ -704,10 +706,10 @@ int mm_align_icp(size_t na, const double *a, size_t nb, const double *b,
     w.m = (size_t)ceil(o.keep_fraction * (double)na);
     if (w.m < 3) w.m = na < 3 ? na : 3;
     if (w.m > na) w.m = na;
-    w.nn = malloc(na * sizeof *w.nn);
-    w.rank = malloc(na * sizeof *w.rank);
-    w.pa = malloc(3 * w.m * sizeof *w.pa);
-    w.pb = malloc(3 * w.m * sizeof *w.pb);
+    w.nn = mm_alloc_array(na, sizeof *w.nn);
+    w.rank = mm_alloc_array(na, sizeof *w.rank);
+    w.pa = mm_alloc_array(w.m, 3 * sizeof *w.pa);
+    w.pb = mm_alloc_array(w.m, 3 * sizeof *w.pb);
     if (!w.nn || !w.rank || !w.pa || !w.pb) {
         rc = mm_err_set(err, MM_ENOMEM, "icp: out of memory");
         goto fail;

@@ -4,6 +4,8 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "core/alloc.h"
+
 struct mm_ballgrid {
     const double *xyz, *r;
     double lo[3], cell, rmax;
@@ -48,8 +50,8 @@ static size_t cell_of(const mm_ballgrid *g, const double *p)
 static int fill_grid(mm_ballgrid *g, size_t n, const unsigned char *skip)
 {
     size_t ncell = g->dim[0] * g->dim[1] * g->dim[2];
-    g->start = calloc(ncell + 1, sizeof *g->start);
-    g->idx = malloc((n ? n : 1) * sizeof *g->idx);
+    g->start = mm_calloc_array(ncell + 1, sizeof *g->start);
+    g->idx = mm_alloc_array(n, sizeof *g->idx);
     if (!g->start || !g->idx)
         return -1;
     for (size_t i = 0; i < n; i++)
@@ -57,7 +59,7 @@ static int fill_grid(mm_ballgrid *g, size_t n, const unsigned char *skip)
             g->start[cell_of(g, g->xyz + 3 * i) + 1]++;
     for (size_t c = 0; c < ncell; c++)
         g->start[c + 1] += g->start[c];
-    size_t *fill = malloc((ncell ? ncell : 1) * sizeof *fill);
+    size_t *fill = mm_alloc_array(ncell, sizeof *fill);
     if (!fill)
         return -1;
     for (size_t c = 0; c < ncell; c++)

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/elements.h"
 #include "core/kdtree.h"
 
@@ -21,7 +22,7 @@ static int add(bond_list *l, size_t i, size_t j, int kind)
         return 0;
     if (l->n == l->cap) {
         size_t nc = l->cap ? 2 * l->cap : 256;
-        mm_bond *nv = realloc(l->v, nc * sizeof *nv);
+        mm_bond *nv = mm_realloc_array(l->v, nc, sizeof *nv);
         if (!nv)
             return -1;
         l->v = nv;
@@ -124,7 +125,7 @@ static int conect_bonds(const mm_mol *m, const size_t *idx, size_t n, bond_list 
 {
     if (m->nconect == 0)
         return 0;
-    serial_pos *s = malloc(n * sizeof *s);
+    serial_pos *s = mm_alloc_array(n, sizeof *s);
     if (!s)
         return -1;
     for (size_t i = 0; i < n; i++) {
@@ -147,10 +148,10 @@ int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *x
                    mm_bond **bonds, size_t *nbonds, mm_err *err)
 {
     bond_list l = {NULL, 0, 0};
-    double *own = NULL, *rc = malloc((n ? n : 1) * sizeof *rc);
+    double *own = NULL, *rc = mm_alloc_array(n, sizeof *rc);
     int st = rc ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!st && !xyz) {
-        if (!(own = malloc(3 * (n ? n : 1) * sizeof *own)))
+        if (!(own = mm_alloc_array(n, 3 * sizeof *own)))
             st = mm_err_set(err, MM_ENOMEM, "out of memory");
         for (size_t i = 0; own && i < n; i++)
             memcpy(own + 3 * i, m->atoms[idx[i]].xyz, 3 * sizeof *own);

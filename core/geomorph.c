@@ -3,6 +3,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+
 void mm_geomorph_result_free(mm_geomorph_result *r)
 {
     if (!r)
@@ -51,10 +53,10 @@ static int chains_build(const mm_geomorph_input *in, chains *c, mm_err *err)
     memset(c, 0, sizeof *c);
     c->n = n;
     c->L = L;
-    c->ca = malloc(3 * m * sizeof *c->ca);
-    c->cb = malloc(3 * m * sizeof *c->cb);
-    c->ra = malloc(m * sizeof *c->ra);
-    c->rb = malloc(m * sizeof *c->rb);
+    c->ca = mm_alloc_array(m, 3 * sizeof *c->ca);
+    c->cb = mm_alloc_array(m, 3 * sizeof *c->cb);
+    c->ra = mm_alloc_array(m, sizeof *c->ra);
+    c->rb = mm_alloc_array(m, sizeof *c->rb);
     if (!c->ca || !c->cb || !c->ra || !c->rb)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t p = 0; p < n; p++) {
@@ -137,10 +139,10 @@ int mm_geomorph_run(const mm_geomorph_input *in, mm_geomorph_result **out, mm_er
         res->npairs = in->npairs;
         res->start_level = in->start_level;
         res->start_spheres = in->ha->count[in->start_level];
-        res->xyz = malloc(3 * F * n * sizeof *res->xyz);
-        res->r = malloc(F * n * sizeof *res->r);
-        res->lambda = malloc(F * sizeof *res->lambda);
-        res->level = malloc(F * sizeof *res->level);
+        res->xyz = mm_alloc_array(mm_size_mul(F, n), 3 * sizeof *res->xyz);
+        res->r = mm_alloc_array(mm_size_mul(F, n), sizeof *res->r);
+        res->lambda = mm_alloc_array(F, sizeof *res->lambda);
+        res->level = mm_alloc_array(F, sizeof *res->level);
         if (!res->xyz || !res->r || !res->lambda || !res->level)
             rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     }

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/alpha.h"
 #include "core/kdtree.h"
 #include "core/topology.h"
@@ -61,7 +62,7 @@ static int push(cand_list *l, const mm_hnode *lv, size_t a, size_t b)
         return 0;
     if (l->n == l->cap) {
         size_t nc = l->cap ? 2 * l->cap : 1024;
-        cand *nv = realloc(l->v, nc * sizeof *nv);
+        cand *nv = mm_realloc_array(l->v, nc, sizeof *nv);
         if (!nv)
             return -1;
         l->v = nv;
@@ -83,7 +84,7 @@ static int link_hidden(const mm_alpha_view *v, const mm_hnode *lv, cand_list *l,
     if (v->n_hidden == 0)
         return MM_OK;
     size_t nv = v->n_vertices;
-    double *pts = malloc(3 * (nv ? nv : 1) * sizeof *pts);
+    double *pts = mm_alloc_array(nv, 3 * sizeof *pts);
     mm_kdtree *tree = NULL;
     if (!pts)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
@@ -119,7 +120,7 @@ static int join_components(const mm_alpha_view *v, const mm_hnode *lv, cand_list
                            mm_err *err)
 {
     size_t n = v->n_tri_edges;
-    cand *e = malloc((n ? n : 1) * sizeof *e);
+    cand *e = mm_alloc_array(n, sizeof *e);
     if (!e)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t i = 0; i < n; i++) {
@@ -141,8 +142,8 @@ static int join_components(const mm_alpha_view *v, const mm_hnode *lv, cand_list
 
 static int candidates(const mm_hnode *lv, size_t n, cand_list *l, mm_err *err)
 {
-    double *xyz = malloc(3 * n * sizeof *xyz), *r = malloc(n * sizeof *r);
-    size_t *uf = malloc(n * sizeof *uf);
+    double *xyz = mm_alloc_array(n, 3 * sizeof *xyz), *r = mm_alloc_array(n, sizeof *r);
+    size_t *uf = mm_alloc_array(n, sizeof *uf);
     mm_alpha *a = NULL;
     int rc = MM_OK;
     if (!xyz || !r || !uf) {
@@ -181,7 +182,7 @@ done:
 static int next_level(mm_hnode *lv, size_t n, mm_hnode **out, size_t *nout, mm_err *err)
 {
     cand_list l = {NULL, 0, 0};
-    size_t *mate = malloc(n * sizeof *mate);
+    size_t *mate = mm_alloc_array(n, sizeof *mate);
     mm_hnode *up = NULL;
     int rc = mate ? candidates(lv, n, &l, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
     if (rc)
@@ -194,7 +195,7 @@ static int next_level(mm_hnode *lv, size_t n, mm_hnode **out, size_t *nout, mm_e
             mate[l.v[i].a] = l.v[i].b;
             mate[l.v[i].b] = l.v[i].a;
         }
-    if (!(up = calloc(n, sizeof *up))) {
+    if (!(up = mm_calloc_array(n, sizeof *up))) {
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
         goto done;
     }
@@ -247,10 +248,10 @@ static void assign_leaves(mm_hierarchy *h, size_t k, size_t i, size_t *next)
 
 static int add_level(mm_hierarchy *h, mm_hnode *lv, size_t n, mm_err *err)
 {
-    mm_hnode **nl = realloc(h->level, (h->nlevels + 1) * sizeof *nl);
+    mm_hnode **nl = mm_realloc_array(h->level, h->nlevels + 1, sizeof *nl);
     if (nl)
         h->level = nl;
-    size_t *nc = nl ? realloc(h->count, (h->nlevels + 1) * sizeof *nc) : NULL;
+    size_t *nc = nl ? mm_realloc_array(h->count, h->nlevels + 1, sizeof *nc) : NULL;
     if (nc)
         h->count = nc;
     if (!nl || !nc) {
@@ -264,7 +265,7 @@ static int add_level(mm_hierarchy *h, mm_hnode *lv, size_t n, mm_err *err)
 
 static int leaf_level(const mm_spheres *s, mm_hnode **out, mm_err *err)
 {
-    mm_hnode *lv = calloc(s->n, sizeof *lv);
+    mm_hnode *lv = mm_calloc_array(s->n, sizeof *lv);
     if (!lv)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t i = 0; i < s->n; i++) {
@@ -299,7 +300,7 @@ int mm_hierarchy_build(const mm_spheres *s, mm_hierarchy **out, mm_err *err)
         else
             rc = add_level(h, up, m, err);
     }
-    if (!rc && !(h->leaves = malloc(s->n * sizeof *h->leaves)))
+    if (!rc && !(h->leaves = mm_alloc_array(s->n, sizeof *h->leaves)))
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     if (rc) {
         mm_hierarchy_free(h);
@@ -328,7 +329,7 @@ static int node_betti(mm_hierarchy *h, size_t k, size_t i, mm_err *err)
 {
     mm_hnode *node = &h->level[k][i];
     size_t n = node->leaf_count;
-    double *xyz = malloc(3 * n * sizeof *xyz), *r = malloc(n * sizeof *r);
+    double *xyz = mm_alloc_array(n, 3 * sizeof *xyz), *r = mm_alloc_array(n, sizeof *r);
     mm_topology *t = NULL;
     int rc = MM_OK;
     if (!xyz || !r) {

@@ -14,6 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+
 enum { LEAF = 8 };
 
 typedef struct kd_pt {
@@ -112,8 +114,8 @@ int mm_kdtree_create(size_t n, const double *xyz, mm_kdtree **out,
     if (!t)
         goto fail;
     t->n = n;
-    t->pt = malloc((n ? n : 1) * sizeof *t->pt);
-    t->axis = calloc(n ? n : 1, 1);
+    t->pt = mm_alloc_array(n, sizeof *t->pt);
+    t->axis = mm_calloc_array(n, 1);
     if (!t->pt || !t->axis)
         goto fail;
     for (size_t i = 0; i < n; i++) {
@@ -295,11 +297,11 @@ static int hits_push(mm_kdtree_hits *h, size_t id, double d)
 {
     if (h->n == h->cap) {
         size_t cap = h->cap ? 2 * h->cap : 32;
-        size_t *ni = realloc(h->idx, cap * sizeof *ni);
+        size_t *ni = mm_realloc_array(h->idx, cap, sizeof *ni);
         if (!ni)
             return MM_ENOMEM;
         h->idx = ni;
-        double *nd = realloc(h->d2, cap * sizeof *nd);
+        double *nd = mm_realloc_array(h->d2, cap, sizeof *nd);
         if (!nd)
             return MM_ENOMEM;
         h->d2 = nd;
@@ -349,7 +351,7 @@ int mm_kdtree_radius(const mm_kdtree *tree, const double q[3], double r,
     if (radius_rec(tree, 0, tree->n, q, r * r, hits) != MM_OK)
         return mm_err_set(err, MM_ENOMEM, "kdtree: out of memory");
     if (hits->n > 1) {
-        kd_hit *tmp = malloc(hits->n * sizeof *tmp);
+        kd_hit *tmp = mm_alloc_array(hits->n, sizeof *tmp);
         if (!tmp)
             return mm_err_set(err, MM_ENOMEM, "kdtree: out of memory");
         sort_hits(hits->n, hits->idx, hits->d2, tmp);

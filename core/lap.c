@@ -18,6 +18,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+
 typedef struct lap_work {
     size_t nr, nc;
     const double *cost;        /* nr × nc, nr <= nc */
@@ -48,18 +50,18 @@ static int work_alloc(lap_work *w, size_t nr, size_t nc, const double *cost)
     w->nr = nr;
     w->nc = nc;
     w->cost = cost;
-    w->uc = calloc(nr, sizeof *w->uc);
-    w->uk = calloc(nr, sizeof *w->uk);
-    w->col4row = malloc(nr * sizeof *w->col4row);
-    w->sr = calloc(nr, 1);
-    w->vc = calloc(nc, sizeof *w->vc);
-    w->vk = calloc(nc, sizeof *w->vk);
-    w->spc = malloc(nc * sizeof *w->spc);
-    w->spk = malloc(nc * sizeof *w->spk);
-    w->path = malloc(nc * sizeof *w->path);
-    w->row4col = malloc(nc * sizeof *w->row4col);
-    w->remaining = malloc(nc * sizeof *w->remaining);
-    w->sc = calloc(nc, 1);
+    w->uc = mm_calloc_array(nr, sizeof *w->uc);
+    w->uk = mm_calloc_array(nr, sizeof *w->uk);
+    w->col4row = mm_alloc_array(nr, sizeof *w->col4row);
+    w->sr = mm_calloc_array(nr, 1);
+    w->vc = mm_calloc_array(nc, sizeof *w->vc);
+    w->vk = mm_calloc_array(nc, sizeof *w->vk);
+    w->spc = mm_alloc_array(nc, sizeof *w->spc);
+    w->spk = mm_alloc_array(nc, sizeof *w->spk);
+    w->path = mm_alloc_array(nc, sizeof *w->path);
+    w->row4col = mm_alloc_array(nc, sizeof *w->row4col);
+    w->remaining = mm_alloc_array(nc, sizeof *w->remaining);
+    w->sc = mm_calloc_array(nc, 1);
     if (!w->uc || !w->uk || !w->col4row || !w->sr || !w->vc || !w->vk ||
         !w->spc || !w->spk || !w->path || !w->row4col || !w->remaining ||
         !w->sc) {
@@ -207,8 +209,8 @@ static int check_costs(size_t n, const double *cost, mm_err *err)
 /* Transposes cost (nr × nc, nr > nc), solves, and maps back. */
 static int solve_tall(size_t nr, size_t nc, const double *cost, long *r2c)
 {
-    double *t = malloc(nr * nc * sizeof *t);
-    long *c2r = malloc(nc * sizeof *c2r);
+    double *t = mm_alloc_array(mm_size_mul(nr, nc), sizeof *t);
+    long *c2r = mm_alloc_array(nc, sizeof *c2r);
     int rc = MM_ENOMEM;
     if (!t || !c2r)
         goto fail;
@@ -242,7 +244,7 @@ int mm_lap_solve(size_t nr, size_t nc, const double *cost, long *row_to_col,
     int rc = check_costs(nr * nc, cost, err);
     if (rc != MM_OK)
         return rc;
-    long *out = malloc((nr ? nr : 1) * sizeof *out);
+    long *out = mm_alloc_array(nr, sizeof *out);
     if (!out)
         return mm_err_set(err, MM_ENOMEM, "lap: out of memory");
     if (nc == 0) {

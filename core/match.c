@@ -8,6 +8,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "core/alloc.h"
 #include "core/match_impl.h"
 
 void mm_match_opts_default(mm_match_opts *o)
@@ -54,7 +55,7 @@ int mm_pairvec_push(mm_pairvec *p, size_t a, size_t b)
 {
     if (p->n == p->cap) {
         size_t nc = p->cap ? 2 * p->cap : 256;
-        mm_match_pair *nv = realloc(p->v, nc * sizeof *nv);
+        mm_match_pair *nv = mm_realloc_array(p->v, nc, sizeof *nv);
         if (!nv)
             return -1;
         p->v = nv;
@@ -195,7 +196,7 @@ static void degree_counts(mm_match_result *r, size_t na, size_t nb,
 
 static int pair_counts(mm_match_result *r, size_t na, size_t nb, mm_err *err)
 {
-    size_t *da = malloc((na + 1) * sizeof *da), *db = malloc((nb + 1) * sizeof *db);
+    size_t *da = mm_alloc_array(na + 1, sizeof *da), *db = mm_alloc_array(nb + 1, sizeof *db);
     if (!da || !db) {
         free(da);
         free(db);
@@ -231,9 +232,9 @@ static void name_stats(const mm_match_input *a, const mm_match_input *b,
 static int final_fit(const mm_match_input *a, const mm_match_input *b,
                      const mm_match_opts *o, mm_match_result *r, mm_err *err)
 {
-    double *pa = malloc((3 * r->n + 1) * sizeof *pa);
-    double *pb = malloc((3 * r->n + 1) * sizeof *pb);
-    r->rigid = malloc(r->n + 1);
+    double *pa = mm_alloc_array(r->n, 3 * sizeof *pa);
+    double *pb = mm_alloc_array(r->n, 3 * sizeof *pb);
+    r->rigid = mm_alloc_array(r->n + 1, 1);
     int rc = MM_OK;
     if (!pa || !pb || !r->rigid) {
         rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");

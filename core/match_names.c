@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/match_impl.h"
 #include "core/seqalign.h"
 
@@ -49,7 +50,7 @@ static int key_item_cmp(const void *p, const void *q)
 static key_item *sorted_keys(const mm_match_input *in,
                              int (*keep)(const mm_atom *), size_t *n)
 {
-    key_item *v = malloc((in->sel->n + 1) * sizeof *v);
+    key_item *v = mm_alloc_array(in->sel->n + 1, sizeof *v);
     if (!v)
         return NULL;
     size_t m = 0;
@@ -131,7 +132,7 @@ static int position_cmp(const void *p, const void *q)
 /* The first atom of every polymer residue, sorted by position. */
 static key_item *residue_starts(const mm_match_input *in, size_t *n)
 {
-    key_item *v = malloc((in->sel->n + 1) * sizeof *v);
+    key_item *v = mm_alloc_array(in->sel->n + 1, sizeof *v);
     if (!v)
         return NULL;
     size_t m = 0;
@@ -227,7 +228,7 @@ static void classify(residue *r, const mm_atom *at)
 static int split_residues(side *s)
 {
     size_t n = s->in->sel->n;
-    s->res = malloc((n + 1) * sizeof *s->res);
+    s->res = mm_alloc_array(n + 1, sizeof *s->res);
     if (!s->res)
         return -1;
     for (size_t i = 0; i < n; i++) {
@@ -260,7 +261,7 @@ static chain *find_chain(side *s, const char *id)
 /* Polymer residues grouped by chain id, in order of first appearance. */
 static int build_chains(side *s)
 {
-    s->ch = calloc(s->nres + 1, sizeof *s->ch);
+    s->ch = mm_calloc_array(s->nres + 1, sizeof *s->ch);
     if (!s->ch)
         return -1;
     for (size_t k = 0; k < s->nres; k++) {
@@ -271,8 +272,8 @@ static int build_chains(side *s)
         if (!c) {
             c = &s->ch[s->nch++];
             memcpy(c->id, id, sizeof c->id);
-            c->res = malloc((s->npoly + 1) * sizeof *c->res);
-            c->seq = malloc(s->npoly + 1);
+            c->res = mm_alloc_array(s->npoly + 1, sizeof *c->res);
+            c->seq = mm_alloc_array(s->npoly + 1, 1);
             if (!c->res || !c->seq)
                 return -1;
         }

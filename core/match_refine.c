@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/kdtree.h"
 #include "core/lap.h"
 #include "core/unionfind.h"
@@ -72,15 +73,15 @@ static int step_alloc(step *st, const refine *R, size_t s)
     for (int k = 0; k < 2; k++) {
         st->n[k] = R->c->h[k]->count[lv[k]];
         st->nd[k] = R->c->h[k]->level[lv[k]];
-        st->deg[k] = calloc(st->n[k] + 1, sizeof *st->deg[k]);
-        st->first[k] = calloc(st->n[k] + 1, sizeof *st->first[k]);
-        st->grp[k] = calloc(st->n[k] + 1, sizeof *st->grp[k]);
+        st->deg[k] = mm_calloc_array(st->n[k] + 1, sizeof *st->deg[k]);
+        st->first[k] = mm_calloc_array(st->n[k] + 1, sizeof *st->first[k]);
+        st->grp[k] = mm_calloc_array(st->n[k] + 1, sizeof *st->grp[k]);
         if (!st->deg[k] || !st->first[k] || !st->grp[k])
             return -1;
     }
-    st->ta = malloc((3 * st->n[0] + 1) * sizeof *st->ta);
-    st->ra = malloc((st->n[0] + 1) * sizeof *st->ra);
-    st->sub = malloc((st->n[0] + 1) * sizeof *st->sub);
+    st->ta = mm_alloc_array(st->n[0], 3 * sizeof *st->ta);
+    st->ra = mm_alloc_array(st->n[0] + 1, sizeof *st->ra);
+    st->sub = mm_alloc_array(st->n[0] + 1, sizeof *st->sub);
     return st->ta && st->ra && st->sub ? 0 : -1;
 }
 
@@ -158,8 +159,8 @@ static int add_pair(step *st, int k, size_t x, size_t t)
 static int group_ids(const step *prev, size_t **out, size_t *ngroups)
 {
     size_t na = prev->n[0], nb = prev->n[1];
-    size_t *p = malloc((na + nb + 1) * sizeof *p);
-    size_t *id = malloc((na + nb + 1) * sizeof *id);
+    size_t *p = mm_alloc_array(na + nb + 1, sizeof *p);
+    size_t *id = mm_alloc_array(na + nb + 1, sizeof *id);
     if (!p || !id) {
         free(p);
         free(id);
@@ -192,8 +193,8 @@ static int members(step *st, const step *prev, const size_t *gid, int k)
     size_t off = k == 0 ? 0 : prev->n[0];
     int same = k == 0 ? st->la == prev->la : st->lb == prev->lb;
     size_t n = st->n[k], g = st->ngroups;
-    st->gstart[k] = calloc(g + 2, sizeof *st->gstart[k]);
-    st->gmem[k] = malloc((n + 1) * sizeof *st->gmem[k]);
+    st->gstart[k] = mm_calloc_array(g + 2, sizeof *st->gstart[k]);
+    st->gmem[k] = mm_alloc_array(n + 1, sizeof *st->gmem[k]);
     if (!st->gstart[k] || !st->gmem[k])
         return -1;
     for (size_t i = 0; i < n; i++) {
@@ -203,7 +204,7 @@ static int members(step *st, const step *prev, const size_t *gid, int k)
     }
     for (size_t q = 0; q < g; q++)
         st->gstart[k][q + 1] += st->gstart[k][q];
-    size_t *cur = malloc((g + 1) * sizeof *cur);
+    size_t *cur = mm_alloc_array(g + 1, sizeof *cur);
     if (!cur)
         return -1;
     memcpy(cur, st->gstart[k], g * sizeof *cur);
@@ -237,8 +238,8 @@ static int assign(refine *R, step *st, int k, const size_t *rows, size_t nr,
     *added = 0;
     if (nr == 0 || nc == 0)
         return MM_OK;
-    double *cost = malloc(nr * nc * sizeof *cost);
-    long *r2c = malloc(nr * sizeof *r2c);
+    double *cost = mm_alloc_array(mm_size_mul(nr, nc), sizeof *cost);
+    long *r2c = mm_alloc_array(nr, sizeof *r2c);
     int rc = MM_OK;
     if (!cost || !r2c) {
         rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
@@ -604,7 +605,7 @@ static int record_step(mm_match_result *r, size_t s, const step *st)
     lv->level_a = st->la;
     lv->level_b = st->lb;
     lv->n = st->pairs.n;
-    lv->pairs = malloc((st->pairs.n + 1) * sizeof *lv->pairs);
+    lv->pairs = mm_alloc_array(st->pairs.n + 1, sizeof *lv->pairs);
     if (!lv->pairs)
         return -1;
     memcpy(lv->pairs, st->pairs.v, st->pairs.n * sizeof *lv->pairs);
@@ -645,10 +646,10 @@ static int refine_init(refine *R, mm_shape_ctx *c)
         }
     }
     size_t nmax = ha->count[0] > hb->count[0] ? ha->count[0] : hb->count[0];
-    R->work = malloc((6 * (ha->count[0] + hb->count[0]) + 6) * sizeof *R->work);
-    R->cand = malloc((nmax + 1) * sizeof *R->cand);
-    R->cand2 = malloc((nmax + 1) * sizeof *R->cand2);
-    R->sub_xf = malloc((ha->count[0] + 1) * sizeof *R->sub_xf);
+    R->work = mm_alloc_array(ha->count[0] + hb->count[0] + 1, 6 * sizeof *R->work);
+    R->cand = mm_alloc_array(nmax + 1, sizeof *R->cand);
+    R->cand2 = mm_alloc_array(nmax + 1, sizeof *R->cand2);
+    R->sub_xf = mm_alloc_array(ha->count[0] + 1, sizeof *R->sub_xf);
     return R->work && R->cand && R->cand2 && R->sub_xf ? 0 : -1;
 }
 
@@ -677,7 +678,7 @@ int mm_shape_refine(mm_shape_ctx *c, mm_match_result *r, mm_pairvec *out,
     step prev = {0}, cur = {0};
     int rc = MM_OK;
     if (refine_init(&R, c) ||
-        !(r->steps = calloc(R.nsteps, sizeof *r->steps)) || root_step(&R, &prev) ||
+        !(r->steps = mm_calloc_array(R.nsteps, sizeof *r->steps)) || root_step(&R, &prev) ||
         record_step(r, 0, &prev)) {
         rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
         goto done;

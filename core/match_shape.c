@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/kdtree.h"
 #include "core/lap.h"
 #include "core/match_impl.h"
@@ -81,7 +82,7 @@ int mm_occgrid_create(const mm_spheres *s, double margin, double h,
         g->dim[k] = (size_t)floor((hi[k] - lo[k]) / h) + 1;
         total *= g->dim[k];
     }
-    g->cell = calloc(total, 1);
+    g->cell = mm_calloc_array(total, 1);
     if (!g->cell) {
         free(g);
         return mm_err_set(err, MM_ENOMEM, "match: out of memory");
@@ -157,7 +158,7 @@ static int get_hierarchy(const mm_match_input *in, const mm_match_opts *o,
 static int leaf_positions(const mm_hierarchy *h, size_t **out)
 {
     size_t n = h->count[0];
-    size_t *pos = malloc((n + 1) * sizeof *pos);
+    size_t *pos = mm_alloc_array(n + 1, sizeof *pos);
     if (!pos)
         return -1;
     for (size_t i = 0; i < n; i++)
@@ -274,8 +275,8 @@ static int sample_rotations(global *g, const mm_occgrid *soft, mm_err *err)
     const mm_spheres *sa = g->ctx->s[0];
     size_t n = g->o->n_rotations, stride = sa->n / 4000 + 1;
     size_t m = (sa->n + stride - 1) / stride;
-    scored *sc = malloc(n * sizeof *sc);
-    double *sub = malloc(3 * m * sizeof *sub);
+    scored *sc = mm_alloc_array(n, sizeof *sc);
+    double *sub = mm_alloc_array(m, 3 * sizeof *sub);
     if (!sc || !sub) {
         free(sc);
         free(sub);
@@ -416,7 +417,7 @@ static void user_candidate(global *g)
     size_t n = g->o->n_user;
     if (g->o->c4 <= 0.0 || n < 3)
         return;
-    double *a = malloc(3 * n * sizeof *a), *b = malloc(3 * n * sizeof *b);
+    double *a = mm_alloc_array(n, 3 * sizeof *a), *b = mm_alloc_array(n, 3 * sizeof *b);
     mm_align_result res;
     if (a && b) {
         for (size_t k = 0; k < n; k++) {
@@ -527,7 +528,7 @@ static int pick_best(global *g, mm_err *err)
 {
     const mm_spheres *sa = g->ctx->s[0];
     size_t stride = sa->n / 600 + 1, m = (sa->n + stride - 1) / stride;
-    double *sub = malloc((3 * m + 1) * sizeof *sub), best = -INFINITY;
+    double *sub = mm_alloc_array(m, 3 * sizeof *sub), best = -INFINITY;
     if (!sub)
         return mm_err_set(err, MM_ENOMEM, "match: out of memory");
     for (size_t i = 0; i < m; i++)
@@ -535,7 +536,7 @@ static int pick_best(global *g, mm_err *err)
     /* Equal scores (common: the overlap counts centres, and symmetric
      * shapes have many perfect rotations) go to the lower trimmed RMSD. */
     int rc = MM_OK;
-    double best_rmsd = INFINITY, *work = malloc((sa->n + 1) * sizeof *work);
+    double best_rmsd = INFINITY, *work = mm_alloc_array(sa->n + 1, sizeof *work);
     if (!work)
         rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
     for (size_t k = 0; k < g->ncand && rc == MM_OK; k++) {

@@ -3,10 +3,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+
 static char *dup_str(const char *s)
 {
     size_t n = strlen(s) + 1;
-    char *d = malloc(n);
+    char *d = mm_alloc_array(n, 1);
     if (d)
         memcpy(d, s, n);
     return d;
@@ -35,7 +37,7 @@ static int grow(void **p, size_t *cap, size_t need, size_t size)
     size_t n = *cap ? *cap : 64;
     while (n < need)
         n *= 2;
-    void *q = realloc(*p, n * size);
+    void *q = mm_realloc_array(*p, n, size);
     if (!q)
         return -1;
     *p = q;
@@ -96,7 +98,7 @@ int mm_mol_copy_model(const mm_mol *m, int model, mm_mol **out, mm_err *err)
         return rc;
     if ((rc = mm_mol_add_model(c, md->number, err)))
         goto fail;
-    c->atoms = malloc((md->count ? md->count : 1) * sizeof *c->atoms);
+    c->atoms = mm_alloc_array(md->count, sizeof *c->atoms);
     if (!c->atoms || (m->title && !(c->title = dup_str(m->title)))) {
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
         goto fail;

@@ -4,6 +4,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+
 void mm_morph_opts_default(mm_morph_opts *o)
 {
     o->frames = 50;
@@ -54,7 +56,7 @@ static int by_size(const void *pa, const void *pb)
 /* Renumbers the caller's group ids 0 .. ngroups-1 (in order of id). */
 static int dense_groups(const mm_morph_input *in, work *w)
 {
-    size_t n = in->npairs, *ids = malloc((n ? n : 1) * sizeof *ids), m = 0;
+    size_t n = in->npairs, *ids = mm_alloc_array(n, sizeof *ids), m = 0;
     if (!ids)
         return -1;
     for (size_t k = 0; k < n; k++)
@@ -89,8 +91,8 @@ static int dense_groups(const mm_morph_input *in, work *w)
 static int fit_groups(const mm_morph_input *in, work *w, mm_err *err)
 {
     size_t n = in->npairs, g = w->ngroups;
-    size_t *start = calloc(g + 1, sizeof *start), *order = malloc((n ? n : 1) * sizeof *order);
-    double *pa = malloc(3 * (n ? n : 1) * sizeof *pa), *pb = malloc(3 * (n ? n : 1) * sizeof *pb);
+    size_t *start = mm_calloc_array(g + 1, sizeof *start), *order = mm_alloc_array(n, sizeof *order);
+    double *pa = mm_alloc_array(n, 3 * sizeof *pa), *pb = mm_alloc_array(n, 3 * sizeof *pb);
     int rc = start && order && pa && pb ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t k = 0; !rc && k < n; k++)
         if (w->gid[k] != MM_MORPH_NOGROUP)
@@ -225,12 +227,12 @@ static int prepare(const mm_morph_input *in, work *w, mm_err *err)
     size_t n = in->npairs ? in->npairs : 1, nb = in->nbonds ? in->nbonds : 1;
     memset(w, 0, sizeof *w);
     w->n = in->npairs;
-    w->bp = malloc(3 * n * sizeof *w->bp);
-    w->gid = malloc(n * sizeof *w->gid);
-    w->gxf = malloc(n * sizeof *w->gxf);
-    w->gpivot = malloc(3 * n * sizeof *w->gpivot);
-    w->la = malloc(nb * sizeof *w->la);
-    w->lb = malloc(nb * sizeof *w->lb);
+    w->bp = mm_alloc_array(n, 3 * sizeof *w->bp);
+    w->gid = mm_alloc_array(n, sizeof *w->gid);
+    w->gxf = mm_alloc_array(n, sizeof *w->gxf);
+    w->gpivot = mm_alloc_array(n, 3 * sizeof *w->gpivot);
+    w->la = mm_alloc_array(nb, sizeof *w->la);
+    w->lb = mm_alloc_array(nb, sizeof *w->lb);
     if (!w->bp || !w->gid || !w->gxf || !w->gpivot || !w->la || !w->lb || dense_groups(in, w))
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t k = 0; k < in->npairs; k++)
@@ -251,9 +253,9 @@ int mm_morph_run(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_resu
     mm_morph_result *res = calloc(1, sizeof *res);
     int rc = res ? prepare(in, &w, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
     size_t F = o->frames, n = in->npairs;
-    if (!rc && !(res->xyz = malloc(3 * F * (n ? n : 1) * sizeof *res->xyz)))
+    if (!rc && !(res->xyz = mm_alloc_array(mm_size_mul(F, n), 3 * sizeof *res->xyz)))
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
-    if (!rc && in->ra && in->rb && !(res->r = malloc(F * (n ? n : 1) * sizeof *res->r)))
+    if (!rc && in->ra && in->rb && !(res->r = mm_alloc_array(mm_size_mul(F, n), sizeof *res->r)))
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     if (rc) {
         if (res)

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/elements.h"
 
 void mm_policy_default(mm_policy *p)
@@ -72,7 +73,7 @@ static int same_identity(const alt_key *a, const alt_key *b)
 static size_t drop_altlocs(const mm_mol *m, const mm_model *md, unsigned char *drop)
 {
     size_t k = 0, dropped = 0;
-    alt_key *keys = malloc((md->count ? md->count : 1) * sizeof *keys);
+    alt_key *keys = mm_alloc_array(md->count, sizeof *keys);
     if (!keys)
         return (size_t)-1;
     for (size_t i = 0; i < md->count; i++) {
@@ -113,9 +114,9 @@ int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *e
                           p->model, m->nmodels);
     const mm_model *md = &m->models[p->model - 1];
     mm_selection *s = calloc(1, sizeof *s);
-    unsigned char *drop = calloc(md->count ? md->count : 1, 1);
+    unsigned char *drop = mm_calloc_array(md->count, 1);
     if (s)
-        s->atom = malloc((md->count ? md->count : 1) * sizeof *s->atom);
+        s->atom = mm_alloc_array(md->count, sizeof *s->atom);
     if (!s || !drop || !s->atom)
         goto nomem;
     s->model_atoms = md->count;

@@ -15,6 +15,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+
 enum { ST_M = 0, ST_X = 1, ST_Y = 2 };
 
 static const char BLOSUM_ALPHABET[] = "ARNDCQEGHILKMFPSTWYVBZX*";
@@ -260,15 +262,15 @@ int mm_seqalign_global(const char *a, const char *b,
     nw d = {.na = strlen(a), .nb = strlen(b), .kind = o.kind,
             .end_free = !o.end_gaps, .go = o.gap_open, .ge = o.gap_extend};
     mm_seqalign *al = calloc(1, sizeof *al);
-    d.ea = malloc(d.na + 1);
-    d.eb = malloc(d.nb + 1);
-    d.tb = malloc((d.na + 1) * (d.nb + 1));
+    d.ea = mm_alloc_array(d.na + 1, 1);
+    d.eb = mm_alloc_array(d.nb + 1, 1);
+    d.tb = mm_alloc_array(mm_size_mul(d.na + 1, d.nb + 1), 1);
     int ok = al && d.ea && d.eb && d.tb;
     for (int k = 0; k < 6; k++)
-        ok = ok && (d.row[k] = malloc((d.nb + 1) * sizeof(double))) != NULL;
+        ok = ok && (d.row[k] = mm_alloc_array(d.nb + 1, sizeof(double))) != NULL;
     if (ok) {
-        al->a_to_b = malloc((d.na + 1) * sizeof *al->a_to_b);
-        al->b_to_a = malloc((d.nb + 1) * sizeof *al->b_to_a);
+        al->a_to_b = mm_alloc_array(d.na + 1, sizeof *al->a_to_b);
+        al->b_to_a = mm_alloc_array(d.nb + 1, sizeof *al->b_to_a);
         ok = al->a_to_b && al->b_to_a;
     }
     if (!ok) {

@@ -3,15 +3,17 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+
 int mm_spheres_create(size_t n, mm_spheres **out, mm_err *err)
 {
     mm_spheres *s = calloc(1, sizeof *s);
     size_t m = n ? n : 1;
     if (!s)
         goto fail;
-    s->xyz = calloc(3 * m, sizeof *s->xyz);
-    s->r = calloc(m, sizeof *s->r);
-    s->atom = malloc(m * sizeof *s->atom);
+    s->xyz = mm_calloc_array(m, 3 * sizeof *s->xyz);
+    s->r = mm_calloc_array(m, sizeof *s->r);
+    s->atom = mm_alloc_array(m, sizeof *s->atom);
     if (!s->xyz || !s->r || !s->atom)
         goto fail;
     for (size_t i = 0; i < n; i++)

@@ -4,12 +4,13 @@
 
 #include <stdlib.h>
 
+#include "core/alloc.h"
 #include "core/ballgrid.h"
 #include "core/unionfind.h"
 
 static size_t *uf_create(size_t n)
 {
-    size_t *parent = malloc((n ? n : 1) * sizeof *parent);
+    size_t *parent = mm_alloc_array(n, sizeof *parent);
     if (parent)
         for (size_t i = 0; i < n; i++)
             parent[i] = i;
@@ -49,8 +50,8 @@ static int place_outsiders(const mm_alpha_view *v, mm_topology *t,
                            mm_err *err)
 {
     mm_ballgrid *g = NULL;
-    unsigned char *skip = malloc(v->n_spheres ? v->n_spheres : 1);
-    size_t *near = malloc((v->n_spheres ? v->n_spheres : 1) * sizeof *near);
+    unsigned char *skip = mm_alloc_array(v->n_spheres, 1);
+    size_t *near = mm_alloc_array(v->n_spheres, sizeof *near);
     int rc = MM_ENOMEM;
     if (skip && near) {
         for (size_t i = 0; i < v->n_spheres; i++)
@@ -109,7 +110,7 @@ static int collect_voids(const mm_alpha_view *v, size_t *parent,
                          mm_topology *t, mm_err *err)
 {
     size_t out_root = mm_uf_find(parent, v->n_cells), nv = 0, nc = 0;
-    size_t *id = malloc((v->n_cells ? v->n_cells : 1) * sizeof *id);
+    size_t *id = mm_alloc_array(v->n_cells, sizeof *id);
     if (!id)
         return mm_err_set(err, MM_ENOMEM, "topology: out of memory");
     for (size_t c = 0; c < v->n_cells; c++) {
@@ -120,8 +121,8 @@ static int collect_voids(const mm_alpha_view *v, size_t *parent,
         id[c] = root == c ? nv++ : id[root];
         nc++;
     }
-    t->void_start = calloc(nv + 1, sizeof *t->void_start);
-    t->void_cells = malloc((nc ? nc : 1) * sizeof *t->void_cells);
+    t->void_start = mm_calloc_array(nv + 1, sizeof *t->void_start);
+    t->void_cells = mm_alloc_array(nc, sizeof *t->void_cells);
     if (!t->void_start || !t->void_cells) {
         free(id);
         return mm_err_set(err, MM_ENOMEM, "topology: out of memory");
@@ -165,8 +166,7 @@ int mm_topology_compute(const mm_alpha *a, mm_topology **out, mm_err *err)
     if (!t)
         return mm_err_set(err, MM_ENOMEM, "topology: out of memory");
     mm_alpha_get_view(a, &v);
-    t->component = malloc((v.n_spheres ? v.n_spheres : 1) *
-                          sizeof *t->component);
+    t->component = mm_alloc_array(v.n_spheres, sizeof *t->component);
     if (!t->component) {
         rc = mm_err_set(err, MM_ENOMEM, "topology: out of memory");
         goto fail;

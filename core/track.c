@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/alpha.h"
 #include "core/topology.h"
 #include "core/voids.h"
@@ -70,9 +71,9 @@ static int summarize_void(const mm_alpha_view *view, const mm_topology *t, const
     out->clearance = v->clearance;
     memcpy(out->centre, v->centre, sizeof out->centre);
     out->n_lining = v->n_lining;
-    out->lining = malloc((v->n_lining ? v->n_lining : 1) * sizeof *out->lining);
-    out->keys = malloc((v->n_lining ? v->n_lining : 1) * sizeof *out->keys);
-    out->tets = malloc(12 * (nc ? nc : 1) * sizeof *out->tets);
+    out->lining = mm_alloc_array(v->n_lining, sizeof *out->lining);
+    out->keys = mm_alloc_array(v->n_lining, sizeof *out->keys);
+    out->tets = mm_alloc_array(nc, 12 * sizeof *out->tets);
     if (!out->lining || !out->keys || !out->tets)
         return -1;
     memcpy(out->lining, v->lining, v->n_lining * sizeof *out->lining);
@@ -95,9 +96,9 @@ static int copy_spheres(const mm_spheres *s, const uint64_t *keys, mm_frame_topo
 {
     size_t n = s->n ? s->n : 1;
     f->n_spheres = s->n;
-    f->xyz = malloc(3 * n * sizeof *f->xyz);
-    f->r = malloc(n * sizeof *f->r);
-    f->keys = malloc(n * sizeof *f->keys);
+    f->xyz = mm_alloc_array(n, 3 * sizeof *f->xyz);
+    f->r = mm_alloc_array(n, sizeof *f->r);
+    f->keys = mm_alloc_array(n, sizeof *f->keys);
     if (!f->xyz || !f->r || !f->keys)
         return -1;
     memcpy(f->xyz, s->xyz, 3 * s->n * sizeof *f->xyz);
@@ -128,7 +129,7 @@ int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, mm_frame_topo **
     f->betti[0] = t->beta0;
     f->betti[1] = t->beta1;
     f->betti[2] = t->beta2;
-    f->voids = calloc(v->n ? v->n : 1, sizeof *f->voids);
+    f->voids = mm_calloc_array(v->n, sizeof *f->voids);
     if (!f->voids || copy_spheres(s, keys, f)) {
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
         goto done;
@@ -221,7 +222,7 @@ static void add_event(linker *L, size_t id, size_t frame, int type, size_t other
     mm_track *t = &L->v[id].t;
     if (t->n_events == L->v[id].cap_events) {
         size_t nc = L->v[id].cap_events ? 2 * L->v[id].cap_events : 4;
-        mm_track_event *ne = realloc(t->events, nc * sizeof *ne);
+        mm_track_event *ne = mm_realloc_array(t->events, nc, sizeof *ne);
         if (!ne) {
             L->nomem = 1;
             return;
@@ -249,7 +250,7 @@ static size_t new_track(linker *L, size_t frame, mm_void_summary *v, int type, s
 {
     if (L->n == L->cap) {
         size_t nc = L->cap ? 2 * L->cap : 16;
-        tstate *nv = realloc(L->v, nc * sizeof *nv);
+        tstate *nv = mm_realloc_array(L->v, nc, sizeof *nv);
         if (!nv) {
             L->nomem = 1;
             return 0;
@@ -394,10 +395,10 @@ static int link_frame(linker *L, mm_frame_topo *prev, mm_frame_topo *cur, size_t
                       const mm_track_opts *o)
 {
     size_t np = prev->n_voids, nc = cur->n_voids, k = 0;
-    opair *pairs = malloc((np && nc ? np * nc : 1) * sizeof *pairs);
-    long *cont_prev = malloc((np ? np : 1) * sizeof *cont_prev);
-    long *cont_cur = malloc((nc ? nc : 1) * sizeof *cont_cur);
-    keyidx *ki = malloc((cur->n_spheres ? cur->n_spheres : 1) * sizeof *ki);
+    opair *pairs = mm_alloc_array(mm_size_mul(np, nc), sizeof *pairs);
+    long *cont_prev = mm_alloc_array(np, sizeof *cont_prev);
+    long *cont_cur = mm_alloc_array(nc, sizeof *cont_cur);
+    keyidx *ki = mm_alloc_array(cur->n_spheres, sizeof *ki);
     int rc = pairs && cont_prev && cont_cur && ki ? 0 : -1;
     for (size_t u = 0; !rc && u < np; u++)
         for (size_t v = 0; v < nc; v++) {
@@ -468,7 +469,7 @@ int mm_track_link(mm_frame_topo **frames, size_t nframes, const mm_track_opts *o
         }
     }
     mm_tracks *t = calloc(1, sizeof *t);
-    if (rc || L.nomem || !t || (L.n && !(t->tracks = malloc(L.n * sizeof *t->tracks)))) {
+    if (rc || L.nomem || !t || (L.n && !(t->tracks = mm_alloc_array(L.n, sizeof *t->tracks)))) {
         for (size_t i = 0; i < L.n; i++)
             free(L.v[i].t.events);
         free(L.v);

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/ballgrid.h"
 #include "core/ballvol.h"
 
@@ -424,7 +425,7 @@ static int finder_init(finder *in, const mm_alpha_view *av,
                        const mm_topology *t, mm_err *err)
 {
     size_t n = av->n_spheres ? av->n_spheres : 1, most = 1;
-    unsigned char *skip = malloc(n);
+    unsigned char *skip = mm_alloc_array(n, 1);
     int rc = MM_ENOMEM;
     memset(in, 0, sizeof *in);
     in->xyz = av->xyz;
@@ -432,8 +433,8 @@ static int finder_init(finder *in, const mm_alpha_view *av,
     for (size_t k = 0; k < t->n_voids; k++)
         if (t->void_start[k + 1] - t->void_start[k] > most)
             most = t->void_start[k + 1] - t->void_start[k];
-    in->planes = malloc(most * sizeof *in->planes);
-    in->work = malloc(n * sizeof *in->work);
+    in->planes = mm_alloc_array(most, sizeof *in->planes);
+    in->work = mm_alloc_array(n, sizeof *in->work);
     if (skip && in->planes && in->work) {
         for (size_t i = 0; i < av->n_spheres; i++)
             skip[i] = av->status[i] == MM_ALPHA_HIDDEN;
@@ -475,8 +476,8 @@ static int alloc_result(const mm_topology *t, mm_voids **out, mm_err *err)
     size_t ncells = t->void_start[t->n_voids];
     mm_voids *vs = calloc(1, sizeof *vs);
     if (vs) {
-        vs->voids = calloc(t->n_voids ? t->n_voids : 1, sizeof *vs->voids);
-        vs->lining_all = malloc((ncells ? 4 * ncells : 1) * sizeof(size_t));
+        vs->voids = mm_calloc_array(t->n_voids, sizeof *vs->voids);
+        vs->lining_all = mm_alloc_array(ncells, 4 * sizeof(size_t));
     }
     if (!vs || !vs->voids || !vs->lining_all) {
         mm_voids_free(vs);

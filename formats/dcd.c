@@ -9,6 +9,8 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
+#include "core/alloc.h"
+
 #define MAX_DCD_ATOMS 100000000L
 
 struct mm_dcd {
@@ -113,7 +115,7 @@ static int read_main_header(mm_dcd *d, mm_err *err)
 
 static int read_title_and_atoms(mm_dcd *d, mm_err *err)
 {
-    unsigned char *buf = malloc(1 << 20);
+    unsigned char *buf = mm_alloc_array(1 << 20, 1);
     size_t len;
     if (!buf)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
@@ -164,7 +166,7 @@ int mm_dcd_open(const char *path, mm_dcd **out, mm_err *err)
         rc = mm_err_set(err, MM_EEMPTY, "%s: no complete frame", path);
         goto fail;
     }
-    if (!(d->buf = malloc(d->natoms * sizeof *d->buf))) {
+    if (!(d->buf = mm_alloc_array(d->natoms, sizeof *d->buf))) {
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
         goto fail;
     }
@@ -323,7 +325,7 @@ int mm_dcd_write(const char *path, size_t natoms, size_t nframes, const double *
                  const double *cells, int swap, mm_err *err)
 {
     FILE *f = fopen(path, "wb");
-    float *v = malloc((natoms ? natoms : 1) * sizeof *v);
+    float *v = mm_alloc_array(natoms, sizeof *v);
     int bad = !f || !v || write_header(f, natoms, nframes, cells != NULL, swap);
     for (size_t k = 0; k < nframes && !bad; k++) {
         if (cells) {

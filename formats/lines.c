@@ -8,6 +8,8 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include "core/alloc.h"
+
 struct mm_lines {
     gzFile gz;
     char *name;
@@ -46,7 +48,7 @@ int mm_lines_open(const char *path, mm_lines **out, mm_err *err)
         goto fail;
     r->name = strdup(path);
     r->cap = 4096;
-    r->buf = malloc(r->cap);
+    r->buf = mm_alloc_array(r->cap, 1);
     if (!r->name || !r->buf) {
         close(fd);
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
@@ -110,7 +112,7 @@ static long read_raw(mm_lines *r)
             size_t nc = r->cap;
             while (len + take + 1 > nc)
                 nc *= 2;
-            char *nb = realloc(r->buf, nc);
+            char *nb = mm_realloc_array(r->buf, nc, 1);
             if (!nb)
                 return RAW_NOMEM;
             r->buf = nb;

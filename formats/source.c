@@ -5,6 +5,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "core/alloc.h"
 #include "formats/dcd.h"
 #include "formats/lines.h"
 #include "formats/read.h"
@@ -35,12 +36,12 @@ int mm_source_is_dcd(const char *path)
 
 static int add_file(mm_source *s, const char *dir, const char *name, mm_err *err)
 {
-    char **nf = realloc(s->files, (s->nfiles + 1) * sizeof *nf);
+    char **nf = mm_realloc_array(s->files, s->nfiles + 1, sizeof *nf);
     if (!nf)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     s->files = nf;
     size_t n = strlen(dir) + strlen(name) + 2;
-    if (!(s->files[s->nfiles] = malloc(n)))
+    if (!(s->files[s->nfiles] = mm_alloc_array(n, 1)))
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     snprintf(s->files[s->nfiles], n, "%s%s%s", dir, *dir ? "/" : "", name);
     s->nfiles++;
@@ -152,7 +153,7 @@ static int dcd_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
     int rc = mm_mol_copy_model(s->mol, 1, &m, err);
     if (rc)
         return rc;
-    double *xyz = malloc(3 * m->natoms * sizeof *xyz);
+    double *xyz = mm_alloc_array(m->natoms, 3 * sizeof *xyz);
     if (!xyz) {
         mm_mol_free(m);
         return mm_err_set(err, MM_ENOMEM, "out of memory");

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/alloc.h"
 #include "core/elements.h"
 #include "formats/read.h"
 #include "formats/source.h"
@@ -180,7 +181,7 @@ int mm_out_open(const char *path, mm_out *o, mm_err *err)
     }
     size_t n = strlen(path) + 16;
     o->path = strdup(path);
-    o->tmp = malloc(n);
+    o->tmp = mm_alloc_array(n, 1);
     if (!o->path || !o->tmp) {
         mm_out_abort(o);
         return mm_err_set(err, MM_ENOMEM, "out of memory");

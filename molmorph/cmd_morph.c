@@ -8,6 +8,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "core/alloc.h"
 #include "core/bonds.h"
 #include "core/geomorph.h"
 #include "core/match.h"
@@ -180,7 +181,7 @@ static int user_pairs(morph_args *m, const mm_side *a, const mm_side *b, size_t 
 {
     int rc = m->pairs_file ? mm_morph_read_pairs(m->pairs_file, a, b, pairs, n, err) : MM_OK;
     for (size_t i = 0; !rc && i < m->npair_text; i++) {
-        size_t (*np)[2] = realloc(*pairs, (*n + 1) * sizeof *np);
+        size_t (*np)[2] = mm_realloc_array(*pairs, *n + 1, sizeof *np);
         if (!np)
             return mm_err_set(err, MM_ENOMEM, "out of memory");
         *pairs = np;
@@ -230,10 +231,10 @@ static int track_morph(const morph_args *m, const mm_particles *p, const mm_morp
                        mm_err *err)
 {
     size_t nf = r->frames, n = p->n;
-    mm_spheres **sph = calloc(nf, sizeof *sph);
-    uint64_t *keys = malloc((n ? n : 1) * sizeof *keys);
+    mm_spheres **sph = mm_calloc_array(nf, sizeof *sph);
+    uint64_t *keys = mm_alloc_array(n, sizeof *keys);
     mm_mol *mol = NULL;
-    mm_selection sel = {n, malloc((n ? n : 1) * sizeof(size_t)), n, 0, 0, 0, 0};
+    mm_selection sel = {n, mm_alloc_array(n, sizeof(size_t)), n, 0, 0, 0, 0};
     int rc = sph && keys && sel.atom ? mm_mol_create("morph", "pdb", &mol, err)
                                      : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t i = 0; !rc && i < n; i++) {

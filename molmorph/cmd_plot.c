@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "molmorph/cli.h"
 #include "molmorph/viz_commands.h"
 #include "molmorph/render_scene.h"
@@ -135,13 +136,13 @@ static int read_report(const char *path, int want, series_data *d, char *title, 
                      ? json_string_value(json_object_get(j, "source")) : path);
     pick_tracks(json_object_get(j, "tracks"), want, d);
     d->nf = nf;
-    d->x = calloc(nf + 1, sizeof *d->x);
-    d->b1 = calloc(nf + 1, sizeof *d->b1);
-    d->b2 = calloc(nf + 1, sizeof *d->b2);
-    d->total = calloc(nf + 1, sizeof *d->total);
+    d->x = mm_calloc_array(nf + 1, sizeof *d->x);
+    d->b1 = mm_calloc_array(nf + 1, sizeof *d->b1);
+    d->b2 = mm_calloc_array(nf + 1, sizeof *d->b2);
+    d->total = mm_calloc_array(nf + 1, sizeof *d->total);
     int ok = d->x && d->b1 && d->b2 && d->total;
     for (int k = 0; k < d->ntracks; k++)
-        ok &= (d->track[k] = calloc(nf + 1, sizeof *d->track[k])) != NULL;
+        ok &= (d->track[k] = mm_calloc_array(nf + 1, sizeof *d->track[k])) != NULL;
     if (!rc && !ok)
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t f = 0; f < nf && !rc; f++)
@@ -207,7 +208,7 @@ int mm_viz_cmd_plot(int argc, char **argv)
     mm_err_clear(&err);
     unsigned char *rgba = NULL;
     int rc = read_report(argv[optind], ntracks, &d, title, sizeof title, &err);
-    if (!rc && !(rgba = malloc((size_t)ro.width * ro.height * 4)))
+    if (!rc && !(rgba = mm_alloc_array(mm_size_mul((size_t)ro.width, ro.height), 4)))
         rc = mm_err_set(&err, MM_ENOMEM, "out of memory");
     if (!rc)
         rc = mm_rscene_display_start(&x, ro.width, ro.height, &err);

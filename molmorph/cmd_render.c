@@ -7,6 +7,7 @@
 #include <strings.h>
 #include <unistd.h>
 
+#include "core/alloc.h"
 #include "molmorph/cli.h"
 #include "molmorph/viz_commands.h"
 #include "molmorph/render_scene.h"
@@ -61,8 +62,8 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
     size_t bytes = (size_t)w * h * 4;
     int strip = ro->strip && n > 1, anim = n > 1 && !strip;
     mm_anim *a = NULL;
-    unsigned char **keep = strip ? calloc(n, sizeof *keep) : NULL;
-    unsigned char *px = malloc(bytes);
+    unsigned char **keep = strip ? mm_calloc_array(n, sizeof *keep) : NULL;
+    unsigned char *px = mm_alloc_array(bytes, 1);
     int rc = px && (!strip || keep) ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc && anim)
         rc = mm_anim_open(ro->out, w, h, ro->fps, &a, err);
@@ -72,7 +73,7 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
             rc = mm_scene_render_rgba(s, px, err);
         if (!rc && anim)
             rc = mm_anim_add(a, px, err);
-        else if (!rc && strip && !(keep[i] = malloc(bytes)))
+        else if (!rc && strip && !(keep[i] = mm_alloc_array(bytes, 1)))
             rc = mm_err_set(err, MM_ENOMEM, "out of memory");
         else if (!rc && strip)
             memcpy(keep[i], px, bytes);
@@ -146,7 +147,7 @@ int mm_viz_cmd_render(int argc, char **argv)
                             &in, &ro, &rs)))
         return r;
     size_t n = in.frame ? 1 : mm_rscene_nframes(rs);
-    size_t *frames = malloc(n * sizeof *frames);
+    size_t *frames = mm_alloc_array(n, sizeof *frames);
     mm_err err;
     mm_xvfb x;
     mm_err_clear(&err);

@@ -6,6 +6,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "core/alloc.h"
 #include "core/voids.h"
 #include "formats/pdb.h"
 #include "formats/source.h"
@@ -49,10 +50,10 @@ static int run_chunk(mm_source *src, size_t k0, size_t k1, const mm_input_opts *
                      mm_track_frame *out, mm_err *err)
 {
     size_t n = k1 - k0;
-    mm_frame *fr = calloc(n, sizeof *fr);
-    mm_selection **sel = calloc(n, sizeof *sel);
-    mm_spheres **sph = calloc(n, sizeof *sph);
-    uint64_t **keys = calloc(n, sizeof *keys);
+    mm_frame *fr = mm_calloc_array(n, sizeof *fr);
+    mm_selection **sel = mm_calloc_array(n, sizeof *sel);
+    mm_spheres **sph = mm_calloc_array(n, sizeof *sph);
+    uint64_t **keys = mm_calloc_array(n, sizeof *keys);
     int rc = fr && sel && sph && keys ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t i = 0; i < n && !rc; i++) {
         mm_policy p = in->policy;
@@ -101,7 +102,7 @@ int mm_track_source(mm_source *src, const char *name, const mm_input_opts *in,
                     const char *plotpath, int format, mm_err *err)
 {
     size_t nf = mm_source_nframes(src), chunk = 32;
-    mm_track_frame *frames = calloc(nf ? nf : 1, sizeof *frames);
+    mm_track_frame *frames = mm_calloc_array(nf, sizeof *frames);
     int rc = frames ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     int show = !in->quiet && isatty(STDERR_FILENO);
     for (size_t k = 0; k < nf && !rc; k += chunk) {

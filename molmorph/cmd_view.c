@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "molmorph/cli.h"
 #include "molmorph/viz_commands.h"
 #include "molmorph/render_scene.h"
@@ -145,7 +146,7 @@ static int run(view_state *v, const mm_input_opts *in, const mm_rscene_opts *ro,
     size_t first = in->frame ? (size_t)in->frame - 1 : 0;
     mm_interact_default(&cb);
     memset(&x, 0, sizeof x);
-    size_t *all = malloc(v->nframes * sizeof *all);
+    size_t *all = mm_alloc_array(v->nframes, sizeof *all);
     int rc = all ? mm_rscene_nlevels(v->r, &v->nlevels, &v->err)
                  : mm_err_set(&v->err, MM_ENOMEM, "out of memory");
     for (size_t k = 0; all && k < v->nframes; k++)

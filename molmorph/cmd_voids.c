@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/voids.h"
 #include "formats/pdb.h"
 #include "molmorph/cli.h"
@@ -68,7 +69,7 @@ static int write_pdb(const char *path, const mm_mol *m, const mm_selection *sel,
                      const mm_frame_topo *t, mm_err *err)
 {
     size_t n = sel->n + t->n_voids;
-    mm_atom *atoms = malloc(n * sizeof *atoms);
+    mm_atom *atoms = mm_alloc_array(n, sizeof *atoms);
     mm_out out;
     if (!atoms)
         return mm_err_set(err, MM_ENOMEM, "out of memory");

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "formats/lines.h"
 
 void mm_side_free(mm_side *s)
@@ -74,7 +75,7 @@ int mm_morph_read_pairs(const char *path, const mm_side *a, const mm_side *b,
             s[--k] = '\0';
         if (!*s || *s == '#')
             continue;
-        size_t (*np)[2] = realloc(*pairs, (*n + 1) * sizeof *np);
+        size_t (*np)[2] = mm_realloc_array(*pairs, *n + 1, sizeof *np);
         if (!np) {
             rc = mm_err_set(err, MM_ENOMEM, "out of memory");
             break;
@@ -110,12 +111,12 @@ static int particles_alloc(mm_particles *p, size_t n)
     size_t m = n ? n : 1;
     memset(p, 0, sizeof *p);
     p->n = n;
-    p->a = malloc(3 * m * sizeof *p->a);
-    p->b = malloc(3 * m * sizeof *p->b);
-    p->ra = malloc(m * sizeof *p->ra);
-    p->rb = malloc(m * sizeof *p->rb);
-    p->group = malloc(m * sizeof *p->group);
-    p->atoms = calloc(m, sizeof *p->atoms);
+    p->a = mm_alloc_array(m, 3 * sizeof *p->a);
+    p->b = mm_alloc_array(m, 3 * sizeof *p->b);
+    p->ra = mm_alloc_array(m, sizeof *p->ra);
+    p->rb = mm_alloc_array(m, sizeof *p->rb);
+    p->group = mm_alloc_array(m, sizeof *p->group);
+    p->atoms = mm_calloc_array(m, sizeof *p->atoms);
     return p->a && p->b && p->ra && p->rb && p->group && p->atoms ? 0 : -1;
 }
 
@@ -137,7 +138,7 @@ int mm_particles_from_atoms(const mm_side *a, const mm_side *b, const mm_match_r
 {
     if (particles_alloc(p, r->n))
         goto nomem;
-    size_t *idx = malloc((r->n ? r->n : 1) * sizeof *idx);
+    size_t *idx = mm_alloc_array(r->n, sizeof *idx);
     if (!idx)
         goto nomem;
     for (size_t k = 0; k < r->n; k++) {

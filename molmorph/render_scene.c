@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/alpha.h"
 #include "core/elements.h"
 #include "core/hierarchy.h"
@@ -341,8 +342,8 @@ static void majority(const uint32_t *atom_rgb, const size_t *leaves, size_t n, u
 static unsigned char *shown_colours(const mm_rscene *r, const mm_spheres *sp, mm_err *err)
 {
     size_t na = r->atoms->n;
-    unsigned char *rgb = malloc(3 * sp->n), c[3];
-    uint32_t *packed = r->lod > 0 ? malloc(2 * na * sizeof *packed) : NULL;
+    unsigned char *rgb = mm_alloc_array(sp->n, 3), c[3];
+    uint32_t *packed = r->lod > 0 ? mm_alloc_array(na, 2 * sizeof *packed) : NULL;
     if (!rgb || (r->lod > 0 && !packed)) {
         free(rgb);
         free(packed);
@@ -393,10 +394,10 @@ static int pool_find_or_add(mm_scene *s, pool *p, size_t n, const double *xyz, c
             int rc = mm_scene_update_spheres(s, p->layer[i], n, xyz, r, err);
             return rc ? rc : mm_scene_recolor(s, p->layer[i], n, rgb, err);
         }
-    int *nl = realloc(p->layer, (p->n + 1) * sizeof *nl);
+    int *nl = mm_realloc_array(p->layer, p->n + 1, sizeof *nl);
     if (nl)
         p->layer = nl;
-    size_t *nc = nl ? realloc(p->count, (p->n + 1) * sizeof *nc) : NULL;
+    size_t *nc = nl ? mm_realloc_array(p->count, p->n + 1, sizeof *nc) : NULL;
     if (!nc)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     p->count = nc;
@@ -432,8 +433,8 @@ static int pool_put(mm_scene *s, pool *p, size_t n, const double *xyz, const dou
 static int pool_put_subset(mm_scene *s, pool *p, const mm_spheres *sp, const unsigned char *rgb,
                            size_t *idx, size_t n, double scale, mm_err *err)
 {
-    double *xyz = malloc((3 * n + 1) * sizeof *xyz), *r = malloc((n + 1) * sizeof *r);
-    unsigned char *c = malloc(3 * n + 1);
+    double *xyz = mm_alloc_array(n, 3 * sizeof *xyz), *r = mm_alloc_array(n + 1, sizeof *r);
+    unsigned char *c = mm_alloc_array(n, 3);
     int rc = xyz && r && c ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t i = 0; i < n && !rc; i++) {
         size_t j = idx ? idx[i] : i;
@@ -483,9 +484,9 @@ static int show_voids(mm_rscene *r, const mm_spheres *sp, double scale, mm_err *
     if (rc)
         return rc;
     size_t nv = t->n_voids, n = sp->n, nl = 0, ng = 0;
-    double *vxyz = malloc((3 * nv + 1) * sizeof *vxyz), *vr = malloc((nv + 1) * sizeof *vr);
-    unsigned char *vc = malloc(3 * nv + 1), *lin = calloc(n + 1, 1), *grey = malloc(3 * n + 1);
-    size_t *li = malloc((n + 1) * sizeof *li), *gi = malloc((n + 1) * sizeof *gi);
+    double *vxyz = mm_alloc_array(nv, 3 * sizeof *vxyz), *vr = mm_alloc_array(nv + 1, sizeof *vr);
+    unsigned char *vc = mm_alloc_array(nv, 3), *lin = mm_calloc_array(n + 1, 1), *grey = mm_alloc_array(n, 3);
+    size_t *li = mm_alloc_array(n + 1, sizeof *li), *gi = mm_alloc_array(n + 1, sizeof *gi);
     if (!vxyz || !vr || !vc || !lin || !grey || !li || !gi)
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t v = 0; v < nv && !rc; v++) {
@@ -576,10 +577,10 @@ int mm_rscene_show(mm_rscene *r, size_t k, int lod, mm_err *err)
 static int append_fit(mm_rscene *r, const mm_spheres *sp, mm_err *err)
 {
     size_t m = r->n_fit + sp->n;
-    double *x = realloc(r->fit_xyz, 3 * m * sizeof *x);
+    double *x = mm_realloc_array(r->fit_xyz, m, 3 * sizeof *x);
     if (x)
         r->fit_xyz = x;
-    double *rr = x ? realloc(r->fit_r, m * sizeof *rr) : NULL;
+    double *rr = x ? mm_realloc_array(r->fit_r, m, sizeof *rr) : NULL;
     if (!rr)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     r->fit_r = rr;
@@ -665,7 +666,7 @@ static int load_report(mm_rscene *r, mm_err *err)
         else if ((size_t)json_integer_value(v) >= top)
             top = (size_t)json_integer_value(v) + 1;
     }
-    if (!rc && !(r->pair_of = malloc(top * sizeof *r->pair_of)))
+    if (!rc && !(r->pair_of = mm_alloc_array(top, sizeof *r->pair_of)))
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     for (i = 0; i < top && !rc; i++)
         r->pair_of[i] = NO_PAIR;

@@ -3,9 +3,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+
 uint64_t *mm_report_keys(const mm_mol *m, const mm_selection *sel)
 {
-    uint64_t *k = malloc((sel->n ? sel->n : 1) * sizeof *k);
+    uint64_t *k = mm_alloc_array(sel->n, sizeof *k);
     for (size_t i = 0; k && i < sel->n; i++) {
         const mm_atom *a = &m->atoms[sel->atom[i]];
         k[i] = mm_track_atom_key(a->chain, a->resseq, a->icode, a->name);

@@ -2,6 +2,8 @@
 
 #ifdef _OPENMP
 #include <omp.h>
+
+#include "core/alloc.h"
 #endif
 #include <jansson.h>
 #include <math.h>
@@ -18,12 +20,12 @@ int mm_track_frame_keep(mm_track_frame *f, const mm_mol *m, const mm_selection *
                         const char *label, mm_err *err)
 {
     snprintf(f->label, sizeof f->label, "%s", label);
-    f->lining = calloc(f->topo->n_voids ? f->topo->n_voids : 1, sizeof *f->lining);
+    f->lining = mm_calloc_array(f->topo->n_voids, sizeof *f->lining);
     if (!f->lining)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t v = 0; v < f->topo->n_voids; v++) {
         const mm_void_summary *s = &f->topo->voids[v];
-        if (!(f->lining[v] = malloc((s->n_lining ? s->n_lining : 1) * sizeof **f->lining)))
+        if (!(f->lining[v] = mm_alloc_array(s->n_lining, sizeof **f->lining)))
             return mm_err_set(err, MM_ENOMEM, "out of memory");
         for (size_t i = 0; i < s->n_lining; i++)
             f->lining[v][i] = m->atoms[sel->atom[s->lining[i]]];
@@ -62,7 +64,7 @@ static int by_residue(const void *pa, const void *pb)
 static json_t *track_residues(const mm_track_report *r, size_t t)
 {
     size_t n = 0, cap = 64;
-    const mm_atom **all = malloc(cap * sizeof *all);
+    const mm_atom **all = mm_alloc_array(cap, sizeof *all);
     for (size_t f = 0; all && f < r->nframes; f++)
         for (size_t v = 0; v < r->frames[f].topo->n_voids; v++) {
             const mm_void_summary *s = &r->frames[f].topo->voids[v];
@@ -70,7 +72,7 @@ static json_t *track_residues(const mm_track_report *r, size_t t)
                 continue;
             for (size_t i = 0; i < s->n_lining; i++) {
                 if (n == cap) {
-                    const mm_atom **na = realloc(all, 2 * cap * sizeof *na);
+                    const mm_atom **na = mm_realloc_array(all, cap, 2 * sizeof *na);
                     if (!na)
                         break;
                     all = na;
@@ -209,8 +211,8 @@ int mm_track_write_text(const mm_track_report *r, FILE *f)
 int mm_track_write_pdb(const mm_track_report *r, FILE *f, mm_err *err)
 {
     size_t nt = r->tracks->n;
-    mm_atom *atoms = calloc(nt ? nt : 1, sizeof *atoms);
-    double *best = malloc((nt ? nt : 1) * sizeof *best);
+    mm_atom *atoms = mm_calloc_array(nt, sizeof *atoms);
+    double *best = mm_alloc_array(nt, sizeof *best);
     if (!atoms || !best) {
         free(atoms);
         free(best);
@@ -330,7 +332,7 @@ int mm_track_finish(mm_track_frame *frames, size_t nf, const char *name, double 
                     const mm_track_opts *to, const char *outpath, const char *pdbpath,
                     const char *plotpath, int format, mm_err *err)
 {
-    mm_frame_topo **topo = malloc((nf ? nf : 1) * sizeof *topo);
+    mm_frame_topo **topo = mm_alloc_array(nf, sizeof *topo);
     mm_tracks *tracks = NULL;
     int rc = topo ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t k = 0; k < nf && !rc; k++)
@@ -353,8 +355,8 @@ int mm_track_spheres(mm_spheres *const *sph, size_t nf, const uint64_t *keys, co
                      const mm_track_opts *to, const char *outpath, const char *pdbpath, int format,
                      mm_err *err)
 {
-    mm_track_frame *frames = calloc(nf ? nf : 1, sizeof *frames);
-    const uint64_t **same = calloc(nf ? nf : 1, sizeof *same);
+    mm_track_frame *frames = mm_calloc_array(nf, sizeof *frames);
+    const uint64_t **same = mm_calloc_array(nf, sizeof *same);
     int rc = frames && same ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t k = 0; !rc && k < nf; k++)
         same[k] = keys;

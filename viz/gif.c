@@ -8,6 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+
 #define NBINS 32768      /* 5 bits per channel */
 #define NCOLORS 256
 #define HASH_BITS 13     /* 8192 slots for at most 4096 codes */
@@ -252,11 +254,11 @@ int mm_gif_open(const char *path, int width, int height, double fps, mm_gif **ou
     mm_gif *g = calloc(1, sizeof *g);
     size_t npx = (size_t)width * height;
     if (g) {
-        g->bins = malloc(NBINS * sizeof *g->bins);
-        g->occ = malloc(NBINS * sizeof *g->occ);
-        g->tmp = malloc(NBINS * sizeof *g->tmp);
-        g->lut = malloc(NBINS * sizeof *g->lut);
-        g->idx = malloc(npx);
+        g->bins = mm_alloc_array(NBINS, sizeof *g->bins);
+        g->occ = mm_alloc_array(NBINS, sizeof *g->occ);
+        g->tmp = mm_alloc_array(NBINS, sizeof *g->tmp);
+        g->lut = mm_alloc_array(NBINS, sizeof *g->lut);
+        g->idx = mm_alloc_array(npx, 1);
     }
     if (!g || !g->bins || !g->occ || !g->tmp || !g->lut || !g->idx) {
         mm_gif_free(g);

@@ -2,6 +2,7 @@
 #include "viz/guard.hpp"
 #include "viz/image.h"
 
+#include "core/alloc.h"
 #include "viz/gif.h"
 
 #include <OpenImageIO/imagebuf.h>
@@ -210,7 +211,7 @@ static int read_first(const char *path, mm_image *im, mm_err *err)
         spec.depth > 1)
         return mm_err_set(err, MM_EUNSUP, "%s: unsupported image layout", path);
     size_t size = (size_t)spec.width * (size_t)spec.height * (size_t)spec.nchannels;
-    unsigned char *px = (unsigned char *)malloc(size);
+    unsigned char *px = (unsigned char *)mm_alloc_array(size, 1);
     if (!px)
         return mm_err_set(err, MM_ENOMEM, "%s: out of memory", path);
     if (!in->read_image(0, 0, 0, spec.nchannels, TypeDesc::UINT8, px)) {
@@ -439,7 +440,7 @@ int mm_image_mosaic(int width, int height, size_t n,
             return mm_err_set(err, MM_EINVAL, "image: mosaic of %zux%zu pixels "
                               "is too large", W, H);
         mm_image *im = (mm_image *)calloc(1, sizeof *im);
-        unsigned char *px = (unsigned char *)malloc(W * H * 4);
+        unsigned char *px = (unsigned char *)mm_alloc_array(mm_size_mul(W, H), 4);
         if (!im || !px) {
             free(im);
             free(px);
