@@ -133,10 +133,6 @@ int mm_alpha_create(size_t n, const double *xyz, const double *r,
 int mm_alpha_create_flags(size_t n, const double *xyz, const double *r,
                           unsigned flags, mm_alpha **out, mm_err *err);
 
-/* The same from an mm_spheres (the atom indices are not used). */
-int mm_alpha_create_spheres(const mm_spheres *s, mm_alpha **out,
-                            mm_err *err);
-
 /* For benchmarks: builds and frees only the regular triangulation of the
  * n spheres (the weighted points and CGAL's insertion, what every use of
  * this module pays at least) and sets *seconds to its CPU time.  Same inputs and errors as

@@ -26,19 +26,6 @@ fail:
     return mm_err_set(err, MM_ENOMEM, "out of memory for %zu spheres", n);
 }
 
-int mm_spheres_copy(const mm_spheres *s, mm_spheres **out, mm_err *err)
-{
-    mm_spheres *c;
-    int rc = mm_spheres_create(s->n, &c, err);
-    if (rc)
-        return rc;
-    memcpy(c->xyz, s->xyz, 3 * s->n * sizeof *s->xyz);
-    memcpy(c->r, s->r, s->n * sizeof *s->r);
-    memcpy(c->atom, s->atom, s->n * sizeof *s->atom);
-    *out = c;
-    return MM_OK;
-}
-
 void mm_spheres_free(mm_spheres *s)
 {
     if (!s)

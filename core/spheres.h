@@ -30,9 +30,6 @@ typedef struct mm_spheres {
  * MM_NO_ATOM.  n may be 0.  *out is the caller's, set only on success. */
 int mm_spheres_create(size_t n, mm_spheres **out, mm_err *err);
 
-/* A deep copy of s. */
-int mm_spheres_copy(const mm_spheres *s, mm_spheres **out, mm_err *err);
-
 void mm_spheres_free(mm_spheres *s);
 
 #ifdef __cplusplus

@@ -19,7 +19,6 @@ struct mm_dcd {
     int swap;
     int charmm, has_cell, four_d;
     long header_frames;
-    double delta;
     size_t natoms, nframes;
     int truncated;
     off_t header_size, frame_size;
@@ -90,23 +89,6 @@ static int read_main_header(mm_dcd *d, mm_err *err)
     d->charmm = ic[19] != 0;
     d->has_cell = d->charmm && ic[10] != 0;
     d->four_d = d->charmm && ic[11] != 0;
-    if (d->charmm) {
-        float f;
-        memcpy(&f, h + 4 + 36, 4);
-        if (d->swap) {
-            uint32_t u;
-            memcpy(&u, &f, 4);
-            u = bswap32(u);
-            memcpy(&f, &u, 4);
-        }
-        d->delta = f;
-    } else {
-        uint64_t u;
-        memcpy(&u, h + 4 + 36, 8);
-        if (d->swap)
-            u = bswap64(u);
-        memcpy(&d->delta, &u, 8);
-    }
     if (ic[8] > 0)
         return mm_err_set(err, MM_EUNSUP, "%s: has %d fixed atoms (NAMNF); trajectories with fixed "
                           "atoms are not supported", d->path, (int)ic[8]);
@@ -182,7 +164,6 @@ size_t mm_dcd_nframes(const mm_dcd *d) { return d->nframes; }
 long mm_dcd_header_frames(const mm_dcd *d) { return d->header_frames; }
 int mm_dcd_has_cell(const mm_dcd *d) { return d->has_cell; }
 int mm_dcd_truncated(const mm_dcd *d) { return d->truncated; }
-double mm_dcd_timestep(const mm_dcd *d) { return d->delta; }
 
 /* One frame record of n values, its markers checked; floats or doubles. */
 static int read_values(mm_dcd *d, size_t k, void *dst, size_t size, size_t n, mm_err *err)

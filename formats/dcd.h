@@ -24,7 +24,6 @@ size_t mm_dcd_nframes(const mm_dcd *d);       /* complete frames in the file */
 long mm_dcd_header_frames(const mm_dcd *d);   /* what the header claims */
 int mm_dcd_has_cell(const mm_dcd *d);
 int mm_dcd_truncated(const mm_dcd *d);        /* 1 when a partial frame was left out */
-double mm_dcd_timestep(const mm_dcd *d);      /* header DELTA, AKMA units */
 
 /* Reads frame k (0-based) into xyz (3 * natoms doubles, Å) and, when cell is
  * not NULL and the file has unit cells, the cell (a, b, c, alpha, beta,

@@ -551,17 +551,6 @@ fail:
     return rc;
 }
 
-int mm_pdb_read(const char *path, mm_mol **out, mm_err *err)
-{
-    mm_lines *r;
-    int rc = mm_lines_open(path, &r, err);
-    if (rc)
-        return rc;
-    rc = mm_pdb_read_lines(r, out, err);
-    mm_lines_close(r);
-    return rc;
-}
-
 /* One ATOM/HETATM record in the fixed columns of the PDB format, through
  * fprintf: the reference layout, used for values the fast path below does
  * not take (non-finite or huge numbers, out-of-range serials). */
