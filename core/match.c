@@ -6,9 +6,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "core/alloc.h"
+#include "core/clock.h"
 #include "core/match_impl.h"
 
 void mm_match_opts_default(mm_match_opts *o)
@@ -40,13 +40,6 @@ int mm_match_mode_parse(const char *name)
         if (name && strcmp(name, mode_names[k]) == 0)
             return k;
     return -1;
-}
-
-double mm_match_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* ---- pair vectors ---- */
@@ -412,7 +405,7 @@ static int choose_and_pair(const mm_match_input *a, const mm_match_input *b,
                            mm_pairvec *pv, mm_err *err)
 {
     int rc = MM_OK;
-    double t0 = mm_match_now();
+    double t0 = mm_clock_now();
     r->mode = o->mode;
     if (o->mode == MM_MATCH_AUTO)
         rc = decide_auto(a, b, o, r, pv, err);
@@ -428,7 +421,7 @@ static int choose_and_pair(const mm_match_input *a, const mm_match_input *b,
     } else {
         snprintf(r->why, sizeof r->why, "shape: requested");
     }
-    r->t_matching = mm_match_now() - t0;
+    r->t_matching = mm_clock_now() - t0;
     if (rc == MM_OK && r->mode == MM_MATCH_SHAPE) {
         char note[sizeof r->why];
         memcpy(note, r->why, sizeof note);
@@ -452,7 +445,7 @@ int mm_match(const mm_match_input *a, const mm_match_input *b,
         mm_match_opts_default(&def);
         o = &def;
     }
-    double t0 = mm_match_now();
+    double t0 = mm_clock_now();
     int rc = check_side(a, "A", o, err);
     if (rc == MM_OK) rc = check_side(b, "B", o, err);
     if (rc == MM_OK) rc = check_opts(o, a, b, err);
@@ -476,7 +469,7 @@ int mm_match(const mm_match_input *a, const mm_match_input *b,
     if (rc != MM_OK)
         goto fail;
     name_stats(a, b, r);
-    r->t_total = mm_match_now() - t0;
+    r->t_total = mm_clock_now() - t0;
     *out = r;
     return MM_OK;
 fail:

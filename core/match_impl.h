@@ -36,9 +36,6 @@ static inline size_t mm_match_step_level(const mm_hierarchy *h, size_t s)
     return s < h->nlevels ? h->nlevels - 1 - s : 0;
 }
 
-/* Seconds on the monotonic clock. */
-double mm_match_now(void);
-
 /* Names and sequence: in every residue whose atoms come in equivalent
  * pairs (Phe and Tyr ring CD1/CD2 with CE1/CE2, Asp OD1/OD2, Glu OE1/OE2,
  * Arg NH1/NH2), paired name to name or already twin to twin, swaps the B

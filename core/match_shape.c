@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "core/alloc.h"
+#include "core/clock.h"
 #include "core/kdtree.h"
 #include "core/lap.h"
 #include "core/match_impl.h"
@@ -139,13 +140,13 @@ static int get_hierarchy(const mm_match_input *in, const mm_match_opts *o,
         return MM_OK;
     }
     mm_hierarchy *built = NULL;
-    double t0 = mm_match_now();
+    double t0 = mm_clock_now();
     int rc = mm_hierarchy_build(in->sph, &built, err);
-    double t1 = mm_match_now();
+    double t1 = mm_clock_now();
     *t_h += t1 - t0;
     if (rc == MM_OK && o->c2 > 0.0)
         rc = mm_hierarchy_signatures(built, err);
-    *t_s += mm_match_now() - t1;
+    *t_s += mm_clock_now() - t1;
     if (rc != MM_OK) {
         mm_hierarchy_free(built);
         return rc;
@@ -602,7 +603,7 @@ int mm_match_by_shape(const mm_match_input *a, const mm_match_input *b,
         return rc;
     c.h[0] = r->ha;
     c.h[1] = r->hb;
-    double t0 = mm_match_now();
+    double t0 = mm_clock_now();
     if (leaf_positions(c.h[0], &c.pos[0]) || leaf_positions(c.h[1], &c.pos[1])) {
         rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
         goto done;
@@ -615,14 +616,14 @@ int mm_match_by_shape(const mm_match_input *a, const mm_match_input *b,
     c.occ = occ;
     c.tree_b = tree;
     rc = global_alignment(&c, err);
-    double t1 = mm_match_now();
+    double t1 = mm_clock_now();
     r->t_alignment = t1 - t0;
     r->overlap = c.overlap;
     r->xf_global = c.xf;
     if (rc == MM_OK)
         rc = mm_shape_refine(&c, r, out, err);
     r->xf_shape = c.xf;
-    r->t_matching = mm_match_now() - t1;
+    r->t_matching = mm_clock_now() - t1;
 done:
     mm_occgrid_free(occ);
     mm_kdtree_free(tree);

@@ -6,10 +6,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "core/alloc.h"
 #include "core/bonds.h"
+#include "core/clock.h"
 #include "core/geomorph.h"
 #include "core/match.h"
 #include "core/morph.h"
@@ -73,13 +73,6 @@ typedef struct morph_args {
     size_t npair_text;
     int lod, lod_set, progressive, no_timing, c4_set;
 } morph_args;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static int weight_option(int opt, const char *arg, morph_args *m)
 {
@@ -310,13 +303,13 @@ static int progressive(const morph_args *m, const mm_side *a, const mm_side *b,
 {
     mm_hierarchy *own_a = NULL, *own_b = NULL;
     const mm_hierarchy *ha = res->ha, *hb = res->hb;
-    double t0 = now();
+    double t0 = mm_clock_now();
     int rc = ha ? MM_OK : mm_hierarchy_build(a->sph, &own_a, err);
     if (!rc && !ha)
         ha = own_a;
     if (!rc && !hb && !(rc = mm_hierarchy_build(b->sph, &own_b, err)))
         hb = own_b;
-    *th = now() - t0;
+    *th = mm_clock_now() - t0;
     if (!rc && m->lod_set && (size_t)m->lod >= ha->nlevels)
         rc = mm_err_set(err, MM_EINVAL, "--lod %d: A's hierarchy has levels 0 to %zu", m->lod,
                         ha->nlevels - 1);
@@ -348,7 +341,7 @@ static int run(morph_args *m, const char *pa, const char *pb, mm_side *a, mm_sid
     mm_morph_input in;
     mm_particles p;
     mm_morph_times t = {0, 0, 0, 0};
-    double t0 = now();
+    double t0 = mm_clock_now();
     memset(&p, 0, sizeof p);
     int rc = user_pairs(m, a, b, &pairs, &npairs, err);
     m->mo.user = (const size_t(*)[2])pairs;
@@ -356,17 +349,17 @@ static int run(morph_args *m, const char *pa, const char *pb, mm_side *a, mm_sid
     mm_match_input ia = {a->mol, a->sel, a->sph, NULL}, ib = {b->mol, b->sel, b->sph, NULL};
     rc = rc ? rc : mm_match(&ia, &ib, &m->mo, &res, err);
     rc = rc ? rc : make_particles(m, a, b, res, &p, err);
-    double t1 = now();
+    double t1 = mm_clock_now();
     rc = rc ? rc : atom_morph(m, res, &p, &in, &mr, err);
     if (!rc && m->progressive)
         rc = progressive(m, a, b, res, &in, mr, &g, &t.hierarchy, err);
-    t.frames = now() - t1 - t.hierarchy;
-    double t2 = now();
+    t.frames = mm_clock_now() - t1 - t.hierarchy;
+    double t2 = mm_clock_now();
     rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, err);
     if (!rc && m->track)
         rc = track_morph(m, &p, mr, err);
-    t.writing = now() - t2;
-    t.total = now() - t0;
+    t.writing = mm_clock_now() - t2;
+    t.total = mm_clock_now() - t0;
     if (!rc && m->report) {
         json_t *o = mm_morph_report(pa, pb, res, mr, &p, g, &t);
         if (m->no_timing)

@@ -11,11 +11,12 @@
 #include <sys/stat.h>
 #include <sys/un.h>
 #include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 #ifdef __linux__
 #include <sys/prctl.h>
 #endif
+
+#include "core/clock.h"
 
 static const char xvfb_missing[] =
     "Xvfb not found: install it with `apt-get install xvfb`";
@@ -26,13 +27,6 @@ void mm_xvfb_opts_default(mm_xvfb_opts *o)
     o->height = 1024;
     o->force = 0;
     o->timeout_s = 10.0;
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* Finds an executable named Xvfb on PATH and writes its path into buf. */
@@ -112,9 +106,9 @@ static int socket_ready(int d)
  * it died (status set) or the time ran out (status -1). */
 static int wait_ready(pid_t pid, int display, double timeout_s, int *status)
 {
-    double end = now_s() + timeout_s;
+    double end = mm_clock_now() + timeout_s;
     *status = -1;
-    while (now_s() < end) {
+    while (mm_clock_now() < end) {
         if (waitpid(pid, status, WNOHANG) == pid)
             return 0;
         if (socket_ready(display))
