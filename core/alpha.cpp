@@ -38,12 +38,15 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
-#include <exception>
-#include <new>
+#include <memory>
 #include <utility>
 #include <vector>
+
+#include "core/guard.hpp"
+#include "core/unionfind.h"
 
 namespace {
 
@@ -567,19 +570,13 @@ struct Lean {
 
 uint32_t uf_root(std::vector<uint32_t> &p, uint32_t x)
 {
-    while (p[x] != x) {
-        p[x] = p[p[x]];
-        x = p[x];
-    }
-    return x;
+    return mm_uf_find32(p.data(), x);
 }
 
 /* Joins two open cells (or one and the infinite side). */
 void join_cells(Lean &L, uint32_t x, uint32_t y)
 {
-    uint32_t rx = uf_root(L.cuf, x), ry = uf_root(L.cuf, y);
-    if (rx != ry)
-        L.cuf[std::max(rx, ry)] = std::min(rx, ry);
+    mm_uf_union32(L.cuf.data(), x, y);
 }
 
 /* Joins two spheres of the shape; an edge that merges two components goes
@@ -587,10 +584,8 @@ void join_cells(Lean &L, uint32_t x, uint32_t y)
 void join_spheres(Lean &L, mm_alpha &a, uint32_t x, uint32_t y)
 {
     L.touched[x] = L.touched[y] = 1;
-    uint32_t rx = uf_root(L.vuf, x), ry = uf_root(L.vuf, y);
-    if (rx == ry)
+    if (!mm_uf_union32(L.vuf.data(), x, y))
         return;
-    L.vuf[std::max(rx, ry)] = std::min(rx, ry);
     a.edges.push_back(sorted_tuple<2>({x, y}));
 }
 
@@ -907,30 +902,19 @@ extern "C" int mm_alpha_create_flags(size_t n, const double *xyz,
     int rc = check_input(n, xyz, r, err);
     if (rc != MM_OK)
         return rc;
-    mm_alpha *a = nullptr;
-    try {
-        a = new mm_alpha;
+    char what[64];
+    snprintf(what, sizeof what, "alpha shape of %zu spheres", n);
+    return mm_core::guarded(err, what, [&]() -> int {
+        std::unique_ptr<mm_alpha> a(new mm_alpha);
         a->lean = (flags & MM_ALPHA_LEAN) != 0;
         a->xyz = xyz;
         a->r = r;
         a->n = n;
         a->status.assign(n, MM_ALPHA_HIDDEN);
         build(*a);
-    } catch (const std::bad_alloc &) {
-        delete a;
-        return mm_err_set(err, MM_ENOMEM, "alpha shape of %zu spheres: out "
-                                          "of memory", n);
-    } catch (const std::exception &e) {
-        delete a;
-        return mm_err_set(err, MM_EINTERNAL, "alpha shape of %zu spheres: "
-                                             "CGAL: %s", n, e.what());
-    } catch (...) {
-        delete a;
-        return mm_err_set(err, MM_EINTERNAL, "alpha shape of %zu spheres: "
-                                             "unknown exception", n);
-    }
-    *out = a;
-    return MM_OK;
+        *out = a.release();
+        return MM_OK;
+    });
 }
 
 /* The CPU time of this process, in seconds. */
@@ -948,7 +932,9 @@ extern "C" int mm_alpha_bench_triangulate(size_t n, const double *xyz,
     int rc = check_input(n, xyz, r, err);
     if (rc != MM_OK)
         return rc;
-    try {
+    char what[64];
+    snprintf(what, sizeof what, "triangulation of %zu spheres", n);
+    return mm_core::guarded(err, what, [&]() -> int {
         /* what any CGAL user writes: the weighted points, then insertion */
         double t0 = cpu_seconds();
         {
@@ -963,25 +949,8 @@ extern "C" int mm_alpha_bench_triangulate(size_t n, const double *xyz,
             rt.insert(pts.begin(), pts.end());
         }
         *seconds = cpu_seconds() - t0;
-    } catch (const std::bad_alloc &) {
-        return mm_err_set(err, MM_ENOMEM, "triangulation of %zu spheres: "
-                                          "out of memory", n);
-    } catch (const std::exception &e) {
-        return mm_err_set(err, MM_EINTERNAL, "triangulation of %zu spheres: "
-                                             "CGAL: %s", n, e.what());
-    } catch (...) {
-        return mm_err_set(err, MM_EINTERNAL, "triangulation of %zu spheres: "
-                                             "unknown exception", n);
-    }
-    return MM_OK;
-}
-
-extern "C" int mm_alpha_create_spheres(const mm_spheres *s, mm_alpha **out,
-                                       mm_err *err)
-{
-    if (!s)
-        return mm_err_set(err, MM_EINVAL, "alpha shape: no spheres");
-    return mm_alpha_create(s->n, s->xyz, s->r, out, err);
+        return MM_OK;
+    });
 }
 
 extern "C" void mm_alpha_get_view(const mm_alpha *a, mm_alpha_view *v)

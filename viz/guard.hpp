@@ -1,30 +1,12 @@
-// viz/guard.hpp — what the two C++ adapters (scene.cpp, image.cpp) share:
-// running a body that may throw and turning any exception into a status
-// code and a message, so that no exception crosses their C headers.
+// viz/guard.hpp — the viz adapters' name for the shared exception guard,
+// which lives in core/guard.hpp so that core/alpha.cpp uses the same one.
 #ifndef MM_VIZ_GUARD_HPP
 #define MM_VIZ_GUARD_HPP
 
-#include <exception>
-#include <new>
-
-#include "core/err.h"
+#include "core/guard.hpp"
 
 namespace mm_viz {
-
-template <class F>
-int guarded(mm_err *err, const char *what, F &&f)
-{
-    try {
-        return f();
-    } catch (const std::bad_alloc &) {
-        return mm_err_set(err, MM_ENOMEM, "%s: out of memory", what);
-    } catch (const std::exception &e) {
-        return mm_err_set(err, MM_EINTERNAL, "%s: %s", what, e.what());
-    } catch (...) {
-        return mm_err_set(err, MM_EINTERNAL, "%s: unknown exception", what);
-    }
-}
-
+using mm_core::guarded;
 }  // namespace mm_viz
 
 #endif

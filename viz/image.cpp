@@ -1,5 +1,5 @@
 // viz/image.cpp — the OpenImageIO adapter behind viz/image.h.
-#include "viz/guard.hpp"
+#include "core/guard.hpp"
 #include "viz/image.h"
 
 #include "core/alloc.h"
@@ -31,7 +31,7 @@ using OIIO::TypeDesc;
 
 namespace {
 
-using mm_viz::guarded;
+using mm_core::guarded;
 
 std::string one_line(std::string s)
 {
