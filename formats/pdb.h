@@ -32,15 +32,19 @@ int mm_pdb_hy36_encode(int v, size_t width, char *out);
  * residue; writes a canonical symbol or "X" into out[3]. */
 void mm_pdb_infer_element(const char *name_raw, const char *resname, char out[3]);
 
-/* Writes nframes models of natoms atoms: atoms[i] gives the records, frame
- * f's coordinates are xyz[3 * (f * natoms + i)] (or atoms[i].xyz when xyz
- * is NULL).  One MODEL per frame when nframes > 1 (or always_models), same
- * records in every model, serials renumbered from 1 in hybrid-36. */
 /* Just the ATOM/HETATM records of natoms atoms (coordinates from xyz, 3 per
  * atom, or the atoms' own when xyz is NULL): no MODEL, ENDMDL or END. */
 int mm_pdb_write_records(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                          mm_err *err);
 
+/* Writes nframes models of natoms atoms to f, then END: atoms[i] gives the
+ * records, frame f's coordinates are xyz[3 * (f * natoms + i)] (or
+ * atoms[i].xyz when xyz is NULL).  One MODEL/ENDMDL per frame when
+ * nframes > 1 (or always_models), the same records in every model.  Each
+ * atom keeps its own serial (atoms[i].serial, in hybrid-36 past 99999);
+ * an atom without one (serial <= 0) gets i + 1.  Fails with MM_EINVAL when
+ * a serial does not fit hybrid-36 and MM_EIO on a write error.  The caller
+ * owns f and everything passed. */
 int mm_pdb_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                  size_t nframes, int always_models, mm_err *err);
 
