@@ -841,6 +841,14 @@ void build(mm_alpha &a)
     Rt rt;
     {
         Points pts = distinct_spheres(n, a.xyz, a.r);
+        /* CGAL's small-hole insertion keeps a thread-local map that a
+         * bad_alloc from a cell allocation leaves dirty: the next
+         * triangulation in the thread then fails a CGAL assertion or links
+         * wrong neighbours.  Reserving the cells (a 3-D regular
+         * triangulation of atoms has about 6.5 per point) moves the
+         * allocations, and so an out-of-memory failure, before it. */
+        rt.tds().cells().reserve(8 * pts.size() + 64);
+        rt.tds().vertices().reserve(pts.size() + 1);
         rt.insert(pts.begin(), pts.end());
     }
     a.dim = rt.dimension();
