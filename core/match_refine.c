@@ -516,9 +516,13 @@ static int assign_step(refine *R, step *st, mm_err *err)
 
 /* ---- refits ---- */
 
-/* Robust fit of the pairs whose A node passes keep (sub == MM_HNONE: all);
- * returns 0 and sets *xf when there were enough pairs. */
-static int fit_pairs(refine *R, const step *st, size_t sub, mm_xform *xf)
+/* Robust fit of the pairs whose A node passes keep (sub == MM_HNONE: all):
+ * sets *xf and *fitted = 1 when there were enough pairs and the fit
+ * worked, *fitted = 0 when not (the caller keeps its transform).  Returns
+ * MM_OK, or MM_ENOMEM: running out of memory must not silently become
+ * "no refit", which would change the answer. */
+static int fit_pairs(refine *R, const step *st, size_t sub, mm_xform *xf, int *fitted,
+                     mm_err *err)
 {
     double *a = R->work, *b = R->work + 3 * st->pairs.n;
     size_t m = 0;
@@ -530,17 +534,23 @@ static int fit_pairs(refine *R, const step *st, size_t sub, mm_xform *xf)
         memcpy(b + 3 * m, st->nd[1][j].c, 3 * sizeof *b);
         m++;
     }
+    *fitted = 0;
     if (m < 4)
-        return -1;
+        return MM_OK;
     mm_robust_opts ro;
     mm_robust_opts_default(&ro);
     ro.cutoff = fmax(2.0, sqrt(st->rbar2));
     ro.flags = R->o->scale ? MM_ALIGN_SCALE : 0;
     mm_robust_result res;
-    if (mm_align_robust(m, a, b, NULL, &ro, &res, NULL, NULL) != MM_OK)
-        return -1;
-    *xf = res.fit.xf;
-    return 0;
+    mm_err fit_err;
+    int rc = mm_align_robust(m, a, b, NULL, &ro, &res, NULL, &fit_err);
+    if (rc == MM_ENOMEM)
+        return mm_err_set(err, rc, "match: %s", fit_err.msg);
+    if (rc == MM_OK) {
+        *xf = res.fit.xf;
+        *fitted = 1;
+    }
+    return MM_OK;
 }
 
 /* Trimmed RMSD of the level-0 spheres below A node i of level lv. */
@@ -557,25 +567,31 @@ static double subtree_trimmed(const refine *R, size_t lv, size_t i,
  * or of the subtree's spheres with local motions): after the global search
  * the transform is at a minimum of that measure, and pairs of two
  * independently built hierarchies must not pull it away. */
-static void refit(refine *R, const step *st, size_t s)
+static int refit(refine *R, const step *st, size_t s, mm_err *err)
 {
     mm_xform xf;
+    int fitted, rc;
     if (s < R->local_step) {
-        if (fit_pairs(R, st, MM_HNONE, &xf) == 0) {
+        if ((rc = fit_pairs(R, st, MM_HNONE, &xf, &fitted, err)) != MM_OK)
+            return rc;
+        if (fitted) {
             const mm_spheres *sa = R->c->s[0];
             double now = mm_shape_trimmed_rmsd(R->c, &R->c->xf, sa->n, NULL, R->work);
             if (mm_shape_trimmed_rmsd(R->c, &xf, sa->n, NULL, R->work) <= now)
                 R->c->xf = xf;
         }
-        return;
+        return MM_OK;
     }
     for (size_t k = 0; k < R->nsub; k++) {
-        if (fit_pairs(R, st, k, &xf) != 0)
+        if ((rc = fit_pairs(R, st, k, &xf, &fitted, err)) != MM_OK)
+            return rc;
+        if (!fitted)
             continue;
         double now = subtree_trimmed(R, R->local_level, k, &R->sub_xf[k]);
         if (subtree_trimmed(R, R->local_level, k, &xf) <= now)
             R->sub_xf[k] = xf;
     }
+    return MM_OK;
 }
 
 /* ---- the steps ---- */
@@ -625,8 +641,7 @@ static int run_step(refine *R, step *st, const step *prev, size_t s,
     if (rc != MM_OK)
         return rc;
     mm_pairvec_sort(&st->pairs);
-    refit(R, st, s);
-    return MM_OK;
+    return refit(R, st, s, err);
 }
 
 static int refine_init(refine *R, mm_shape_ctx *c)
