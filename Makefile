@@ -99,6 +99,16 @@ $(BUILD)/tests/%: tests/%.c $(LIB) $(VIZLIB)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@.o $<
 	$(CXX) $(LDFLAGS) -o $@ $@.o $(VIZLIB) $(LIB) $(VIZ_LIBS) $(CORE_LIBS)
 
+# The fault-injection test (tests/test_faults.c) counts and fails the
+# allocations of our own objects: the link redirects their allocator calls
+# to the wrappers of tests/faults/faults.cpp.
+FAULT_WRAP := malloc calloc realloc strdup _Znwm _Znam
+$(BUILD)/tests/test_faults: tests/test_faults.c tests/faults/faults.cpp $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@.o $<
+	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@-wrap.o tests/faults/faults.cpp
+	$(CXX) $(LDFLAGS) $(FAULT_WRAP:%=-Wl,--wrap=%) -o $@ $@.o $@-wrap.o $(LIB) $(CORE_LIBS)
+
 $(BUILD)/tools/%: tests/tools/%.c $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@.o $<
