@@ -81,7 +81,7 @@ int mm_occgrid_create(const mm_spheres *s, double margin, double h,
     for (int k = 0; k < 3; k++) {
         g->lo[k] = lo[k];
         g->dim[k] = (size_t)floor((hi[k] - lo[k]) / h) + 1;
-        total *= g->dim[k];
+        total = mm_size_mul(total, g->dim[k]);
     }
     g->cell = mm_calloc_array(total, 1);
     if (!g->cell) {

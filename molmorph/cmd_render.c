@@ -59,7 +59,7 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
     int w, h;
     mm_scene *s = mm_rscene_scene(r);
     mm_scene_size(s, &w, &h);
-    size_t bytes = (size_t)w * h * 4;
+    size_t bytes = mm_size_mul(mm_size_mul((size_t)w, (size_t)h), 4);
     int strip = ro->strip && n > 1, anim = n > 1 && !strip;
     mm_anim *a = NULL;
     unsigned char **keep = strip ? mm_calloc_array(n, sizeof *keep) : NULL;

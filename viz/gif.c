@@ -252,7 +252,7 @@ int mm_gif_open(const char *path, int width, int height, double fps, mm_gif **ou
         return mm_err_set(err, MM_EINVAL, "%s: bad GIF size %dx%d or rate %g", path, width,
                           height, fps);
     mm_gif *g = calloc(1, sizeof *g);
-    size_t npx = (size_t)width * height;
+    size_t npx = mm_size_mul((size_t)width, (size_t)height);
     if (g) {
         g->bins = mm_alloc_array(NBINS, sizeof *g->bins);
         g->occ = mm_alloc_array(NBINS, sizeof *g->occ);

@@ -210,7 +210,7 @@ static int read_first(const char *path, mm_image *im, mm_err *err)
     if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 ||
         spec.depth > 1)
         return mm_err_set(err, MM_EUNSUP, "%s: unsupported image layout", path);
-    size_t size = (size_t)spec.width * (size_t)spec.height * (size_t)spec.nchannels;
+    size_t size = mm_size_mul(mm_size_mul((size_t)spec.width, (size_t)spec.height), (size_t)spec.nchannels);
     unsigned char *px = (unsigned char *)mm_alloc_array(size, 1);
     if (!px)
         return mm_err_set(err, MM_ENOMEM, "%s: out of memory", path);
