@@ -49,7 +49,7 @@ static void inverse_apply(const mm_xform *xf, const double *p, double *out)
 
 static int chains_build(const mm_geomorph_input *in, chains *c, mm_err *err)
 {
-    size_t n = in->npairs, L = in->start_level, m = (L + 1) * (n ? n : 1);
+    size_t n = in->npairs, L = in->start_level, m = mm_size_mul(L + 1, n);
     memset(c, 0, sizeof *c);
     c->n = n;
     c->L = L;
@@ -130,7 +130,7 @@ int mm_geomorph_run(const mm_geomorph_input *in, mm_geomorph_result **out, mm_er
     if (!in->ha || !in->hb || in->start_level >= in->ha->nlevels)
         return mm_err_set(err, MM_EINVAL, "start level %zu is beyond A's %zu levels",
                           in->start_level, in->ha ? in->ha->nlevels : 0);
-    size_t F = in->frames, n = in->npairs ? in->npairs : 1;
+    size_t F = in->frames, n = in->npairs;
     chains c;
     mm_geomorph_result *res = calloc(1, sizeof *res);
     int rc = res ? chains_build(in, &c, err) : mm_err_set(err, MM_ENOMEM, "out of memory");

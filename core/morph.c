@@ -224,7 +224,7 @@ static void work_free(work *w)
 
 static int prepare(const mm_morph_input *in, work *w, mm_err *err)
 {
-    size_t n = in->npairs ? in->npairs : 1, nb = in->nbonds ? in->nbonds : 1;
+    size_t n = in->npairs, nb = in->nbonds;
     memset(w, 0, sizeof *w);
     w->n = in->npairs;
     w->bp = mm_alloc_array(n, 3 * sizeof *w->bp);

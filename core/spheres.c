@@ -8,12 +8,11 @@
 int mm_spheres_create(size_t n, mm_spheres **out, mm_err *err)
 {
     mm_spheres *s = calloc(1, sizeof *s);
-    size_t m = n ? n : 1;
     if (!s)
         goto fail;
-    s->xyz = mm_calloc_array(m, 3 * sizeof *s->xyz);
-    s->r = mm_calloc_array(m, sizeof *s->r);
-    s->atom = mm_alloc_array(m, sizeof *s->atom);
+    s->xyz = mm_calloc_array(n, 3 * sizeof *s->xyz);
+    s->r = mm_calloc_array(n, sizeof *s->r);
+    s->atom = mm_alloc_array(n, sizeof *s->atom);
     if (!s->xyz || !s->r || !s->atom)
         goto fail;
     for (size_t i = 0; i < n; i++)

@@ -94,7 +94,7 @@ static int summarize_void(const mm_alpha_view *view, const mm_topology *t, const
 
 static int copy_spheres(const mm_spheres *s, const uint64_t *keys, mm_frame_topo *f)
 {
-    size_t n = s->n ? s->n : 1;
+    size_t n = s->n;
     f->n_spheres = s->n;
     f->xyz = mm_alloc_array(n, 3 * sizeof *f->xyz);
     f->r = mm_alloc_array(n, sizeof *f->r);

@@ -424,7 +424,7 @@ static void finder_free(finder *in)
 static int finder_init(finder *in, const mm_alpha_view *av,
                        const mm_topology *t, mm_err *err)
 {
-    size_t n = av->n_spheres ? av->n_spheres : 1, most = 1;
+    size_t n = av->n_spheres, most = 1;
     unsigned char *skip = mm_alloc_array(n, 1);
     int rc = MM_ENOMEM;
     memset(in, 0, sizeof *in);
