@@ -55,6 +55,19 @@ extern "C" void faults_print_where(void)
 
 extern "C" void *faults_raw_malloc(size_t n) { return __real_malloc(n); }
 
+/* LeakSanitizer's built-in suppressions (read only in the SAN build).
+ * CGAL's Compact_container allocates a block and then records it with a
+ * push_back; when that push_back throws bad_alloc the block is lost.
+ * That leak is CGAL's (5.5), not ours, and happens only because the test
+ * fails the push_back's allocation.  The frames of those inlined functions
+ * carry no class name, so the pattern is the file: it also covers a
+ * leaked triangulation, which cannot happen since alpha.cpp keeps it on
+ * the stack. */
+extern "C" const char *__lsan_default_suppressions(void)
+{
+    return "leak:CGAL/Compact_container.h\n";
+}
+
 extern "C" void *__wrap_malloc(size_t n)
 {
     return fail_now() ? nullptr : __real_malloc(n);
