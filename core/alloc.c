@@ -1,15 +1,18 @@
 #include "core/alloc.h"
 
+#include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 
 /* The byte count for n elements of size bytes, 1 for an empty array (so
- * the result is a real, freeable block), 0 when n * size overflows. */
+ * the result is a real, freeable block), 0 when n * size is more than
+ * PTRDIFF_MAX (no object can be larger, and malloc is not even asked:
+ * a saturated mm_size_mul lands here). */
 static size_t bytes(size_t n, size_t size)
 {
     if (n == 0 || size == 0)
         return 1;
-    if (n > SIZE_MAX / size)
+    if (n > (size_t)PTRDIFF_MAX / size)
         return 0;
     return n * size;
 }

@@ -6,7 +6,8 @@
  * size_t into a small buffer that is then overrun.
  *
  * Rules:
- *  - n * size overflowing size_t returns NULL (nothing is allocated) and
+ *  - n * size above PTRDIFF_MAX (which covers every size_t overflow)
+ *    returns NULL without calling the allocator, and
  *    mm_realloc_array leaves the old block untouched and owned by the caller.
  *  - n == 0 (or size == 0) allocates one byte, a valid unique pointer that
  *    must be freed; so NULL always means "out of memory", never "empty".
