@@ -6,8 +6,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "core/alloc.h"
+#include "core/clock.h"
 #include "core/match_impl.h"
 
 void mm_match_opts_default(mm_match_opts *o)
@@ -41,20 +42,13 @@ int mm_match_mode_parse(const char *name)
     return -1;
 }
 
-double mm_match_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* ---- pair vectors ---- */
 
 int mm_pairvec_push(mm_pairvec *p, size_t a, size_t b)
 {
     if (p->n == p->cap) {
         size_t nc = p->cap ? 2 * p->cap : 256;
-        mm_match_pair *nv = realloc(p->v, nc * sizeof *nv);
+        mm_match_pair *nv = mm_realloc_array(p->v, nc, sizeof *nv);
         if (!nv)
             return -1;
         p->v = nv;
@@ -195,7 +189,7 @@ static void degree_counts(mm_match_result *r, size_t na, size_t nb,
 
 static int pair_counts(mm_match_result *r, size_t na, size_t nb, mm_err *err)
 {
-    size_t *da = malloc((na + 1) * sizeof *da), *db = malloc((nb + 1) * sizeof *db);
+    size_t *da = mm_alloc_array(na + 1, sizeof *da), *db = mm_alloc_array(nb + 1, sizeof *db);
     if (!da || !db) {
         free(da);
         free(db);
@@ -231,9 +225,9 @@ static void name_stats(const mm_match_input *a, const mm_match_input *b,
 static int final_fit(const mm_match_input *a, const mm_match_input *b,
                      const mm_match_opts *o, mm_match_result *r, mm_err *err)
 {
-    double *pa = malloc((3 * r->n + 1) * sizeof *pa);
-    double *pb = malloc((3 * r->n + 1) * sizeof *pb);
-    r->rigid = malloc(r->n + 1);
+    double *pa = mm_alloc_array(r->n, 3 * sizeof *pa);
+    double *pb = mm_alloc_array(r->n, 3 * sizeof *pb);
+    r->rigid = mm_alloc_array(r->n + 1, 1);
     int rc = MM_OK;
     if (!pa || !pb || !r->rigid) {
         rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
@@ -411,7 +405,7 @@ static int choose_and_pair(const mm_match_input *a, const mm_match_input *b,
                            mm_pairvec *pv, mm_err *err)
 {
     int rc = MM_OK;
-    double t0 = mm_match_now();
+    double t0 = mm_clock_now();
     r->mode = o->mode;
     if (o->mode == MM_MATCH_AUTO)
         rc = decide_auto(a, b, o, r, pv, err);
@@ -427,7 +421,7 @@ static int choose_and_pair(const mm_match_input *a, const mm_match_input *b,
     } else {
         snprintf(r->why, sizeof r->why, "shape: requested");
     }
-    r->t_matching = mm_match_now() - t0;
+    r->t_matching = mm_clock_now() - t0;
     if (rc == MM_OK && r->mode == MM_MATCH_SHAPE) {
         char note[sizeof r->why];
         memcpy(note, r->why, sizeof note);
@@ -451,7 +445,7 @@ int mm_match(const mm_match_input *a, const mm_match_input *b,
         mm_match_opts_default(&def);
         o = &def;
     }
-    double t0 = mm_match_now();
+    double t0 = mm_clock_now();
     int rc = check_side(a, "A", o, err);
     if (rc == MM_OK) rc = check_side(b, "B", o, err);
     if (rc == MM_OK) rc = check_opts(o, a, b, err);
@@ -475,7 +469,7 @@ int mm_match(const mm_match_input *a, const mm_match_input *b,
     if (rc != MM_OK)
         goto fail;
     name_stats(a, b, r);
-    r->t_total = mm_match_now() - t0;
+    r->t_total = mm_clock_now() - t0;
     *out = r;
     return MM_OK;
 fail:

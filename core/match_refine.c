@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/kdtree.h"
 #include "core/lap.h"
 #include "core/unionfind.h"
@@ -72,15 +73,15 @@ static int step_alloc(step *st, const refine *R, size_t s)
     for (int k = 0; k < 2; k++) {
         st->n[k] = R->c->h[k]->count[lv[k]];
         st->nd[k] = R->c->h[k]->level[lv[k]];
-        st->deg[k] = calloc(st->n[k] + 1, sizeof *st->deg[k]);
-        st->first[k] = calloc(st->n[k] + 1, sizeof *st->first[k]);
-        st->grp[k] = calloc(st->n[k] + 1, sizeof *st->grp[k]);
+        st->deg[k] = mm_calloc_array(st->n[k] + 1, sizeof *st->deg[k]);
+        st->first[k] = mm_calloc_array(st->n[k] + 1, sizeof *st->first[k]);
+        st->grp[k] = mm_calloc_array(st->n[k] + 1, sizeof *st->grp[k]);
         if (!st->deg[k] || !st->first[k] || !st->grp[k])
             return -1;
     }
-    st->ta = malloc((3 * st->n[0] + 1) * sizeof *st->ta);
-    st->ra = malloc((st->n[0] + 1) * sizeof *st->ra);
-    st->sub = malloc((st->n[0] + 1) * sizeof *st->sub);
+    st->ta = mm_alloc_array(st->n[0], 3 * sizeof *st->ta);
+    st->ra = mm_alloc_array(st->n[0] + 1, sizeof *st->ra);
+    st->sub = mm_alloc_array(st->n[0] + 1, sizeof *st->sub);
     return st->ta && st->ra && st->sub ? 0 : -1;
 }
 
@@ -158,8 +159,8 @@ static int add_pair(step *st, int k, size_t x, size_t t)
 static int group_ids(const step *prev, size_t **out, size_t *ngroups)
 {
     size_t na = prev->n[0], nb = prev->n[1];
-    size_t *p = malloc((na + nb + 1) * sizeof *p);
-    size_t *id = malloc((na + nb + 1) * sizeof *id);
+    size_t *p = mm_alloc_array(na + nb + 1, sizeof *p);
+    size_t *id = mm_alloc_array(na + nb + 1, sizeof *id);
     if (!p || !id) {
         free(p);
         free(id);
@@ -192,8 +193,8 @@ static int members(step *st, const step *prev, const size_t *gid, int k)
     size_t off = k == 0 ? 0 : prev->n[0];
     int same = k == 0 ? st->la == prev->la : st->lb == prev->lb;
     size_t n = st->n[k], g = st->ngroups;
-    st->gstart[k] = calloc(g + 2, sizeof *st->gstart[k]);
-    st->gmem[k] = malloc((n + 1) * sizeof *st->gmem[k]);
+    st->gstart[k] = mm_calloc_array(g + 2, sizeof *st->gstart[k]);
+    st->gmem[k] = mm_alloc_array(n + 1, sizeof *st->gmem[k]);
     if (!st->gstart[k] || !st->gmem[k])
         return -1;
     for (size_t i = 0; i < n; i++) {
@@ -203,7 +204,7 @@ static int members(step *st, const step *prev, const size_t *gid, int k)
     }
     for (size_t q = 0; q < g; q++)
         st->gstart[k][q + 1] += st->gstart[k][q];
-    size_t *cur = malloc((g + 1) * sizeof *cur);
+    size_t *cur = mm_alloc_array(g + 1, sizeof *cur);
     if (!cur)
         return -1;
     memcpy(cur, st->gstart[k], g * sizeof *cur);
@@ -237,8 +238,8 @@ static int assign(refine *R, step *st, int k, const size_t *rows, size_t nr,
     *added = 0;
     if (nr == 0 || nc == 0)
         return MM_OK;
-    double *cost = malloc(nr * nc * sizeof *cost);
-    long *r2c = malloc(nr * sizeof *r2c);
+    double *cost = mm_alloc_array(mm_size_mul(nr, nc), sizeof *cost);
+    long *r2c = mm_alloc_array(nr, sizeof *r2c);
     int rc = MM_OK;
     if (!cost || !r2c) {
         rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
@@ -515,9 +516,13 @@ static int assign_step(refine *R, step *st, mm_err *err)
 
 /* ---- refits ---- */
 
-/* Robust fit of the pairs whose A node passes keep (sub == MM_HNONE: all);
- * returns 0 and sets *xf when there were enough pairs. */
-static int fit_pairs(refine *R, const step *st, size_t sub, mm_xform *xf)
+/* Robust fit of the pairs whose A node passes keep (sub == MM_HNONE: all):
+ * sets *xf and *fitted = 1 when there were enough pairs and the fit
+ * worked, *fitted = 0 when not (the caller keeps its transform).  Returns
+ * MM_OK, or MM_ENOMEM: running out of memory must not silently become
+ * "no refit", which would change the answer. */
+static int fit_pairs(refine *R, const step *st, size_t sub, mm_xform *xf, int *fitted,
+                     mm_err *err)
 {
     double *a = R->work, *b = R->work + 3 * st->pairs.n;
     size_t m = 0;
@@ -529,17 +534,23 @@ static int fit_pairs(refine *R, const step *st, size_t sub, mm_xform *xf)
         memcpy(b + 3 * m, st->nd[1][j].c, 3 * sizeof *b);
         m++;
     }
+    *fitted = 0;
     if (m < 4)
-        return -1;
+        return MM_OK;
     mm_robust_opts ro;
     mm_robust_opts_default(&ro);
     ro.cutoff = fmax(2.0, sqrt(st->rbar2));
     ro.flags = R->o->scale ? MM_ALIGN_SCALE : 0;
     mm_robust_result res;
-    if (mm_align_robust(m, a, b, NULL, &ro, &res, NULL, NULL) != MM_OK)
-        return -1;
-    *xf = res.fit.xf;
-    return 0;
+    mm_err fit_err;
+    int rc = mm_align_robust(m, a, b, NULL, &ro, &res, NULL, &fit_err);
+    if (rc == MM_ENOMEM)
+        return mm_err_set(err, rc, "match: %s", fit_err.msg);
+    if (rc == MM_OK) {
+        *xf = res.fit.xf;
+        *fitted = 1;
+    }
+    return MM_OK;
 }
 
 /* Trimmed RMSD of the level-0 spheres below A node i of level lv. */
@@ -556,25 +567,31 @@ static double subtree_trimmed(const refine *R, size_t lv, size_t i,
  * or of the subtree's spheres with local motions): after the global search
  * the transform is at a minimum of that measure, and pairs of two
  * independently built hierarchies must not pull it away. */
-static void refit(refine *R, const step *st, size_t s)
+static int refit(refine *R, const step *st, size_t s, mm_err *err)
 {
     mm_xform xf;
+    int fitted, rc;
     if (s < R->local_step) {
-        if (fit_pairs(R, st, MM_HNONE, &xf) == 0) {
+        if ((rc = fit_pairs(R, st, MM_HNONE, &xf, &fitted, err)) != MM_OK)
+            return rc;
+        if (fitted) {
             const mm_spheres *sa = R->c->s[0];
             double now = mm_shape_trimmed_rmsd(R->c, &R->c->xf, sa->n, NULL, R->work);
             if (mm_shape_trimmed_rmsd(R->c, &xf, sa->n, NULL, R->work) <= now)
                 R->c->xf = xf;
         }
-        return;
+        return MM_OK;
     }
     for (size_t k = 0; k < R->nsub; k++) {
-        if (fit_pairs(R, st, k, &xf) != 0)
+        if ((rc = fit_pairs(R, st, k, &xf, &fitted, err)) != MM_OK)
+            return rc;
+        if (!fitted)
             continue;
         double now = subtree_trimmed(R, R->local_level, k, &R->sub_xf[k]);
         if (subtree_trimmed(R, R->local_level, k, &xf) <= now)
             R->sub_xf[k] = xf;
     }
+    return MM_OK;
 }
 
 /* ---- the steps ---- */
@@ -604,7 +621,7 @@ static int record_step(mm_match_result *r, size_t s, const step *st)
     lv->level_a = st->la;
     lv->level_b = st->lb;
     lv->n = st->pairs.n;
-    lv->pairs = malloc((st->pairs.n + 1) * sizeof *lv->pairs);
+    lv->pairs = mm_alloc_array(st->pairs.n + 1, sizeof *lv->pairs);
     if (!lv->pairs)
         return -1;
     memcpy(lv->pairs, st->pairs.v, st->pairs.n * sizeof *lv->pairs);
@@ -624,8 +641,7 @@ static int run_step(refine *R, step *st, const step *prev, size_t s,
     if (rc != MM_OK)
         return rc;
     mm_pairvec_sort(&st->pairs);
-    refit(R, st, s);
-    return MM_OK;
+    return refit(R, st, s, err);
 }
 
 static int refine_init(refine *R, mm_shape_ctx *c)
@@ -645,10 +661,10 @@ static int refine_init(refine *R, mm_shape_ctx *c)
         }
     }
     size_t nmax = ha->count[0] > hb->count[0] ? ha->count[0] : hb->count[0];
-    R->work = malloc((6 * (ha->count[0] + hb->count[0]) + 6) * sizeof *R->work);
-    R->cand = malloc((nmax + 1) * sizeof *R->cand);
-    R->cand2 = malloc((nmax + 1) * sizeof *R->cand2);
-    R->sub_xf = malloc((ha->count[0] + 1) * sizeof *R->sub_xf);
+    R->work = mm_alloc_array(ha->count[0] + hb->count[0] + 1, 6 * sizeof *R->work);
+    R->cand = mm_alloc_array(nmax + 1, sizeof *R->cand);
+    R->cand2 = mm_alloc_array(nmax + 1, sizeof *R->cand2);
+    R->sub_xf = mm_alloc_array(ha->count[0] + 1, sizeof *R->sub_xf);
     return R->work && R->cand && R->cand2 && R->sub_xf ? 0 : -1;
 }
 
@@ -677,7 +693,7 @@ int mm_shape_refine(mm_shape_ctx *c, mm_match_result *r, mm_pairvec *out,
     step prev = {0}, cur = {0};
     int rc = MM_OK;
     if (refine_init(&R, c) ||
-        !(r->steps = calloc(R.nsteps, sizeof *r->steps)) || root_step(&R, &prev) ||
+        !(r->steps = mm_calloc_array(R.nsteps, sizeof *r->steps)) || root_step(&R, &prev) ||
         record_step(r, 0, &prev)) {
         rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
         goto done;

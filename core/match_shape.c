@@ -4,6 +4,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+#include "core/clock.h"
 #include "core/kdtree.h"
 #include "core/lap.h"
 #include "core/match_impl.h"
@@ -79,9 +81,9 @@ int mm_occgrid_create(const mm_spheres *s, double margin, double h,
     for (int k = 0; k < 3; k++) {
         g->lo[k] = lo[k];
         g->dim[k] = (size_t)floor((hi[k] - lo[k]) / h) + 1;
-        total *= g->dim[k];
+        total = mm_size_mul(total, g->dim[k]);
     }
-    g->cell = calloc(total, 1);
+    g->cell = mm_calloc_array(total, 1);
     if (!g->cell) {
         free(g);
         return mm_err_set(err, MM_ENOMEM, "match: out of memory");
@@ -138,13 +140,13 @@ static int get_hierarchy(const mm_match_input *in, const mm_match_opts *o,
         return MM_OK;
     }
     mm_hierarchy *built = NULL;
-    double t0 = mm_match_now();
+    double t0 = mm_clock_now();
     int rc = mm_hierarchy_build(in->sph, &built, err);
-    double t1 = mm_match_now();
+    double t1 = mm_clock_now();
     *t_h += t1 - t0;
     if (rc == MM_OK && o->c2 > 0.0)
         rc = mm_hierarchy_signatures(built, err);
-    *t_s += mm_match_now() - t1;
+    *t_s += mm_clock_now() - t1;
     if (rc != MM_OK) {
         mm_hierarchy_free(built);
         return rc;
@@ -157,7 +159,7 @@ static int get_hierarchy(const mm_match_input *in, const mm_match_opts *o,
 static int leaf_positions(const mm_hierarchy *h, size_t **out)
 {
     size_t n = h->count[0];
-    size_t *pos = malloc((n + 1) * sizeof *pos);
+    size_t *pos = mm_alloc_array(n + 1, sizeof *pos);
     if (!pos)
         return -1;
     for (size_t i = 0; i < n; i++)
@@ -274,8 +276,8 @@ static int sample_rotations(global *g, const mm_occgrid *soft, mm_err *err)
     const mm_spheres *sa = g->ctx->s[0];
     size_t n = g->o->n_rotations, stride = sa->n / 4000 + 1;
     size_t m = (sa->n + stride - 1) / stride;
-    scored *sc = malloc(n * sizeof *sc);
-    double *sub = malloc(3 * m * sizeof *sub);
+    scored *sc = mm_alloc_array(n, sizeof *sc);
+    double *sub = mm_alloc_array(m, 3 * sizeof *sub);
     if (!sc || !sub) {
         free(sc);
         free(sub);
@@ -416,7 +418,7 @@ static void user_candidate(global *g)
     size_t n = g->o->n_user;
     if (g->o->c4 <= 0.0 || n < 3)
         return;
-    double *a = malloc(3 * n * sizeof *a), *b = malloc(3 * n * sizeof *b);
+    double *a = mm_alloc_array(n, 3 * sizeof *a), *b = mm_alloc_array(n, 3 * sizeof *b);
     mm_align_result res;
     if (a && b) {
         for (size_t k = 0; k < n; k++) {
@@ -527,7 +529,7 @@ static int pick_best(global *g, mm_err *err)
 {
     const mm_spheres *sa = g->ctx->s[0];
     size_t stride = sa->n / 600 + 1, m = (sa->n + stride - 1) / stride;
-    double *sub = malloc((3 * m + 1) * sizeof *sub), best = -INFINITY;
+    double *sub = mm_alloc_array(m, 3 * sizeof *sub), best = -INFINITY;
     if (!sub)
         return mm_err_set(err, MM_ENOMEM, "match: out of memory");
     for (size_t i = 0; i < m; i++)
@@ -535,7 +537,7 @@ static int pick_best(global *g, mm_err *err)
     /* Equal scores (common: the overlap counts centres, and symmetric
      * shapes have many perfect rotations) go to the lower trimmed RMSD. */
     int rc = MM_OK;
-    double best_rmsd = INFINITY, *work = malloc((sa->n + 1) * sizeof *work);
+    double best_rmsd = INFINITY, *work = mm_alloc_array(sa->n + 1, sizeof *work);
     if (!work)
         rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
     for (size_t k = 0; k < g->ncand && rc == MM_OK; k++) {
@@ -601,7 +603,7 @@ int mm_match_by_shape(const mm_match_input *a, const mm_match_input *b,
         return rc;
     c.h[0] = r->ha;
     c.h[1] = r->hb;
-    double t0 = mm_match_now();
+    double t0 = mm_clock_now();
     if (leaf_positions(c.h[0], &c.pos[0]) || leaf_positions(c.h[1], &c.pos[1])) {
         rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
         goto done;
@@ -614,14 +616,14 @@ int mm_match_by_shape(const mm_match_input *a, const mm_match_input *b,
     c.occ = occ;
     c.tree_b = tree;
     rc = global_alignment(&c, err);
-    double t1 = mm_match_now();
+    double t1 = mm_clock_now();
     r->t_alignment = t1 - t0;
     r->overlap = c.overlap;
     r->xf_global = c.xf;
     if (rc == MM_OK)
         rc = mm_shape_refine(&c, r, out, err);
     r->xf_shape = c.xf;
-    r->t_matching = mm_match_now() - t1;
+    r->t_matching = mm_clock_now() - t1;
 done:
     mm_occgrid_free(occ);
     mm_kdtree_free(tree);

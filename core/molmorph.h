@@ -26,10 +26,12 @@
 #include "core/version.h"
 #include "core/err.h"
 
+#include "core/alloc.h"
 #include "core/align.h"
 #include "core/alpha.h"
 #include "core/bonds.h"
 #include "core/build.h"
+#include "core/clock.h"
 #include "core/elements.h"
 #include "core/geomorph.h"
 #include "core/hierarchy.h"

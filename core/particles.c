@@ -5,6 +5,9 @@
 #include <string.h>
 #include <time.h>
 
+#include "core/alloc.h"
+#include "core/clock.h"
+
 void mm_particles_free(mm_particles *p)
 {
     free(p->a);
@@ -22,12 +25,12 @@ static int particles_alloc(mm_particles *p, size_t n)
     size_t m = n ? n : 1;
     memset(p, 0, sizeof *p);
     p->n = n;
-    p->a = malloc(3 * m * sizeof *p->a);
-    p->b = malloc(3 * m * sizeof *p->b);
-    p->ra = malloc(m * sizeof *p->ra);
-    p->rb = malloc(m * sizeof *p->rb);
-    p->group = malloc(m * sizeof *p->group);
-    p->atoms = calloc(m, sizeof *p->atoms);
+    p->a = mm_alloc_array(m, 3 * sizeof *p->a);
+    p->b = mm_alloc_array(m, 3 * sizeof *p->b);
+    p->ra = mm_alloc_array(m, sizeof *p->ra);
+    p->rb = mm_alloc_array(m, sizeof *p->rb);
+    p->group = mm_alloc_array(m, sizeof *p->group);
+    p->atoms = mm_calloc_array(m, sizeof *p->atoms);
     return p->a && p->b && p->ra && p->rb && p->group && p->atoms ? 0 : -1;
 }
 
@@ -36,7 +39,7 @@ static int particles_alloc(mm_particles *p, size_t n)
  * atom was quadratic in the size of a residue, and an XYZ file is one). */
 static size_t *residue_starts(const mm_match_input *s)
 {
-    size_t *start = malloc((s->sel->n ? s->sel->n : 1) * sizeof *start);
+    size_t *start = mm_alloc_array(s->sel->n, sizeof *start);
     for (size_t i = 0; start && i < s->sel->n; i++) {
         const mm_atom *a = &s->mol->atoms[s->sel->atom[i]];
         const mm_atom *p = i ? &s->mol->atoms[s->sel->atom[i - 1]] : NULL;
@@ -58,7 +61,7 @@ static int particle_bonds(const mm_match_input *a, const mm_match_input *b,
 {
     mm_bond *ba = NULL, *bb = NULL;
     size_t nba = 0, nbb = 0, m = r->n ? r->n : 1;
-    size_t *pa = malloc(m * sizeof *pa), *pb = malloc(m * sizeof *pb);
+    size_t *pa = mm_alloc_array(m, sizeof *pa), *pb = mm_alloc_array(m, sizeof *pb);
     int rc = pa && pb ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t k = 0; !rc && k < r->n; k++) {
         pa[k] = r->pairs[k].a;
@@ -149,13 +152,6 @@ void mm_particles_morph_input(const mm_particles *p, const mm_match_result *r, i
     *in = t;
 }
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 int mm_particles_progressive(const mm_match_result *r, const mm_spheres *sph_a,
                              const mm_spheres *sph_b, const mm_morph_input *in, int lod,
                              mm_morph_result *mr, mm_geomorph_result **g, double *t_hierarchy,
@@ -163,13 +159,13 @@ int mm_particles_progressive(const mm_match_result *r, const mm_spheres *sph_a,
 {
     mm_hierarchy *own_a = NULL, *own_b = NULL;
     const mm_hierarchy *ha = r->ha, *hb = r->hb;
-    double t0 = now();
+    double t0 = mm_clock_now();
     int rc = ha ? MM_OK : mm_hierarchy_build(sph_a, &own_a, err);
     if (!rc && !ha)
         ha = own_a;
     if (!rc && !hb && !(rc = mm_hierarchy_build(sph_b, &own_b, err)))
         hb = own_b;
-    *t_hierarchy = now() - t0;
+    *t_hierarchy = mm_clock_now() - t0;
     if (!rc && lod >= 0 && (size_t)lod >= ha->nlevels)
         rc = mm_err_set(err, MM_EINVAL, "start level %d: A's hierarchy has levels 0 to %zu", lod,
                         ha->nlevels - 1);

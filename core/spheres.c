@@ -3,15 +3,16 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
+
 int mm_spheres_create(size_t n, mm_spheres **out, mm_err *err)
 {
     mm_spheres *s = calloc(1, sizeof *s);
-    size_t m = n ? n : 1;
     if (!s)
         goto fail;
-    s->xyz = calloc(3 * m, sizeof *s->xyz);
-    s->r = calloc(m, sizeof *s->r);
-    s->atom = malloc(m * sizeof *s->atom);
+    s->xyz = mm_calloc_array(n, 3 * sizeof *s->xyz);
+    s->r = mm_calloc_array(n, sizeof *s->r);
+    s->atom = mm_alloc_array(n, sizeof *s->atom);
     if (!s->xyz || !s->r || !s->atom)
         goto fail;
     for (size_t i = 0; i < n; i++)
@@ -22,19 +23,6 @@ int mm_spheres_create(size_t n, mm_spheres **out, mm_err *err)
 fail:
     mm_spheres_free(s);
     return mm_err_set(err, MM_ENOMEM, "out of memory for %zu spheres", n);
-}
-
-int mm_spheres_copy(const mm_spheres *s, mm_spheres **out, mm_err *err)
-{
-    mm_spheres *c;
-    int rc = mm_spheres_create(s->n, &c, err);
-    if (rc)
-        return rc;
-    memcpy(c->xyz, s->xyz, 3 * s->n * sizeof *s->xyz);
-    memcpy(c->r, s->r, s->n * sizeof *s->r);
-    memcpy(c->atom, s->atom, s->n * sizeof *s->atom);
-    *out = c;
-    return MM_OK;
 }
 
 void mm_spheres_free(mm_spheres *s)

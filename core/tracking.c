@@ -1,5 +1,7 @@
 #include "core/tracking.h"
 
+#include "core/alloc.h"
+
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -10,7 +12,7 @@
 
 int mm_tracking_keys(const mm_mol *m, const mm_selection *sel, uint64_t **out, mm_err *err)
 {
-    uint64_t *k = malloc((sel->n ? sel->n : 1) * sizeof *k);
+    uint64_t *k = mm_alloc_array(sel->n, sizeof *k);
     if (!k)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t i = 0; i < sel->n; i++) {
@@ -25,12 +27,12 @@ int mm_tracking_frame_keep(mm_tracking_frame *f, const mm_mol *m, const mm_selec
                            const char *label, mm_err *err)
 {
     snprintf(f->label, sizeof f->label, "%s", label);
-    f->lining = calloc(f->topo->n_voids ? f->topo->n_voids : 1, sizeof *f->lining);
+    f->lining = mm_calloc_array(f->topo->n_voids, sizeof *f->lining);
     if (!f->lining)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t v = 0; v < f->topo->n_voids; v++) {
         const mm_void_summary *s = &f->topo->voids[v];
-        if (!(f->lining[v] = malloc((s->n_lining ? s->n_lining : 1) * sizeof **f->lining)))
+        if (!(f->lining[v] = mm_alloc_array(s->n_lining, sizeof **f->lining)))
             return mm_err_set(err, MM_ENOMEM, "out of memory");
         for (size_t i = 0; i < s->n_lining; i++)
             f->lining[v][i] = m->atoms[sel->atom[s->lining[i]]];
@@ -119,7 +121,7 @@ int mm_tracking_link(mm_tracking_frame *frames, size_t nf, const char *source, d
                      const mm_track_opts *to, mm_tracking_result **out, mm_err *err)
 {
     mm_tracking_result *r = calloc(1, sizeof *r);
-    mm_frame_topo **topo = malloc((nf ? nf : 1) * sizeof *topo);
+    mm_frame_topo **topo = mm_alloc_array(nf, sizeof *topo);
     int rc = r && topo ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     if (r) {
         r->frames = frames;
@@ -152,8 +154,8 @@ int mm_tracking_spheres(mm_spheres *const *sph, size_t nf, const uint64_t *keys,
                         double probe, const mm_track_opts *to, mm_tracking_result **out,
                         mm_err *err)
 {
-    mm_tracking_frame *frames = calloc(nf ? nf : 1, sizeof *frames);
-    const uint64_t **same = calloc(nf ? nf : 1, sizeof *same);
+    mm_tracking_frame *frames = mm_calloc_array(nf, sizeof *frames);
+    const uint64_t **same = mm_calloc_array(nf, sizeof *same);
     int rc = frames && same ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t k = 0; !rc && k < nf; k++)
         same[k] = keys;
@@ -185,10 +187,10 @@ int mm_tracking_particles(const mm_particles *p, const mm_morph_result *r, doubl
                           const mm_track_opts *to, mm_tracking_result **out, mm_err *err)
 {
     size_t nf = r->frames, n = p->n;
-    mm_spheres **sph = calloc(nf ? nf : 1, sizeof *sph);
-    uint64_t *keys = malloc((n ? n : 1) * sizeof *keys);
+    mm_spheres **sph = mm_calloc_array(nf, sizeof *sph);
+    uint64_t *keys = mm_alloc_array(n, sizeof *keys);
     mm_mol *mol = NULL;
-    mm_selection sel = {n, malloc((n ? n : 1) * sizeof(size_t)), n, 0, 0, 0, 0};
+    mm_selection sel = {n, mm_alloc_array(n, sizeof(size_t)), n, 0, 0, 0, 0};
     int rc = sph && keys && sel.atom ? mm_mol_create("morph", "pdb", &mol, err)
                                      : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t i = 0; !rc && i < n; i++) {

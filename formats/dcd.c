@@ -9,6 +9,8 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
+#include "core/alloc.h"
+
 #define MAX_DCD_ATOMS 100000000L
 
 struct mm_dcd {
@@ -17,7 +19,6 @@ struct mm_dcd {
     int swap;
     int charmm, has_cell, four_d;
     long header_frames;
-    double delta;
     size_t natoms, nframes;
     int truncated;
     char warning[256];  /* what the body says against the header, or "" */
@@ -89,23 +90,6 @@ static int read_main_header(mm_dcd *d, mm_err *err)
     d->charmm = ic[19] != 0;
     d->has_cell = d->charmm && ic[10] != 0;
     d->four_d = d->charmm && ic[11] != 0;
-    if (d->charmm) {
-        float f;
-        memcpy(&f, h + 4 + 36, 4);
-        if (d->swap) {
-            uint32_t u;
-            memcpy(&u, &f, 4);
-            u = bswap32(u);
-            memcpy(&f, &u, 4);
-        }
-        d->delta = f;
-    } else {
-        uint64_t u;
-        memcpy(&u, h + 4 + 36, 8);
-        if (d->swap)
-            u = bswap64(u);
-        memcpy(&d->delta, &u, 8);
-    }
     if (ic[8] > 0)
         return mm_err_set(err, MM_EUNSUP, "%s: has %d fixed atoms (NAMNF); trajectories with fixed "
                           "atoms are not supported", d->path, (int)ic[8]);
@@ -114,7 +98,7 @@ static int read_main_header(mm_dcd *d, mm_err *err)
 
 static int read_title_and_atoms(mm_dcd *d, mm_err *err)
 {
-    unsigned char *buf = malloc(1 << 20);
+    unsigned char *buf = mm_alloc_array(1 << 20, 1);
     size_t len;
     if (!buf)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
@@ -242,7 +226,7 @@ int mm_dcd_open(const char *path, mm_dcd **out, mm_err *err)
     d->frame_size = coords + (d->has_cell ? 56 : 0) + (d->four_d ? 8 + 4 * (off_t)d->natoms : 0);
     if ((rc = check_body(d, st.st_size, err)))
         goto fail;
-    if (!(d->buf = malloc(d->natoms * sizeof *d->buf))) {
+    if (!(d->buf = mm_alloc_array(d->natoms, sizeof *d->buf))) {
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
         goto fail;
     }
@@ -259,7 +243,6 @@ long mm_dcd_header_frames(const mm_dcd *d) { return d->header_frames; }
 int mm_dcd_has_cell(const mm_dcd *d) { return d->has_cell; }
 int mm_dcd_truncated(const mm_dcd *d) { return d->truncated; }
 const char *mm_dcd_warning(const mm_dcd *d) { return d->warning[0] ? d->warning : NULL; }
-double mm_dcd_timestep(const mm_dcd *d) { return d->delta; }
 
 /* One frame record of n values, its markers checked; floats or doubles. */
 static int read_values(mm_dcd *d, size_t k, void *dst, size_t size, size_t n, mm_err *err)
@@ -402,7 +385,7 @@ int mm_dcd_write(const char *path, size_t natoms, size_t nframes, const double *
                  const double *cells, int swap, mm_err *err)
 {
     FILE *f = fopen(path, "wb");
-    float *v = malloc((natoms ? natoms : 1) * sizeof *v);
+    float *v = mm_alloc_array(natoms, sizeof *v);
     int bad = !f || !v || write_header(f, natoms, nframes, cells != NULL, swap);
     for (size_t k = 0; k < nframes && !bad; k++) {
         if (cells) {

@@ -40,7 +40,6 @@ MM_API long mm_dcd_header_frames(const mm_dcd *d);   /* what the header claims *
 MM_API int mm_dcd_has_cell(const mm_dcd *d);
 MM_API int mm_dcd_truncated(const mm_dcd *d);        /* 1 when a partial frame was left out */
 MM_API const char *mm_dcd_warning(const mm_dcd *d);  /* NULL, or the warnings (owned by d) */
-MM_API double mm_dcd_timestep(const mm_dcd *d);      /* header DELTA, AKMA units */
 
 /* Reads frame k (0-based) into xyz (3 * natoms doubles, Å) and, when cell is
  * not NULL and the file has unit cells, the cell (a, b, c, alpha, beta,

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "formats/lines.h"
 
 int mm_pairs_read(const char *path, const mm_match_input *a, const mm_match_input *b,
@@ -23,7 +24,7 @@ int mm_pairs_read(const char *path, const mm_match_input *a, const mm_match_inpu
             s[--k] = '\0';
         if (!*s || *s == '#')
             continue;
-        size_t (*np)[2] = realloc(*pairs, (*n + 1) * sizeof *np);
+        size_t (*np)[2] = mm_realloc_array(*pairs, *n + 1, sizeof *np);
         if (!np) {
             rc = mm_err_set(err, MM_ENOMEM, "out of memory");
             break;

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "formats/pdb.h"
 
 /* Length of the well-formed UTF-8 sequence at s (RFC 3629: no overlongs,
@@ -27,7 +28,7 @@ json_t *mm_report_text(const char *s)
     if (!s)
         return json_string("");
     size_t len = strlen(s), used = 0;
-    char *buf = malloc(3 * len + 1);
+    char *buf = mm_alloc_array(len + 1, 3);
     if (!buf)
         return NULL;
     for (const unsigned char *p = (const unsigned char *)s; *p;) {
@@ -160,7 +161,7 @@ int mm_report_voids_write_pdb(FILE *f, const mm_mol *m, const mm_selection *sel,
                               const mm_frame_topo *t, mm_err *err)
 {
     size_t n = sel->n + t->n_voids;
-    mm_atom *atoms = malloc((n ? n : 1) * sizeof *atoms);
+    mm_atom *atoms = mm_alloc_array(n, sizeof *atoms);
     if (!atoms)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     int top = 0;
@@ -198,7 +199,7 @@ static int by_residue(const void *pa, const void *pb)
 static json_t *track_residues(const mm_tracking_result *r, size_t t)
 {
     size_t n = 0, cap = 64;
-    const mm_atom **all = malloc(cap * sizeof *all);
+    const mm_atom **all = mm_alloc_array(cap, sizeof *all);
     for (size_t f = 0; all && f < r->nframes; f++)
         for (size_t v = 0; v < r->frames[f].topo->n_voids; v++) {
             const mm_void_summary *s = &r->frames[f].topo->voids[v];
@@ -206,7 +207,7 @@ static json_t *track_residues(const mm_tracking_result *r, size_t t)
                 continue;
             for (size_t i = 0; i < s->n_lining; i++) {
                 if (n == cap) {
-                    const mm_atom **na = realloc(all, 2 * cap * sizeof *na);
+                    const mm_atom **na = mm_realloc_array(all, 2 * cap, sizeof *na);
                     if (!na)
                         break;
                     all = na;
@@ -363,8 +364,8 @@ int mm_report_tracking_write_text(const mm_tracking_result *r, FILE *f)
 int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *err)
 {
     size_t nt = r->tracks->n;
-    mm_atom *atoms = calloc(nt ? nt : 1, sizeof *atoms);
-    double *best = malloc((nt ? nt : 1) * sizeof *best);
+    mm_atom *atoms = mm_calloc_array(nt, sizeof *atoms);
+    double *best = mm_alloc_array(nt, sizeof *best);
     if (!atoms || !best) {
         free(atoms);
         free(best);

@@ -1,5 +1,7 @@
 #include "formats/source_track.h"
 
+#include "core/alloc.h"
+
 #include <stdlib.h>
 #include <string.h>
 
@@ -33,11 +35,11 @@ static void chunk_free(chunk *c)
 static int chunk_load(mm_source *src, size_t k0, const mm_policy *policy, chunk *c, mm_err *err)
 {
     size_t n = c->n;
-    c->fr = calloc(n, sizeof *c->fr);
-    c->sel = calloc(n, sizeof *c->sel);
-    c->sph = calloc(n, sizeof *c->sph);
-    c->keys = calloc(n, sizeof *c->keys);
-    c->labels = calloc(n, sizeof *c->labels);
+    c->fr = mm_calloc_array(n, sizeof *c->fr);
+    c->sel = mm_calloc_array(n, sizeof *c->sel);
+    c->sph = mm_calloc_array(n, sizeof *c->sph);
+    c->keys = mm_calloc_array(n, sizeof *c->keys);
+    c->labels = mm_calloc_array(n, sizeof *c->labels);
     if (!c->fr || !c->sel || !c->sph || !c->keys || !c->labels)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t i = 0; i < n; i++) {
@@ -92,7 +94,7 @@ int mm_source_track(mm_source *src, const char *source, const mm_policy *policy,
                     mm_tracking_result **out, mm_err *err)
 {
     size_t nf = mm_source_nframes(src), chunk_frames = 32;
-    mm_tracking_frame *frames = calloc(nf ? nf : 1, sizeof *frames);
+    mm_tracking_frame *frames = mm_calloc_array(nf, sizeof *frames);
     int rc = frames ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t k = 0; k < nf && !rc; k += chunk_frames) {
         size_t end = k + chunk_frames < nf ? k + chunk_frames : nf;

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "core/alloc.h"
 #include "core/elements.h"
 #include "formats/read.h"
 #include "formats/source.h"

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "core/elements.h"
+#include "core/alloc.h"
 #include "formats/report.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
@@ -34,7 +35,7 @@ static int new_residue(const mm_atom *prev, const mm_atom *a)
 static json_t *chains_json(const mm_mol *m, const mm_model *md)
 {
     json_t *chains = json_array();
-    const char **ids = calloc(md->count ? md->count : 1, sizeof *ids);
+    const char **ids = mm_calloc_array(md->count, sizeof *ids);
     size_t nids = 0, last = 0;
     if (!ids)
         return chains;

@@ -6,8 +6,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "core/alloc.h"
+#include "core/clock.h"
 #include "core/geomorph.h"
 #include "core/match.h"
 #include "core/morph.h"
@@ -74,13 +75,6 @@ typedef struct morph_args {
     size_t npair_text;
     int lod, lod_set, progressive, no_timing, c4_set;
 } morph_args;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static int weight_option(int opt, const char *arg, morph_args *m)
 {
@@ -185,7 +179,7 @@ static int user_pairs(morph_args *m, const mm_match_input *a, const mm_match_inp
 {
     int rc = m->pairs_file ? mm_pairs_read(m->pairs_file, a, b, pairs, n, err) : MM_OK;
     for (size_t i = 0; !rc && i < m->npair_text; i++) {
-        size_t (*np)[2] = realloc(*pairs, (*n + 1) * sizeof *np);
+        size_t (*np)[2] = mm_realloc_array(*pairs, *n + 1, sizeof *np);
         if (!np)
             return mm_err_set(err, MM_ENOMEM, "out of memory");
         *pairs = np;
@@ -272,25 +266,25 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_side *sa,
     mm_morph_input in;
     mm_particles p;
     mm_morph_times t = {0, 0, 0, 0};
-    double t0 = now();
+    double t0 = mm_clock_now();
     memset(&p, 0, sizeof p);
     int rc = user_pairs(m, &ia, &ib, &pairs, &npairs, err);
     m->mo.user = (const size_t(*)[2])pairs;
     m->mo.n_user = npairs;
     rc = rc ? rc : mm_match(&ia, &ib, &m->mo, &res, err);
     rc = rc ? rc : make_particles(m, &ia, &ib, res, &p, err);
-    double t1 = now();
+    double t1 = mm_clock_now();
     rc = rc ? rc : atom_morph(m, res, &p, &in, &mr, err);
     if (!rc && m->progressive)
         rc = mm_particles_progressive(res, sa->sph, sb->sph, &in, m->lod_set ? m->lod : -1, mr,
                                       &g, &t.hierarchy, err);
-    t.frames = now() - t1 - t.hierarchy;
-    double t2 = now();
+    t.frames = mm_clock_now() - t1 - t.hierarchy;
+    double t2 = mm_clock_now();
     rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, err);
     if (!rc && m->track)
         rc = track_morph(m, &p, mr, err);
-    t.writing = now() - t2;
-    t.total = now() - t0;
+    t.writing = mm_clock_now() - t2;
+    t.total = mm_clock_now() - t0;
     if (!rc && m->report) {
         json_t *o = mm_report_morph(pa, pb, res, mr, &p, g, m->no_timing ? NULL : &t);
         rc = o ? write_report(m->report, o, err) : mm_err_set(err, MM_ENOMEM, "out of memory");

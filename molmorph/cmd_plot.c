@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "molmorph/cli.h"
 #include "molmorph/viz_commands.h"
 #include "molmorph/render_scene.h"
@@ -132,13 +133,13 @@ static int report_series(const json_t *j, const char *path, int want, series_dat
                      ? json_string_value(json_object_get(j, "source")) : path);
     pick_tracks(json_object_get(j, "tracks"), want, d);
     d->nf = nf;
-    d->x = calloc(nf + 1, sizeof *d->x);
-    d->b1 = calloc(nf + 1, sizeof *d->b1);
-    d->b2 = calloc(nf + 1, sizeof *d->b2);
-    d->total = calloc(nf + 1, sizeof *d->total);
+    d->x = mm_calloc_array(nf + 1, sizeof *d->x);
+    d->b1 = mm_calloc_array(nf + 1, sizeof *d->b1);
+    d->b2 = mm_calloc_array(nf + 1, sizeof *d->b2);
+    d->total = mm_calloc_array(nf + 1, sizeof *d->total);
     int ok = d->x && d->b1 && d->b2 && d->total;
     for (int k = 0; k < d->ntracks; k++)
-        ok &= (d->track[k] = calloc(nf + 1, sizeof *d->track[k])) != NULL;
+        ok &= (d->track[k] = mm_calloc_array(nf + 1, sizeof *d->track[k])) != NULL;
     if (!rc && !ok)
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t f = 0; f < nf && !rc; f++)
@@ -195,7 +196,7 @@ int mm_viz_plot_report(const json_t *report, const char *name, const char *outpa
                           MAX_TRACKS);
     unsigned char *rgba = NULL;
     int rc = report_series(report, name, o->ntracks, &d, title, sizeof title, err);
-    if (!rc && !(rgba = malloc((size_t)o->width * o->height * 4)))
+    if (!rc && !(rgba = mm_alloc_array(mm_size_mul((size_t)o->width, (size_t)o->height), 4)))
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc)
         rc = mm_rscene_display_start(&x, o->width, o->height, err);

@@ -7,6 +7,7 @@
 #include <strings.h>
 #include <unistd.h>
 
+#include "core/alloc.h"
 #include "molmorph/cli.h"
 #include "molmorph/viz_commands.h"
 #include "molmorph/render_scene.h"
@@ -74,11 +75,11 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
     int w, h;
     mm_scene *s = mm_rscene_scene(r);
     mm_scene_size(s, &w, &h);
-    size_t bytes = (size_t)w * h * 4;
+    size_t bytes = mm_size_mul(mm_size_mul((size_t)w, (size_t)h), 4);
     int strip = ro->strip && n > 1, anim = n > 1 && !strip;
     mm_anim *a = NULL;
-    unsigned char **keep = strip ? calloc(n, sizeof *keep) : NULL;
-    unsigned char *px = malloc(bytes);
+    unsigned char **keep = strip ? mm_calloc_array(n, sizeof *keep) : NULL;
+    unsigned char *px = mm_alloc_array(bytes, 1);
     int rc = px && (!strip || keep) ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc && anim)
         rc = mm_anim_open_h(ro->out, ro->hooks, w, h, ro->fps, &a, err);
@@ -88,7 +89,7 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
             rc = mm_scene_render_rgba(s, px, err);
         if (!rc && anim)
             rc = mm_anim_add(a, px, err);
-        else if (!rc && strip && !(keep[i] = malloc(bytes)))
+        else if (!rc && strip && !(keep[i] = mm_alloc_array(bytes, 1)))
             rc = mm_err_set(err, MM_ENOMEM, "out of memory");
         else if (!rc && strip)
             memcpy(keep[i], px, bytes);
@@ -163,7 +164,7 @@ int mm_viz_cmd_render(int argc, char **argv, const mm_outfile_hooks *hooks)
                             &in, &ro, &rs)))
         return r;
     size_t n = in.frame ? 1 : mm_rscene_nframes(rs);
-    size_t *frames = malloc(n * sizeof *frames);
+    size_t *frames = mm_alloc_array(n, sizeof *frames);
     mm_err err;
     mm_xvfb x;
     mm_err_clear(&err);

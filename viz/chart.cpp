@@ -1,6 +1,6 @@
 // viz/chart.cpp — line charts behind viz/chart.h, drawn by vtkChartXY in
 // an off-screen vtkContextView on a display opened by viz/display.cpp.
-#include "viz/guard.hpp"
+#include "core/guard.hpp"
 #include "viz/chart.h"
 #include "viz/display.hpp"
 
@@ -30,7 +30,7 @@
 #include "viz/palette.h"
 
 using mm_viz::grab_rgba;
-using mm_viz::guarded;
+using mm_core::guarded;
 using mm_viz::open_display;
 
 namespace {

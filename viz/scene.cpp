@@ -14,7 +14,7 @@
 //
 // The interactive session (viz/session.cpp) and the charts (viz/chart.cpp)
 // live beside this file; viz/display.cpp opens the X display for all three.
-#include "viz/guard.hpp"
+#include "core/guard.hpp"
 #include "viz/scene.h"
 #include "viz/scene_impl.hpp"
 #include "viz/display.hpp"
@@ -156,7 +156,7 @@ struct Ball {
     double r;
 };
 
-using mm_viz::guarded;
+using mm_core::guarded;
 using mm_viz::grab_rgba;
 using mm_viz::open_display;
 

@@ -2,7 +2,7 @@
 // X interactor with a trackball camera, clicks that pick spheres, two
 // sliders, a repeating timer and a scripted event list.  It reaches the
 // scene through viz/scene_impl.hpp.
-#include "viz/guard.hpp"
+#include "core/guard.hpp"
 #include "viz/session.h"
 #include "viz/scene_impl.hpp"
 
@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-using mm_viz::guarded;
+using mm_core::guarded;
 
 namespace {
 

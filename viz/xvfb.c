@@ -9,11 +9,12 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 #ifdef __linux__
 #include <sys/prctl.h>
 #endif
+
+#include "core/clock.h"
 
 static const char xvfb_missing[] =
     "Xvfb not found: install it with `apt-get install xvfb`";
@@ -24,13 +25,6 @@ void mm_xvfb_opts_default(mm_xvfb_opts *o)
     o->height = 1024;
     o->force = 0;
     o->timeout_s = 10.0;
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* Finds an executable named Xvfb on PATH and writes its path into buf. */
@@ -105,9 +99,9 @@ static int read_display(int fd, double timeout_s)
 {
     char buf[32];
     size_t len = 0;
-    double end = now_s() + timeout_s;
+    double end = mm_clock_now() + timeout_s;
     while (len + 1 < sizeof buf) {
-        double left = end - now_s();
+        double left = end - mm_clock_now();
         struct pollfd p = {fd, POLLIN, 0};
         if (left <= 0)
             return -1;

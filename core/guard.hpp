@@ -1,15 +1,16 @@
-// viz/guard.hpp — what the C++ adapters (viz/*.cpp) share:
-// running a body that may throw and turning any exception into a status
-// code and a message, so that no exception crosses their C headers.
-#ifndef MM_VIZ_GUARD_HPP
-#define MM_VIZ_GUARD_HPP
+// core/guard.hpp — what every C++ adapter (core/alpha.cpp, viz/*.cpp)
+// shares: running a body that may throw and turning any exception into a
+// status code and a message, so that no exception crosses their C headers.
+// std::bad_alloc becomes MM_ENOMEM, like a failed malloc in the C code.
+#ifndef MM_CORE_GUARD_HPP
+#define MM_CORE_GUARD_HPP
 
 #include <exception>
 #include <new>
 
 #include "core/err.h"
 
-namespace mm_viz {
+namespace mm_core {
 
 template <class F>
 int guarded(mm_err *err, const char *what, F &&f)
@@ -25,6 +26,6 @@ int guarded(mm_err *err, const char *what, F &&f)
     }
 }
 
-}  // namespace mm_viz
+}  // namespace mm_core
 
 #endif
