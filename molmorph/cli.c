@@ -17,15 +17,15 @@ int mm_cli_exit_code(int status)
 {
     switch (status) {
     case MM_OK:
-        return MM_EXIT_OK;
+        return MM_CLI_EXIT_OK;
     case MM_EIO:
     case MM_EPARSE:
     case MM_EEMPTY:
     case MM_EINVAL:
     case MM_EUNSUP:
-        return MM_EXIT_INPUT;
+        return MM_CLI_EXIT_INPUT;
     default:
-        return MM_EXIT_INTERNAL;
+        return MM_CLI_EXIT_INTERNAL;
     }
 }
 
@@ -43,7 +43,7 @@ int mm_cli_usage(const char *cmd, const char *fmt, ...)
     vfprintf(stderr, fmt, ap);
     va_end(ap);
     fprintf(stderr, "\n(see 'molmorph %s --help')\n", cmd);
-    return MM_EXIT_USAGE;
+    return MM_CLI_EXIT_USAGE;
 }
 
 int mm_cli_double(const char *s, double *v)
@@ -68,13 +68,13 @@ int mm_cli_int(const char *s, long lo, long hi, int *v)
     return 0;
 }
 
-void mm_input_opts_default(mm_input_opts *o)
+void mm_cli_input_opts_default(mm_cli_input_opts *o)
 {
     memset(o, 0, sizeof *o);
     mm_policy_default(&o->policy);
 }
 
-int mm_input_option(const char *cmd, int opt, const char *arg, mm_input_opts *o)
+int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_opts *o)
 {
     switch (opt) {
     case 'P':
@@ -115,7 +115,7 @@ int mm_input_option(const char *cmd, int opt, const char *arg, mm_input_opts *o)
 }
 
 int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
-                       const mm_input_opts *o, mm_source **src, mm_err *err)
+                       const mm_cli_input_opts *o, mm_source **src, mm_err *err)
 {
     int rc = mm_source_open(paths, npaths, o->top, o->format, src, err);
     const char *w = rc ? NULL : mm_source_warning(*src);
@@ -126,7 +126,7 @@ int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
 
 /* The molecule to use: the file itself, or one frame of it when --frame or
  * a DCD asks for that; *model is then the frame's model. */
-static int load_frame(const char *cmd, const char *path, const mm_input_opts *o, mm_mol **m,
+static int load_frame(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **m,
                       int *model, mm_err *err)
 {
     if (!o->frame && !mm_source_is_dcd(path))
@@ -149,7 +149,7 @@ static int load_frame(const char *cmd, const char *path, const mm_input_opts *o,
     return rc;
 }
 
-int mm_cli_load(const char *cmd, const char *path, const mm_input_opts *o, mm_mol **mol,
+int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **mol,
                 mm_selection **sel, mm_spheres **sph)
 {
     mm_err err;
@@ -179,5 +179,5 @@ int mm_cli_load(const char *cmd, const char *path, const mm_input_opts *o, mm_mo
         mm_selection_free(s);
     if (sph)
         *sph = sp;
-    return MM_EXIT_OK;
+    return MM_CLI_EXIT_OK;
 }

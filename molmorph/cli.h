@@ -14,17 +14,17 @@
 #include "formats/outfile.h"
 #include "formats/source.h"
 
-enum { MM_EXIT_OK = 0, MM_EXIT_USAGE = 1, MM_EXIT_INPUT = 2, MM_EXIT_INTERNAL = 3 };
+enum { MM_CLI_EXIT_OK = 0, MM_CLI_EXIT_USAGE = 1, MM_CLI_EXIT_INPUT = 2, MM_CLI_EXIT_INTERNAL = 3 };
 
-typedef struct mm_command {
+typedef struct mm_cli_command {
     const char *name;
     int (*run)(int argc, char **argv);
     const char *summary;
     void (*help)(FILE *out);
-} mm_command;
+} mm_cli_command;
 
 /* The subcommands, NULL-terminated (defined in main.c). */
-const mm_command *mm_cli_commands(void);
+const mm_cli_command *mm_cli_commands(void);
 
 /* Exit code for a library status. */
 int mm_cli_exit_code(int status);
@@ -33,20 +33,20 @@ int mm_cli_exit_code(int status);
  * code. */
 int mm_cli_fail(const char *cmd, const mm_err *err);
 
-/* Prints a usage error and returns MM_EXIT_USAGE. */
+/* Prints a usage error and returns MM_CLI_EXIT_USAGE. */
 int mm_cli_usage(const char *cmd, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
 /* Input options every structure-reading command takes. */
-typedef struct mm_input_opts {
+typedef struct mm_cli_input_opts {
     mm_policy policy;
     const char *format;
     const char *top;      /* topology for a DCD (--top) */
     int frame;            /* --frame K, 1-based; 0 when not given */
     int quiet;
-} mm_input_opts;
+} mm_cli_input_opts;
 
-#define MM_INPUT_LONGOPTS                                    \
+#define MM_CLI_INPUT_LONGOPTS                                    \
     {"probe", required_argument, NULL, 'P'},                 \
     {"model", required_argument, NULL, 'M'},                 \
     {"chain", required_argument, NULL, 'C'},                 \
@@ -58,7 +58,7 @@ typedef struct mm_input_opts {
     {"quiet", no_argument, NULL, 'q'},                       \
     {"help", no_argument, NULL, 'h'}
 
-#define MM_INPUT_HELP                                                        \
+#define MM_CLI_INPUT_HELP                                                        \
     "  --probe P          add P Å to every radius (default 0; 1.4 = water)\n" \
     "  --model N          use model N, 1-based (default 1)\n"                 \
     "  --chain IDS        keep only these chains (e.g. A or AB)\n"            \
@@ -71,23 +71,23 @@ typedef struct mm_input_opts {
     "  -q, --quiet        no warnings or progress on stderr\n"                \
     "  -h, --help         this help\n"
 
-void mm_input_opts_default(mm_input_opts *o);
+void mm_cli_input_opts_default(mm_cli_input_opts *o);
 
-/* Handles one of the MM_INPUT_LONGOPTS; returns 1 if handled, 0 if the
+/* Handles one of the MM_CLI_INPUT_LONGOPTS; returns 1 if handled, 0 if the
  * option is not an input option, -1 on a bad value (message printed). */
-int mm_input_option(const char *cmd, int opt, const char *arg, mm_input_opts *o);
+int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_opts *o);
 
 /* Reads path, applies the policy and makes spheres.  Warnings (elements
  * without a Bondi radius) go to stderr unless quiet.  On failure prints the
  * message and returns the exit code; on success returns 0 and the caller
  * owns *mol, *sel and *sph. */
-int mm_cli_load(const char *cmd, const char *path, const mm_input_opts *o, mm_mol **mol,
+int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **mol,
                 mm_selection **sel, mm_spheres **sph);
 
 /* Opens a frame source (mm_source_open) and prints its warning, if any, to
  * stderr unless o->quiet.  On failure fills err and returns the status. */
 int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
-                       const mm_input_opts *o, mm_source **src, mm_err *err);
+                       const mm_cli_input_opts *o, mm_source **src, mm_err *err);
 
 /* An output that is either stdout ("-" or NULL) or a file written by the
  * rules of formats/outfile.h: a regular file (or a symbolic link's target)
@@ -96,19 +96,19 @@ int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
  * so a failed or interrupted run leaves nothing new and nothing half-written
  * behind.  f is a stdio stream whose write errors are kept with their
  * reason. */
-typedef struct mm_out {
+typedef struct mm_cli_out {
     FILE *f;
     mm_outfile file;
-} mm_out;
+} mm_cli_out;
 
-int mm_out_open(const char *path, mm_out *o, mm_err *err);
-int mm_out_commit(mm_out *o, mm_err *err);
-void mm_out_abort(mm_out *o);
+int mm_cli_out_open(const char *path, mm_cli_out *o, mm_err *err);
+int mm_cli_out_commit(mm_cli_out *o, mm_err *err);
+void mm_cli_out_abort(mm_cli_out *o);
 
 /* Ends an output whose writer returned rc: commits it when rc is 0, else
  * discards it; when the stream saw a write error the message becomes
  * "PATH: write error: REASON" whatever the writer said.  Returns the status. */
-int mm_out_done(mm_out *o, int rc, mm_err *err);
+int mm_cli_out_done(mm_cli_out *o, int rc, mm_err *err);
 
 /* The hooks that register every temporary file with the CLI (for the signal
  * handler) and defer its rename to mm_cli_outputs_finish; for viz/image.h. */

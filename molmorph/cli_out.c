@@ -1,6 +1,6 @@
 /* molmorph/cli_out.c — the CLI's output files: the registry of temporaries
  * that the signal handler removes, the deferred commits, the OpenMP start-up
- * check and mm_out.  Linked into the executable only: the rendering plugin
+ * check and mm_cli_out.  Linked into the executable only: the rendering plugin
  * gets these hooks from the executable through its command table, so that
  * one registry sees every temporary of the process. */
 #define _GNU_SOURCE /* fopencookie */
@@ -127,11 +127,11 @@ int mm_cli_outputs_finish(const char *cmd, int code)
     mm_outfile_signals(&block);
     pthread_sigmask(SIG_BLOCK, &block, &saved);
     tmp_slot *s;
-    while (code == MM_EXIT_OK && (s = next_ready())) {
+    while (code == MM_CLI_EXIT_OK && (s = next_ready())) {
         if (rename(s->tmp, s->target) != 0) {
             fprintf(stderr, "molmorph %s: %s: write error: %s\n", cmd, s->target,
                     strerror(errno));
-            code = MM_EXIT_INPUT;
+            code = MM_CLI_EXIT_INPUT;
         } else
             __atomic_store_n(&s->used, 0, __ATOMIC_SEQ_CST);
     }
@@ -205,7 +205,7 @@ static ssize_t cookie_write(void *cookie, const char *buf, size_t n)
     return mm_outfile_write(cookie, buf, n, &e) == MM_OK ? (ssize_t)n : 0;
 }
 
-int mm_out_open(const char *path, mm_out *o, mm_err *err)
+int mm_cli_out_open(const char *path, mm_cli_out *o, mm_err *err)
 {
     memset(o, 0, sizeof *o);
     o->file.fd = -1;
@@ -227,7 +227,7 @@ int mm_out_open(const char *path, mm_out *o, mm_err *err)
 
 /* Closes the stream; the first write error (with its reason) is in
  * o->file.werr afterwards. */
-static void close_stream(mm_out *o)
+static void close_stream(mm_cli_out *o)
 {
     int bad = ferror(o->f) != 0;
     bad |= fclose(o->f) != 0;
@@ -236,7 +236,7 @@ static void close_stream(mm_out *o)
         o->file.werr = EIO;
 }
 
-int mm_out_commit(mm_out *o, mm_err *err)
+int mm_cli_out_commit(mm_cli_out *o, mm_err *err)
 {
     if (o->f == stdout) {
         o->f = NULL;
@@ -250,7 +250,7 @@ int mm_out_commit(mm_out *o, mm_err *err)
     return mm_outfile_commit(&o->file, err);
 }
 
-void mm_out_abort(mm_out *o)
+void mm_cli_out_abort(mm_cli_out *o)
 {
     if (o->f && o->f != stdout)
         fclose(o->f);
@@ -258,10 +258,10 @@ void mm_out_abort(mm_out *o)
     mm_outfile_discard(&o->file);
 }
 
-int mm_out_done(mm_out *o, int rc, mm_err *err)
+int mm_cli_out_done(mm_cli_out *o, int rc, mm_err *err)
 {
     if (!rc)
-        return mm_out_commit(o, err);
+        return mm_cli_out_commit(o, err);
     if (o->f == stdout) {
         if (ferror(stdout))
             rc = mm_err_set(err, MM_EIO, "-: write error: %s", strerror(errno));
@@ -272,6 +272,6 @@ int mm_out_done(mm_out *o, int rc, mm_err *err)
         close_stream(o);
     if (o->file.werr && o->file.name)
         rc = mm_err_set(err, MM_EIO, "%s: write error: %s", o->file.name, strerror(o->file.werr));
-    mm_out_abort(o);
+    mm_cli_out_abort(o);
     return rc;
 }

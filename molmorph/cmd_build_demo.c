@@ -8,7 +8,7 @@
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
 
-void mm_help_build_demo(FILE *out)
+void mm_cli_help_build_demo(FILE *out)
 {
     fprintf(out,
             "usage: molmorph build-demo DIR\n\n"
@@ -22,17 +22,17 @@ void mm_help_build_demo(FILE *out)
 static int write_one(const char *dir, const char *name, mm_mol *m, mm_err *err)
 {
     char path[4096];
-    mm_out out;
+    mm_cli_out out;
     snprintf(path, sizeof path, "%s/%s", dir, name);
-    int rc = mm_out_open(path, &out, err);
+    int rc = mm_cli_out_open(path, &out, err);
     if (rc)
         return rc;
     fprintf(out.f, "REMARK   built by molmorph build-demo from idealized geometry\n");
     rc = mm_pdb_write(out.f, m->atoms, m->natoms, NULL, 1, 0, err);
-    return mm_out_done(&out, rc, err);
+    return mm_cli_out_done(&out, rc, err);
 }
 
-int mm_cmd_build_demo(int argc, char **argv)
+int mm_cli_cmd_build_demo(int argc, char **argv)
 {
     mm_err err;
     mm_mol *m[4] = {NULL, NULL, NULL, NULL};
@@ -43,7 +43,7 @@ int mm_cmd_build_demo(int argc, char **argv)
     optind = 1;
     while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
         if (opt == 'h')
-            return mm_help_build_demo(stdout), MM_EXIT_OK;
+            return mm_cli_help_build_demo(stdout), MM_CLI_EXIT_OK;
         return mm_cli_usage("build-demo", "unknown option");
     }
     if (optind != argc - 1)
@@ -60,5 +60,5 @@ int mm_cmd_build_demo(int argc, char **argv)
         rc = write_one(dir, names[i], m[i], &err);
     for (int i = 0; i < 4; i++)
         mm_mol_free(m[i]);
-    return rc ? mm_cli_fail("build-demo", &err) : MM_EXIT_OK;
+    return rc ? mm_cli_fail("build-demo", &err) : MM_CLI_EXIT_OK;
 }

@@ -11,7 +11,7 @@
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
 
-void mm_help_hierarchy(FILE *out)
+void mm_cli_help_hierarchy(FILE *out)
 {
     fprintf(out,
             "usage: molmorph hierarchy FILE [OPTIONS] [--json] [--level K -o OUT.xyzr]\n\n"
@@ -23,7 +23,7 @@ void mm_help_hierarchy(FILE *out)
             "options:\n"
             "  --json             JSON: levels, and every node's signature\n"
             "  --level K          with -o: write level K's spheres as x y z r\n"
-            "  -o, --output OUT   where --level's spheres go ('-' = stdout)\n" MM_INPUT_HELP
+            "  -o, --output OUT   where --level's spheres go ('-' = stdout)\n" MM_CLI_INPUT_HELP
             "\nexample:\n  molmorph hierarchy adk.pdb --level 4 -o adk_l4.xyzr\n");
 }
 
@@ -70,13 +70,13 @@ static void print_table(const mm_hierarchy *h, const char *path)
 static int write_level(const mm_hierarchy *h, int level, const char *outpath, mm_err *err)
 {
     mm_spheres *s;
-    mm_out out;
+    mm_cli_out out;
     int rc = mm_hierarchy_level_spheres(h, (size_t)level, &s, err);
     if (rc)
         return rc;
-    if (!(rc = mm_out_open(outpath, &out, err))) {
+    if (!(rc = mm_cli_out_open(outpath, &out, err))) {
         rc = mm_xyzr_write(out.f, s, err);
-        rc = mm_out_done(&out, rc, err);
+        rc = mm_cli_out_done(&out, rc, err);
     }
     mm_spheres_free(s);
     return rc;
@@ -99,19 +99,19 @@ static void print_json(const mm_hierarchy *h, const char *path, size_t atoms)
     json_decref(o);
 }
 
-int mm_cmd_hierarchy(int argc, char **argv)
+int mm_cli_cmd_hierarchy(int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"json", no_argument, NULL, 'j'}, {"level", required_argument, NULL, 'L'},
-        {"output", required_argument, NULL, 'o'}, MM_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
-    mm_input_opts in;
+        {"output", required_argument, NULL, 'o'}, MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
+    mm_cli_input_opts in;
     int opt, r, as_json = 0, level = -1;
     const char *outpath = NULL;
-    mm_input_opts_default(&in);
+    mm_cli_input_opts_default(&in);
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
         if (opt == 'h')
-            return mm_help_hierarchy(stdout), MM_EXIT_OK;
+            return mm_cli_help_hierarchy(stdout), MM_CLI_EXIT_OK;
         if (opt == 'j')
             as_json = 1;
         else if (opt == 'o')
@@ -119,8 +119,8 @@ int mm_cmd_hierarchy(int argc, char **argv)
         else if (opt == 'L') {
             if (mm_cli_int(optarg, 0, 1000, &level))
                 return mm_cli_usage("hierarchy", "--level needs a level number from 0");
-        } else if ((r = mm_input_option("hierarchy", opt, optarg, &in)) <= 0)
-            return r < 0 ? MM_EXIT_USAGE : mm_cli_usage("hierarchy", "unknown option");
+        } else if ((r = mm_cli_input_option("hierarchy", opt, optarg, &in)) <= 0)
+            return r < 0 ? MM_CLI_EXIT_USAGE : mm_cli_usage("hierarchy", "unknown option");
     }
     if (optind != argc - 1)
         return mm_cli_usage("hierarchy", "needs exactly one input FILE");
@@ -144,5 +144,5 @@ int mm_cmd_hierarchy(int argc, char **argv)
     mm_hierarchy_free(h);
     mm_spheres_free(sph);
     mm_mol_free(mol);
-    return rc ? mm_cli_fail("hierarchy", &err) : MM_EXIT_OK;
+    return rc ? mm_cli_fail("hierarchy", &err) : MM_CLI_EXIT_OK;
 }

@@ -11,14 +11,14 @@
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
 
-void mm_help_info(FILE *out)
+void mm_cli_help_info(FILE *out)
 {
     fprintf(out,
             "usage: molmorph info FILE [OPTIONS]\n\n"
             "Prints the models, chains, residues, atoms by element, the ligands, and what\n"
             "the atom policy keeps and drops (for the model chosen with --model).\n\n"
             "options:\n"
-            "  --json             one JSON object instead of the table\n" MM_INPUT_HELP
+            "  --json             one JSON object instead of the table\n" MM_CLI_INPUT_HELP
             "\nexample:\n  molmorph info 1ATP.pdb --json\n");
 }
 
@@ -106,7 +106,7 @@ static json_t *ligands_json(const mm_mol *m, const mm_model *md)
     return lig;
 }
 
-static json_t *info_json(const char *path, const mm_mol *m, const mm_input_opts *in,
+static json_t *info_json(const char *path, const mm_mol *m, const mm_cli_input_opts *in,
                          const mm_selection *sel)
 {
     const mm_model *md = &m->models[in->policy.model - 1];
@@ -172,21 +172,21 @@ static void print_table(const json_t *o)
            (int)json_integer_value(json_object_get(p, "dropped_chain")));
 }
 
-int mm_cmd_info(int argc, char **argv)
+int mm_cli_cmd_info(int argc, char **argv)
 {
     static const struct option longopts[] = {
-        {"json", no_argument, NULL, 'j'}, MM_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
-    mm_input_opts in;
+        {"json", no_argument, NULL, 'j'}, MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
+    mm_cli_input_opts in;
     int opt, r, as_json = 0;
-    mm_input_opts_default(&in);
+    mm_cli_input_opts_default(&in);
     optind = 1;
     while ((opt = getopt_long(argc, argv, "qh", longopts, NULL)) != -1) {
         if (opt == 'h')
-            return mm_help_info(stdout), MM_EXIT_OK;
+            return mm_cli_help_info(stdout), MM_CLI_EXIT_OK;
         if (opt == 'j')
             as_json = 1;
-        else if ((r = mm_input_option("info", opt, optarg, &in)) <= 0)
-            return r < 0 ? MM_EXIT_USAGE : mm_cli_usage("info", "unknown option");
+        else if ((r = mm_cli_input_option("info", opt, optarg, &in)) <= 0)
+            return r < 0 ? MM_CLI_EXIT_USAGE : mm_cli_usage("info", "unknown option");
     }
     if (optind != argc - 1)
         return mm_cli_usage("info", "needs exactly one input FILE");
@@ -209,5 +209,5 @@ int mm_cmd_info(int argc, char **argv)
     json_decref(o);
     mm_selection_free(sel);
     mm_mol_free(mol);
-    return MM_EXIT_OK;
+    return MM_CLI_EXIT_OK;
 }

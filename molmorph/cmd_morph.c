@@ -23,7 +23,7 @@
 #include "molmorph/morph_cli.h"
 #include "molmorph/track_out.h"
 
-void mm_help_morph(FILE *out)
+void mm_cli_help_morph(FILE *out)
 {
     fprintf(out,
             "usage: molmorph morph A B [OPTIONS] [-o OUT.pdb|OUT.xyz] [--report OUT.json]\n\n"
@@ -67,7 +67,7 @@ void mm_help_morph(FILE *out)
 }
 
 typedef struct morph_args {
-    mm_input_opts in;
+    mm_cli_input_opts in;
     mm_match_opts mo;
     mm_morph_opts fo;
     const char *out, *report, *track, *track_pdb, *pairs_file;
@@ -129,7 +129,7 @@ static int morph_option(int opt, const char *arg, morph_args *m)
         m->pair_text[m->npair_text++] = arg;
         return 1;
     default:
-        return mm_input_option("morph", opt == 'X' ? 'K' : opt, arg, &m->in);
+        return mm_cli_input_option("morph", opt == 'X' ? 'K' : opt, arg, &m->in);
     }
 }
 
@@ -155,7 +155,7 @@ static int parse(int argc, char **argv, morph_args *m)
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
         if (opt == 'h')
-            return mm_help_morph(stdout), 2;
+            return mm_cli_help_morph(stdout), 2;
         if (opt == 'Y') {
             /* --top: its usual letter is taken by --no-timing here */
             m->in.top = optarg;
@@ -169,7 +169,7 @@ static int parse(int argc, char **argv, morph_args *m)
     return 0;
 }
 
-static int load_side(const char *path, const mm_input_opts *in, mm_side *s)
+static int load_side(const char *path, const mm_cli_input_opts *in, mm_cli_side *s)
 {
     return mm_cli_load("morph", path, in, &s->mol, &s->sel, &s->sph);
 }
@@ -195,26 +195,26 @@ static int user_pairs(morph_args *m, const mm_match_input *a, const mm_match_inp
 static int write_trajectory(const char *path, const mm_particles *p, const mm_morph_result *r,
                             int radii_b, mm_err *err)
 {
-    mm_out out;
+    mm_cli_out out;
     size_t n = path ? strlen(path) : 0;
     int xyz = n > 4 && !strcmp(path + n - 4, ".xyz");
-    int rc = mm_out_open(path, &out, err);
+    int rc = mm_cli_out_open(path, &out, err);
     if (rc)
         return rc;
     rc = xyz ? mm_xyz_write(out.f, p->atoms, p->n, r->xyz, r->frames, "molmorph morph", err)
              : mm_pdb_write_b(out.f, p->atoms, p->n, r->xyz, radii_b ? r->r : NULL, r->frames, 1,
                               err);
-    return mm_out_done(&out, rc, err);
+    return mm_cli_out_done(&out, rc, err);
 }
 
 static int write_report(const char *path, json_t *o, mm_err *err)
 {
-    mm_out out;
-    int rc = mm_out_open(path, &out, err);
+    mm_cli_out out;
+    int rc = mm_cli_out_open(path, &out, err);
     if (rc)
         return rc;
     rc = mm_report_dump(o, out.f) ? mm_err_set(err, MM_EIO, "%s: write error", path) : MM_OK;
-    return mm_out_done(&out, rc, err);
+    return mm_cli_out_done(&out, rc, err);
 }
 
 /* Voids along the morph, written as `molmorph track` writes them. */
@@ -255,10 +255,10 @@ static int atom_morph(const morph_args *m, const mm_match_result *res, const mm_
     return mm_morph_run(in, &m->fo, mr, err);
 }
 
-static int run(morph_args *m, const char *pa, const char *pb, const mm_side *sa,
-               const mm_side *sb, mm_err *err)
+static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side *sa,
+               const mm_cli_side *sb, mm_err *err)
 {
-    mm_match_input ia = mm_side_input(sa), ib = mm_side_input(sb);
+    mm_match_input ia = mm_cli_side_input(sa), ib = mm_cli_side_input(sb);
     size_t (*pairs)[2] = NULL, npairs = 0;
     mm_match_result *res = NULL;
     mm_morph_result *mr = NULL;
@@ -302,30 +302,30 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_side *sa,
     return rc;
 }
 
-int mm_cmd_morph(int argc, char **argv)
+int mm_cli_cmd_morph(int argc, char **argv)
 {
     morph_args m;
     memset(&m, 0, sizeof m);
-    mm_input_opts_default(&m.in);
+    mm_cli_input_opts_default(&m.in);
     mm_match_opts_default(&m.mo);
     mm_morph_opts_default(&m.fo);
     int r = parse(argc, argv, &m);
     if (r)
-        return r == 2 ? MM_EXIT_OK : MM_EXIT_USAGE;
+        return r == 2 ? MM_CLI_EXIT_OK : MM_CLI_EXIT_USAGE;
     if (m.track_pdb && !m.track)
         return mm_cli_usage("morph", "--track-pdb goes with --track");
-    mm_side a, b;
+    mm_cli_side a, b;
     mm_err err;
     memset(&a, 0, sizeof a);
     memset(&b, 0, sizeof b);
     if ((r = load_side(argv[optind], &m.in, &a)))
         return r;
     if ((r = load_side(argv[optind + 1], &m.in, &b))) {
-        mm_side_free(&a);
+        mm_cli_side_free(&a);
         return r;
     }
     int rc = run(&m, argv[optind], argv[optind + 1], &a, &b, &err);
-    mm_side_free(&a);
-    mm_side_free(&b);
-    return rc ? mm_cli_fail("morph", &err) : MM_EXIT_OK;
+    mm_cli_side_free(&a);
+    mm_cli_side_free(&b);
+    return rc ? mm_cli_fail("morph", &err) : MM_CLI_EXIT_OK;
 }

@@ -21,7 +21,7 @@ static const unsigned char kTracks[][3] = {{148, 103, 189}, {255, 127, 14}, {140
                                            {227, 119, 194}, {188, 189, 34}, {23, 190, 207}};
 #define MAX_TRACKS 6
 
-void mm_viz_help_plot(FILE *out)
+void mm_cli_viz_help_plot(FILE *out)
 {
     fprintf(out,
             "usage: molmorph plot REPORT.json -o OUT.png [--size WxH] [--tracks N]\n\n"
@@ -167,25 +167,25 @@ static int draw(const series_data *d, const char *title, int w, int h, unsigned 
     return rc ? rc : mm_plot_lines(&p2, rgba + (size_t)w * h1 * 4, err);
 }
 
-void mm_viz_plot_opts_default(mm_viz_plot_opts *o)
+void mm_cli_viz_plot_opts_default(mm_cli_viz_plot_opts *o)
 {
-    mm_rscene_opts ro;
-    mm_rscene_opts_default(&ro);
+    mm_cli_rscene_opts ro;
+    mm_cli_rscene_opts_default(&ro);
     o->width = ro.width;
     o->height = ro.height;
     o->ntracks = 3;
     o->title = NULL;
 }
 
-int mm_viz_plot_report(const json_t *report, const char *name, const char *outpath,
-                       const mm_viz_plot_opts *o, const mm_outfile_hooks *hooks, mm_err *err)
+int mm_cli_viz_plot_report(const json_t *report, const char *name, const char *outpath,
+                       const mm_cli_viz_plot_opts *o, const mm_outfile_hooks *hooks, mm_err *err)
 {
     series_data d;
     mm_xvfb x;
-    mm_viz_plot_opts defaults;
+    mm_cli_viz_plot_opts defaults;
     char title[256];
     if (!o) {
-        mm_viz_plot_opts_default(&defaults);
+        mm_cli_viz_plot_opts_default(&defaults);
         o = &defaults;
     }
     memset(&d, 0, sizeof d);
@@ -199,7 +199,7 @@ int mm_viz_plot_report(const json_t *report, const char *name, const char *outpa
     if (!rc && !(rgba = mm_alloc_array(mm_size_mul((size_t)o->width, (size_t)o->height), 4)))
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc)
-        rc = mm_rscene_display_start(&x, o->width, o->height, err);
+        rc = mm_cli_rscene_display_start(&x, o->width, o->height, err);
     if (!rc)
         rc = draw(&d, title, o->width, o->height, rgba, err);
     if (!rc)
@@ -210,7 +210,7 @@ int mm_viz_plot_report(const json_t *report, const char *name, const char *outpa
     return rc;
 }
 
-static int plot_file(const char *path, const char *outpath, const mm_viz_plot_opts *o,
+static int plot_file(const char *path, const char *outpath, const mm_cli_viz_plot_opts *o,
                      const mm_outfile_hooks *hooks, mm_err *err)
 {
     json_error_t je;
@@ -219,27 +219,27 @@ static int plot_file(const char *path, const char *outpath, const mm_viz_plot_op
         return mm_err_set(err, MM_EIO, "%s: %s", path, je.text);
     if (!j)
         return mm_err_set(err, MM_EPARSE, "%s:%d: %s", path, je.line, je.text);
-    int rc = mm_viz_plot_report(j, path, outpath, o, hooks, err);
+    int rc = mm_cli_viz_plot_report(j, path, outpath, o, hooks, err);
     json_decref(j);
     return rc;
 }
 
-int mm_viz_cmd_plot(int argc, char **argv, const mm_outfile_hooks *hooks)
+int mm_cli_viz_cmd_plot(int argc, char **argv, const mm_outfile_hooks *hooks)
 {
     static const struct option longopts[] = {
         {"output", required_argument, NULL, 'o'}, {"size", required_argument, NULL, 'S'},
         {"tracks", required_argument, NULL, 't'}, {"title", required_argument, NULL, 'T'},
         {"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
-    mm_rscene_opts ro;
-    mm_viz_plot_opts po;
+    mm_cli_rscene_opts ro;
+    mm_cli_viz_plot_opts po;
     int opt;
     const char *outpath = NULL;
-    mm_rscene_opts_default(&ro);
-    mm_viz_plot_opts_default(&po);
+    mm_cli_rscene_opts_default(&ro);
+    mm_cli_viz_plot_opts_default(&po);
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
         if (opt == 'h')
-            return mm_viz_help_plot(stdout), MM_EXIT_OK;
+            return mm_cli_viz_help_plot(stdout), MM_CLI_EXIT_OK;
         if (opt == 'o')
             outpath = optarg;
         else if (opt == 'T')
@@ -247,8 +247,8 @@ int mm_viz_cmd_plot(int argc, char **argv, const mm_outfile_hooks *hooks)
         else if (opt == 't') {
             if (mm_cli_int(optarg, 0, MAX_TRACKS, &po.ntracks))
                 return mm_cli_usage("plot", "--tracks needs a count from 0 to %d", MAX_TRACKS);
-        } else if (opt != 'S' || mm_rscene_option("plot", opt, optarg, &ro))
-            return opt == 'S' ? MM_EXIT_USAGE : mm_cli_usage("plot", "unknown option");
+        } else if (opt != 'S' || mm_cli_rscene_option("plot", opt, optarg, &ro))
+            return opt == 'S' ? MM_CLI_EXIT_USAGE : mm_cli_usage("plot", "unknown option");
     }
     if (optind != argc - 1)
         return mm_cli_usage("plot", "needs exactly one REPORT.json");
@@ -259,5 +259,5 @@ int mm_viz_cmd_plot(int argc, char **argv, const mm_outfile_hooks *hooks)
     mm_err err;
     mm_err_clear(&err);
     int rc = plot_file(argv[optind], outpath, &po, hooks, &err);
-    return rc ? mm_cli_fail("plot", &err) : MM_EXIT_OK;
+    return rc ? mm_cli_fail("plot", &err) : MM_CLI_EXIT_OK;
 }

@@ -13,7 +13,7 @@
 #include "molmorph/render_scene.h"
 #include "viz/image.h"
 
-void mm_viz_help_render(FILE *out)
+void mm_cli_viz_help_render(FILE *out)
 {
     fprintf(out,
             "usage: molmorph render SOURCE... -o OUT.png|OUT.gif|OUT.tif [OPTIONS]\n\n"
@@ -24,11 +24,11 @@ void mm_viz_help_render(FILE *out)
             "with --strip a film strip, all under one camera that holds every frame.  With\n"
             "no DISPLAY a private Xvfb runs for the duration of the command.\n\n"
             "options:\n"
-            "  -o, --output OUT   the image, animation or strip (required)\n" MM_RSCENE_HELP
+            "  -o, --output OUT   the image, animation or strip (required)\n" MM_CLI_RSCENE_HELP
             "  --fps F            animation frame rate (default 10)\n"
             "  --strip            lay the frames out side by side in one image\n"
             "  --columns C        frames per row of the strip (default: all up to 10, else 10)\n"
-            MM_INPUT_HELP
+            MM_CLI_INPUT_HELP
             "\nexamples:\n"
             "  molmorph render adk_open.pdb --size 800x600 -o adk.png\n"
             "  molmorph render morph.pdb --color match -o morph.gif\n"
@@ -69,11 +69,11 @@ static int check_strip(size_t n, int w, int h, mm_err *err)
 }
 
 /* Renders frames[0..n-1] into the animation, the strip or the one image. */
-static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
+static int render_frames(mm_cli_rscene *r, const size_t *frames, size_t n, int lod,
                          const render_opts *ro, int show, mm_err *err)
 {
     int w, h;
-    mm_scene *s = mm_rscene_scene(r);
+    mm_scene *s = mm_cli_rscene_scene(r);
     mm_scene_size(s, &w, &h);
     size_t bytes = mm_size_mul(mm_size_mul((size_t)w, (size_t)h), 4);
     int strip = ro->strip && n > 1, anim = n > 1 && !strip;
@@ -84,7 +84,7 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
     if (!rc && anim)
         rc = mm_anim_open_h(ro->out, ro->hooks, w, h, ro->fps, &a, err);
     for (size_t i = 0; i < n && !rc; i++) {
-        rc = mm_rscene_show(r, frames[i], lod, err);
+        rc = mm_cli_rscene_show(r, frames[i], lod, err);
         if (!rc)
             rc = mm_scene_render_rgba(s, px, err);
         if (!rc && anim)
@@ -93,7 +93,7 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
             rc = mm_err_set(err, MM_ENOMEM, "out of memory");
         else if (!rc && strip)
             memcpy(keep[i], px, bytes);
-        mm_rscene_progress("render", i + 1, n, show && !rc);
+        mm_cli_rscene_progress("render", i + 1, n, show && !rc);
     }
     int cols = ro->columns ? ro->columns : (n <= 10 ? (int)n : 10);
     if (!rc && anim) {
@@ -113,17 +113,17 @@ static int render_frames(mm_rscene *r, const size_t *frames, size_t n, int lod,
     return rc;
 }
 
-static int parse(int argc, char **argv, mm_input_opts *in, mm_rscene_opts *ro, render_opts *o)
+static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opts *ro, render_opts *o)
 {
     static const struct option longopts[] = {
         {"output", required_argument, NULL, 'o'}, {"fps", required_argument, NULL, 'f'},
         {"strip", no_argument, NULL, 'x'}, {"columns", required_argument, NULL, 'n'},
-        MM_RSCENE_LONGOPTS, MM_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
+        MM_CLI_RSCENE_LONGOPTS, MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
     int opt, r;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
         if (opt == 'h')
-            return mm_viz_help_render(stdout), -2;
+            return mm_cli_viz_help_render(stdout), -2;
         if (opt == 'o')
             o->out = optarg;
         else if (opt == 'f') {
@@ -135,35 +135,35 @@ static int parse(int argc, char **argv, mm_input_opts *in, mm_rscene_opts *ro, r
             if (mm_cli_int(optarg, 1, 1000, &o->columns))
                 return mm_cli_usage("render", "--columns needs a count from 1");
         } else if (strchr("csvSLRA", opt)) {
-            if (mm_rscene_option("render", opt, optarg, ro))
-                return MM_EXIT_USAGE;
-        } else if ((r = mm_input_option("render", opt, optarg, in)) <= 0)
-            return r < 0 ? MM_EXIT_USAGE : mm_cli_usage("render", "unknown option");
+            if (mm_cli_rscene_option("render", opt, optarg, ro))
+                return MM_CLI_EXIT_USAGE;
+        } else if ((r = mm_cli_input_option("render", opt, optarg, in)) <= 0)
+            return r < 0 ? MM_CLI_EXIT_USAGE : mm_cli_usage("render", "unknown option");
     }
     if (optind >= argc)
         return mm_cli_usage("render", "needs a FILE or trajectory");
     if (!o->out || !strcmp(o->out, "-"))
         return mm_cli_usage("render", "needs -o OUT (an image file; not standard output)");
-    return mm_rscene_check("render", ro) ? MM_EXIT_USAGE : 0;
+    return mm_cli_rscene_check("render", ro) ? MM_CLI_EXIT_USAGE : 0;
 }
 
-int mm_viz_cmd_render(int argc, char **argv, const mm_outfile_hooks *hooks)
+int mm_cli_viz_cmd_render(int argc, char **argv, const mm_outfile_hooks *hooks)
 {
-    mm_input_opts in;
-    mm_rscene_opts ro;
+    mm_cli_input_opts in;
+    mm_cli_rscene_opts ro;
     render_opts o = {NULL, 10.0, 0, 0, hooks};
-    mm_input_opts_default(&in);
-    mm_rscene_opts_default(&ro);
+    mm_cli_input_opts_default(&in);
+    mm_cli_rscene_opts_default(&ro);
     int r = parse(argc, argv, &in, &ro, &o);
     if (r)
-        return r == -2 ? MM_EXIT_OK : r;
+        return r == -2 ? MM_CLI_EXIT_OK : r;
     if (in.policy.model > 1 && !in.frame)
         in.frame = in.policy.model;
-    mm_rscene *rs = NULL;
-    if ((r = mm_rscene_open("render", (const char *const *)argv + optind, (size_t)(argc - optind),
+    mm_cli_rscene *rs = NULL;
+    if ((r = mm_cli_rscene_open("render", (const char *const *)argv + optind, (size_t)(argc - optind),
                             &in, &ro, &rs)))
         return r;
-    size_t n = in.frame ? 1 : mm_rscene_nframes(rs);
+    size_t n = in.frame ? 1 : mm_cli_rscene_nframes(rs);
     size_t *frames = mm_alloc_array(n, sizeof *frames);
     mm_err err;
     mm_xvfb x;
@@ -174,22 +174,22 @@ int mm_viz_cmd_render(int argc, char **argv, const mm_outfile_hooks *hooks)
         frames[i] = in.frame ? (size_t)in.frame - 1 : i;
     if (!rc && n > 1 && !o.strip && !is_animation(o.out)) {
         free(frames);
-        mm_rscene_free(rs);
+        mm_cli_rscene_free(rs);
         return mm_cli_usage("render", "%zu frames need an animation (.gif, .tif), --strip, or "
                             "--frame K for one of them", n);
     }
     if (!rc && n > 1 && o.strip)
         rc = check_strip(n, ro.width, ro.height, &err);
     if (!rc)
-        rc = mm_rscene_fit(rs, frames, n, ro.lod, &err);
+        rc = mm_cli_rscene_fit(rs, frames, n, ro.lod, &err);
     if (!rc)
-        rc = mm_rscene_display_start(&x, ro.width, ro.height, &err);
+        rc = mm_cli_rscene_display_start(&x, ro.width, ro.height, &err);
     if (!rc) {
         int show = !in.quiet && isatty(STDERR_FILENO) && n > 1;
         rc = render_frames(rs, frames, n, ro.lod, &o, show, &err);
     }
-    mm_rscene_free(rs);
+    mm_cli_rscene_free(rs);
     mm_xvfb_stop(&x, NULL);
     free(frames);
-    return rc ? mm_cli_fail("render", &err) : MM_EXIT_OK;
+    return rc ? mm_cli_fail("render", &err) : MM_CLI_EXIT_OK;
 }

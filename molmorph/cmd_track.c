@@ -13,7 +13,7 @@
 #include "molmorph/commands.h"
 #include "molmorph/track_out.h"
 
-void mm_help_track(FILE *out)
+void mm_cli_help_track(FILE *out)
 {
     fprintf(out,
             "usage: molmorph track SOURCE... [OPTIONS] [--json|--csv] [-o OUT] [--pdb OUT.pdb]\n"
@@ -54,7 +54,7 @@ static void progress(size_t done, size_t total, void *ctx)
 
 /* Tracks every frame of src (with a progress bar on a terminal) and writes
  * the outputs. */
-static int track_source(mm_source *src, const char *name, const mm_input_opts *in,
+static int track_source(mm_source *src, const char *name, const mm_cli_input_opts *in,
                         const mm_track_opts *to, const char *outpath, const char *pdbpath,
                         const char *plotpath, int format, mm_err *err)
 {
@@ -67,24 +67,24 @@ static int track_source(mm_source *src, const char *name, const mm_input_opts *i
     return rc;
 }
 
-int mm_cmd_track(int argc, char **argv)
+int mm_cli_cmd_track(int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"json", no_argument, NULL, 'j'}, {"csv", no_argument, NULL, 'c'},
         {"output", required_argument, NULL, 'o'}, {"pdb", required_argument, NULL, 'p'},
         {"overlap", required_argument, NULL, 'v'},
         {"plot", required_argument, NULL, 'g'},
-        MM_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
-    mm_input_opts in;
+        MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
+    mm_cli_input_opts in;
     mm_track_opts to;
     int opt, r, format = 't';
     const char *outpath = NULL, *pdbpath = NULL, *plotpath = NULL;
-    mm_input_opts_default(&in);
+    mm_cli_input_opts_default(&in);
     mm_track_opts_default(&to);
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
         if (opt == 'h')
-            return mm_help_track(stdout), MM_EXIT_OK;
+            return mm_cli_help_track(stdout), MM_CLI_EXIT_OK;
         if (opt == 'j' || opt == 'c')
             format = opt;
         else if (opt == 'o')
@@ -96,8 +96,8 @@ int mm_cmd_track(int argc, char **argv)
         else if (opt == 'v') {
             if (mm_cli_double(optarg, &to.overlap) || to.overlap <= 0 || to.overlap > 1)
                 return mm_cli_usage("track", "--overlap needs a fraction in (0, 1]");
-        } else if ((r = mm_input_option("track", opt, optarg, &in)) <= 0)
-            return r < 0 ? MM_EXIT_USAGE : mm_cli_usage("track", "unknown option");
+        } else if ((r = mm_cli_input_option("track", opt, optarg, &in)) <= 0)
+            return r < 0 ? MM_CLI_EXIT_USAGE : mm_cli_usage("track", "unknown option");
     }
     if (optind >= argc)
         return mm_cli_usage("track", "needs a SOURCE (trajectory, multi-model file or files)");
@@ -110,5 +110,5 @@ int mm_cmd_track(int argc, char **argv)
     if (!rc)
         rc = track_source(src, argv[optind], &in, &to, outpath, pdbpath, plotpath, format, &err);
     mm_source_free(src);
-    return rc ? mm_cli_fail("track", &err) : MM_EXIT_OK;
+    return rc ? mm_cli_fail("track", &err) : MM_CLI_EXIT_OK;
 }

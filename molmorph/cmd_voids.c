@@ -8,7 +8,7 @@
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
 
-void mm_help_voids(FILE *out)
+void mm_cli_help_voids(FILE *out)
 {
     fprintf(out,
             "usage: molmorph voids FILE [OPTIONS] [--json] [-o OUT] [--pdb OUT.pdb]\n\n"
@@ -23,7 +23,7 @@ void mm_help_voids(FILE *out)
             "  -o, --output OUT   write the report to OUT ('-' = stdout)\n"
             "  --pdb OUT.pdb      the atoms plus one pseudo-atom per void (residue VOI,\n"
             "                     chain V, radius of equal volume in the B-factor column)\n"
-            MM_INPUT_HELP
+            MM_CLI_INPUT_HELP
             "\nexample:\n  molmorph voids 1ATP.pdb --probe 1.4 --json -o voids.json\n");
 }
 
@@ -31,37 +31,37 @@ void mm_help_voids(FILE *out)
 static int write_pdb(const char *path, const mm_mol *m, const mm_selection *sel,
                      const mm_frame_topo *t, mm_err *err)
 {
-    mm_out out;
-    int rc = mm_out_open(path, &out, err);
+    mm_cli_out out;
+    int rc = mm_cli_out_open(path, &out, err);
     if (!rc) {
         rc = mm_report_voids_write_pdb(out.f, m, sel, t, err);
-        rc = mm_out_done(&out, rc, err);
+        rc = mm_cli_out_done(&out, rc, err);
     }
     return rc;
 }
 
-int mm_cmd_voids(int argc, char **argv)
+int mm_cli_cmd_voids(int argc, char **argv)
 {
     static const struct option longopts[] = {
         {"json", no_argument, NULL, 'j'}, {"output", required_argument, NULL, 'o'},
         {"pdb", required_argument, NULL, 'p'},
-        MM_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
-    mm_input_opts in;
+        MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
+    mm_cli_input_opts in;
     int opt, r, as_json = 0;
     const char *outpath = NULL, *pdbpath = NULL;
-    mm_input_opts_default(&in);
+    mm_cli_input_opts_default(&in);
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
         if (opt == 'h')
-            return mm_help_voids(stdout), MM_EXIT_OK;
+            return mm_cli_help_voids(stdout), MM_CLI_EXIT_OK;
         if (opt == 'j')
             as_json = 1;
         else if (opt == 'o')
             outpath = optarg;
         else if (opt == 'p')
             pdbpath = optarg;
-        else if ((r = mm_input_option("voids", opt, optarg, &in)) <= 0)
-            return r < 0 ? MM_EXIT_USAGE : mm_cli_usage("voids", "unknown option");
+        else if ((r = mm_cli_input_option("voids", opt, optarg, &in)) <= 0)
+            return r < 0 ? MM_CLI_EXIT_USAGE : mm_cli_usage("voids", "unknown option");
     }
     if (optind != argc - 1)
         return mm_cli_usage("voids", "needs exactly one input FILE");
@@ -70,7 +70,7 @@ int mm_cmd_voids(int argc, char **argv)
     mm_spheres *sph;
     mm_tracking_frame tf;
     mm_err err;
-    mm_out out;
+    mm_cli_out out;
     memset(&out, 0, sizeof out);
     if ((r = mm_cli_load("voids", argv[optind], &in, &mol, &sel, &sph)))
         return r;
@@ -79,7 +79,7 @@ int mm_cmd_voids(int argc, char **argv)
     if (!rc && pdbpath)
         rc = write_pdb(pdbpath, mol, sel, tf.topo, &err);
     if (!rc)
-        rc = mm_out_open(outpath, &out, &err);
+        rc = mm_cli_out_open(outpath, &out, &err);
     if (!rc) {
         if (as_json) {
             json_t *o = mm_report_voids_json(argv[optind], &tf, in.policy.probe);
@@ -90,11 +90,11 @@ int mm_cmd_voids(int argc, char **argv)
             if (mm_report_voids_write_text(out.f, argv[optind], &tf, in.policy.probe))
                 rc = mm_err_set(&err, MM_EIO, "%s: write error", outpath ? outpath : "-");
         }
-        rc = mm_out_done(&out, rc, &err);
+        rc = mm_cli_out_done(&out, rc, &err);
     }
     mm_tracking_frame_free(&tf);
     mm_spheres_free(sph);
     mm_selection_free(sel);
     mm_mol_free(mol);
-    return rc ? mm_cli_fail("voids", &err) : MM_EXIT_OK;
+    return rc ? mm_cli_fail("voids", &err) : MM_CLI_EXIT_OK;
 }

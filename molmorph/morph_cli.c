@@ -2,7 +2,7 @@
 
 #include <string.h>
 
-void mm_side_free(mm_side *s)
+void mm_cli_side_free(mm_cli_side *s)
 {
     mm_spheres_free(s->sph);
     mm_selection_free(s->sel);
@@ -10,7 +10,7 @@ void mm_side_free(mm_side *s)
     memset(s, 0, sizeof *s);
 }
 
-mm_match_input mm_side_input(const mm_side *s)
+mm_match_input mm_cli_side_input(const mm_cli_side *s)
 {
     mm_match_input in = {s->mol, s->sel, s->sph, NULL};
     return in;

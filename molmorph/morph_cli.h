@@ -11,15 +11,15 @@
 #include "core/spheres.h"
 
 /* A loaded input: molecule, policy selection and spheres (owned). */
-typedef struct mm_side {
+typedef struct mm_cli_side {
     mm_mol *mol;
     mm_selection *sel;
     mm_spheres *sph;
-} mm_side;
+} mm_cli_side;
 
-void mm_side_free(mm_side *s);
+void mm_cli_side_free(mm_cli_side *s);
 
 /* The side as the matcher's input (borrowing s's parts; no hierarchy). */
-mm_match_input mm_side_input(const mm_side *s);
+mm_match_input mm_cli_side_input(const mm_cli_side *s);
 
 #endif

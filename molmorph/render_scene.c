@@ -42,9 +42,9 @@ typedef struct pool {
     size_t *map;        /* sphere i of the active layer is shown sphere map[i] */
 } pool;
 
-struct mm_rscene {
-    mm_rscene_opts o;
-    mm_input_opts in;
+struct mm_cli_rscene {
+    mm_cli_rscene_opts o;
+    mm_cli_input_opts in;
     char cmd[32];
     mm_source *src;
     size_t nframes;
@@ -67,11 +67,11 @@ struct mm_rscene {
     int framed, warned;
 };
 
-void mm_rscene_opts_default(mm_rscene_opts *o)
+void mm_cli_rscene_opts_default(mm_cli_rscene_opts *o)
 {
     memset(o, 0, sizeof *o);
-    o->color = MM_RCOLOR_ELEMENT;
-    o->style = MM_RSTYLE_SPHERES;
+    o->color = MM_CLI_RCOLOR_ELEMENT;
+    o->style = MM_CLI_RSTYLE_SPHERES;
     o->view = MM_VIEW_BEST;
     o->side = 'a';
     o->width = 800;
@@ -101,7 +101,7 @@ static int parse_size(const char *arg, int *w, int *h)
     return 0;
 }
 
-int mm_rscene_option(const char *cmd, int opt, const char *arg, mm_rscene_opts *o)
+int mm_cli_rscene_option(const char *cmd, int opt, const char *arg, mm_cli_rscene_opts *o)
 {
     static const char *const colors[] = {"element", "chain", "match", "level", "void", NULL};
     static const char *const styles[] = {"spheres", "skeleton", "both", NULL};
@@ -145,38 +145,38 @@ int mm_rscene_option(const char *cmd, int opt, const char *arg, mm_rscene_opts *
     }
 }
 
-int mm_rscene_check(const char *cmd, const mm_rscene_opts *o)
+int mm_cli_rscene_check(const char *cmd, const mm_cli_rscene_opts *o)
 {
-    if (o->report && o->color != MM_RCOLOR_MATCH)
+    if (o->report && o->color != MM_CLI_RCOLOR_MATCH)
         return mm_cli_usage(cmd, "--report goes with --color match"), -1;
     if (o->side == 'b' && !o->report)
         return mm_cli_usage(cmd, "--side needs --report"), -1;
     return 0;
 }
 
-size_t mm_rscene_nframes(const mm_rscene *r)
+size_t mm_cli_rscene_nframes(const mm_cli_rscene *r)
 {
     return r->nframes;
 }
 
-size_t mm_rscene_current_frame(const mm_rscene *r)
+size_t mm_cli_rscene_current_frame(const mm_cli_rscene *r)
 {
     return r->k;
 }
 
-int mm_rscene_current_lod(const mm_rscene *r)
+int mm_cli_rscene_current_lod(const mm_cli_rscene *r)
 {
     return r->lod;
 }
 
-mm_scene *mm_rscene_scene(mm_rscene *r)
+mm_scene *mm_cli_rscene_scene(mm_cli_rscene *r)
 {
     return r->scene;
 }
 
 /* ---------------------------------------------------------------- frames */
 
-static void drop_frame(mm_rscene *r)
+static void drop_frame(mm_cli_rscene *r)
 {
     mm_spheres_free(r->level);
     mm_spheres_free(r->atoms);
@@ -188,7 +188,7 @@ static void drop_frame(mm_rscene *r)
     r->have_frame = 0;
 }
 
-static int load_frame(mm_rscene *r, size_t k, mm_err *err)
+static int load_frame(mm_cli_rscene *r, size_t k, mm_err *err)
 {
     if (r->have_frame && r->k == k)
         return MM_OK;
@@ -216,7 +216,7 @@ static int load_frame(mm_rscene *r, size_t k, mm_err *err)
     return MM_OK;
 }
 
-static int ensure_hierarchy(mm_rscene *r, mm_err *err)
+static int ensure_hierarchy(mm_cli_rscene *r, mm_err *err)
 {
     if (r->h && r->h_frame == r->k)
         return MM_OK;
@@ -234,7 +234,7 @@ static int ensure_hierarchy(mm_rscene *r, mm_err *err)
     return rc;
 }
 
-int mm_rscene_nlevels(mm_rscene *r, size_t *n, mm_err *err)
+int mm_cli_rscene_nlevels(mm_cli_rscene *r, size_t *n, mm_err *err)
 {
     int rc = ensure_hierarchy(r, err);
     if (!rc)
@@ -243,10 +243,10 @@ int mm_rscene_nlevels(mm_rscene *r, size_t *n, mm_err *err)
 }
 
 /* Makes the spheres of level lod (clamped) current; returns them. */
-static const mm_spheres *shown_spheres(mm_rscene *r, int lod, mm_err *err, int *rc)
+static const mm_spheres *shown_spheres(mm_cli_rscene *r, int lod, mm_err *err, int *rc)
 {
     *rc = MM_OK;
-    if (lod > 0 || r->o.color == MM_RCOLOR_LEVEL)
+    if (lod > 0 || r->o.color == MM_CLI_RCOLOR_LEVEL)
         *rc = ensure_hierarchy(r, err);
     if (*rc)
         return NULL;
@@ -264,15 +264,15 @@ static const mm_spheres *shown_spheres(mm_rscene *r, int lod, mm_err *err, int *
 
 /* ---------------------------------------------------------------- colours */
 
-static void atom_colour(const mm_rscene *r, size_t i, unsigned char rgb[3])
+static void atom_colour(const mm_cli_rscene *r, size_t i, unsigned char rgb[3])
 {
     const mm_atom *a = &r->fr.mol->atoms[r->sel->atom[i]];
     size_t k = i;
     switch (r->o.color) {
-    case MM_RCOLOR_CHAIN:
+    case MM_CLI_RCOLOR_CHAIN:
         mm_palette_chain(a->chain[0], rgb);
         break;
-    case MM_RCOLOR_MATCH:
+    case MM_CLI_RCOLOR_MATCH:
         if (r->pair_of)
             k = i < r->n_pair_of ? r->pair_of[i] : NO_PAIR;
         if (k == NO_PAIR)
@@ -280,7 +280,7 @@ static void atom_colour(const mm_rscene *r, size_t i, unsigned char rgb[3])
         else
             mm_palette_category(k, rgb);
         break;
-    case MM_RCOLOR_LEVEL:
+    case MM_CLI_RCOLOR_LEVEL:
         mm_palette_level(0, (int)r->h->nlevels, rgb);
         break;
     default:
@@ -318,7 +318,7 @@ static void majority(const uint32_t *atom_rgb, const size_t *leaves, size_t n, u
 }
 
 /* Colours of the shown spheres (3 bytes each), caller frees. */
-static unsigned char *shown_colours(const mm_rscene *r, const mm_spheres *sp, mm_err *err)
+static unsigned char *shown_colours(const mm_cli_rscene *r, const mm_spheres *sp, mm_err *err)
 {
     size_t na = r->atoms->n;
     unsigned char *rgb = mm_alloc_array(sp->n, 3), c[3];
@@ -336,7 +336,7 @@ static unsigned char *shown_colours(const mm_rscene *r, const mm_spheres *sp, mm
     }
     for (size_t i = 0; i < sp->n && r->lod > 0; i++) {
         const mm_hnode *n = &r->h->level[r->lod][i];
-        if (r->o.color == MM_RCOLOR_LEVEL)
+        if (r->o.color == MM_CLI_RCOLOR_LEVEL)
             mm_palette_level(r->lod, (int)r->h->nlevels, rgb + 3 * i);
         else
             majority(packed, r->h->leaves + n->leaf_first, n->leaf_count, packed + na,
@@ -431,7 +431,7 @@ static int pool_put_subset(mm_scene *s, pool *p, const mm_spheres *sp, const uns
     return rc;
 }
 
-static int show_skeleton(mm_rscene *r, const mm_spheres *sp, mm_err *err)
+static int show_skeleton(mm_cli_rscene *r, const mm_spheres *sp, mm_err *err)
 {
     mm_alpha *a = NULL;
     mm_alpha_view v;
@@ -456,7 +456,7 @@ static int show_skeleton(mm_rscene *r, const mm_spheres *sp, mm_err *err)
  * into lining and the rest.  A void sphere has the void's volume, grown by
  * the probe radius: with a probe the void is where a probe's centre fits,
  * and the cavity is that region dilated by the probe. */
-static int show_voids(mm_rscene *r, const mm_spheres *sp, double scale, mm_err *err)
+static int show_voids(mm_cli_rscene *r, const mm_spheres *sp, double scale, mm_err *err)
 {
     mm_frame_topo *t = NULL;
     int rc = mm_track_analyze(r->atoms, NULL, &t, err);
@@ -504,7 +504,7 @@ static int show_voids(mm_rscene *r, const mm_spheres *sp, double scale, mm_err *
 
 /* Frames the camera once: on the spheres of every fitted frame (a
  * temporary layer, hidden afterwards), else on what shows. */
-static int frame_camera(mm_rscene *r, mm_err *err)
+static int frame_camera(mm_cli_rscene *r, mm_err *err)
 {
     int rc = MM_OK, layer = -1;
     if (r->framed)
@@ -530,20 +530,20 @@ static int frame_camera(mm_rscene *r, mm_err *err)
     return rc;
 }
 
-int mm_rscene_show(mm_rscene *r, size_t k, int lod, mm_err *err)
+int mm_cli_rscene_show(mm_cli_rscene *r, size_t k, int lod, mm_err *err)
 {
     int rc = k < r->nframes ? load_frame(r, k, err)
                             : mm_err_set(err, MM_EINVAL, "no frame %zu", k + 1);
     const mm_spheres *sp = rc ? NULL : shown_spheres(r, lod, err, &rc);
     unsigned char *rgb = rc ? NULL : shown_colours(r, sp, err);
-    double scale = r->o.style == MM_RSTYLE_SKELETON ? kVertexScale : 1.0;
+    double scale = r->o.style == MM_CLI_RSTYLE_SKELETON ? kVertexScale : 1.0;
     if (!rc && !rgb)
         rc = err->code ? err->code : MM_ENOMEM;
-    if (!rc && r->o.color == MM_RCOLOR_VOID)
+    if (!rc && r->o.color == MM_CLI_RCOLOR_VOID)
         rc = show_voids(r, sp, scale, err);
     else if (!rc)
         rc = pool_put_subset(r->scene, &r->main, sp, rgb, NULL, sp->n, scale, err);
-    if (!rc && r->o.style != MM_RSTYLE_SPHERES)
+    if (!rc && r->o.style != MM_CLI_RSTYLE_SPHERES)
         rc = show_skeleton(r, sp, err);
     if (!rc)
         rc = frame_camera(r, err);
@@ -553,7 +553,7 @@ int mm_rscene_show(mm_rscene *r, size_t k, int lod, mm_err *err)
 
 /* ---------------------------------------------------------------- fit */
 
-static int append_fit(mm_rscene *r, const mm_spheres *sp, mm_err *err)
+static int append_fit(mm_cli_rscene *r, const mm_spheres *sp, mm_err *err)
 {
     size_t m = r->n_fit + sp->n;
     double *x = mm_realloc_array(r->fit_xyz, m, 3 * sizeof *x);
@@ -573,7 +573,7 @@ static int append_fit(mm_rscene *r, const mm_spheres *sp, mm_err *err)
  * trajectory contributes every k-th frame and its last. */
 #define MAX_FIT_SPHERES 4000000
 
-int mm_rscene_fit(mm_rscene *r, const size_t *frames, size_t n, int lod, mm_err *err)
+int mm_cli_rscene_fit(mm_cli_rscene *r, const size_t *frames, size_t n, int lod, mm_err *err)
 {
     int rc = MM_OK;
     size_t per = r->atoms ? r->atoms->n : 1, step = 1;
@@ -599,7 +599,7 @@ static void atom_words(const mm_atom *a, char *buf, size_t size)
              a->chain[0] ? a->chain : "-", a->resname, a->resseq, icode, a->name, a->serial);
 }
 
-int mm_rscene_describe(const mm_rscene *r, int layer, size_t index, char *buf, size_t size)
+int mm_cli_rscene_describe(const mm_cli_rscene *r, int layer, size_t index, char *buf, size_t size)
 {
     const pool *pools[2] = {&r->main, &r->lining};
     char words[160];
@@ -626,7 +626,7 @@ int mm_rscene_describe(const mm_rscene *r, int layer, size_t index, char *buf, s
 /* ---------------------------------------------------------------- open */
 
 /* Reads the report's pairs into r->pair_of for side a or b. */
-static int load_report(mm_rscene *r, mm_err *err)
+static int load_report(mm_cli_rscene *r, mm_err *err)
 {
     json_error_t je;
     const char *path = r->o.report;
@@ -664,7 +664,7 @@ static int load_report(mm_rscene *r, mm_err *err)
     return rc;
 }
 
-static int open_scene(mm_rscene *r, mm_err *err)
+static int open_scene(mm_cli_rscene *r, mm_err *err)
 {
     mm_scene_opts so;
     mm_scene_opts_default(&so);
@@ -673,20 +673,20 @@ static int open_scene(mm_rscene *r, mm_err *err)
     so.offscreen = !r->o.interactive;
     so.lights = MM_LIGHTS_HEADLIGHT;
     so.margin = 0.08;
-    pool_init(&r->main, r->o.color == MM_RCOLOR_VOID ? kGhostOpacity
-                        : r->o.style == MM_RSTYLE_BOTH ? kBothOpacity : 1.0, 1);
+    pool_init(&r->main, r->o.color == MM_CLI_RCOLOR_VOID ? kGhostOpacity
+                        : r->o.style == MM_CLI_RSTYLE_BOTH ? kBothOpacity : 1.0, 1);
     pool_init(&r->lining, 1.0, 1);
     pool_init(&r->voids, 1.0, 0);
     r->skel_layer = -1;
     return mm_scene_create(&so, &r->scene, err);
 }
 
-int mm_rscene_open(const char *cmd, const char *const *paths, size_t npaths,
-                   const mm_input_opts *in, const mm_rscene_opts *o, mm_rscene **out)
+int mm_cli_rscene_open(const char *cmd, const char *const *paths, size_t npaths,
+                   const mm_cli_input_opts *in, const mm_cli_rscene_opts *o, mm_cli_rscene **out)
 {
     mm_err err;
     mm_err_clear(&err);
-    mm_rscene *r = calloc(1, sizeof *r);
+    mm_cli_rscene *r = calloc(1, sizeof *r);
     int rc = r ? MM_OK : mm_err_set(&err, MM_ENOMEM, "out of memory");
     if (!rc) {
         r->o = *o;
@@ -705,21 +705,21 @@ int mm_rscene_open(const char *cmd, const char *const *paths, size_t npaths,
         rc = load_frame(r, in->frame ? (size_t)in->frame - 1 : 0, &err);
     if (!rc && o->report)
         rc = load_report(r, &err);
-    if (!rc && (o->lod > 0 || o->color == MM_RCOLOR_LEVEL || o->need_levels))
+    if (!rc && (o->lod > 0 || o->color == MM_CLI_RCOLOR_LEVEL || o->need_levels))
         rc = ensure_hierarchy(r, &err);
     /* The same refusal, wording and status as `hierarchy --level`. */
     if (!rc && o->lod > 0 && (size_t)o->lod >= r->h->nlevels)
         rc = mm_err_set(&err, MM_EINVAL, "no level %d (the hierarchy has %zu)", o->lod,
                         r->h->nlevels);
     if (rc) {
-        mm_rscene_free(r);
+        mm_cli_rscene_free(r);
         return mm_cli_fail(cmd, &err);
     }
     *out = r;
-    return MM_EXIT_OK;
+    return MM_CLI_EXIT_OK;
 }
 
-void mm_rscene_free(mm_rscene *r)
+void mm_cli_rscene_free(mm_cli_rscene *r)
 {
     if (!r)
         return;
@@ -736,7 +736,7 @@ void mm_rscene_free(mm_rscene *r)
     free(r);
 }
 
-int mm_rscene_display_start(mm_xvfb *x, int width, int height, mm_err *err)
+int mm_cli_rscene_display_start(mm_xvfb *x, int width, int height, mm_err *err)
 {
     mm_xvfb_opts o;
     mm_xvfb_opts_default(&o);
@@ -747,7 +747,7 @@ int mm_rscene_display_start(mm_xvfb *x, int width, int height, mm_err *err)
     return mm_xvfb_start(x, &o, err);
 }
 
-void mm_rscene_progress(const char *label, size_t done, size_t total, int show)
+void mm_cli_rscene_progress(const char *label, size_t done, size_t total, int show)
 {
     if (!show)
         return;

@@ -12,15 +12,15 @@
  * on every frame: lining atoms opaque-ish and gold, the other atoms a faint
  * ghost, one pseudo-sphere of equal volume per void.
  *
- * One camera for the whole trajectory: mm_rscene_fit collects the spheres of
+ * One camera for the whole trajectory: mm_cli_rscene_fit collects the spheres of
  * the given frames (beyond 4 million spheres, of every k-th frame and the
- * last), and the first mm_rscene_show fits the camera to all of
+ * last), and the first mm_cli_rscene_show fits the camera to all of
  * them (the best view from their principal axes) and freezes it.
  *
- * Ownership: mm_rscene_open returns a handle the caller releases with
- * mm_rscene_free (accepts NULL); it owns the source, the current frame, the
- * hierarchy and the scene, which mm_rscene_scene lends.  Creating it needs no
- * X display; the first render does (mm_rscene_display_start).
+ * Ownership: mm_cli_rscene_open returns a handle the caller releases with
+ * mm_cli_rscene_free (accepts NULL); it owns the source, the current frame, the
+ * hierarchy and the scene, which mm_cli_rscene_scene lends.  Creating it needs no
+ * X display; the first render does (mm_cli_rscene_display_start).
  */
 #ifndef MM_RENDER_SCENE_H
 #define MM_RENDER_SCENE_H
@@ -31,10 +31,10 @@
 #include "viz/scene.h"
 #include "viz/xvfb.h"
 
-enum { MM_RCOLOR_ELEMENT = 0, MM_RCOLOR_CHAIN, MM_RCOLOR_MATCH, MM_RCOLOR_LEVEL, MM_RCOLOR_VOID };
-enum { MM_RSTYLE_SPHERES = 0, MM_RSTYLE_SKELETON, MM_RSTYLE_BOTH };
+enum { MM_CLI_RCOLOR_ELEMENT = 0, MM_CLI_RCOLOR_CHAIN, MM_CLI_RCOLOR_MATCH, MM_CLI_RCOLOR_LEVEL, MM_CLI_RCOLOR_VOID };
+enum { MM_CLI_RSTYLE_SPHERES = 0, MM_CLI_RSTYLE_SKELETON, MM_CLI_RSTYLE_BOTH };
 
-typedef struct mm_rscene_opts {
+typedef struct mm_cli_rscene_opts {
     int color;              /* MM_RCOLOR_* */
     int style;              /* MM_RSTYLE_* */
     int view;               /* MM_VIEW_* */
@@ -44,17 +44,17 @@ typedef struct mm_rscene_opts {
     int width, height;
     int interactive;        /* 1: a scene for mm_scene_interact */
     int need_levels;        /* 1: build the hierarchy up front (LOD slider) */
-} mm_rscene_opts;
+} mm_cli_rscene_opts;
 
 /* element, spheres, best view, 800x600, side a. */
-void mm_rscene_opts_default(mm_rscene_opts *o);
+void mm_cli_rscene_opts_default(mm_cli_rscene_opts *o);
 
 /* Parses the shared option values (--color, --style, --view, --size) into
  * o; returns 0, or prints a usage error for cmd and returns -1. */
-int mm_rscene_option(const char *cmd, int opt, const char *arg, mm_rscene_opts *o);
+int mm_cli_rscene_option(const char *cmd, int opt, const char *arg, mm_cli_rscene_opts *o);
 
 /* Long options the parser above handles (characters c, s, v, S, L, R, A). */
-#define MM_RSCENE_LONGOPTS                                    \
+#define MM_CLI_RSCENE_LONGOPTS                                    \
     {"color", required_argument, NULL, 'c'},                  \
     {"colour", required_argument, NULL, 'c'},                 \
     {"style", required_argument, NULL, 's'},                  \
@@ -64,7 +64,7 @@ int mm_rscene_option(const char *cmd, int opt, const char *arg, mm_rscene_opts *
     {"report", required_argument, NULL, 'R'},                 \
     {"side", required_argument, NULL, 'A'}
 
-#define MM_RSCENE_HELP                                                              \
+#define MM_CLI_RSCENE_HELP                                                              \
     "  --color C          element (CPK, default), chain, match (matched pairs share a\n" \
     "                     colour: with --report R.json --side a|b for an input of the\n" \
     "                     morph, without --report particle k of a morph = pair k),\n"   \
@@ -79,47 +79,47 @@ int mm_rscene_option(const char *cmd, int opt, const char *arg, mm_rscene_opts *
     "  --size WxH         image or window size in pixels (default 800x600)\n"
 
 /* Checks option combinations that need no input; 0 or a usage error (-1). */
-int mm_rscene_check(const char *cmd, const mm_rscene_opts *o);
+int mm_cli_rscene_check(const char *cmd, const mm_cli_rscene_opts *o);
 
-typedef struct mm_rscene mm_rscene;
+typedef struct mm_cli_rscene mm_cli_rscene;
 
 /* Opens the source (npaths inputs, as `molmorph track` takes them), reads the
  * report and loads the first frame, so that bad input fails here, before any
  * X server starts.  On failure prints the message and returns the exit code;
  * on success returns 0 and the caller owns *out. */
-int mm_rscene_open(const char *cmd, const char *const *paths, size_t npaths,
-                   const mm_input_opts *in, const mm_rscene_opts *o, mm_rscene **out);
+int mm_cli_rscene_open(const char *cmd, const char *const *paths, size_t npaths,
+                   const mm_cli_input_opts *in, const mm_cli_rscene_opts *o, mm_cli_rscene **out);
 
-size_t mm_rscene_nframes(const mm_rscene *r);
+size_t mm_cli_rscene_nframes(const mm_cli_rscene *r);
 
 /* Levels of the hierarchy (builds it on the current frame when needed). */
-int mm_rscene_nlevels(mm_rscene *r, size_t *n, mm_err *err);
+int mm_cli_rscene_nlevels(mm_cli_rscene *r, size_t *n, mm_err *err);
 
 /* Collects the spheres shown at level lod in frames[0..n-1] (0-based) for
  * the first show to frame the camera once for all of them. */
-int mm_rscene_fit(mm_rscene *r, const size_t *frames, size_t n, int lod, mm_err *err);
+int mm_cli_rscene_fit(mm_cli_rscene *r, const size_t *frames, size_t n, int lod, mm_err *err);
 
 /* Shows frame k (0-based) at level lod (clamped to the hierarchy). */
-int mm_rscene_show(mm_rscene *r, size_t k, int lod, mm_err *err);
+int mm_cli_rscene_show(mm_cli_rscene *r, size_t k, int lod, mm_err *err);
 
 /* The frame and level shown last. */
-size_t mm_rscene_current_frame(const mm_rscene *r);
-int mm_rscene_current_lod(const mm_rscene *r);
+size_t mm_cli_rscene_current_frame(const mm_cli_rscene *r);
+int mm_cli_rscene_current_lod(const mm_cli_rscene *r);
 
-mm_scene *mm_rscene_scene(mm_rscene *r);
+mm_scene *mm_cli_rscene_scene(mm_cli_rscene *r);
 
 /* What sphere `index` of scene layer `layer` is, in words ("chain A residue
  * LYS 52 atom CA serial 412 ..."), into buf.  0, or -1 when the layer is not
  * one of the atom layers. */
-int mm_rscene_describe(const mm_rscene *r, int layer, size_t index, char *buf, size_t size);
+int mm_cli_rscene_describe(const mm_cli_rscene *r, int layer, size_t index, char *buf, size_t size);
 
-void mm_rscene_free(mm_rscene *r);
+void mm_cli_rscene_free(mm_cli_rscene *r);
 
 /* Starts a private Xvfb large enough for width x height when DISPLAY is
  * unset (see viz/xvfb.h); pair with mm_xvfb_stop. */
-int mm_rscene_display_start(mm_xvfb *x, int width, int height, mm_err *err);
+int mm_cli_rscene_display_start(mm_xvfb *x, int width, int height, mm_err *err);
 
 /* A progress bar on stderr: "LABEL [####    ] done/total frames". */
-void mm_rscene_progress(const char *label, size_t done, size_t total, int show);
+void mm_cli_rscene_progress(const char *label, size_t done, size_t total, int show);
 
 #endif

@@ -11,7 +11,7 @@
 static int plot_report(const mm_tracking_result *rep, const char *png, mm_err *err)
 {
     json_t *o = mm_report_tracking_json(rep);
-    int rc = o ? mm_cmd_plot_report(o, rep->source, png, NULL, err)
+    int rc = o ? mm_cli_plot_report(o, rep->source, png, NULL, err)
                : mm_err_set(err, MM_ENOMEM, "out of memory");
     json_decref(o);
     return rc;
@@ -27,16 +27,16 @@ static int write_report(const mm_tracking_result *rep, FILE *f, int format)
 int mm_cli_track_write(const mm_tracking_result *rep, const char *outpath, const char *pdbpath,
                        const char *plotpath, int format, mm_err *err)
 {
-    mm_out out;
+    mm_cli_out out;
     int rc = MM_OK;
-    if (pdbpath && !(rc = mm_out_open(pdbpath, &out, err))) {
-        rc = mm_out_done(&out, mm_report_tracking_write_pdb(rep, out.f, err), err);
+    if (pdbpath && !(rc = mm_cli_out_open(pdbpath, &out, err))) {
+        rc = mm_cli_out_done(&out, mm_report_tracking_write_pdb(rep, out.f, err), err);
     }
-    if (!rc && !(rc = mm_out_open(outpath, &out, err))) {
+    if (!rc && !(rc = mm_cli_out_open(outpath, &out, err))) {
         rc = write_report(rep, out.f, format)
                  ? mm_err_set(err, MM_EIO, "%s: write error", outpath ? outpath : "-")
                  : MM_OK;
-        rc = mm_out_done(&out, rc, err);
+        rc = mm_cli_out_done(&out, rc, err);
     }
     if (!rc && plotpath)
         rc = plot_report(rep, plotpath, err);

@@ -79,7 +79,7 @@ static void plugin_path(char *path)
 }
 
 /* Loads the plugin once per process; NULL with a message in why. */
-static const mm_viz_table *load(char *why, size_t size)
+static const mm_cli_viz_table *load(char *why, size_t size)
 {
     char path[PATH_MAX];
     plugin_path(path);
@@ -88,78 +88,78 @@ static const mm_viz_table *load(char *why, size_t size)
         snprintf(why, size, "cannot load the rendering plugin %s: %s", path, dlerror());
         return NULL;
     }
-    const mm_viz_table *(*entry)(void) = (const mm_viz_table *(*)(void))dlsym(h, "mm_viz_plugin");
-    const mm_viz_table *t = entry ? entry() : NULL;
-    if (!t || t->abi != MM_VIZ_ABI) {
-        snprintf(why, size, "%s is not a molmorph %d rendering plugin", path, MM_VIZ_ABI);
+    const mm_cli_viz_table *(*entry)(void) = (const mm_cli_viz_table *(*)(void))dlsym(h, "mm_viz_plugin");
+    const mm_cli_viz_table *t = entry ? entry() : NULL;
+    if (!t || t->abi != MM_CLI_VIZ_ABI) {
+        snprintf(why, size, "%s is not a molmorph %d rendering plugin", path, MM_CLI_VIZ_ABI);
         return NULL;
     }
     return t;
 }
 
 /* The plugin, or NULL with a message printed. */
-static const mm_viz_table *plugin(const char *cmd)
+static const mm_cli_viz_table *plugin(const char *cmd)
 {
     char why[PATH_MAX + 256];
-    const mm_viz_table *t = load(why, sizeof why);
+    const mm_cli_viz_table *t = load(why, sizeof why);
     if (!t)
         fprintf(stderr, "molmorph %s: %s\n", cmd, why);
     return t;
 }
 
-int mm_cmd_plot_report(const json_t *report, const char *name, const char *outpath,
-                       const mm_viz_plot_opts *o, mm_err *err)
+int mm_cli_plot_report(const json_t *report, const char *name, const char *outpath,
+                       const mm_cli_viz_plot_opts *o, mm_err *err)
 {
     int rc = address_space_check(err);
     if (rc != MM_OK)
         return rc;
     char why[PATH_MAX + 256];
-    const mm_viz_table *t = load(why, sizeof why);
+    const mm_cli_viz_table *t = load(why, sizeof why);
     return t ? t->plot_report(report, name, outpath, o, mm_cli_out_hooks(), err)
              : mm_err_set(err, MM_EINTERNAL, "%s", why);
 }
 
-int mm_cmd_render(int argc, char **argv)
+int mm_cli_cmd_render(int argc, char **argv)
 {
     if (!address_space_ok("render"))
-        return MM_EXIT_INPUT;
-    const mm_viz_table *t = plugin("render");
-    return t ? t->render(argc, argv, mm_cli_out_hooks()) : MM_EXIT_INTERNAL;
+        return MM_CLI_EXIT_INPUT;
+    const mm_cli_viz_table *t = plugin("render");
+    return t ? t->render(argc, argv, mm_cli_out_hooks()) : MM_CLI_EXIT_INTERNAL;
 }
 
-void mm_help_render(FILE *out)
+void mm_cli_help_render(FILE *out)
 {
-    const mm_viz_table *t = plugin("render");
+    const mm_cli_viz_table *t = plugin("render");
     if (t)
         t->help_render(out);
 }
 
-int mm_cmd_view(int argc, char **argv)
+int mm_cli_cmd_view(int argc, char **argv)
 {
     if (!address_space_ok("view"))
-        return MM_EXIT_INPUT;
-    const mm_viz_table *t = plugin("view");
-    return t ? t->view(argc, argv, mm_cli_out_hooks()) : MM_EXIT_INTERNAL;
+        return MM_CLI_EXIT_INPUT;
+    const mm_cli_viz_table *t = plugin("view");
+    return t ? t->view(argc, argv, mm_cli_out_hooks()) : MM_CLI_EXIT_INTERNAL;
 }
 
-void mm_help_view(FILE *out)
+void mm_cli_help_view(FILE *out)
 {
-    const mm_viz_table *t = plugin("view");
+    const mm_cli_viz_table *t = plugin("view");
     if (t)
         t->help_view(out);
 }
 
-int mm_cmd_plot(int argc, char **argv)
+int mm_cli_cmd_plot(int argc, char **argv)
 {
     if (!address_space_ok("plot"))
-        return MM_EXIT_INPUT;
-    const mm_viz_table *t = plugin("plot");
-    return t ? t->plot(argc, argv, mm_cli_out_hooks()) : MM_EXIT_INTERNAL;
+        return MM_CLI_EXIT_INPUT;
+    const mm_cli_viz_table *t = plugin("plot");
+    return t ? t->plot(argc, argv, mm_cli_out_hooks()) : MM_CLI_EXIT_INTERNAL;
 }
 
-void mm_help_plot(FILE *out)
+void mm_cli_help_plot(FILE *out)
 {
-    const mm_viz_table *t = plugin("plot");
+    const mm_cli_viz_table *t = plugin("plot");
     if (t)
         t->help_plot(out);
 }
