@@ -1,8 +1,7 @@
 /* viz/gif.h — the animated GIF encoder behind viz/image.h's GIF writer.
  *
- * OpenImageIO's GIF writer spends about 90 ms quantizing each 640x480 frame,
- * more than rendering it; this one takes a few milliseconds: per frame, a
- * median cut over a 15-bit colour histogram gives a 256-colour local palette
+ * Our own because OpenImageIO's GIF writer quantizes more slowly than we
+ * render (timings: HACKING.md, "Algorithms"): per frame, a median cut over a 15-bit colour histogram gives a 256-colour local palette
  * (each histogram cell maps to the box it fell in; no dithering, which would
  * make neighbouring frames flicker), and the indices are LZW-compressed as
  * GIF89a wants.  Frames loop forever; the delay is 100/fps hundredths of a

@@ -16,8 +16,7 @@
  * What is drawn lives in layers, numbered from 0 in the order they are added:
  *  - sphere layers (atoms, hierarchy levels, void pseudo-spheres) are shaded
  *    sphere impostors (vtkMoleculeMapper's OpenGL path: exact silhouettes and
- *    depth; 1,656 spheres at 640x480 render at 10-30 frames/s in software GL,
- *    depending on how much of the image they cover), with optional
+ *    depth; its speed in software GL: HACKING.md, "Algorithms"), with optional
  *    bonds (sticks between sphere pairs) that follow position updates;
  *  - skeleton layers draw a zero alpha-shape: edges as lines (or tubes) and
  *    triangles as translucent faces.

@@ -1,7 +1,8 @@
 #!/bin/sh
 # Builds one libFuzzer binary per reader into build/fuzz/ and, when given a
 # number of seconds, runs each that long on a corpus seeded from
-# ../shared/data and from the adversarial inputs of tests/fuzz/corpus/
+# tests/data, ../shared/data (when present) and the adversarial inputs of
+# tests/fuzz/corpus/
 # (text files per format, binary ones written by corpus/gen_binary.py).
 # Not part of CI:  make fuzz FUZZ_SECONDS=600
 set -e
@@ -9,7 +10,7 @@ SECONDS_EACH=${1:-0}
 DATA=${MM_SHARED_DATA:-../shared/data}
 OUT=build/fuzz
 mkdir -p "$OUT"
-SRC="core/err.c core/mol.c core/elements.c core/spheres.c core/select.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c"
+SRC="core/alloc.c core/err.c core/mol.c core/elements.c core/spheres.c core/select.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c"
 for fmt in pdb xyz xyzr dcd; do
     target=tests/fuzz/fuzz_read.c
     [ $fmt = dcd ] && target=tests/fuzz/fuzz_dcd.c
@@ -19,10 +20,12 @@ for fmt in pdb xyz xyzr dcd; do
     corpus="$OUT/corpus_$fmt"
     mkdir -p "$corpus"
     case $fmt in
-        pdb) find "$DATA/pdb" "$DATA/odd" "$DATA/chk1" -name '*.pdb*' -size -300k -exec cp {} "$corpus/" \; ;;
-        xyz) cp "$DATA"/xyz/*.xyz "$corpus/" ;;
+        pdb) for d in tests/data "$DATA"; do
+                 [ -d "$d" ] && find "$d" -name '*.pdb*' -size -300k -exec cp {} "$corpus/" \;
+             done ;;
+        xyz) find tests/data "$DATA" -name '*.xyz' -size -400k -exec cp {} "$corpus/" \; 2>/dev/null || : ;;
         xyzr) printf '1 2 3 1.5\n0 0 0 1\n' > "$corpus/seed.xyzr" ;;
-        dcd) head -c 200000 "$DATA/adk/adk_dims.dcd" > "$corpus/adk_head.dcd" ;;
+        dcd) head -c 200000 tests/data/adk/adk_dims_excerpt.dcd > "$corpus/adk_head.dcd" ;;
     esac
     [ -d tests/fuzz/corpus/$fmt ] && cp tests/fuzz/corpus/$fmt/* "$corpus/"
     /usr/bin/python3 tests/fuzz/corpus/gen_binary.py "$OUT/corpus_gen"
