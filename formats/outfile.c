@@ -14,13 +14,21 @@
 #define PATH_MAX 4096
 #endif
 
-void mm_outfile_signals(sigset_t *set)
+const int *mm_outfile_signals(size_t *n)
 {
+    static const int sigs[] = {SIGINT, SIGTERM, SIGHUP, SIGPIPE};
+    *n = sizeof sigs / sizeof sigs[0];
+    return sigs;
+}
+
+/* Those signals as a set. */
+static void signal_set(sigset_t *set)
+{
+    size_t n;
+    const int *sigs = mm_outfile_signals(&n);
     sigemptyset(set);
-    sigaddset(set, SIGINT);
-    sigaddset(set, SIGTERM);
-    sigaddset(set, SIGHUP);
-    sigaddset(set, SIGPIPE);
+    for (size_t i = 0; i < n; i++)
+        sigaddset(set, sigs[i]);
 }
 
 /* Follows symbolic links from path to the file they name (which need not
@@ -89,7 +97,7 @@ static int make_tmp(mm_outfile *o, int hidden, const struct stat *old, int exist
     if (!(o->tmp = tmp_template(o->target, hidden, &suffix)))
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     sigset_t block, saved;
-    mm_outfile_signals(&block);
+    signal_set(&block);
     pthread_sigmask(SIG_BLOCK, &block, &saved);
     o->fd = mkstemps(o->tmp, suffix);
     int e = errno;

@@ -80,8 +80,10 @@ MM_API int mm_outfile_commit(mm_outfile *o, mm_err *err);
  * released o. */
 MM_API void mm_outfile_discard(mm_outfile *o);
 
-/* The signals the CLI cleans up after (SIGINT, SIGTERM, SIGHUP, SIGPIPE). */
-MM_API void mm_outfile_signals(sigset_t *set);
+/* The signals the CLI cleans up after (SIGINT, SIGTERM, SIGHUP, SIGPIPE):
+ * a static array of *n signal numbers, so that this header needs no POSIX
+ * types. */
+MM_API const int *mm_outfile_signals(size_t *n);
 
 #ifdef __cplusplus
 }

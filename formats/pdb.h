@@ -20,12 +20,10 @@
 extern "C" {
 #endif
 
-/* Reads a PDB file (path, "-" for standard input, .gz allowed).  *out is
- * the caller's, set only on success (mm_mol_free).  Errors: MM_EIO,
- * MM_EPARSE (with file:line), MM_EEMPTY (no atom), MM_ENOMEM. */
-MM_API int mm_pdb_read(const char *path, mm_mol **out, mm_err *err);
-
-/* Reads from an opened line reader (the caller keeps and closes it). */
+/* Reads PDB records from an opened line reader (the caller keeps and
+ * closes it; formats/read.h reads a file by name).  *out is the caller's,
+ * set only on success (mm_mol_free).  Errors: MM_EPARSE (with file:line),
+ * MM_EEMPTY (no atom), MM_ENOMEM. */
 MM_API int mm_pdb_read_lines(mm_lines *r, mm_mol **out, mm_err *err);
 
 /* Decodes a hybrid-36 field of the given width (5 for serials, 4 for

@@ -34,6 +34,16 @@ typedef struct tmp_slot {
     char tmp[PATH_MAX], target[PATH_MAX];
 } tmp_slot;
 
+/* The signals of mm_outfile_signals as a set. */
+static void signal_set(sigset_t *set)
+{
+    size_t n;
+    const int *sigs = mm_outfile_signals(&n);
+    sigemptyset(set);
+    for (size_t i = 0; i < n; i++)
+        sigaddset(set, sigs[i]);
+}
+
 static tmp_slot slots[MM_CLI_SLOTS];
 static unsigned long slot_seq;
 
@@ -124,7 +134,7 @@ static void remove_all(void)
 int mm_cli_outputs_finish(const char *cmd, int code)
 {
     sigset_t block, saved;
-    mm_outfile_signals(&block);
+    signal_set(&block);
     pthread_sigmask(SIG_BLOCK, &block, &saved);
     tmp_slot *s;
     while (code == MM_CLI_EXIT_OK && (s = next_ready())) {
@@ -171,7 +181,7 @@ static void check_threads(void)
     /* The thread pool is made now, with the cleanup signals blocked, so
      * that its threads inherit that mask and never run the handler. */
     sigset_t block, saved;
-    mm_outfile_signals(&block);
+    signal_set(&block);
     pthread_sigmask(SIG_BLOCK, &block, &saved);
 #pragma omp parallel num_threads(want)
     {

@@ -15,7 +15,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
-from oracle import check, report, MOLMORPH, BUILD, DATA  # noqa: E402
+from oracle import check, report, MOLMORPH, BUILD, data  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PREFIX = "/usr/local"
@@ -158,8 +158,8 @@ def check_examples(dest, tmp):
     libdir = dest + PREFIX + "/lib"
     env = dict(os.environ, LD_LIBRARY_PATH=libdir)
     inputs = [os.path.join(ROOT, "data", "c60.pdb")]
-    big = os.path.join(DATA, "pdb", "1ATP.pdb")
-    if os.path.exists(big):
+    big = data("pdb/1ATP.pdb")
+    if big:
         inputs.append(big)
     installed = dest + PREFIX + "/bin/molmorph"
     for lang, static in (("c", False), ("c++", False), ("c", True)):
@@ -223,16 +223,18 @@ import ctypes
 lib = ctypes.CDLL({plugin!r})
 class Table(ctypes.Structure):
     _fields_ = [("abi", ctypes.c_int), ("render", ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_int,
-                ctypes.POINTER(ctypes.c_char_p)))]
+                ctypes.POINTER(ctypes.c_char_p), ctypes.c_void_p))]
 lib.mm_viz_plugin.restype = ctypes.POINTER(Table)
 t = lib.mm_viz_plugin().contents
 argv = (ctypes.c_char_p * 3)(b"render", b"--help", None)
 print("abi", t.abi, flush=True)
-t.render(2, argv)
+t.render(2, argv, None)
 """
     env = {k: v for k, v in os.environ.items() if k != "LD_LIBRARY_PATH"}
     p = run(["/usr/bin/python3", "-c", code], env=env)
-    check(p.returncode == 0 and "abi 1" in p.stdout and "usage: molmorph render" in p.stdout,
+    with open(os.path.join(ROOT, "molmorph", "viz_commands.h")) as fh:
+        abi = re.search(r"#define MM_CLI_VIZ_ABI (\d+)", fh.read()).group(1)
+    check(p.returncode == 0 and f"abi {abi}\n" in p.stdout and "usage: molmorph render" in p.stdout,
           f"plugin dlopened from Python: {p.stdout[:200]} {p.stderr[-500:]}")
 
 
