@@ -80,9 +80,9 @@ static int bond_groups(const pos_idx *p, const size_t *first, size_t g, size_t h
  * left out from the start. */
 static int distance_bonds(const double *xyz, const double *rc, size_t n, bond_list *l, mm_err *err)
 {
-    pos_idx *p = malloc(n * sizeof *p);
-    size_t *first = malloc((n + 1) * sizeof *first), m = 0, ng = 0;
-    double *ux = malloc(3 * n * sizeof *ux);
+    pos_idx *p = mm_alloc_array(n, sizeof *p);
+    size_t *first = mm_alloc_array(n + 1, sizeof *first), m = 0, ng = 0;
+    double *ux = mm_alloc_array(n, 3 * sizeof *ux);
     mm_kdtree *tree = NULL;
     mm_kdtree_hits hits = {NULL, NULL, 0, 0};
     int st = p && first && ux ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
@@ -98,7 +98,8 @@ static int distance_bonds(const double *xyz, const double *rc, size_t n, bond_li
             memcpy(ux + 3 * ng, p[i].x, 3 * sizeof *ux);
             first[ng++] = i;
         }
-    first[ng] = m;
+    if (!st)
+        first[ng] = m;
     if (!st)
         st = mm_kdtree_create(ng, ux, &tree, err);
     for (size_t g = 0; !st && g < ng; g++) {
@@ -232,15 +233,15 @@ int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *x
 /* Particles by atom: those of atom i are list[first[i] .. first[i + 1]). */
 static int by_atom(size_t n, const size_t *atom, size_t natoms, size_t **first, size_t **list)
 {
-    *first = calloc(natoms + 1, sizeof **first);
-    *list = malloc((n ? n : 1) * sizeof **list);
+    *first = mm_calloc_array(natoms + 1, sizeof **first);
+    *list = mm_alloc_array(n, sizeof **list);
     if (!*first || !*list)
         return -1;
     for (size_t k = 0; k < n; k++)
         (*first)[atom[k] + 1]++;
     for (size_t i = 0; i < natoms; i++)
         (*first)[i + 1] += (*first)[i];
-    size_t *fill = malloc((natoms + 1) * sizeof *fill);
+    size_t *fill = mm_alloc_array(natoms + 1, sizeof *fill);
     if (!fill)
         return -1;
     memcpy(fill, *first, (natoms + 1) * sizeof *fill);

@@ -611,6 +611,11 @@ def test_no_glx():
 
 
 def test_low_ulimit():
+    if os.environ.get("MM_BUILD", "build").rstrip("/").endswith("-san"):
+        # AddressSanitizer's shadow memory alone exceeds the limit under test.
+        print("skipped: render under a low ulimit -v (not under the sanitizers)", file=sys.stderr)
+        return
+
     def limit():
         no_core()
         resource.setrlimit(resource.RLIMIT_AS, (600 << 20, 600 << 20))
