@@ -62,8 +62,10 @@ extern "C" void *faults_raw_malloc(size_t n) { return __real_malloc(n); }
  * fails the push_back's allocation.  The frames of those inlined functions
  * carry no class name, so the pattern is the file: it also covers a
  * leaked triangulation, which cannot happen since alpha.cpp keeps it on
- * the stack. */
-extern "C" const char *__lsan_default_suppressions(void)
+ * the stack.  Default visibility: the sanitizer runtime looks the hook up
+ * in the dynamic symbol table, which -fvisibility=hidden would keep it out
+ * of. */
+extern "C" __attribute__((visibility("default"))) const char *__lsan_default_suppressions(void)
 {
     return "leak:CGAL/Compact_container.h\n";
 }
