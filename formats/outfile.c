@@ -21,14 +21,19 @@ const int *mm_outfile_signals(size_t *n)
     return sigs;
 }
 
-/* Those signals as a set. */
-static void signal_set(sigset_t *set)
+void mm_outfile_hold_signals(int hold, void *saved)
 {
+    if (!hold) {
+        pthread_sigmask(SIG_SETMASK, (const sigset_t *)saved, NULL);
+        return;
+    }
     size_t n;
     const int *sigs = mm_outfile_signals(&n);
-    sigemptyset(set);
+    sigset_t set;
+    sigemptyset(&set);
     for (size_t i = 0; i < n; i++)
-        sigaddset(set, sigs[i]);
+        sigaddset(&set, sigs[i]);
+    pthread_sigmask(SIG_BLOCK, &set, (sigset_t *)saved);
 }
 
 /* Follows symbolic links from path to the file they name (which need not
@@ -96,14 +101,13 @@ static int make_tmp(mm_outfile *o, int hidden, const struct stat *old, int exist
     int suffix;
     if (!(o->tmp = tmp_template(o->target, hidden, &suffix)))
         return mm_err_set(err, MM_ENOMEM, "out of memory");
-    sigset_t block, saved;
-    signal_set(&block);
-    pthread_sigmask(SIG_BLOCK, &block, &saved);
+    sigset_t saved;
+    mm_outfile_hold_signals(1, &saved);
     o->fd = mkstemps(o->tmp, suffix);
     int e = errno;
     if (o->fd >= 0 && o->hooks && o->hooks->created)
         o->hooks->created(o->hooks->ctx, o->tmp, o->target);
-    pthread_sigmask(SIG_SETMASK, &saved, NULL);
+    mm_outfile_hold_signals(0, &saved);
     if (o->fd < 0) {
         free(o->tmp);
         o->tmp = NULL;

@@ -85,6 +85,11 @@ MM_API void mm_outfile_discard(mm_outfile *o);
  * types. */
 MM_API const int *mm_outfile_signals(size_t *n);
 
+/* Holds those signals off for the calling thread (hold = 1), keeping the old
+ * mask in *saved, or puts *saved back (hold = 0).  saved points to a
+ * sigset_t the caller owns (void * keeps POSIX types out of this header). */
+MM_API void mm_outfile_hold_signals(int hold, void *saved);
+
 #ifdef __cplusplus
 }
 #endif

@@ -34,16 +34,6 @@ typedef struct tmp_slot {
     char tmp[PATH_MAX], target[PATH_MAX];
 } tmp_slot;
 
-/* The signals of mm_outfile_signals as a set. */
-static void signal_set(sigset_t *set)
-{
-    size_t n;
-    const int *sigs = mm_outfile_signals(&n);
-    sigemptyset(set);
-    for (size_t i = 0; i < n; i++)
-        sigaddset(set, sigs[i]);
-}
-
 static tmp_slot slots[MM_CLI_SLOTS];
 static unsigned long slot_seq;
 
@@ -133,9 +123,8 @@ static void remove_all(void)
 
 int mm_cli_outputs_finish(const char *cmd, int code)
 {
-    sigset_t block, saved;
-    signal_set(&block);
-    pthread_sigmask(SIG_BLOCK, &block, &saved);
+    sigset_t saved;
+    mm_outfile_hold_signals(1, &saved);
     tmp_slot *s;
     while (code == MM_CLI_EXIT_OK && (s = next_ready())) {
         if (rename(s->tmp, s->target) != 0) {
@@ -146,7 +135,7 @@ int mm_cli_outputs_finish(const char *cmd, int code)
             __atomic_store_n(&s->used, 0, __ATOMIC_SEQ_CST);
     }
     remove_all();
-    pthread_sigmask(SIG_SETMASK, &saved, NULL);
+    mm_outfile_hold_signals(0, &saved);
     return code;
 }
 
@@ -180,13 +169,12 @@ static void check_threads(void)
     }
     /* The thread pool is made now, with the cleanup signals blocked, so
      * that its threads inherit that mask and never run the handler. */
-    sigset_t block, saved;
-    signal_set(&block);
-    pthread_sigmask(SIG_BLOCK, &block, &saved);
+    sigset_t saved;
+    mm_outfile_hold_signals(1, &saved);
 #pragma omp parallel num_threads(want)
     {
     }
-    pthread_sigmask(SIG_SETMASK, &saved, NULL);
+    mm_outfile_hold_signals(0, &saved);
 #endif
 }
 
