@@ -1,5 +1,5 @@
 /* core/geomorph.h — progressive morph: the level of detail refines while
- * the morph runs (paper section 6; DESIGN.md, "Morph").
+ * the morph runs (paper section 6; README.md, `molmorph morph`, --progressive).
  *
  * Particles are the level-0 pairs (a, b) of a match, as for mm_morph_run.
  * For a particle and a hierarchy level j, its sphere at time t is

@@ -1,4 +1,4 @@
-/* core/hierarchy.h — the hierarchy of spheres (DESIGN.md, "The hierarchy").
+/* core/hierarchy.h — the hierarchy of spheres (README.md, `molmorph hierarchy`).
  *
  * Level 0 is the input spheres.  Level k+1 merges pairs of level-k spheres
  * along the edges of level k's zero alpha-shape (plus the shortest

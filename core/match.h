@@ -1,5 +1,5 @@
-/* core/match.h — correspondence between two conformations (DESIGN.md,
- * "Matching"): pairs of spheres plus the rigid superposition of A onto B.
+/* core/match.h — correspondence between two conformations (README.md,
+ * `molmorph morph`; HACKING.md, "Shape matching"): pairs of spheres plus the rigid superposition of A onto B.
  *
  * Modes (opts.mode):
  *   MM_MATCH_NAMES     atoms with the same chain, residue number, insertion
@@ -12,7 +12,7 @@
  *                      rest by best alignment score; then atoms by name
  *                      inside aligned residues.  Non-polymer residues
  *                      (ligands, ions) pair by names when their keys agree.
- *   MM_MATCH_SHAPE     the paper's hierarchical matcher as DESIGN.md
+ *   MM_MATCH_SHAPE     the paper's hierarchical matcher as molmorph
  *                      completes it (see "Shape matching" below).  Only the
  *                      spheres are used: names are never looked at.
  *   MM_MATCH_AUTO      names when at least names_min (0.9) of the smaller
@@ -20,7 +20,7 @@
  *                      unique on both sides AND no polymer residue has the
  *                      same chain, number and insertion code but another
  *                      residue name on the other side (that is a mutant or
- *                      a renumbered chain: DESIGN sends mutants to
+ *                      a renumbered chain: mutants go to
  *                      sequence); else sequence when both sides are
  *                      polymers (half of their atoms or more in polymer
  *                      residues) and the alignment covers at least
