@@ -78,7 +78,8 @@ static void plugin_path(char *path)
         path[0] = '\0';
 }
 
-/* Loads the plugin once per process; NULL with a message in why. */
+/* Loads the plugin (dlopen keeps one copy per process however often it is
+ * called); NULL with a message in why. */
 static const mm_cli_viz_table *load(char *why, size_t size)
 {
     char path[PATH_MAX];

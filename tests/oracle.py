@@ -152,3 +152,30 @@ def rescore(a, b, cols, matrix, go, ge, end_gaps=False):
             s += matrix[a[i], b[j]]
         pi, pj = i, j
     return s
+
+
+# The render tests tag the environment of every molmorph they start, which
+# its Xvfb inherits, so a server left behind is found by the tag alone.
+RUN_TAG = "MM_TEST_RUN_TAG"
+
+
+def tagged_processes(tag):
+    """Processes whose environment holds RUN_TAG=tag: the servers a molmorph
+    run started inherit its environment, and no other process has the tag.
+    Servers of other programs (another test's Xvfb, xvfb-run, a concurrent
+    `make test` of another checkout) are never counted, whatever their
+    parent is.  Returns (pid, comm) pairs."""
+    want = ("%s=%s" % (RUN_TAG, tag)).encode()
+    found = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open("/proc/%s/environ" % d, "rb") as f:
+                env = f.read().split(b"\0")
+            comm = open("/proc/%s/comm" % d).read().strip()
+        except OSError:
+            continue  # gone by now, or a zombie: not left behind
+        if want in env:
+            found.append((int(d), comm))
+    return found

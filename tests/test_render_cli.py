@@ -24,7 +24,7 @@ import time
 import zlib
 
 import numpy as np
-from oracle import data  # noqa: E402
+from oracle import data, RUN_TAG, tagged_processes  # noqa: E402
 
 MOLMORPH = os.environ.get("MOLMORPH", "bin/molmorph")
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -57,29 +57,6 @@ def headless_env(**extra):
     return env
 
 
-RUN_TAG = "MM_TEST_RUN_TAG"
-
-
-def tagged_processes(tag):
-    """Processes whose environment holds RUN_TAG=tag: the servers a molmorph
-    run started inherit its environment, and no other process has the tag.
-    Servers of other programs (another test's Xvfb, xvfb-run, a concurrent
-    `make test` of another checkout) are never counted, whatever their
-    parent is.  Returns (pid, comm) pairs."""
-    want = ("%s=%s" % (RUN_TAG, tag)).encode()
-    found = []
-    for d in os.listdir("/proc"):
-        if not d.isdigit():
-            continue
-        try:
-            with open("/proc/%s/environ" % d, "rb") as f:
-                env = f.read().split(b"\0")
-            comm = open("/proc/%s/comm" % d).read().strip()
-        except OSError:
-            continue  # gone by now, or a zombie: not left behind
-        if want in env:
-            found.append((int(d), comm))
-    return found
 
 
 def orphaned_servers(tag):

@@ -17,41 +17,15 @@ import sys
 import tempfile
 import shutil
 
-MOLMORPH = os.environ.get("MOLMORPH", "bin/molmorph")
+from oracle import check, report, MOLMORPH, RUN_TAG, tagged_processes  # noqa: E402
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 C60 = os.path.join(os.path.dirname(HERE), "data", "c60.pdb")
-RUN_TAG = "MM_TEST_RUN_TAG"
 PARALLEL, ROUNDS = 8, 10
-
-passed = 0
-failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL: " + what, file=sys.stderr)
-    return cond
 
 
 def tagged_servers(tag):
-    want = ("%s=%s" % (RUN_TAG, tag)).encode()
-    found = []
-    for d in os.listdir("/proc"):
-        if not d.isdigit():
-            continue
-        try:
-            with open("/proc/%s/environ" % d, "rb") as f:
-                env = f.read().split(b"\0")
-            comm = open("/proc/%s/comm" % d).read().strip()
-        except OSError:
-            continue
-        if want in env and comm.startswith("Xvfb"):
-            found.append(int(d))
-    return found
+    return [pid for pid, comm in tagged_processes(tag) if comm.startswith("Xvfb")]
 
 
 def one_round(tmp, k, tag):
@@ -91,8 +65,7 @@ def main():
     check(len(images) == 1, "concurrent renders gave %d different images" % len(images))
     check(not tagged_servers(tag), "X servers left behind by the concurrent renders")
     shutil.rmtree(tmp, ignore_errors=True)
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return report()
 
 
 if __name__ == "__main__":
