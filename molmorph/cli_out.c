@@ -37,8 +37,18 @@ typedef struct tmp_slot {
 static tmp_slot slots[MM_CLI_SLOTS];
 static unsigned long slot_seq;
 
+/* Set while mm_cli_outputs_finish renames: a signal that reaches another
+ * thread then (one libgomp started after mm_cli_init, with the signals
+ * open) is kept for later instead of removing the outputs not yet renamed,
+ * which would leave a new file beside an old one. */
+static volatile sig_atomic_t committing, pending_signal;
+
 static void on_signal(int sig)
 {
+    if (committing) {
+        pending_signal = sig;
+        return;
+    }
     for (int i = 0; i < MM_CLI_SLOTS; i++)
         if (slots[i].used)
             unlink(slots[i].tmp);
@@ -125,6 +135,7 @@ int mm_cli_outputs_finish(const char *cmd, int code)
 {
     sigset_t saved;
     mm_outfile_hold_signals(1, &saved);
+    committing = 1;
     tmp_slot *s;
     while (code == MM_CLI_EXIT_OK && (s = next_ready())) {
         if (rename(s->tmp, s->target) != 0) {
@@ -135,6 +146,9 @@ int mm_cli_outputs_finish(const char *cmd, int code)
             __atomic_store_n(&s->used, 0, __ATOMIC_SEQ_CST);
     }
     remove_all();
+    committing = 0;
+    if (pending_signal)
+        raise(pending_signal);  /* its handler was reset: the default action */
     mm_outfile_hold_signals(0, &saved);
     return code;
 }
