@@ -79,7 +79,7 @@ PLUGIN_CLI := molmorph/cmd_render.c molmorph/cmd_view.c molmorph/cmd_plot.c \
   molmorph/render_scene.c molmorph/viz_entry.c
 PLUGIN_SHARED_CLI := molmorph/cli.c
 LIB_C := $(wildcard core/*.c formats/*.c)
-LIB_CXX := $(wildcard core/*.cpp)
+LIB_CXX := $(wildcard core/*.cpp formats/*.cpp)
 VIZ_SRC := $(wildcard viz/*.c viz/*.cpp)
 CLI_C := $(filter-out $(PLUGIN_CLI),$(wildcard molmorph/*.c))
 LIB_OBJ := $(LIB_C:%.c=$(BUILD)/%.o) $(LIB_CXX:%.cpp=$(BUILD)/%.o)
@@ -97,7 +97,7 @@ TOOL_C := $(wildcard tests/tools/*.c)
 TOOL_BIN := $(TOOL_C:tests/tools/%.c=$(BUILD)/tools/%)
 
 DEB_BUILD := gcc g++ make libcgal-dev libgmp-dev libmpfr-dev libvtk9-dev \
-  libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth
+  libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth gemmi-dev tao-pegtl-dev
 DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel
 DEB_FUZZ := clang libclang-rt-14-dev
 

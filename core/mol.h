@@ -29,8 +29,8 @@ typedef struct mm_atom {
     char name[5];            /* atom name, blanks trimmed */
     char name_raw[5];        /* columns 13-16 as written (for writing back) */
     char altloc;             /* ' ' when none */
-    char resname[5];         /* residue name, trimmed (up to 4 characters) */
-    char chain[2];           /* chain identifier, "" when blank */
+    char resname[6];         /* residue name, trimmed (up to 5: CCD codes of mmCIF) */
+    char chain[5];           /* chain identifier, "" when blank (up to 4: mmCIF) */
     char icode;              /* insertion code, ' ' when none */
     char element[3];         /* "C", "Fe", ...; "X" when unknown */
     char segid[5];           /* segment id (columns 73-76), trimmed */

@@ -49,6 +49,7 @@
 #include "core/tracking.h"
 #include "core/voids.h"
 
+#include "formats/cif.h"
 #include "formats/dcd.h"
 #include "formats/lines.h"
 #include "formats/outfile.h"

@@ -21,10 +21,42 @@ void mm_selection_free(mm_selection *s)
     free(s);
 }
 
-static int chain_wanted(const char *chains, const mm_atom *a)
+/* 1 when id is one of the comma-separated ids of list. */
+static int in_list(const char *list, const char *id)
+{
+    size_t n = strlen(id);
+    for (const char *p = list;;) {
+        const char *end = strchr(p, ',');
+        size_t k = end ? (size_t)(end - p) : strlen(p);
+        if (k == n && strncmp(p, id, n) == 0)
+            return 1;
+        if (!end)
+            return 0;
+        p = end + 1;
+    }
+}
+
+/* The --chain rule (core/select.h): a list with commas names whole ids; a
+ * word without commas is one id when some atom of the model has it, else
+ * a run of one-character ids ("AB" = A and B, as before mmCIF). */
+static int chains_are_letters(const mm_mol *m, const mm_model *md, const char *chains)
+{
+    if (!chains || strchr(chains, ','))
+        return 0;
+    for (size_t i = 0; i < md->count; i++)
+        if (!strcmp(m->atoms[md->first + i].chain, chains))
+            return 0;
+    return 1;
+}
+
+static int chain_wanted(const char *chains, int letters, const mm_atom *a)
 {
     if (!chains)
         return 1;
+    if (!letters)
+        return in_list(chains, a->chain);
+    if (a->chain[0] && a->chain[1])
+        return 0;
     char c = a->chain[0] ? a->chain[0] : ' ';
     return strchr(chains, c) != NULL;
 }
@@ -38,7 +70,7 @@ static int is_hydrogen(const mm_atom *a)
  * chain, residue, icode, name, then file position so that ties keep the
  * first. */
 typedef struct alt_key {
-    char chain[2];
+    char chain[5];
     char icode;
     char name[5];
     int resseq;
@@ -122,6 +154,7 @@ int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *e
     s->model_atoms = md->count;
     if ((s->dropped_altloc = drop_altlocs(m, md, drop)) == (size_t)-1)
         goto nomem;
+    int letters = chains_are_letters(m, md, p->chains);
     for (size_t i = 0; i < md->count; i++) {
         const mm_atom *a = &m->atoms[md->first + i];
         if (drop[i])
@@ -130,7 +163,7 @@ int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *e
             s->dropped_water++;
         else if (!p->keep_hydrogens && is_hydrogen(a))
             s->dropped_hydrogens++;
-        else if (!chain_wanted(p->chains, a))
+        else if (!chain_wanted(p->chains, letters, a))
             s->dropped_chain++;
         else
             s->atom[s->n++] = md->first + i;

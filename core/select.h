@@ -22,7 +22,9 @@ typedef struct mm_policy {
     int model;            /* 1-based position among the file's models */
     int keep_water;
     int keep_hydrogens;
-    const char *chains;   /* chain ids to keep ("AB" or "A,B"), NULL for all; borrowed */
+    const char *chains;   /* chain ids to keep, NULL for all; borrowed.  "A,BC" names
+                             whole ids; a word without commas ("AB") is one id when the
+                             model has a chain of that id, else one-character ids (A, B) */
     double probe;         /* added to every radius (Å) */
     int allow_empty;      /* 1: keeping no atom is a result (info), not an error */
 } mm_policy;

@@ -1,10 +1,14 @@
 /* formats/read.h — read any supported structure file.
  *
- * The format comes from `format` ("pdb", "xyz", "xyzr") when not NULL, else
- * from the file name (.pdb .ent .xyz .xyzr, each optionally .gz), else from
- * the content (a whole number on the first line means XYZ, four numbers
- * mean xyzr, anything else PDB).  Standard input ("-") is PDB unless a
- * format is given.  The caller owns the returned molecule.
+ * The format comes from `format` ("pdb", "cif", "xyz", "xyzr") when not
+ * NULL, else from the file name (.pdb .ent .cif .mmcif .xyz .xyzr, each
+ * optionally .gz), else from the content (a data_ block header means
+ * mmCIF, a whole number on the first line XYZ, four numbers xyzr, anything
+ * else PDB).  Standard input ("-") is PDB unless a format is given or it
+ * starts with a data_ block.  A format ending in "+label" ("cif+label", or
+ * "+label" alone for any detected format) reads mmCIF with its label ids
+ * instead of the author ids (formats/cif.h).  The caller owns the returned
+ * molecule.
  */
 #ifndef MM_FORMATS_READ_H
 #define MM_FORMATS_READ_H
