@@ -72,6 +72,11 @@ MM_API int mm_cif_write_end(mm_cif_writer *w, mm_err *err);
 MM_API int mm_cif_write(FILE *f, const char *name, const mm_atom *atoms, size_t natoms,
                         const double *xyz, const double *bfactor, size_t nframes, mm_err *err);
 
+/* A stream that gzip-compresses what is written to it into f (for .cif.gz
+ * outputs); fclose(*out) ends the gzip member and leaves f open.  *out set
+ * only on success. */
+MM_API int mm_cif_gzip_open(FILE *f, FILE **out, mm_err *err);
+
 #ifdef __cplusplus
 }
 #endif

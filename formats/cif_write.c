@@ -6,13 +6,17 @@
  * across models because it is the loop's key. mm_cif_sniff, the content test,
  * lives here too: it needs no C++ either.
  */
+#define _GNU_SOURCE  /* fopencookie */
 #include "formats/cif.h"
 
 #include <ctype.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/types.h>
+#include <zlib.h>
 
 struct mm_cif_writer {
     FILE *f;
@@ -178,4 +182,72 @@ int mm_cif_sniff(const char *data, size_t len)
         return len - i >= 5 && strncasecmp(data + i, "data_", 5) == 0;
     }
     return 0;
+}
+
+/* The gzip stream of mm_cif_gzip_open: deflate in front of the caller's
+ * FILE.  The header zlib writes has no name and no time, so the same text
+ * gives the same bytes. */
+typedef struct gz_cookie {
+    FILE *dst;
+    z_stream z;
+    int failed;
+} gz_cookie;
+
+static int gz_pump(gz_cookie *c, int flush)
+{
+    unsigned char buf[1 << 15];
+    int zr;
+    do {
+        c->z.next_out = buf;
+        c->z.avail_out = sizeof buf;
+        zr = deflate(&c->z, flush);
+        size_t n = sizeof buf - c->z.avail_out;
+        if (zr == Z_STREAM_ERROR || (n && fwrite(buf, 1, n, c->dst) != n))
+            return -1;
+    } while (c->z.avail_out == 0 || (flush == Z_FINISH && zr != Z_STREAM_END));
+    return 0;
+}
+
+static ssize_t gz_write(void *cookie, const char *buf, size_t n)
+{
+    gz_cookie *c = cookie;
+    c->z.next_in = (unsigned char *)(uintptr_t)buf;
+    c->z.avail_in = (uInt)n;
+    if (c->failed || gz_pump(c, Z_NO_FLUSH)) {
+        c->failed = 1;
+        return 0;
+    }
+    return (ssize_t)n;
+}
+
+static int gz_close(void *cookie)
+{
+    gz_cookie *c = cookie;
+    c->z.avail_in = 0;
+    int bad = c->failed || gz_pump(c, Z_FINISH) || ferror(c->dst);
+    deflateEnd(&c->z);
+    free(c);
+    return bad ? EOF : 0;
+}
+
+int mm_cif_gzip_open(FILE *f, FILE **out, mm_err *err)
+{
+    gz_cookie *c = calloc(1, sizeof *c);
+    if (!c)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    c->dst = f;
+    if (deflateInit2(&c->z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+        free(c);
+        return mm_err_set(err, MM_ENOMEM, "out of memory (zlib)");
+    }
+    cookie_io_functions_t io = {NULL, gz_write, NULL, gz_close};
+    FILE *g = fopencookie(c, "w", io);
+    if (!g) {
+        deflateEnd(&c->z);
+        free(c);
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    setvbuf(g, NULL, _IOFBF, 1 << 16);
+    *out = g;
+    return MM_OK;
 }

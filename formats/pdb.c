@@ -665,6 +665,13 @@ static int check_fields(const mm_atom *a, int serial, const double *xyz, double 
                         mm_err *err)
 {
     static const char axis[3] = {'x', 'y', 'z'};
+    if (strlen(a->chain) > 1 || strlen(a->resname) > 4)
+        return mm_err_set(err, MM_EINVAL, "atom %d (%s %s %d chain %s): a %s does not fit "
+                          "the PDB format (%s); write mmCIF (-o NAME.cif) instead", serial,
+                          a->name, a->resname, a->resseq, a->chain,
+                          strlen(a->chain) > 1 ? "chain id of more than 1 character"
+                                               : "residue name of more than 4 characters",
+                          strlen(a->chain) > 1 ? "column 22" : "columns 18-21");
     for (int d = 0; d < 3; d++)
         if (!fits(xyz[d], 3, 8, -999.999, 9999.999))
             return mm_err_set(err, MM_EINVAL, "atom %d (%s %s %d%s%s): %c = %.3f does not fit the "

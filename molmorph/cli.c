@@ -95,9 +95,12 @@ int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_
         o->policy.keep_hydrogens = 1;
         return 1;
     case 'F':
-        if (strcmp(arg, "pdb") && strcmp(arg, "xyz") && strcmp(arg, "xyzr"))
-            return mm_cli_usage(cmd, "--format is pdb, xyz or xyzr, not '%s'", arg), -1;
+        if (strcmp(arg, "pdb") && strcmp(arg, "cif") && strcmp(arg, "xyz") && strcmp(arg, "xyzr"))
+            return mm_cli_usage(cmd, "--format is pdb, cif, xyz or xyzr, not '%s'", arg), -1;
         o->format = arg;
+        return 1;
+    case MM_CLI_OPT_LABEL_IDS:
+        o->label_ids = 1;
         return 1;
     case 'q':
         o->quiet = 1;
@@ -114,10 +117,19 @@ int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_
     }
 }
 
+const char *mm_cli_input_format(const mm_cli_input_opts *o)
+{
+    if (!o->label_ids)
+        return o->format;
+    if (!o->format)
+        return "+label";
+    return strcmp(o->format, "cif") == 0 ? "cif+label" : o->format;
+}
+
 int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
                        const mm_cli_input_opts *o, mm_source **src, mm_err *err)
 {
-    int rc = mm_source_open(paths, npaths, o->top, o->format, src, err);
+    int rc = mm_source_open(paths, npaths, o->top, mm_cli_input_format(o), src, err);
     const char *w = rc ? NULL : mm_source_warning(*src);
     if (w && !o->quiet)
         fprintf(stderr, "molmorph %s: warning: %s: %s\n", cmd, paths[0], w);
@@ -130,7 +142,7 @@ static int load_frame(const char *cmd, const char *path, const mm_cli_input_opts
                       int *model, mm_err *err)
 {
     if (!o->frame && !mm_source_is_dcd(path))
-        return mm_read(path, o->format, m, err);
+        return mm_read(path, mm_cli_input_format(o), m, err);
     mm_source *src;
     mm_frame f;
     int rc = mm_cli_source_open(cmd, &path, 1, o, &src, err);

@@ -41,10 +41,14 @@ int mm_cli_usage(const char *cmd, const char *fmt, ...)
 typedef struct mm_cli_input_opts {
     mm_policy policy;
     const char *format;
+    int label_ids;        /* --label-ids: mmCIF label ids (mm_cli_input_format) */
     const char *top;      /* topology for a DCD (--top) */
     int frame;            /* --frame K, 1-based; 0 when not given */
     int quiet;
 } mm_cli_input_opts;
+
+/* Long options without a short letter take codes above any character. */
+#define MM_CLI_OPT_LABEL_IDS 0x1001
 
 #define MM_CLI_INPUT_LONGOPTS                                    \
     {"probe", required_argument, NULL, 'P'},                 \
@@ -53,6 +57,7 @@ typedef struct mm_cli_input_opts {
     {"keep-water", no_argument, NULL, 'W'},                  \
     {"keep-hydrogens", no_argument, NULL, 'H'},              \
     {"format", required_argument, NULL, 'F'},                \
+    {"label-ids", no_argument, NULL, MM_CLI_OPT_LABEL_IDS},  \
     {"top", required_argument, NULL, 'T'},                   \
     {"frame", required_argument, NULL, 'K'},                 \
     {"quiet", no_argument, NULL, 'q'},                       \
@@ -61,10 +66,12 @@ typedef struct mm_cli_input_opts {
 #define MM_CLI_INPUT_HELP                                                        \
     "  --probe P          add P Å to every radius (default 0; 1.4 = water)\n" \
     "  --model N          use model N, 1-based (default 1)\n"                 \
-    "  --chain IDS        keep only these chains (e.g. A or AB)\n"            \
+    "  --chain IDS        keep only these chains: A,BC (ids), or AB (A and B,\n" \
+    "                     unless the file has a chain AB)\n"                \
     "  --keep-water       keep water (HOH WAT H2O DOD TIP3 TIP4 SOL SPC)\n"   \
     "  --keep-hydrogens   keep hydrogen atoms\n"                              \
-    "  --format F         pdb, xyz or xyzr (default: from the name/content)\n" \
+    "  --format F         pdb, cif, xyz or xyzr (default: from the name/content)\n" \
+    "  --label-ids        mmCIF: label_asym/seq/comp/atom_id, not the author ids\n" \
     "  --top TOP          topology (PDB) for a DCD trajectory\n"            \
     "  --frame K          use frame K (1-based) of a trajectory, multi-model\n" \
     "                     PDB, multi-frame XYZ or list of files (.txt)\n"   \
@@ -72,6 +79,10 @@ typedef struct mm_cli_input_opts {
     "  -h, --help         this help\n"
 
 void mm_cli_input_opts_default(mm_cli_input_opts *o);
+
+/* The format string for mm_read/mm_source_open: --format, with "+label"
+ * added for --label-ids (formats/read.h). */
+const char *mm_cli_input_format(const mm_cli_input_opts *o);
 
 /* Handles one of the MM_CLI_INPUT_LONGOPTS; returns 1 if handled, 0 if the
  * option is not an input option, -1 on a bad value (message printed). */

@@ -14,6 +14,7 @@
 #include "core/morph.h"
 #include "core/particles.h"
 #include "core/tracking.h"
+#include "formats/cif.h"
 #include "formats/pairs.h"
 #include "formats/pdb.h"
 #include "formats/report.h"
@@ -51,7 +52,7 @@ void mm_cli_help_morph(FILE *out)
             "  --local            shape: one rigid motion per coarse subtree (hinges)\n"
             "output:\n"
             "  --frames N         models in all, >= 2 (default 50)\n"
-            "  -o, --output OUT   .pdb (default, also '-') or .xyz\n"
+            "  -o, --output OUT   .pdb (default, also '-'), .xyz, .cif or .cif.gz\n"
             "  --report OUT.json  the match and morph report\n"
             "  --lod K            shape: morph hierarchy level K's spheres instead of atoms\n"
             "  --progressive      refine the level of detail while morphing: frame 1 is A's\n"
@@ -191,19 +192,49 @@ static int user_pairs(morph_args *m, const mm_match_input *a, const mm_match_inp
     return rc;
 }
 
+/* 1 when path names an mmCIF output (.cif, .mmcif, optionally .gz); *gz
+ * says whether it is compressed. */
+static int cif_output(const char *path, int *gz)
+{
+    size_t n = path ? strlen(path) : 0;
+    *gz = n > 3 && !strcmp(path + n - 3, ".gz");
+    if (*gz)
+        n -= 3;
+    return (n > 4 && !strncmp(path + n - 4, ".cif", 4)) ||
+           (n > 6 && !strncmp(path + n - 6, ".mmcif", 6));
+}
+
+/* The morph as mmCIF, one model per frame, gzip-compressed for .gz. */
+static int write_cif(FILE *f, int gz, const mm_particles *p, const mm_morph_result *r,
+                     int radii_b, mm_err *err)
+{
+    FILE *g = f;
+    int rc = gz ? mm_cif_gzip_open(f, &g, err) : MM_OK;
+    if (!rc)
+        rc = mm_cif_write(g, "morph", p->atoms, p->n, r->xyz, radii_b ? r->r : NULL, r->frames,
+                          err);
+    if (gz && g && fclose(g) && !rc)
+        rc = mm_err_set(err, MM_EIO, "write error");
+    return rc;
+}
+
 /* With radii_b, every frame's particle radii go in the B-factor column. */
 static int write_trajectory(const char *path, const mm_particles *p, const mm_morph_result *r,
                             int radii_b, mm_err *err)
 {
     mm_cli_out out;
     size_t n = path ? strlen(path) : 0;
-    int xyz = n > 4 && !strcmp(path + n - 4, ".xyz");
+    int xyz = n > 4 && !strcmp(path + n - 4, ".xyz"), gz;
+    int cif = cif_output(path, &gz);
     int rc = mm_cli_out_open(path, &out, err);
     if (rc)
         return rc;
-    rc = xyz ? mm_xyz_write(out.f, p->atoms, p->n, r->xyz, r->frames, "molmorph morph", err)
-             : mm_pdb_write_b(out.f, p->atoms, p->n, r->xyz, radii_b ? r->r : NULL, r->frames, 1,
-                              err);
+    if (cif)
+        rc = write_cif(out.f, gz, p, r, radii_b, err);
+    else
+        rc = xyz ? mm_xyz_write(out.f, p->atoms, p->n, r->xyz, r->frames, "molmorph morph", err)
+                 : mm_pdb_write_b(out.f, p->atoms, p->n, r->xyz, radii_b ? r->r : NULL, r->frames,
+                                  1, err);
     return mm_cli_out_done(&out, rc, err);
 }
 
