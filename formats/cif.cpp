@@ -73,6 +73,9 @@ int put_id(const row_ctx &c, const char *what, const std::string &s, char *out, 
         snprintf(msg, sizeof msg, "%s longer than %zu characters", what, size - 1);
         return row_fail(c, msg, s, err);
     }
+    for (unsigned char ch : s)
+        if (ch < 0x20 || ch == 0x7f)
+            return row_fail(c, (std::string(what) + " holds a control character").c_str(), s, err);
     memcpy(out, s.c_str(), s.size() + 1);
     return MM_OK;
 }

@@ -48,6 +48,16 @@ static int needs_quotes(const char *s)
     return 0;
 }
 
+/* 1 when quote q inside s would end a value quoted with it: in CIF a quote
+ * ends the value only when a blank (or the end) follows. */
+static int closes(const char *s, char q)
+{
+    for (const char *p = s; *p; p++)
+        if (*p == q && (!p[1] || isspace((unsigned char)p[1])))
+            return 1;
+    return 0;
+}
+
 /* Appends value s (quoted when needed; '.' when empty) and a space to
  * buf; returns the new end or NULL when s cannot be a CIF value. */
 static char *put_value(char *p, const char *s)
@@ -59,8 +69,8 @@ static char *put_value(char *p, const char *s)
         memcpy(p, s, n);
         p += n;
     } else {
-        char q = strchr(s, '\'') ? '"' : '\'';
-        if (q == '"' && strchr(s, '"'))
+        char q = closes(s, '\'') ? '"' : '\'';
+        if (closes(s, q))
             return NULL;
         *p++ = q;
         memcpy(p, s, n);
@@ -125,7 +135,7 @@ static int write_row(mm_cif_writer *w, const mm_atom *a, const double *xyz, doub
     fwrite(line, 1, (size_t)(p - line), w->f);
     return MM_OK;
 bad:
-    return mm_err_set(err, MM_EINVAL, "atom %s %s %d: an id holds both quote characters and "
+    return mm_err_set(err, MM_EINVAL, "atom %s %s %d: an id holds both kinds of closing quote and "
                       "cannot be written as a CIF value", a->name, a->resname, a->resseq);
 }
 

@@ -36,3 +36,22 @@ for fmt in pdb xyz xyzr dcd; do
             -artifact_prefix="$OUT/crash-$fmt-" "$corpus" 2>&1 | tail -n 3
     fi
 done
+# mmCIF: the C++ adapter over gemmi is compiled with clang++ and the same
+# sanitizers, then linked with the C sources by clang++.
+FLAGS="-g -O1 -I. -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -fsanitize=address,undefined -fno-sanitize-recover=undefined"
+clang++ $FLAGS -std=c++17 -fsanitize=fuzzer-no-link -c formats/cif.cpp -o "$OUT/cif.o"
+for c in $SRC formats/cif_write.c tests/fuzz/fuzz_cif.c; do
+    clang $FLAGS -std=c11 -fsanitize=fuzzer-no-link -c "$c" -o "$OUT/$(basename "$c" .c)_cif.o"
+done
+clang++ $FLAGS -fsanitize=fuzzer "$OUT"/*_cif.o "$OUT/cif.o" -lz -lm -o "$OUT/fuzz_cif"
+corpus="$OUT/corpus_cif"
+mkdir -p "$corpus"
+for d in tests/data "$DATA"; do
+    [ -d "$d" ] && find "$d" -name '*.cif*' -exec sh -c 'zcat -f "$1" | head -c 60000 > "$2/$(basename "$1" .gz)"' _ {} "$corpus" \;
+done
+[ -d tests/fuzz/corpus/cif ] && cp tests/fuzz/corpus/cif/* "$corpus/"
+echo "built $OUT/fuzz_cif"
+if [ "$SECONDS_EACH" -gt 0 ]; then
+    "$OUT/fuzz_cif" -max_total_time="$SECONDS_EACH" -max_len=65536 -rss_limit_mb=4096 \
+        -artifact_prefix="$OUT/crash-cif-" "$corpus" 2>&1 | tail -n 3
+fi

@@ -1,13 +1,15 @@
 /* mmconvert — test driver: reads a structure with the library's readers and
  * either dumps every atom of every model as tab-separated fields (default)
- * or writes it back as PDB or XYZ (all models), so that the Python tests can
- * compare our reading and writing with gemmi's.
- *   mmconvert IN [dump|pdb|xyz] [OUT]
+ * or writes it back as PDB, XYZ or mmCIF (all models), so that the Python
+ * tests can compare our reading and writing with gemmi's.  -f FORMAT is
+ * mm_read's format argument (e.g. "cif+label").
+ *   mmconvert [-f FORMAT] IN [dump|pdb|xyz|cif] [OUT]
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "formats/cif.h"
 #include "formats/pdb.h"
 #include "formats/read.h"
 #include "formats/xyz.h"
@@ -38,6 +40,7 @@ static int write_all(const mm_mol *m, const char *fmt, FILE *f, mm_err *err)
         for (size_t i = 0; i < n; i++)
             memcpy(&xyz[3 * (k * n + i)], m->atoms[m->models[k].first + i].xyz, 3 * sizeof(double));
     int rc = strcmp(fmt, "pdb") == 0 ? mm_pdb_write(f, m->atoms, n, xyz, frames, 0, err)
+           : strcmp(fmt, "cif") == 0 ? mm_cif_write(f, "mmconvert", m->atoms, n, xyz, NULL, frames, err)
                                      : mm_xyz_write(f, m->atoms, n, xyz, frames, NULL, err);
     free(xyz);
     return rc;
@@ -47,12 +50,18 @@ int main(int argc, char **argv)
 {
     mm_err err;
     mm_mol *m;
+    const char *format = NULL;
+    if (argc > 2 && strcmp(argv[1], "-f") == 0) {
+        format = argv[2];
+        argv += 2;
+        argc -= 2;
+    }
     if (argc < 2) {
-        fprintf(stderr, "usage: mmconvert IN [dump|pdb|xyz] [OUT]\n");
+        fprintf(stderr, "usage: mmconvert [-f FORMAT] IN [dump|pdb|xyz|cif] [OUT]\n");
         return 1;
     }
     const char *mode = argc > 2 ? argv[2] : "dump";
-    if (mm_read(argv[1], NULL, &m, &err)) {
+    if (mm_read(argv[1], format, &m, &err)) {
         fprintf(stderr, "%s\n", err.msg);
         return 2;
     }
