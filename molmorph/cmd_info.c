@@ -3,6 +3,7 @@
 #include <jansson.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "core/elements.h"
@@ -29,37 +30,65 @@ static int new_residue(const mm_atom *prev, const mm_atom *a)
         || prev->icode != a->icode || strcmp(prev->resname, a->resname);
 }
 
-/* Chains are found by their raw identifiers (the JSON holds the UTF-8-safe
- * form), trying the previous atom's chain first: atoms come chain by chain,
- * so the search over all chains runs once per chain change, not per atom. */
+/* A chain id (up to 4 bytes, NUL-padded) as one number, for hashing. */
+static uint32_t chain_key(const char *id)
+{
+    unsigned char b[4] = {0, 0, 0, 0};
+    for (size_t k = 0; k < 4 && id[k]; k++)
+        b[k] = (unsigned char)id[k];
+    return (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 | (uint32_t)b[3] << 24;
+}
+
+typedef struct chain_count {
+    const char *id;
+    size_t atoms, residues;
+} chain_count;
+
+/* Index of chain id in the open-addressing table slot[cap] (cap a power of
+ * two above the number of chains; -1 = empty), adding it to c[] when new:
+ * constant time per atom, so counting is linear in atoms whatever the
+ * order of the chains (waters of each chain after all the chains, say). */
+static size_t chain_index(const char *id, long *slot, size_t cap, chain_count *c, size_t *nc)
+{
+    size_t h = (size_t)(chain_key(id) * 2654435761u) & (cap - 1);
+    while (slot[h] >= 0 && strcmp(c[slot[h]].id, id))
+        h = (h + 1) & (cap - 1);
+    if (slot[h] < 0) {
+        c[*nc].id = id;
+        c[*nc].atoms = c[*nc].residues = 0;
+        slot[h] = (long)(*nc)++;
+    }
+    return (size_t)slot[h];
+}
+
+/* Chains in order of first appearance, with their atoms and residues. */
 static json_t *chains_json(const mm_mol *m, const mm_model *md)
 {
     json_t *chains = json_array();
-    const char **ids = mm_calloc_array(md->count, sizeof *ids);
-    size_t nids = 0, last = 0;
-    if (!ids)
+    size_t cap = 16, nc = 0;
+    while (cap < 2 * md->count)
+        cap *= 2;
+    chain_count *c = mm_calloc_array(md->count ? md->count : 1, sizeof *c);
+    long *slot = mm_alloc_array(cap, sizeof *slot);
+    if (!c || !slot) {
+        free(c);
+        free(slot);
         return chains;
+    }
+    for (size_t h = 0; h < cap; h++)
+        slot[h] = -1;
     for (size_t i = 0; i < md->count; i++) {
         const mm_atom *a = &m->atoms[md->first + i];
-        const mm_atom *prev = i ? a - 1 : NULL;
-        size_t k = nids && !strcmp(ids[last], a->chain) ? last : nids;
-        for (size_t j = 0; k == nids && j < nids; j++)
-            if (!strcmp(ids[j], a->chain))
-                k = j;
-        if (k == nids) {
-            ids[nids++] = a->chain;
-            json_array_append_new(chains, json_pack("{s:o,s:i,s:i}", "id",
-                                                    mm_report_text(a->chain), "residues", 0,
-                                                    "atoms", 0));
-        }
-        last = k;
-        json_t *c = json_array_get(chains, k);
-        json_object_set_new(c, "atoms", json_integer(json_integer_value(json_object_get(c, "atoms")) + 1));
-        if (new_residue(prev, a))
-            json_object_set_new(c, "residues",
-                                json_integer(json_integer_value(json_object_get(c, "residues")) + 1));
+        size_t k = chain_index(a->chain, slot, cap, c, &nc);
+        c[k].atoms++;
+        c[k].residues += new_residue(i ? a - 1 : NULL, a);
     }
-    free(ids);
+    for (size_t k = 0; k < nc; k++)
+        json_array_append_new(chains, json_pack("{s:o,s:I,s:I}", "id", mm_report_text(c[k].id),
+                                                "residues", (json_int_t)c[k].residues, "atoms",
+                                                (json_int_t)c[k].atoms));
+    free(c);
+    free(slot);
     return chains;
 }
 
