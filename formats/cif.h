@@ -50,9 +50,11 @@ MM_API int mm_cif_sniff(const char *data, size_t len);
 
 typedef struct mm_cif_writer mm_cif_writer;
 
-/* Starts a file: data_<name> (name sanitised; "molmorph" when NULL or
- * empty), the atom_site loop header.  atoms/natoms are the records of
- * every model and are borrowed.  *out set only on success. */
+/* Starts a file: data_<name> (name without directories and extensions;
+ * "molmorph" when NULL, empty or "-") and the atom_site loop header.
+ * atoms/natoms are the records of every model, borrowed and read again at
+ * each mm_cif_write_model (so a caller may change them between models).
+ * *out set only on success. */
 MM_API int mm_cif_write_begin(FILE *f, const char *name, const mm_atom *atoms, size_t natoms,
                               mm_cif_writer **out, mm_err *err);
 
@@ -71,6 +73,10 @@ MM_API int mm_cif_write_end(mm_cif_writer *w, mm_err *err);
  * the atoms' own). */
 MM_API int mm_cif_write(FILE *f, const char *name, const mm_atom *atoms, size_t natoms,
                         const double *xyz, const double *bfactor, size_t nframes, mm_err *err);
+
+/* 1 when path names an mmCIF output (.cif or .mmcif, optionally .gz);
+ * *gz (may be NULL) says whether it ends in .gz. */
+MM_API int mm_cif_path(const char *path, int *gz);
 
 /* A stream that gzip-compresses what is written to it into f (for .cif.gz
  * outputs); fclose(*out) ends the gzip member and leaves f open.  *out set

@@ -90,9 +90,13 @@ int mm_cif_write_begin(FILE *f, const char *name, const mm_atom *atoms, size_t n
     w->f = f;
     w->atoms = atoms;
     w->natoms = natoms;
+    /* The block is named after the file: no directories, no extensions. */
     char block[64];
     size_t k = 0;
-    for (const char *p = name && *name ? name : "molmorph"; *p && k < sizeof block - 1; p++)
+    const char *base = name && strrchr(name, '/') ? strrchr(name, '/') + 1 : name;
+    if (!base || !*base || *base == '.' || !strcmp(base, "-"))
+        base = "molmorph";
+    for (const char *p = base; *p && *p != '.' && k < sizeof block - 1; p++)
         block[k++] = isgraph((unsigned char)*p) ? *p : '_';
     block[k] = '\0';
     fprintf(f, "data_%s\n#\nloop_\n", block);
@@ -260,4 +264,16 @@ int mm_cif_gzip_open(FILE *f, FILE **out, mm_err *err)
     setvbuf(g, NULL, _IOFBF, 1 << 16);
     *out = g;
     return MM_OK;
+}
+
+int mm_cif_path(const char *path, int *gz)
+{
+    size_t n = path ? strlen(path) : 0;
+    int z = n > 3 && !strcasecmp(path + n - 3, ".gz");
+    if (z)
+        n -= 3;
+    if (gz)
+        *gz = z;
+    return (n > 4 && !strncasecmp(path + n - 4, ".cif", 4)) ||
+           (n > 6 && !strncasecmp(path + n - 6, ".mmcif", 6));
 }

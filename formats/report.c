@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "core/alloc.h"
+#include "formats/cif.h"
 #include "formats/pdb.h"
 
 /* Length of the well-formed UTF-8 sequence at s (RFC 3629: no overlongs,
@@ -157,8 +158,9 @@ json_t *mm_report_voids_json(const char *path, const mm_tracking_frame *tf, doub
                      (int)t->betti[2], "voids", voids);
 }
 
-int mm_report_voids_write_pdb(FILE *f, const mm_mol *m, const mm_selection *sel,
-                              const mm_frame_topo *t, mm_err *err)
+/* The voids' structure output, as PDB or (cif) as mmCIF. */
+static int write_voids(FILE *f, int cif, const mm_mol *m, const mm_selection *sel,
+                       const mm_frame_topo *t, mm_err *err)
 {
     size_t n = sel->n + t->n_voids;
     mm_atom *atoms = mm_alloc_array(n, sizeof *atoms);
@@ -174,9 +176,22 @@ int mm_report_voids_write_pdb(FILE *f, const mm_mol *m, const mm_selection *sel,
                             equal_volume_radius(t->voids[v].volume), 1.0);
         atoms[sel->n + v].serial = top + (int)v + 1;
     }
-    int rc = mm_pdb_write(f, atoms, n, NULL, 1, 0, err);
+    int rc = cif ? mm_cif_write(f, m->source, atoms, n, NULL, NULL, 1, err)
+                 : mm_pdb_write(f, atoms, n, NULL, 1, 0, err);
     free(atoms);
     return rc;
+}
+
+int mm_report_voids_write_pdb(FILE *f, const mm_mol *m, const mm_selection *sel,
+                              const mm_frame_topo *t, mm_err *err)
+{
+    return write_voids(f, 0, m, sel, t, err);
+}
+
+int mm_report_voids_write_cif(FILE *f, const mm_mol *m, const mm_selection *sel,
+                              const mm_frame_topo *t, mm_err *err)
+{
+    return write_voids(f, 1, m, sel, t, err);
 }
 
 static int same_residue(const mm_atom *a, const mm_atom *b)
@@ -361,7 +376,8 @@ int mm_report_tracking_write_text(const mm_tracking_result *r, FILE *f)
     return ferror(f) ? -1 : 0;
 }
 
-int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *err)
+/* One model per frame, as PDB or (cif) as mmCIF. */
+static int write_tracks(const mm_tracking_result *r, FILE *f, int cif, mm_err *err)
 {
     size_t nt = r->tracks->n;
     mm_atom *atoms = mm_calloc_array(nt, sizeof *atoms);
@@ -374,7 +390,8 @@ int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *e
     double zero[3] = {0, 0, 0};
     for (size_t i = 0; i < nt; i++)
         mm_report_void_atom(&atoms[i], (int)i + 1, zero, 0, 0);
-    int rc = MM_OK;
+    mm_cif_writer *w = NULL;
+    int rc = cif ? mm_cif_write_begin(f, r->source, atoms, nt, &w, err) : MM_OK;
     for (size_t k = 0; k < r->nframes && !rc; k++) {
         const mm_frame_topo *t = r->frames[k].topo;
         for (size_t i = 0; i < nt; i++) {
@@ -390,14 +407,34 @@ int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *e
             atoms[s->track].bfactor = cbrt(3 * s->volume / (4 * M_PI));
             atoms[s->track].occupancy = 1;
         }
+        if (cif) {
+            rc = mm_cif_write_model(w, NULL, NULL, err);
+            continue;
+        }
         fprintf(f, "MODEL     %4zu\n", k + 1);
         rc = mm_pdb_write_records(f, atoms, nt, NULL, err);
         fprintf(f, "ENDMDL\n");
     }
-    fprintf(f, "END\n");
+    if (cif && w) {
+        mm_err scratch;
+        int end = mm_cif_write_end(w, rc ? &scratch : err);
+        rc = rc ? rc : end;
+    } else if (!cif) {
+        fprintf(f, "END\n");
+    }
     free(atoms);
     free(best);
     return rc;
+}
+
+int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *err)
+{
+    return write_tracks(r, f, 0, err);
+}
+
+int mm_report_tracking_write_cif(const mm_tracking_result *r, FILE *f, mm_err *err)
+{
+    return write_tracks(r, f, 1, err);
 }
 
 static json_t *matrix_json(const double *R)

@@ -69,6 +69,9 @@ MM_API int mm_report_voids_write_text(FILE *f, const char *path, const mm_tracki
  * MM_OK, MM_ENOMEM, or the PDB writer's error. */
 MM_API int mm_report_voids_write_pdb(FILE *f, const mm_mol *m, const mm_selection *sel,
                               const mm_frame_topo *t, mm_err *err);
+/* The same as mmCIF (formats/cif.h). */
+MM_API int mm_report_voids_write_cif(FILE *f, const mm_mol *m, const mm_selection *sel,
+                              const mm_frame_topo *t, mm_err *err);
 
 /* The tracking report as JSON: {"source", "probe", "overlap",
  * "frames_count", "frames": [{"frame", "label", "betti", "voids"}],
@@ -88,6 +91,8 @@ MM_API int mm_report_tracking_write_text(const mm_tracking_result *r, FILE *f);
  * volume in the B-factor), or parked where it was last seen with occupancy
  * 0.  MM_OK, MM_ENOMEM, MM_EIO. */
 MM_API int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *err);
+/* The same as mmCIF, one model per frame in one atom_site loop. */
+MM_API int mm_report_tracking_write_cif(const mm_tracking_result *r, FILE *f, mm_err *err);
 
 /* Seconds per stage of a morph beyond the match's own: hierarchies built
  * for the progressive morph (added to the match's), frames, writing, total. */

@@ -192,18 +192,6 @@ static int user_pairs(morph_args *m, const mm_match_input *a, const mm_match_inp
     return rc;
 }
 
-/* 1 when path names an mmCIF output (.cif, .mmcif, optionally .gz); *gz
- * says whether it is compressed. */
-static int cif_output(const char *path, int *gz)
-{
-    size_t n = path ? strlen(path) : 0;
-    *gz = n > 3 && !strcmp(path + n - 3, ".gz");
-    if (*gz)
-        n -= 3;
-    return (n > 4 && !strncmp(path + n - 4, ".cif", 4)) ||
-           (n > 6 && !strncmp(path + n - 6, ".mmcif", 6));
-}
-
 /* The morph as mmCIF, one model per frame, gzip-compressed for .gz. */
 static int write_cif(FILE *f, int gz, const mm_particles *p, const mm_morph_result *r,
                      int radii_b, mm_err *err)
@@ -225,7 +213,7 @@ static int write_trajectory(const char *path, const mm_particles *p, const mm_mo
     mm_cli_out out;
     size_t n = path ? strlen(path) : 0;
     int xyz = n > 4 && !strcmp(path + n - 4, ".xyz"), gz;
-    int cif = cif_output(path, &gz);
+    int cif = mm_cif_path(path, &gz);
     int rc = mm_cli_out_open(path, &out, err);
     if (rc)
         return rc;

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "core/tracking.h"
+#include "formats/cif.h"
 #include "formats/report.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
@@ -22,7 +23,8 @@ void mm_cli_help_voids(FILE *out)
             "  --json             JSON instead of the table\n"
             "  -o, --output OUT   write the report to OUT ('-' = stdout)\n"
             "  --pdb OUT.pdb      the atoms plus one pseudo-atom per void (residue VOI,\n"
-            "                     chain V, radius of equal volume in the B-factor column)\n"
+            "                     chain V, radius of equal volume in the B-factor column);\n"
+            "                     mmCIF when OUT ends in .cif or .cif.gz\n"
             MM_CLI_INPUT_HELP
             "\nexample:\n  molmorph voids 1ATP.pdb --probe 1.4 --json -o voids.json\n");
 }
@@ -32,9 +34,17 @@ static int write_pdb(const char *path, const mm_mol *m, const mm_selection *sel,
                      const mm_frame_topo *t, mm_err *err)
 {
     mm_cli_out out;
+    int gz, cif = mm_cif_path(path, &gz);
     int rc = mm_cli_out_open(path, &out, err);
     if (!rc) {
-        rc = mm_report_voids_write_pdb(out.f, m, sel, t, err);
+        FILE *g = out.f;
+        if (cif && gz)
+            rc = mm_cif_gzip_open(out.f, &g, err);
+        if (!rc)
+            rc = cif ? mm_report_voids_write_cif(g, m, sel, t, err)
+                     : mm_report_voids_write_pdb(g, m, sel, t, err);
+        if (g && g != out.f && fclose(g) && !rc)
+            rc = mm_err_set(err, MM_EIO, "%s: write error", path);
         rc = mm_cli_out_done(&out, rc, err);
     }
     return rc;

@@ -3,6 +3,7 @@
 #include <jansson.h>
 #include <string.h>
 
+#include "formats/cif.h"
 #include "formats/report.h"
 #include "molmorph/cli.h"
 #include "molmorph/viz_commands.h"
@@ -30,7 +31,16 @@ int mm_cli_track_write(const mm_tracking_result *rep, const char *outpath, const
     mm_cli_out out;
     int rc = MM_OK;
     if (pdbpath && !(rc = mm_cli_out_open(pdbpath, &out, err))) {
-        rc = mm_cli_out_done(&out, mm_report_tracking_write_pdb(rep, out.f, err), err);
+        int gz, cif = mm_cif_path(pdbpath, &gz);
+        FILE *g = out.f;
+        if (cif && gz)
+            rc = mm_cif_gzip_open(out.f, &g, err);
+        if (!rc)
+            rc = cif ? mm_report_tracking_write_cif(rep, g, err)
+                     : mm_report_tracking_write_pdb(rep, g, err);
+        if (g && g != out.f && fclose(g) && !rc)
+            rc = mm_err_set(err, MM_EIO, "%s: write error", pdbpath);
+        rc = mm_cli_out_done(&out, rc, err);
     }
     if (!rc && !(rc = mm_cli_out_open(outpath, &out, err))) {
         rc = write_report(rep, out.f, format)

@@ -7,7 +7,8 @@
   ids (--label-ids / "cif+label").
 - gemmi reads back what we write: the fixture through mmconvert's mmCIF
   writer, and a multi-model morph written with -o .cif and -o .cif.gz, whose
-  coordinates are those of the same morph written as PDB.
+  coordinates are those of the same morph written as PDB; voids --pdb and
+  track --pdb to .cif / .cif.gz hold what their PDB outputs hold.
 - A PDB file and its mmCIF twin give identical `voids --json` but for the
   file name and the atom serials (TER records take serials in PDB files); a PDB output refuses ids it cannot hold and names mmCIF;
   --chain takes multi-character ids; a truncated or garbled mmCIF file
@@ -193,6 +194,31 @@ def without_serials(o):
     return o
 
 
+def atoms_of(path):
+    """(model, chain, residue, number, atom, x, y, z, occupancy, B) per atom, by gemmi."""
+    st = gemmi.read_structure(path)
+    return [(m.name, ch.name, r.name, r.seqid.num, a.name, round(a.pos.x, 3), round(a.pos.y, 3),
+             round(a.pos.z, 3), round(a.occ, 2), round(a.b_iso, 2))
+            for m in st for ch in m for r in ch for a in r]
+
+
+def report_outputs():
+    """voids --pdb and track --pdb as mmCIF hold what their PDB output holds."""
+    x = data("pdb/1UYD.cif")
+    for cmd in (["voids", x, "--probe", "1.4"],
+                ["track", data("adk/adk_dims_excerpt.dcd"), "--top", data("adk/adk_closed.pdb"),
+                 "--probe", "1.4", "-q"]):
+        outs = [os.path.join(TMP, cmd[0] + ext) for ext in (".pdb", ".cif", ".cif.gz")]
+        for o in outs:
+            r = run(*cmd, "--pdb", o, "-o", os.path.join(TMP, cmd[0] + ".txt"))
+            check(r.returncode == 0, f"{cmd[0]} --pdb {o}: exit {r.returncode} {r.stderr.strip()}")
+        ref = atoms_of(outs[0])
+        for o in outs[1:]:
+            got = atoms_of(o)
+            check(got == ref and len(ref) > 0, f"{cmd[0]} --pdb {os.path.basename(o)}: gemmi reads "
+                  f"{len(got)} atoms as in the PDB output ({len(ref)})")
+
+
 def twins():
     for cif in data_glob("pdb/*.cif"):
         stem = cif[:-3] if cif.endswith(".gz") else cif
@@ -239,6 +265,7 @@ fixture = make_fixture()
 readers(fixture)
 info_options(fixture)
 writers(fixture)
+report_outputs()
 twins()
 bad_inputs()
 raise SystemExit(report())
