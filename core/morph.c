@@ -11,7 +11,10 @@ void mm_morph_opts_default(mm_morph_opts *o)
     o->frames = 50;
     o->rigid_groups = 1;
     o->restore_bonds = 1;
-    o->iterations = 200;
+    o->iterations = 100;
+    o->restore_angles = 1;
+    o->relief = 1;
+    o->quality = 1;
 }
 
 void mm_morph_result_free(mm_morph_result *r)
@@ -20,6 +23,9 @@ void mm_morph_result_free(mm_morph_result *r)
         return;
     free(r->xyz);
     free(r->r);
+    free(r->quality);
+    free(r->linear_quality);
+    free(r->displacement);
     free(r);
 }
 
@@ -32,6 +38,7 @@ typedef struct work {
     mm_xform *gxf;       /* per group: A's members onto B's */
     double *gpivot;      /* per group: centroid of A's members */
     double *la, *lb;     /* per bond */
+    mm_quality_topo *topo; /* the chemistry restored and measured (NULL: bonds only) */
 } work;
 
 static double dist(const double *p, const double *q)
@@ -161,9 +168,11 @@ static double bond_dev(const double *x, const mm_morph_input *in, const work *w,
     return len > hi ? len - hi : (len < lo ? lo - len : 0);
 }
 
-/* Frame at t in the common (A) frame, then moved by the global motion. */
-static void one_frame(const mm_morph_input *in, const mm_morph_opts *o, const work *w, double t,
-                      double *x, double *dev, double *cadev)
+/* The frame at t in the common (A) frame, before any restoration: each
+ * group as a body (slerp about its centroid) plus its residual, or each
+ * particle on a straight line. */
+static void interpolate(const mm_morph_input *in, const mm_morph_opts *o, const work *w, double t,
+                        double *x)
 {
     for (size_t k = 0; k < in->npairs; k++) {
         const double *a = in->a + 3 * k, *b = w->bp + 3 * k;
@@ -181,16 +190,55 @@ static void one_frame(const mm_morph_input *in, const mm_morph_opts *o, const wo
         for (int d = 0; d < 3; d++)
             x[3 * k + d] += t * (b[d] - full[d]);
     }
-    if (o->restore_bonds && t > 0 && t < 1)
+}
+
+static double rms_between(const double *x, const double *y, size_t n)
+{
+    double s = 0;
+    for (size_t k = 0; k < 3 * n; k++)
+        s += (x[k] - y[k]) * (x[k] - y[k]);
+    return n ? sqrt(s / (double)n) : 0;
+}
+
+/* Restores the interpolated frame x (scratch: 3n) at t and measures it
+ * into *q (when q). */
+static int restore_frame(const mm_morph_input *in, const mm_morph_opts *o, const work *w,
+                         double t, double *x, double *scratch, mm_quality_row *q, mm_err *err)
+{
+    int rc = MM_OK, inner = t > 0 && t < 1;
+    memcpy(scratch, x, 3 * in->npairs * sizeof *x);
+    if (o->restore_bonds && inner && w->topo && o->restore_angles)
+        rc = mm_quality_restore(w->topo, t, o->iterations, o->relief, x, err);
+    else if (o->restore_bonds && inner)
         restore(x, in, w, t, o->iterations);
+    if (!rc && q && w->topo && !(rc = mm_quality_measure(w->topo, x, q, err)))
+        q->restore_rmsd = rms_between(x, scratch, in->npairs);
+    return rc;
+}
+
+/* Frame at t: interpolated, restored and measured in the common (A) frame,
+ * then moved by the global motion.  The linear baseline is measured in the
+ * same frame (scratch holds it last). */
+static int one_frame(const mm_morph_input *in, const mm_morph_opts *o, const work *w, double t,
+                     double *x, double *scratch, mm_quality_row *q, mm_quality_row *lq,
+                     double *dev, double *cadev, mm_err *err)
+{
+    interpolate(in, o, w, t, x);
+    int rc = restore_frame(in, o, w, t, x, scratch, q, err);
     for (size_t b = 0; b < in->nbonds; b++) {
         double d = bond_dev(x, in, w, b);
         double *worst = in->bonds[b].kind == MM_BOND_CA ? cadev : dev;
         *worst = d > *worst ? d : *worst;
     }
+    if (!rc && lq && w->topo) {
+        for (size_t k = 0; k < 3 * in->npairs; k++)
+            scratch[k] = (1 - t) * in->a[k] + t * w->bp[k];
+        rc = mm_quality_measure(w->topo, scratch, lq, err);
+    }
     mm_xform global;
     mm_align_xform_lerp(&in->xf, in->pivot, t, &global);
     mm_xform_apply_n(&global, in->npairs, x, x);
+    return rc;
 }
 
 static double linear_dev(const mm_morph_input *in, const work *w, size_t frames)
@@ -220,9 +268,10 @@ static void work_free(work *w)
     free(w->gpivot);
     free(w->la);
     free(w->lb);
+    mm_quality_topo_free(w->topo);
 }
 
-static int prepare(const mm_morph_input *in, work *w, mm_err *err)
+static int prepare(const mm_morph_input *in, const mm_morph_opts *o, work *w, mm_err *err)
 {
     size_t n = in->npairs, nb = in->nbonds;
     memset(w, 0, sizeof *w);
@@ -241,43 +290,190 @@ static int prepare(const mm_morph_input *in, work *w, mm_err *err)
         w->la[b] = dist(in->a + 3 * in->bonds[b].i, in->a + 3 * in->bonds[b].j);
         w->lb[b] = dist(w->bp + 3 * in->bonds[b].i, w->bp + 3 * in->bonds[b].j);
     }
-    return fit_groups(in, w, err);
+    int need = (o->restore_bonds && o->restore_angles) || o->quality;
+    int rc = need ? mm_quality_topo_create(n, in->atoms, in->bonds, nb, in->a, w->bp, &w->topo,
+                                           err)
+                  : MM_OK;
+    return rc ? rc : fit_groups(in, w, err);
+}
+
+/* CA RMSD (all particles when none is named CA) and each particle's
+ * displacement, A against B in A's frame. */
+static int what_moved(const mm_morph_input *in, const work *w, mm_morph_result *res)
+{
+    size_t n = in->npairs, nca = 0;
+    double sum = 0, all = 0;
+    if (!(res->displacement = mm_alloc_array(n ? n : 1, sizeof *res->displacement)))
+        return -1;
+    for (size_t k = 0; k < n; k++) {
+        double d = dist(in->a + 3 * k, w->bp + 3 * k);
+        res->displacement[k] = d;
+        all += d * d;
+        if (in->atoms && !strcmp(in->atoms[k].name, "CA")) {
+            sum += d * d;
+            nca++;
+        }
+    }
+    res->ca_rmsd = nca ? sqrt(sum / (double)nca) : (n ? sqrt(all / (double)n) : 0);
+    return 0;
+}
+
+/* Frames are computed this many at a time (in parallel), then handed on
+ * in order: the memory of a morph is that of one block. */
+#define BLOCK 8
+
+typedef struct block {
+    double *x, *r, *scratch;
+    int rc[BLOCK];
+    mm_err err[BLOCK];
+} block;
+
+static void block_free(block *b)
+{
+    free(b->x);
+    free(b->r);
+    free(b->scratch);
+}
+
+static int block_alloc(block *b, size_t n, int radii)
+{
+    memset(b, 0, sizeof *b);
+    size_t m = mm_size_mul(BLOCK, n ? n : 1);
+    b->x = mm_alloc_array(m, 3 * sizeof *b->x);
+    b->scratch = mm_alloc_array(m, 3 * sizeof *b->scratch);
+    b->r = radii ? mm_alloc_array(m, sizeof *b->r) : NULL;
+    return b->x && b->scratch && (b->r || !radii) ? 0 : -1;
+}
+
+/* Frames f0 .. f0 + m - 1 into the block (ends exact), their quality into
+ * res; the first failure's status, its message in err. */
+static int block_frames(const mm_morph_input *in, const mm_morph_opts *o, const work *w,
+                        size_t f0, size_t m, block *bl, mm_morph_result *res, mm_err *err)
+{
+    size_t F = o->frames, n = in->npairs;
+    double dev = res->max_bond_dev, cadev = res->max_ca_dev;
+#pragma omp parallel for schedule(dynamic) reduction(max : dev, cadev)
+    for (long s = 0; s < (long)m; s++) {
+        size_t f = f0 + (size_t)s;
+        double t = (double)f / (double)(F - 1), *x = bl->x + 3 * n * (size_t)s;
+        mm_quality_row *q = res->quality ? res->quality + f : NULL;
+        mm_quality_row *lq = res->linear_quality ? res->linear_quality + f : NULL;
+        bl->rc[s] = one_frame(in, o, w, t, x, bl->scratch + 3 * n * (size_t)s, q, lq, &dev,
+                              &cadev, &bl->err[s]);
+        if (f == 0 || f == F - 1)
+            memcpy(x, f == 0 ? in->a : in->b, 3 * n * sizeof *x);
+        for (size_t k = 0; bl->r && k < n; k++)
+            bl->r[(size_t)s * n + k] = (1 - t) * in->ra[k] + t * in->rb[k];
+    }
+    res->max_bond_dev = dev;
+    res->max_ca_dev = cadev;
+    for (size_t s = 0; s < m; s++)
+        if (bl->rc[s]) {
+            if (err)
+                *err = bl->err[s];
+            return bl->rc[s];
+        }
+    return MM_OK;
+}
+
+static int stream_frames(const mm_morph_input *in, const mm_morph_opts *o, const work *w,
+                         mm_morph_frame_fn fn, void *user, mm_morph_result *res, mm_err *err)
+{
+    size_t F = o->frames, n = in->npairs;
+    block bl;
+    int rc = block_alloc(&bl, n, in->ra && in->rb) ? mm_err_set(err, MM_ENOMEM, "out of memory")
+                                                    : MM_OK;
+    for (size_t f0 = 0; !rc && f0 < F; f0 += BLOCK) {
+        size_t m = F - f0 < BLOCK ? F - f0 : BLOCK;
+        rc = block_frames(in, o, w, f0, m, &bl, res, err);
+        for (size_t s = 0; !rc && s < m; s++)
+            rc = fn(user, f0 + s, bl.x + 3 * n * s, bl.r ? bl.r + n * s : NULL, err);
+    }
+    block_free(&bl);
+    return rc;
+}
+
+static int result_alloc(const mm_morph_opts *o, int quality, mm_morph_result **out, mm_err *err)
+{
+    mm_morph_result *res = calloc(1, sizeof *res);
+    if (res && quality) {
+        res->quality = mm_calloc_array(o->frames, sizeof *res->quality);
+        res->linear_quality = mm_calloc_array(o->frames, sizeof *res->linear_quality);
+    }
+    if (!res || (quality && (!res->quality || !res->linear_quality))) {
+        mm_morph_result_free(res);
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    *out = res;
+    return MM_OK;
+}
+
+int mm_morph_stream(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_frame_fn fn,
+                    void *user, mm_morph_result **out, mm_err *err)
+{
+    work w;
+    mm_morph_result *res = NULL;
+    if (o->frames < 2)
+        return mm_err_set(err, MM_EINVAL, "a morph needs at least 2 frames");
+    int rc = prepare(in, o, &w, err);
+    int quality = o->quality && w.topo;
+    rc = rc ? rc : result_alloc(o, quality, &res, err);
+    if (!rc && what_moved(in, &w, res))
+        rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+    rc = rc ? rc : stream_frames(in, o, &w, fn, user, res, err);
+    if (!rc) {
+        res->frames = o->frames;
+        res->linear_max_bond_dev = linear_dev(in, &w, o->frames);
+        if (quality) {
+            mm_quality_worst(res->quality, o->frames, &res->worst);
+            mm_quality_worst(res->linear_quality, o->frames, &res->linear_worst);
+        }
+    }
+    work_free(&w);
+    if (rc) {
+        mm_morph_result_free(res);
+        return rc;
+    }
+    *out = res;
+    return MM_OK;
+}
+
+/* mm_morph_run's collector: frame f into the result's arrays. */
+typedef struct collect {
+    double *xyz, *r;
+    size_t n;
+} collect;
+
+static int collect_frame(void *user, size_t f, const double *xyz, const double *r, mm_err *err)
+{
+    collect *c = user;
+    (void)err;
+    memcpy(c->xyz + 3 * c->n * f, xyz, 3 * c->n * sizeof *xyz);
+    if (r && c->r)
+        memcpy(c->r + c->n * f, r, c->n * sizeof *r);
+    return MM_OK;
 }
 
 int mm_morph_run(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_result **out,
                  mm_err *err)
 {
-    work w;
-    if (o->frames < 2)
-        return mm_err_set(err, MM_EINVAL, "a morph needs at least 2 frames");
-    mm_morph_result *res = calloc(1, sizeof *res);
-    int rc = res ? prepare(in, &w, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
     size_t F = o->frames, n = in->npairs;
-    if (!rc && !(res->xyz = mm_alloc_array(mm_size_mul(F, n), 3 * sizeof *res->xyz)))
-        rc = mm_err_set(err, MM_ENOMEM, "out of memory");
-    if (!rc && in->ra && in->rb && !(res->r = mm_alloc_array(mm_size_mul(F, n), sizeof *res->r)))
-        rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (F < 2)
+        return mm_err_set(err, MM_EINVAL, "a morph needs at least 2 frames");
+    collect c = {mm_alloc_array(mm_size_mul(F, n ? n : 1), 3 * sizeof *c.xyz), NULL, n};
+    if (in->ra && in->rb)
+        c.r = mm_alloc_array(mm_size_mul(F, n ? n : 1), sizeof *c.r);
+    mm_morph_result *res = NULL;
+    int rc = !c.xyz || (in->ra && in->rb && !c.r) ? mm_err_set(err, MM_ENOMEM, "out of memory")
+                                                   : mm_morph_stream(in, o, collect_frame, &c,
+                                                                     &res, err);
     if (rc) {
-        if (res)
-            work_free(&w);
-        mm_morph_result_free(res);
+        free(c.xyz);
+        free(c.r);
         return rc;
     }
-    double dev = 0, cadev = 0;
-#pragma omp parallel for schedule(dynamic) reduction(max : dev, cadev)
-    for (long f = 0; f < (long)F; f++) {
-        double t = (double)f / (double)(F - 1);
-        one_frame(in, o, &w, t, res->xyz + 3 * n * (size_t)f, &dev, &cadev);
-        for (size_t k = 0; res->r && k < n; k++)
-            res->r[(size_t)f * n + k] = (1 - t) * in->ra[k] + t * in->rb[k];
-    }
-    memcpy(res->xyz, in->a, 3 * n * sizeof *res->xyz);
-    memcpy(res->xyz + 3 * n * (F - 1), in->b, 3 * n * sizeof *res->xyz);
-    res->frames = F;
-    res->max_bond_dev = dev;
-    res->max_ca_dev = cadev;
-    res->linear_max_bond_dev = linear_dev(in, &w, F);
-    work_free(&w);
+    res->xyz = c.xyz;
+    res->r = c.r;
     *out = res;
     return MM_OK;
 }

@@ -5,10 +5,19 @@
  * rigid transform xf (A onto B).  In that common frame every rigid group
  * (usually one residue) moves as a body — the rotation interpolated by
  * slerp about its centroid, the residual of each particle added linearly so
- * that the end is exact — and bonded distances are then restored towards
- * their interpolated lengths.  Finally the global motion is applied as a
+ * that the end is exact — and the frame is then restored towards the
+ * chemistry of the ends (core/quality.h: bond lengths, bond angles as 1-3
+ * distances, peptide planarity and CA chirality as signed volumes, and a
+ * steric relief of non-bonded heavy atoms), every target interpolated
+ * between its end values.  Finally the global motion is applied as a
  * rotation by slerp about pivot plus a linear translation.  Frame 0 is A
- * exactly and the last frame is B exactly (in B's coordinates).
+ * exactly and the last frame is B exactly (in B's coordinates).  Each
+ * frame's quality is measured, and that of plain linear interpolation
+ * after the fit beside it.
+ *
+ * Frames are computed a few at a time and handed to a callback in order
+ * (mm_morph_stream), so memory does not grow with the number of frames;
+ * mm_morph_run collects them all.
  *
  * Ownership: the input is borrowed for the call; the result is the
  * caller's (mm_morph_result_free).
@@ -22,6 +31,8 @@
 #include "core/align.h"
 #include "core/bonds.h"
 #include "core/err.h"
+#include "core/mol.h"
+#include "core/quality.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -39,13 +50,19 @@ typedef struct mm_morph_input {
     size_t nbonds;
     mm_xform xf;              /* global rigid motion, A onto B */
     double pivot[3];          /* where the global rotation turns (A's rigid part centroid) */
+    const mm_atom *atoms;     /* npairs records naming the particles (NULL: names unknown,
+                                 no planarity or chirality restraints) */
 } mm_morph_input;
 
 typedef struct mm_morph_opts {
     size_t frames;            /* >= 2, default 50 */
     int rigid_groups;         /* interpolate groups as bodies (default 1) */
     int restore_bonds;        /* restore bond lengths in each frame (default 1) */
-    int iterations;           /* restoration sweeps per frame (default 200) */
+    int iterations;           /* restoration sweeps per frame (default 100) */
+    int restore_angles;       /* with restore_bonds: also 1-3 distances, planarity and
+                                 chirality (default 1; 0: bonds only, as before) */
+    int relief;               /* steric relief of non-bonded heavy atoms (default 1) */
+    int quality;              /* measure every frame's quality and linear's (default 1) */
 } mm_morph_opts;
 
 /* Fills *o with the defaults above. */
@@ -58,7 +75,18 @@ typedef struct mm_morph_result {
     double max_bond_dev;      /* largest distance of a bond outside its end-point range (Å) */
     double max_ca_dev;        /* the same for CA–CA pseudo-bonds */
     double linear_max_bond_dev; /* what straight-line interpolation would give */
+    mm_quality_row *quality;  /* frames rows (with opts.quality), else NULL */
+    mm_quality_row *linear_quality; /* the same for linear interpolation after the fit */
+    mm_quality_row worst, linear_worst; /* the worst over the path of each */
+    double ca_rmsd;           /* CA RMSD of A against B after the fit (all pairs when no CA) */
+    double *displacement;     /* npairs: each particle's distance A to B after the fit */
 } mm_morph_result;
+
+/* Receives frame f (0-based, in order) of a streamed morph: xyz 3 * npairs,
+ * r npairs radii or NULL; both are valid during the call only.  Returns
+ * MM_OK to go on, else a status (with err filled) that stops the morph. */
+typedef int (*mm_morph_frame_fn)(void *user, size_t f, const double *xyz, const double *r,
+                                 mm_err *err);
 
 /* Computes opts->frames frames of in->npairs particles (o NULL: defaults).
  * Coordinates in Å; particle k of frame f is xyz[3 * (f * npairs + k)].
@@ -66,6 +94,12 @@ typedef struct mm_morph_result {
  * Errors: MM_EINVAL (fewer than 2 frames), MM_ENOMEM. */
 MM_API int mm_morph_run(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_result **out,
                  mm_err *err);
+
+/* As mm_morph_run, but hands each frame to fn instead of keeping it:
+ * (*out)->xyz and ->r are NULL, the rest as mm_morph_run's.  Errors: those
+ * of mm_morph_run and whatever fn returns. */
+MM_API int mm_morph_stream(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_frame_fn fn,
+                           void *user, mm_morph_result **out, mm_err *err);
 
 /* Releases r and its arrays; accepts NULL. */
 MM_API void mm_morph_result_free(mm_morph_result *r);

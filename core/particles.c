@@ -139,7 +139,7 @@ void mm_particles_morph_input(const mm_particles *p, const mm_match_result *r, i
                               mm_morph_input *in)
 {
     mm_morph_input t = {p->n, p->a, p->b, p->ra, p->rb, p->group, p->bonds, p->nbonds, r->xf,
-                        {0, 0, 0}};
+                        {0, 0, 0}, p->atoms};
     size_t k = 0;
     for (size_t i = 0; i < r->n && atoms; i++)
         if (r->rigid[i]) {

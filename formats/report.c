@@ -430,6 +430,62 @@ static json_t *progressive_json(const mm_geomorph_result *g)
                      (int)g->start_spheres, "levels", levels);
 }
 
+/* One frame's quality (core/quality.h's row) as an object. */
+static json_t *quality_row_json(const mm_quality_row *q)
+{
+    json_t *o = json_pack("{s:I,s:f,s:I,s:I,s:I}", "clashes", (json_int_t)q->clashes,
+                          "closest", q->closest, "ca_breaks", (json_int_t)q->ca_breaks,
+                          "peptide_breaks", (json_int_t)q->peptide_breaks,
+                          "chirality_inversions", (json_int_t)q->chirality_inversions);
+    json_object_set_new(o, "omega_max", json_real(q->omega_max));
+    json_object_set_new(o, "omega_beyond_ends", json_real(q->omega_beyond));
+    json_object_set_new(o, "angle_mean_deviation", json_real(q->angle_mean_dev));
+    json_object_set_new(o, "angles_off_10", json_integer((json_int_t)q->angles_off10));
+    json_object_set_new(o, "tau_outliers", json_integer((json_int_t)q->tau_outliers));
+    json_object_set_new(o, "rama_disallowed", json_real(q->rama_disallowed));
+    json_object_set_new(o, "max_bond_deviation", json_real(q->max_bond_dev));
+    json_object_set_new(o, "restore_rmsd", json_real(q->restore_rmsd));
+    return o;
+}
+
+static json_t *quality_path_json(const mm_quality_row *rows, const mm_quality_row *worst,
+                                 size_t frames)
+{
+    json_t *list = json_array();
+    for (size_t f = 0; f < frames; f++)
+        json_array_append_new(list, quality_row_json(&rows[f]));
+    return json_pack("{s:o,s:o}", "worst", quality_row_json(worst), "frames", list);
+}
+
+/* "quality": the morph's rows and linear interpolation's after the fit. */
+static json_t *quality_json(const mm_morph_result *m)
+{
+    return json_pack("{s:o,s:o}", "morph", quality_path_json(m->quality, &m->worst, m->frames),
+                     "linear", quality_path_json(m->linear_quality, &m->linear_worst, m->frames));
+}
+
+/* Per residue (consecutive particles of one chain, number and icode): its
+ * CA's displacement A to B after the fit, else its particles' largest. */
+static json_t *displacement_json(const mm_morph_result *m, const mm_particles *p)
+{
+    json_t *list = json_array();
+    for (size_t k = 0, e; k < p->n; k = e) {
+        const mm_atom *a = &p->atoms[k];
+        double ca = -1, most = 0;
+        for (e = k; e < p->n && p->atoms[e].resseq == a->resseq && p->atoms[e].icode == a->icode
+                    && !strcmp(p->atoms[e].chain, a->chain); e++) {
+            most = fmax(most, m->displacement[e]);
+            if (!strcmp(p->atoms[e].name, "CA"))
+                ca = m->displacement[e];
+        }
+        char ic[2] = {a->icode == ' ' ? '\0' : a->icode, '\0'};
+        json_array_append_new(list, json_pack("{s:s,s:s,s:i,s:s,s:f}", "chain", a->chain,
+                                              "resname", a->resname, "resseq", a->resseq,
+                                              "icode", ic, "displacement", ca >= 0 ? ca : most));
+    }
+    return list;
+}
+
 json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
                         const mm_morph_result *m, const mm_particles *p,
                         const mm_geomorph_result *g, const mm_morph_times *t)
@@ -459,6 +515,11 @@ json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
     json_object_set_new(o, "max_bond_deviation", json_real(m->max_bond_dev));
     json_object_set_new(o, "max_ca_deviation", json_real(m->max_ca_dev));
     json_object_set_new(o, "linear_max_bond_deviation", json_real(m->linear_max_bond_dev));
+    json_object_set_new(o, "ca_rmsd", json_real(m->ca_rmsd));
+    if (m->displacement && p->atoms)
+        json_object_set_new(o, "displacement", displacement_json(m, p));
+    if (m->quality)
+        json_object_set_new(o, "quality", quality_json(m));
     if (g)
         json_object_set_new(o, "progressive", progressive_json(g));
     if (t)

@@ -255,6 +255,37 @@ static int atom_morph(const morph_args *m, const mm_match_result *res, const mm_
     return mm_morph_run(in, &m->fo, mr, err);
 }
 
+static void quality_text(const char *label, const mm_quality_row *q)
+{
+    fprintf(stderr, "molmorph morph: %s worst frame: %zu clashes < %.1f Å (closest %.2f Å), "
+            "%zu CA breaks, %zu peptide breaks, %zu chirality inversions, omega %.1f° from planar "
+            "(%.1f° beyond the ends), angles %.2f° mean beyond the ends (%zu > 10°), "
+            "%zu tau outliers, Ramachandran disallowed %.1f%%\n", label, q->clashes,
+            MM_QUALITY_CLASH, q->closest, q->ca_breaks, q->peptide_breaks,
+            q->chirality_inversions, q->omega_max, q->omega_beyond, q->angle_mean_dev,
+            q->angles_off10, q->tau_outliers, 100 * q->rama_disallowed);
+}
+
+/* The summary on stderr: the match, the largest bond deviation, the
+ * quality of the morph and of linear interpolation, and a warning when the
+ * inputs look unrelated. */
+static void summary_text(const mm_match_result *res, const mm_morph_result *mr)
+{
+    char why[160];
+    fprintf(stderr, "molmorph morph: %s; %zu pairs, rigid part %zu atoms (RMSD %.2f Å), "
+            "largest bond deviation %.3f Å, CA RMSD %.2f Å\n", res->why, res->n, res->n_rigid,
+            res->rmsd_rigid, mr->max_bond_dev > mr->max_ca_dev ? mr->max_bond_dev
+            : mr->max_ca_dev, mr->ca_rmsd);
+    if (mr->quality) {
+        quality_text("morph", &mr->worst);
+        quality_text("linear", &mr->linear_worst);
+    }
+    double identity = res->mode == MM_MATCH_SEQUENCE ? res->seq_identity : -1;
+    double rigid = res->n ? (double)res->n_rigid / (double)res->n : 0;
+    if (mm_quality_unrelated(identity, res->rmsd_after, rigid, why, sizeof why))
+        fprintf(stderr, "molmorph morph: warning: the inputs look unrelated: %s\n", why);
+}
+
 static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side *sa,
                const mm_cli_side *sb, mm_err *err)
 {
@@ -291,9 +322,7 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
         json_decref(o);
     }
     if (!rc && !m->in.quiet)
-        fprintf(stderr, "molmorph morph: %s; %zu pairs, rigid part %zu atoms (RMSD %.2f Å), "
-                "largest bond deviation %.3f Å\n", res->why, res->n, res->n_rigid, res->rmsd_rigid,
-                mr->max_bond_dev > mr->max_ca_dev ? mr->max_bond_dev : mr->max_ca_dev);
+        summary_text(res, mr);
     mm_geomorph_result_free(g);
     mm_morph_result_free(mr);
     mm_particles_free(&p);
