@@ -105,6 +105,11 @@ static int relief_build(const mm_quality_topo *q, const double *x, relief *r)
     return 0;
 }
 
+/* Over-relaxation of the distance corrections: Gauss–Seidel over coupled
+ * bonds and angles converges slowly (a tau angle needed 400 plain sweeps);
+ * moving each pair a little past its target speeds it several times. */
+#define SOR 1.5
+
 /* One sweep: relief, 1-3 distances, bonds, then the volumes (planarity
  * and chirality are the restraints that distance corrections disturb
  * most, bonds the ones that volume corrections disturb least); returns the
@@ -117,10 +122,10 @@ static double sweep(const mm_quality_topo *q, double t, const relief *r, double 
         worst = fmax(worst, project_pair(x + 3 * r->p[k][0], x + 3 * r->p[k][1], r->d0[k], 1, 0.5));
     for (size_t m = 0; m < q->na; m++)
         worst = fmax(worst, project_pair(x + 3 * q->ang[m][0], x + 3 * q->ang[m][2],
-                                         (1 - t) * q->da[m] + t * q->db[m], 0, 1));
+                                         (1 - t) * q->da[m] + t * q->db[m], 0, SOR));
     for (size_t b = 0; b < q->nb; b++)
         worst = fmax(worst, project_pair(x + 3 * q->bonds[b].i, x + 3 * q->bonds[b].j,
-                                         (1 - t) * q->la[b] + t * q->lb[b], 0, 1));
+                                         (1 - t) * q->la[b] + t * q->lb[b], 0, SOR));
     for (size_t m = 0; m < q->nv; m++)
         worst = fmax(worst, 0.1 * project_volume(x, q->vol[m], (1 - t) * q->va[m] + t * q->vb[m]));
     return worst;
@@ -130,8 +135,10 @@ int mm_quality_restore(const mm_quality_topo *q, double t, int sweeps, int relie
                        mm_err *err)
 {
     relief r = {NULL, NULL, 0};
-    int rc = MM_OK;
-    for (int s = 0; s < sweeps; s++) {
+    int rc = MM_OK, polish = sweeps / 4;
+    /* the last quarter polishes the chemistry alone: the relief distance
+     * (3 Å) leaves room above the clash distance (2.2 Å) for it */
+    for (int s = 0; s < sweeps - polish; s++) {
         /* atoms move little within a few sweeps; the list's 0.5 Å margin covers it */
         if (relief_on && s % 25 == 0 && relief_build(q, x, &r)) {
             rc = mm_err_set(err, MM_ENOMEM, "out of memory");
@@ -140,6 +147,9 @@ int mm_quality_restore(const mm_quality_topo *q, double t, int sweeps, int relie
         if (sweep(q, t, relief_on ? &r : NULL, x) < 1e-3)
             break;
     }
+    for (int s = 0; !rc && s < polish; s++)
+        if (sweep(q, t, NULL, x) < 1e-3)
+            break;
     free(r.p);
     free(r.d0);
     return rc;
