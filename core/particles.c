@@ -17,6 +17,8 @@ void mm_particles_free(mm_particles *p)
     free(p->group);
     free(p->atoms);
     free(p->bonds);
+    free(p->unmatched_a);
+    free(p->unmatched_b);
     memset(p, 0, sizeof *p);
 }
 
@@ -24,7 +26,7 @@ static int particles_alloc(mm_particles *p, size_t n)
 {
     size_t m = n ? n : 1;
     memset(p, 0, sizeof *p);
-    p->n = n;
+    p->n = p->n_pairs = n;
     p->a = mm_alloc_array(m, 3 * sizeof *p->a);
     p->b = mm_alloc_array(m, 3 * sizeof *p->b);
     p->ra = mm_alloc_array(m, sizeof *p->ra);

@@ -27,6 +27,20 @@
 extern "C" {
 #endif
 
+/* A residue of one side with atoms the match left unpaired. */
+typedef struct mm_particles_residue {
+    char chain[8], resname[8];
+    int resseq;
+    char icode;               /* ' ' when none */
+    size_t atoms;             /* its unpaired atoms (before any carrying) */
+    int carried;              /* MM_CARRY_NONE, _BY_NAME (paired with a same-named B
+                                 residue) or _RIGID (moved with the residues binding it) */
+} mm_particles_residue;
+
+enum { MM_CARRY_NONE = 0, MM_CARRY_BY_NAME = 1, MM_CARRY_RIGID = 2 };
+
+#define MM_CARRY_CONTACT 4.5  /* Å: the residues that bind a ligand in A */
+
 typedef struct mm_particles {
     size_t n;
     double *a, *b;         /* 3 * n: positions in A and in B */
@@ -35,12 +49,28 @@ typedef struct mm_particles {
     mm_atom *atoms;        /* n atom records (A's; "S"/"SPH" for hierarchy spheres) */
     mm_bond *bonds;        /* bonds among the particles, inferred from A */
     size_t nbonds;
+    size_t n_pairs;        /* particles 0 .. n_pairs-1 are the match's pairs; the rest carried */
+    mm_particles_residue *unmatched_a, *unmatched_b; /* residues with unpaired atoms */
+    size_t n_unmatched_a, n_unmatched_b;
 } mm_particles;
 
 /* The atom pairs of r (a and b: the inputs r was matched from).  Errors:
  * MM_ENOMEM, those of mm_bonds_infer; *p is zeroed on failure. */
 MM_API int mm_particles_from_atoms(const mm_match_input *a, const mm_match_input *b,
                             const mm_match_result *r, mm_particles *p, mm_err *err);
+
+/* Lists the residues of a and b with atoms r left unpaired and, with
+ * carry, appends A's unpaired hetero residues (ligands, cofactors, ions;
+ * water is not selected) to p as particles: each atom paired with the
+ * same-named atom of an unpaired B residue of the same name when there is
+ * one, the others moved with the rigid motion that fits the pairs within
+ * MM_CARRY_CONTACT of the residue in A onto their B atoms (r's global
+ * motion when fewer than 3).  A carried residue is its own rigid group and
+ * keeps A's bonds.  p made by mm_particles_from_atoms from a, b and r.
+ * Errors: MM_ENOMEM, those of mm_bonds_infer (p may then hold part of
+ * the carried particles: free it). */
+MM_API int mm_particles_carry(const mm_match_input *a, const mm_match_input *b,
+                              const mm_match_result *r, int carry, mm_particles *p, mm_err *err);
 
 /* The sphere pairs of one hierarchy level of a shape match (mm_match_lod):
  * no groups, no bonds, radius in the B-factor. */

@@ -486,6 +486,22 @@ static json_t *displacement_json(const mm_morph_result *m, const mm_particles *p
     return list;
 }
 
+static json_t *unmatched_json(const mm_particles_residue *list, size_t n)
+{
+    static const char *const how[] = {NULL, "by name", "rigid"};
+    json_t *o = json_array();
+    for (size_t k = 0; k < n; k++) {
+        const mm_particles_residue *u = &list[k];
+        char ic[2] = {u->icode == ' ' ? '\0' : u->icode, '\0'};
+        json_t *e = json_pack("{s:s,s:s,s:i,s:s,s:I}", "chain", u->chain, "resname", u->resname,
+                              "resseq", u->resseq, "icode", ic, "atoms", (json_int_t)u->atoms);
+        if (u->carried)
+            json_object_set_new(e, "carried", json_string(how[u->carried]));
+        json_array_append_new(o, e);
+    }
+    return o;
+}
+
 json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
                         const mm_morph_result *m, const mm_particles *p,
                         const mm_geomorph_result *g, const mm_morph_times *t)
@@ -516,6 +532,10 @@ json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
     json_object_set_new(o, "max_ca_deviation", json_real(m->max_ca_dev));
     json_object_set_new(o, "linear_max_bond_deviation", json_real(m->linear_max_bond_dev));
     json_object_set_new(o, "ca_rmsd", json_real(m->ca_rmsd));
+    json_object_set_new(o, "carried_atoms", json_integer((json_int_t)(p->n - p->n_pairs)));
+    json_object_set_new(o, "unmatched_residues", json_pack("{s:o,s:o}", "a",
+                        unmatched_json(p->unmatched_a, p->n_unmatched_a), "b",
+                        unmatched_json(p->unmatched_b, p->n_unmatched_b)));
     if (m->displacement && p->atoms)
         json_object_set_new(o, "displacement", displacement_json(m, p));
     if (m->quality)

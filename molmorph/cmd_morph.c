@@ -243,7 +243,9 @@ static int make_particles(const morph_args *m, const mm_match_input *a,
                   : mm_err_set(err, MM_EINVAL, "--lod %d needs --match shape and a level that "
                                "exists in A's hierarchy", m->lod);
     }
-    return mm_particles_from_atoms(a, b, res, p, err);
+    int rc = mm_particles_from_atoms(a, b, res, p, err);
+    /* the progressive morph geomorphs the match's pairs only: nothing carried */
+    return rc ? rc : mm_particles_carry(a, b, res, !m->progressive, p, err);
 }
 
 /* The morph of the particles; the global rotation turns about the rigid

@@ -191,7 +191,45 @@ def test_unrelated_warning():
     check(q.returncode == 0 and "look unrelated" not in q.stderr, "AdK closed -> open does not warn")
 
 
+def test_chk1_ligand():
+    """3ot3 has ligand 22K, 5opb A1N and two CL: 22K rides along in every
+    frame (moved with its pocket), A1N and the ions are named unmatched."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out, rep = os.path.join(tmp, "m.pdb"), os.path.join(tmp, "r.json")
+        p = subprocess.run([MOLMORPH, "morph", data("chk1/3ot3.pdb.gz"), data("chk1/5opb.pdb.gz"),
+                            "--frames", "10", "-o", out, "--report", rep, "-q"],
+                           capture_output=True, text=True)
+        check(p.returncode == 0, f"CHK1 morph runs: {p.stderr[-200:]}")
+        if p.returncode:
+            return
+        st = gemmi.read_structure(out)
+        r = json.load(open(rep))
+    ref = gemmi.read_structure(data("chk1/3ot3.pdb.gz"))
+    lig0 = {a.name: np.array(a.pos.tolist()) for ch in ref[0] for res in ch if res.name == "22K"
+            for a in res}
+    counts = [sum(len(res) for ch in m for res in ch if res.name == "22K") for m in st]
+    check(len(counts) == 10 and all(c == len(lig0) == 24 for c in counts),
+          f"22K's 24 atoms in every frame: {counts}")
+    first = {a.name: np.array(a.pos.tolist()) for ch in st[0] for res in ch if res.name == "22K"
+             for a in res}
+    check(all(np.allclose(first[k], lig0[k], atol=1e-3) for k in lig0), "frame 1 has 22K where 3ot3 has it")
+    # rigid: the ligand's internal distances are the same in every frame
+    names = sorted(lig0)
+    def dmat(m):
+        x = np.array([[a.pos.tolist() for ch in m for res in ch if res.name == "22K" for a in res
+                       if a.name == n][0] for n in names])
+        return np.linalg.norm(x[:, None] - x[None], axis=-1)
+    worst = max(np.abs(dmat(m) - dmat(st[0])).max() for m in st)
+    check(worst < 0.2, f"22K keeps its shape (largest change {worst:.3f} Å)")
+    ua = {(u["chain"], u["resname"], u["resseq"]): u for u in r["unmatched_residues"]["a"]}
+    ub = {(u["chain"], u["resname"], u["resseq"]) for u in r["unmatched_residues"]["b"]}
+    check(ua.get(("A", "22K", 1), {}).get("carried") == "rigid", "22K named in A and carried rigidly")
+    check(("A", "A1N", 301) in ub and ("A", "CL", 302) in ub, "A1N and CL named unmatched in B")
+    check(r["carried_atoms"] == 24, "24 atoms carried")
+
+
 if __name__ == "__main__":
+    test_chk1_ligand()
     test_adk_quality()
     test_unrelated_warning()
     sys.exit(report())
