@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "core/alloc.h"
 #include "core/clock.h"
@@ -58,6 +59,8 @@ void mm_cli_help_morph(FILE *out)
             "                     coarse level (the first with <= 64 spheres, or --lod K)\n"
             "                     and each sphere geomorphs into its children down to the\n"
             "                     atoms of B at frame N; radii in the B-factor column\n"
+            "  --bfactor displacement   each residue's CA displacement A to B after the fit\n"
+            "                     (Å) in the B-factor column of every model (colour by it)\n"
             "  --track OUT        also track voids along the morph; OUT .json, .csv or text\n"
             "  --track-pdb OUT    the tracks as pseudo-atoms, one model per frame\n"
             "  --probe P, --model N, --chain IDS, --keep-water, --keep-hydrogens,\n"
@@ -73,7 +76,7 @@ typedef struct morph_args {
     const char *out, *report, *track, *track_pdb, *pairs_file;
     const char *pair_text[256];
     size_t npair_text;
-    int lod, lod_set, progressive, no_timing, c4_set;
+    int lod, lod_set, progressive, no_timing, c4_set, bfactor_disp;
 } morph_args;
 
 static int weight_option(int opt, const char *arg, morph_args *m)
@@ -120,6 +123,11 @@ static int morph_option(int opt, const char *arg, morph_args *m)
     case 's': m->mo.scale = 1; return 1;
     case 'l': m->mo.local = 1; return 1;
     case 'T': m->no_timing = 1; return 1;
+    case 'B':
+        if (strcmp(arg, "displacement"))
+            return mm_cli_usage("morph", "--bfactor takes 'displacement'"), -1;
+        m->bfactor_disp = 1;
+        return 1;
     case 'p':
         if (m->npair_text == 256)
             return mm_cli_usage("morph", "at most 256 --pair options"), -1;
@@ -145,6 +153,7 @@ static int parse(int argc, char **argv, morph_args *m)
         {"local", no_argument, NULL, 'l'}, {"lod", required_argument, NULL, 'L'},
         {"track", required_argument, NULL, 'k'}, {"track-pdb", required_argument, NULL, 'K'},
         {"no-timing", no_argument, NULL, 'T'}, {"progressive", no_argument, NULL, 'g'},
+        {"bfactor", required_argument, NULL, 'B'},
         {"probe", required_argument, NULL, 'P'}, {"model", required_argument, NULL, 'M'},
         {"chain", required_argument, NULL, 'C'}, {"keep-water", no_argument, NULL, 'W'},
         {"keep-hydrogens", no_argument, NULL, 'H'}, {"format", required_argument, NULL, 'F'},
@@ -205,6 +214,106 @@ static int write_trajectory(const char *path, const mm_particles *p, const mm_mo
              : mm_pdb_write_b(out.f, p->atoms, p->n, r->xyz, radii_b ? r->r : NULL, r->frames, 1,
                               err);
     return mm_cli_out_done(&out, rc, err);
+}
+
+/* Each particle's B-factor for --bfactor displacement: its residue's CA
+ * distance A to B after the fit (the residue's largest when it has no CA),
+ * as the report's "displacement" gives it. */
+static void residue_displacement(const mm_particles *p, const mm_match_result *res, double *b)
+{
+    for (size_t k = 0, e; k < p->n; k = e) {
+        const mm_atom *a = &p->atoms[k];
+        double ca = -1, most = 0, x[3];
+        for (e = k; e < p->n && p->atoms[e].resseq == a->resseq && p->atoms[e].icode == a->icode
+                    && !strcmp(p->atoms[e].chain, a->chain); e++) {
+            mm_xform_apply(&res->xf, p->a + 3 * e, x);
+            double d = sqrt(pow(x[0] - p->b[3 * e], 2) + pow(x[1] - p->b[3 * e + 1], 2)
+                            + pow(x[2] - p->b[3 * e + 2], 2));
+            most = fmax(most, d);
+            if (!strcmp(p->atoms[e].name, "CA"))
+                ca = d;
+        }
+        for (size_t j = k; j < e; j++)
+            b[j] = ca >= 0 ? ca : most;
+    }
+}
+
+/* The streamed trajectory: each frame written as it comes (a progress bar
+ * on a terminal), with its B-factors in a scratch copy of the records. */
+typedef struct stream_out {
+    mm_cli_out out;
+    int xyz, radii_b, show;
+    const mm_particles *p;
+    mm_atom *atoms;
+    const double *bfac;       /* per particle, or NULL */
+    size_t frames;
+    double t_writing;
+} stream_out;
+
+static void progress(size_t done, size_t total)
+{
+    int width = 40, fill = total ? (int)(width * done / total) : width;
+    fprintf(stderr, "\rmorph [%.*s%*s] %zu/%zu frames", fill,
+            "########################################", width - fill, "", done, total);
+    if (done == total)
+        fputc('\n', stderr);
+}
+
+static int write_frame(void *user, size_t f, const double *xyz, const double *r, mm_err *err)
+{
+    stream_out *s = user;
+    double t0 = mm_clock_now();
+    char comment[64];
+    int rc;
+    if (s->xyz) {
+        snprintf(comment, sizeof comment, "molmorph morph frame %zu", f + 1);
+        rc = mm_xyz_write(s->out.f, s->p->atoms, s->p->n, xyz, 1, comment, err);
+    } else {
+        for (size_t k = 0; k < s->p->n; k++)
+            s->atoms[k].bfactor = s->radii_b && r ? r[k] : s->bfac ? s->bfac[k]
+                                                                : s->p->atoms[k].bfactor;
+        fprintf(s->out.f, "MODEL     %4zu\n", f + 1);
+        rc = mm_pdb_write_records(s->out.f, s->atoms, s->p->n, xyz, err);
+        fprintf(s->out.f, "ENDMDL\n");
+        if (!rc && f + 1 == s->frames)
+            fprintf(s->out.f, "END\n");
+    }
+    if (!rc && ferror(s->out.f))
+        rc = mm_err_set(err, MM_EIO, "write error");
+    if (s->show)
+        progress(f + 1, s->frames);
+    s->t_writing += mm_clock_now() - t0;
+    return rc;
+}
+
+/* The morph streamed to the output: memory does not grow with --frames. */
+static int stream_morph(const morph_args *m, const mm_match_result *res, const mm_particles *p,
+                        mm_morph_input *in, mm_morph_result **mr, double *t_writing, mm_err *err)
+{
+    size_t n = m->out ? strlen(m->out) : 0;
+    stream_out s = {{NULL, {0}}, n > 4 && !strcmp(m->out + n - 4, ".xyz"), m->lod > 0, 0, p,
+                    mm_alloc_array(p->n ? p->n : 1, sizeof *s.atoms), NULL, m->fo.frames, 0};
+    double *bfac = m->bfactor_disp ? mm_alloc_array(p->n ? p->n : 1, sizeof *bfac) : NULL;
+    s.show = !m->in.quiet && isatty(STDERR_FILENO);
+    if (!s.atoms || (m->bfactor_disp && !bfac)) {
+        free(s.atoms);
+        free(bfac);
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    memcpy(s.atoms, p->atoms, p->n * sizeof *s.atoms);
+    if (bfac)
+        residue_displacement(p, res, bfac);
+    s.bfac = bfac;
+    mm_particles_morph_input(p, res, !(m->lod > 0 && !m->progressive), in);
+    int rc = mm_cli_out_open(m->out, &s.out, err);
+    if (!rc) {
+        rc = mm_morph_stream(in, &m->fo, write_frame, &s, mr, err);
+        rc = mm_cli_out_done(&s.out, rc, err);
+    }
+    *t_writing = s.t_writing;
+    free(s.atoms);
+    free(bfac);
+    return rc;
 }
 
 static int write_report(const char *path, json_t *o, mm_err *err)
@@ -307,16 +416,21 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
     rc = rc ? rc : mm_match(&ia, &ib, &m->mo, &res, err);
     rc = rc ? rc : make_particles(m, &ia, &ib, res, &p, err);
     double t1 = mm_clock_now();
-    rc = rc ? rc : atom_morph(m, res, &p, &in, &mr, err);
-    if (!rc && m->progressive)
-        rc = mm_particles_progressive(res, sa->sph, sb->sph, &in, m->lod_set ? m->lod : -1, mr,
-                                      &g, &t.hierarchy, err);
-    t.frames = mm_clock_now() - t1 - t.hierarchy;
-    double t2 = mm_clock_now();
-    rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, err);
-    if (!rc && m->track)
-        rc = track_morph(m, &p, mr, err);
-    t.writing = mm_clock_now() - t2;
+    if (!m->track && !m->progressive) {
+        rc = rc ? rc : stream_morph(m, res, &p, &in, &mr, &t.writing, err);
+        t.frames = mm_clock_now() - t1 - t.writing;
+    } else {
+        rc = rc ? rc : atom_morph(m, res, &p, &in, &mr, err);
+        if (!rc && m->progressive)
+            rc = mm_particles_progressive(res, sa->sph, sb->sph, &in, m->lod_set ? m->lod : -1,
+                                          mr, &g, &t.hierarchy, err);
+        t.frames = mm_clock_now() - t1 - t.hierarchy;
+        double t2 = mm_clock_now();
+        rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, err);
+        if (!rc && m->track)
+            rc = track_morph(m, &p, mr, err);
+        t.writing = mm_clock_now() - t2;
+    }
     t.total = mm_clock_now() - t0;
     if (!rc && m->report) {
         json_t *o = mm_report_morph(pa, pb, res, mr, &p, g, m->no_timing ? NULL : &t);
@@ -345,6 +459,9 @@ int mm_cli_cmd_morph(int argc, char **argv)
         return r == 2 ? MM_CLI_EXIT_OK : MM_CLI_EXIT_USAGE;
     if (m.track_pdb && !m.track)
         return mm_cli_usage("morph", "--track-pdb goes with --track");
+    if (m.bfactor_disp && (m.progressive || m.lod > 0 || m.track))
+        return mm_cli_usage("morph", "--bfactor displacement goes with an atom morph, not with "
+                            "--progressive, --lod or --track");
     mm_cli_side a, b;
     mm_err err;
     memset(&a, 0, sizeof a);

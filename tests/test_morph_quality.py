@@ -228,7 +228,47 @@ def test_chk1_ligand():
     check(r["carried_atoms"] == 24, "24 atoms carried")
 
 
+def test_bfactor_and_memory():
+    """--bfactor displacement: every CA's B-factor is |xf(A) - B| with the
+    report's transform (numpy here), and the report's per-residue list says
+    the same.  Streaming: the peak memory of 500 frames of AdK (20 MB of
+    coordinates were they kept) is within 5 MB of that of 20."""
+    import resource
+    with tempfile.TemporaryDirectory() as tmp:
+        out, rep = os.path.join(tmp, "m.pdb"), os.path.join(tmp, "r.json")
+        p = subprocess.run([MOLMORPH, "morph", data("adk/adk_closed.pdb"), data("adk/adk_open.pdb"),
+                            "--frames", "3", "-o", out, "--report", rep, "--bfactor", "displacement",
+                            "-q"], capture_output=True, text=True)
+        check(p.returncode == 0, f"--bfactor displacement runs: {p.stderr[-200:]}")
+        if p.returncode:
+            return
+        st = gemmi.read_structure(out)
+        r = json.load(open(rep))
+        rot = np.array(r["transform"]["rotation"])
+        tr = np.array(r["transform"]["translation"])
+        ca = lambda m: {res.seqid.num: (np.array(res["CA"][0].pos.tolist()), res["CA"][0].b_iso)  # noqa: E731
+                        for ch in m for res in ch if res.find_atom("CA", "*")}
+        a, b = ca(st[0]), ca(st[2])
+        worst = max(abs(np.linalg.norm(rot @ a[k][0] + tr - b[k][0]) - a[k][1]) for k in a)
+        check(worst < 0.01, f"CA B-factor is its displacement after the fit (worst {worst:.4f} Å)")
+        rep_d = {d["resseq"]: d["displacement"] for d in r["displacement"]}
+        check(all(abs(rep_d[k] - a[k][1]) < 0.01 for k in a), "report's displacement = B-factor")
+        check(max(rep_d.values()) > 10 and min(rep_d.values()) < 2, "LID moves far, the CORE little")
+
+        def peak(frames):
+            code = ("import resource,subprocess,sys;subprocess.run(sys.argv[1:],check=True);"
+                    "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+            q = subprocess.run([sys.executable, "-c", code, MOLMORPH, "morph", data("adk/adk_closed.pdb"),
+                                data("adk/adk_closed.pdb"), "--frames", str(frames), "-q",
+                                "-o", os.path.join(tmp, "s.xyz")], capture_output=True, text=True)
+            return int(q.stdout.split()[-1]) if q.returncode == 0 else None
+        small, big = peak(20), peak(500)
+        check(small and big and big < small + 5000,
+              f"peak memory of 500 frames {big} kB vs 20 frames {small} kB")
+
+
 if __name__ == "__main__":
+    test_bfactor_and_memory()
     test_chk1_ligand()
     test_adk_quality()
     test_unrelated_warning()
