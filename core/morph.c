@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "core/alloc.h"
+#include "core/clock.h"
 
 void mm_morph_opts_default(mm_morph_opts *o)
 {
@@ -221,10 +222,12 @@ static int restore_frame(const mm_morph_input *in, const mm_morph_opts *o, const
  * same frame (scratch holds it last). */
 static int one_frame(const mm_morph_input *in, const mm_morph_opts *o, const work *w, double t,
                      double *x, double *scratch, mm_quality_row *q, mm_quality_row *lq,
-                     double *dev, double *cadev, mm_err *err)
+                     double *dev, double *cadev, double *secs, mm_err *err)
 {
     interpolate(in, o, w, t, x);
+    double t0 = mm_clock_now();
     int rc = restore_frame(in, o, w, t, x, scratch, q, err);
+    double t1 = mm_clock_now();
     for (size_t b = 0; b < in->nbonds; b++) {
         double d = bond_dev(x, in, w, b);
         double *worst = in->bonds[b].kind == MM_BOND_CA ? cadev : dev;
@@ -235,6 +238,8 @@ static int one_frame(const mm_morph_input *in, const mm_morph_opts *o, const wor
             scratch[k] = (1 - t) * in->a[k] + t * w->bp[k];
         rc = mm_quality_measure(w->topo, scratch, lq, err);
     }
+    secs[0] = t1 - t0;
+    secs[1] = mm_clock_now() - t1;
     mm_xform global;
     mm_align_xform_lerp(&in->xf, in->pivot, t, &global);
     mm_xform_apply_n(&global, in->npairs, x, x);
@@ -351,15 +356,18 @@ static int block_frames(const mm_morph_input *in, const mm_morph_opts *o, const 
                         size_t f0, size_t m, block *bl, mm_morph_result *res, mm_err *err)
 {
     size_t F = o->frames, n = in->npairs;
-    double dev = res->max_bond_dev, cadev = res->max_ca_dev;
-#pragma omp parallel for schedule(dynamic) reduction(max : dev, cadev)
+    double dev = res->max_bond_dev, cadev = res->max_ca_dev, tr = 0, tq = 0;
+#pragma omp parallel for schedule(dynamic) reduction(max : dev, cadev) reduction(+ : tr, tq)
     for (long s = 0; s < (long)m; s++) {
+        double secs[2];
         size_t f = f0 + (size_t)s;
         double t = (double)f / (double)(F - 1), *x = bl->x + 3 * n * (size_t)s;
         mm_quality_row *q = res->quality ? res->quality + f : NULL;
         mm_quality_row *lq = res->linear_quality ? res->linear_quality + f : NULL;
         bl->rc[s] = one_frame(in, o, w, t, x, bl->scratch + 3 * n * (size_t)s, q, lq, &dev,
-                              &cadev, &bl->err[s]);
+                              &cadev, secs, &bl->err[s]);
+        tr += secs[0];
+        tq += secs[1];
         if (f == 0 || f == F - 1)
             memcpy(x, f == 0 ? in->a : in->b, 3 * n * sizeof *x);
         for (size_t k = 0; bl->r && k < n; k++)
@@ -367,6 +375,8 @@ static int block_frames(const mm_morph_input *in, const mm_morph_opts *o, const 
     }
     res->max_bond_dev = dev;
     res->max_ca_dev = cadev;
+    res->t_restore += tr;
+    res->t_quality += tq;
     for (size_t s = 0; s < m; s++)
         if (bl->rc[s]) {
             if (err)

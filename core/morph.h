@@ -80,6 +80,8 @@ typedef struct mm_morph_result {
     mm_quality_row worst, linear_worst; /* the worst over the path of each */
     double ca_rmsd;           /* CA RMSD of A against B after the fit (all pairs when no CA) */
     double *displacement;     /* npairs: each particle's distance A to B after the fit */
+    double t_restore, t_quality; /* seconds spent restoring and measuring, summed over
+                                    frames (and threads) */
 } mm_morph_result;
 
 /* Receives frame f (0-based, in order) of a streamed morph: xyz 3 * npairs,

@@ -496,8 +496,11 @@ static int pairs_of(const mm_quality_topo *q, const grid *g, const double *x, si
                     size_t j = g->atom[s];
                     if (j <= i)
                         continue;
-                    double d = dist(x + 3 * i, x + 3 * j);
-                    if (d < cutoff && !excluded(q, i, j) && pair_push(b, i, j, d))
+                    const double *p = x + 3 * i, *r = x + 3 * j;
+                    double d2 = (p[0] - r[0]) * (p[0] - r[0]) + (p[1] - r[1]) * (p[1] - r[1])
+                                + (p[2] - r[2]) * (p[2] - r[2]);
+                    if (d2 < cutoff * cutoff && !excluded(q, i, j)
+                        && pair_push(b, i, j, sqrt(d2)))
                         return -1;
                 }
             }

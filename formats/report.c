@@ -542,11 +542,16 @@ json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
         json_object_set_new(o, "quality", quality_json(m));
     if (g)
         json_object_set_new(o, "progressive", progressive_json(g));
-    if (t)
-        json_object_set_new(o, "timing", json_pack("{s:f,s:f,s:f,s:f,s:f,s:f,s:f}", "hierarchy",
-                            r->t_hierarchy + t->hierarchy, "signatures", r->t_signatures,
-                            "alignment", r->t_alignment, "matching", r->t_matching, "frames",
-                            t->frames, "writing", t->writing, "total", t->total));
+    if (t) {
+        json_t *tm = json_pack("{s:f,s:f,s:f,s:f,s:f,s:f,s:f}", "hierarchy",
+                               r->t_hierarchy + t->hierarchy, "signatures", r->t_signatures,
+                               "alignment", r->t_alignment, "matching", r->t_matching, "frames",
+                               t->frames, "writing", t->writing, "total", t->total);
+        /* seconds summed over frames, which run in parallel: may exceed "frames" */
+        json_object_set_new(tm, "restore", json_real(m->t_restore));
+        json_object_set_new(tm, "quality", json_real(m->t_quality));
+        json_object_set_new(o, "timing", tm);
+    }
     json_object_set_new(o, "pairs", pairs);
     return o;
 }
