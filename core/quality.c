@@ -615,6 +615,10 @@ int mm_quality_measure(const mm_quality_topo *q, const double *x, mm_quality_row
     if (mm_quality_pairs(q, x, 3, &pairs, &d, &np))
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t k = 0; k < np; k++) {
+        size_t i = pairs[k][0], j = pairs[k][1];
+        /* two copies of one atom (one-to-many pairs) are no clash */
+        if (dist(q->a + 3 * i, q->a + 3 * j) < 0.5 || dist(q->b + 3 * i, q->b + 3 * j) < 0.5)
+            continue;
         row->clashes += d[k] < MM_QUALITY_CLASH;
         row->closest = fmin(row->closest, d[k]);
     }

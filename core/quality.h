@@ -41,7 +41,8 @@ typedef struct mm_quality_topo mm_quality_topo;
 /* One frame's quality.  "Beyond the ends" means beyond the range the two
  * end conformations span for that quantity (0 when inside). */
 typedef struct mm_quality_row {
-    size_t clashes;           /* heavy pairs beyond 1-4 closer than MM_QUALITY_CLASH */
+    size_t clashes;           /* heavy pairs beyond 1-4 closer than MM_QUALITY_CLASH (not
+                                 copies of one atom: pairs within 0.5 Å at an end) */
     double closest;           /* the closest such pair (Å; 3 when none within 3 Å) */
     size_t ca_breaks;         /* CA–CA pseudo-bonds longer than MM_QUALITY_CA_BREAK */
     size_t peptide_breaks;    /* C–N peptide bonds longer than MM_QUALITY_PEPTIDE_BREAK */
