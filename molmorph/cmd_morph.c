@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "core/alloc.h"
 #include "core/clock.h"
@@ -31,8 +32,12 @@ void mm_cli_help_morph(FILE *out)
             "Pairs the spheres of A and B, superposes A onto B on the largest part that\n"
             "moves as one body, and writes N frames from A to B: frame 1 is A, frame N is B\n"
             "(in B's coordinates); the rigid motion is interpolated as a rotation (slerp)\n"
-            "plus a translation, each residue moves as a body, and bond lengths (covalent\n"
-            "bonds inferred from A, and CA-CA) are restored in every frame.  One atom\n"
+            "plus a translation, each residue moves as a body, and every frame is restored\n"
+            "towards the ends' chemistry: bond lengths (covalent bonds inferred from A, and\n"
+            "CA-CA), bond angles, peptide planarity, CA chirality, and a steric relief of\n"
+            "non-bonded heavy atoms.  Each frame's quality (clashes, breaks, chirality,\n"
+            "omega, angles, tau, Ramachandran) is reported beside linear interpolation's;\n"
+            "ligands unpaired in A ride along with the residues binding them.  One atom\n"
             "record per pair in every model, named after A's atom; when one B atom is\n"
             "paired with several A atoms (shape matching), it appears under each A name.\n\n"
             "matching:\n"
@@ -59,6 +64,8 @@ void mm_cli_help_morph(FILE *out)
             "                     coarse level (the first with <= 64 spheres, or --lod K)\n"
             "                     and each sphere geomorphs into its children down to the\n"
             "                     atoms of B at frame N; radii in the B-factor column\n"
+            "  --bfactor displacement   each residue's CA displacement A to B after the fit\n"
+            "                     (Å) in the B-factor column of every model (colour by it)\n"
             "  --track OUT        also track voids along the morph; OUT .json, .csv or text\n"
             "  --track-pdb OUT    the tracks as pseudo-atoms, one model per frame\n"
             "  --probe P, --model N, --chain IDS, --keep-water, --keep-hydrogens,\n"
@@ -74,7 +81,7 @@ typedef struct morph_args {
     const char *out, *report, *track, *track_pdb, *pairs_file;
     const char *pair_text[256];
     size_t npair_text;
-    int lod, lod_set, progressive, no_timing, c4_set;
+    int lod, lod_set, progressive, no_timing, c4_set, bfactor_disp;
 } morph_args;
 
 static int weight_option(int opt, const char *arg, morph_args *m)
@@ -121,6 +128,11 @@ static int morph_option(int opt, const char *arg, morph_args *m)
     case 's': m->mo.scale = 1; return 1;
     case 'l': m->mo.local = 1; return 1;
     case 'T': m->no_timing = 1; return 1;
+    case 'B':
+        if (strcmp(arg, "displacement"))
+            return mm_cli_usage("morph", "--bfactor takes 'displacement'"), -1;
+        m->bfactor_disp = 1;
+        return 1;
     case 'p':
         if (m->npair_text == 256)
             return mm_cli_usage("morph", "at most 256 --pair options"), -1;
@@ -146,6 +158,7 @@ static int parse(int argc, char **argv, morph_args *m)
         {"local", no_argument, NULL, 'l'}, {"lod", required_argument, NULL, 'L'},
         {"track", required_argument, NULL, 'k'}, {"track-pdb", required_argument, NULL, 'K'},
         {"no-timing", no_argument, NULL, 'T'}, {"progressive", no_argument, NULL, 'g'},
+        {"bfactor", required_argument, NULL, 'B'},
         {"probe", required_argument, NULL, 'P'}, {"model", required_argument, NULL, 'M'},
         {"chain", required_argument, NULL, 'C'}, {"keep-water", no_argument, NULL, 'W'},
         {"keep-hydrogens", no_argument, NULL, 'H'}, {"format", required_argument, NULL, 'F'},
@@ -226,6 +239,106 @@ static int write_trajectory(const char *path, const mm_particles *p, const mm_mo
     return mm_cli_out_done(&out, rc, err);
 }
 
+/* Each particle's B-factor for --bfactor displacement: its residue's CA
+ * distance A to B after the fit (the residue's largest when it has no CA),
+ * as the report's "displacement" gives it. */
+static void residue_displacement(const mm_particles *p, const mm_match_result *res, double *b)
+{
+    for (size_t k = 0, e; k < p->n; k = e) {
+        const mm_atom *a = &p->atoms[k];
+        double ca = -1, most = 0, x[3];
+        for (e = k; e < p->n && p->atoms[e].resseq == a->resseq && p->atoms[e].icode == a->icode
+                    && !strcmp(p->atoms[e].chain, a->chain); e++) {
+            mm_xform_apply(&res->xf, p->a + 3 * e, x);
+            double d = sqrt(pow(x[0] - p->b[3 * e], 2) + pow(x[1] - p->b[3 * e + 1], 2)
+                            + pow(x[2] - p->b[3 * e + 2], 2));
+            most = fmax(most, d);
+            if (!strcmp(p->atoms[e].name, "CA"))
+                ca = d;
+        }
+        for (size_t j = k; j < e; j++)
+            b[j] = ca >= 0 ? ca : most;
+    }
+}
+
+/* The streamed trajectory: each frame written as it comes (a progress bar
+ * on a terminal), with its B-factors in a scratch copy of the records. */
+typedef struct stream_out {
+    mm_cli_out out;
+    int xyz, radii_b, show;
+    const mm_particles *p;
+    mm_atom *atoms;
+    const double *bfac;       /* per particle, or NULL */
+    size_t frames;
+    double t_writing;
+} stream_out;
+
+static void progress(size_t done, size_t total)
+{
+    int width = 40, fill = total ? (int)(width * done / total) : width;
+    fprintf(stderr, "\rmorph [%.*s%*s] %zu/%zu frames", fill,
+            "########################################", width - fill, "", done, total);
+    if (done == total)
+        fputc('\n', stderr);
+}
+
+static int write_frame(void *user, size_t f, const double *xyz, const double *r, mm_err *err)
+{
+    stream_out *s = user;
+    double t0 = mm_clock_now();
+    char comment[64];
+    int rc;
+    if (s->xyz) {
+        snprintf(comment, sizeof comment, "molmorph morph frame %zu", f + 1);
+        rc = mm_xyz_write(s->out.f, s->p->atoms, s->p->n, xyz, 1, comment, err);
+    } else {
+        for (size_t k = 0; k < s->p->n; k++)
+            s->atoms[k].bfactor = s->radii_b && r ? r[k] : s->bfac ? s->bfac[k]
+                                                                : s->p->atoms[k].bfactor;
+        fprintf(s->out.f, "MODEL     %4zu\n", f + 1);
+        rc = mm_pdb_write_records(s->out.f, s->atoms, s->p->n, xyz, err);
+        fprintf(s->out.f, "ENDMDL\n");
+        if (!rc && f + 1 == s->frames)
+            fprintf(s->out.f, "END\n");
+    }
+    if (!rc && ferror(s->out.f))
+        rc = mm_err_set(err, MM_EIO, "write error");
+    if (s->show)
+        progress(f + 1, s->frames);
+    s->t_writing += mm_clock_now() - t0;
+    return rc;
+}
+
+/* The morph streamed to the output: memory does not grow with --frames. */
+static int stream_morph(const morph_args *m, const mm_match_result *res, const mm_particles *p,
+                        mm_morph_input *in, mm_morph_result **mr, double *t_writing, mm_err *err)
+{
+    size_t n = m->out ? strlen(m->out) : 0;
+    stream_out s = {{NULL, {0}}, n > 4 && !strcmp(m->out + n - 4, ".xyz"), m->lod > 0, 0, p,
+                    mm_alloc_array(p->n ? p->n : 1, sizeof *s.atoms), NULL, m->fo.frames, 0};
+    double *bfac = m->bfactor_disp ? mm_alloc_array(p->n ? p->n : 1, sizeof *bfac) : NULL;
+    s.show = !m->in.quiet && isatty(STDERR_FILENO);
+    if (!s.atoms || (m->bfactor_disp && !bfac)) {
+        free(s.atoms);
+        free(bfac);
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    memcpy(s.atoms, p->atoms, p->n * sizeof *s.atoms);
+    if (bfac)
+        residue_displacement(p, res, bfac);
+    s.bfac = bfac;
+    mm_particles_morph_input(p, res, !(m->lod > 0 && !m->progressive), in);
+    int rc = mm_cli_out_open(m->out, &s.out, err);
+    if (!rc) {
+        rc = mm_morph_stream(in, &m->fo, write_frame, &s, mr, err);
+        rc = mm_cli_out_done(&s.out, rc, err);
+    }
+    *t_writing = s.t_writing;
+    free(s.atoms);
+    free(bfac);
+    return rc;
+}
+
 static int write_report(const char *path, json_t *o, mm_err *err)
 {
     mm_cli_out out;
@@ -262,7 +375,9 @@ static int make_particles(const morph_args *m, const mm_match_input *a,
                   : mm_err_set(err, MM_EINVAL, "--lod %d needs --match shape and a level that "
                                "exists in A's hierarchy", m->lod);
     }
-    return mm_particles_from_atoms(a, b, res, p, err);
+    int rc = mm_particles_from_atoms(a, b, res, p, err);
+    /* the progressive morph geomorphs the match's pairs only: nothing carried */
+    return rc ? rc : mm_particles_carry(a, b, res, !m->progressive, p, err);
 }
 
 /* The morph of the particles; the global rotation turns about the rigid
@@ -272,6 +387,37 @@ static int atom_morph(const morph_args *m, const mm_match_result *res, const mm_
 {
     mm_particles_morph_input(p, res, !(m->lod > 0 && !m->progressive), in);
     return mm_morph_run(in, &m->fo, mr, err);
+}
+
+static void quality_text(const char *label, const mm_quality_row *q)
+{
+    fprintf(stderr, "molmorph morph: %s worst frame: %zu clashes < %.1f Å (closest %.2f Å), "
+            "%zu CA breaks, %zu peptide breaks, %zu chirality inversions, omega %.1f° from planar "
+            "(%.1f° beyond the ends), angles %.2f° mean beyond the ends (%zu > 10°), "
+            "%zu tau outliers, Ramachandran disallowed %.1f%%\n", label, q->clashes,
+            MM_QUALITY_CLASH, q->closest, q->ca_breaks, q->peptide_breaks,
+            q->chirality_inversions, q->omega_max, q->omega_beyond, q->angle_mean_dev,
+            q->angles_off10, q->tau_outliers, 100 * q->rama_disallowed);
+}
+
+/* The summary on stderr: the match, the largest bond deviation, the
+ * quality of the morph and of linear interpolation, and a warning when the
+ * inputs look unrelated. */
+static void summary_text(const mm_match_result *res, const mm_morph_result *mr)
+{
+    char why[160];
+    fprintf(stderr, "molmorph morph: %s; %zu pairs, rigid part %zu atoms (RMSD %.2f Å), "
+            "largest bond deviation %.3f Å, CA RMSD %.2f Å\n", res->why, res->n, res->n_rigid,
+            res->rmsd_rigid, mr->max_bond_dev > mr->max_ca_dev ? mr->max_bond_dev
+            : mr->max_ca_dev, mr->ca_rmsd);
+    if (mr->quality) {
+        quality_text("morph", &mr->worst);
+        quality_text("linear", &mr->linear_worst);
+    }
+    double identity = res->mode == MM_MATCH_SEQUENCE ? res->seq_identity : -1;
+    double rigid = res->n ? (double)res->n_rigid / (double)res->n : 0;
+    if (mm_quality_unrelated(identity, res->rmsd_after, rigid, why, sizeof why))
+        fprintf(stderr, "molmorph morph: warning: the inputs look unrelated: %s\n", why);
 }
 
 static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side *sa,
@@ -293,16 +439,21 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
     rc = rc ? rc : mm_match(&ia, &ib, &m->mo, &res, err);
     rc = rc ? rc : make_particles(m, &ia, &ib, res, &p, err);
     double t1 = mm_clock_now();
-    rc = rc ? rc : atom_morph(m, res, &p, &in, &mr, err);
-    if (!rc && m->progressive)
-        rc = mm_particles_progressive(res, sa->sph, sb->sph, &in, m->lod_set ? m->lod : -1, mr,
-                                      &g, &t.hierarchy, err);
-    t.frames = mm_clock_now() - t1 - t.hierarchy;
-    double t2 = mm_clock_now();
-    rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, err);
-    if (!rc && m->track)
-        rc = track_morph(m, &p, mr, err);
-    t.writing = mm_clock_now() - t2;
+    if (!m->track && !m->progressive) {
+        rc = rc ? rc : stream_morph(m, res, &p, &in, &mr, &t.writing, err);
+        t.frames = mm_clock_now() - t1 - t.writing;
+    } else {
+        rc = rc ? rc : atom_morph(m, res, &p, &in, &mr, err);
+        if (!rc && m->progressive)
+            rc = mm_particles_progressive(res, sa->sph, sb->sph, &in, m->lod_set ? m->lod : -1,
+                                          mr, &g, &t.hierarchy, err);
+        t.frames = mm_clock_now() - t1 - t.hierarchy;
+        double t2 = mm_clock_now();
+        rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, err);
+        if (!rc && m->track)
+            rc = track_morph(m, &p, mr, err);
+        t.writing = mm_clock_now() - t2;
+    }
     t.total = mm_clock_now() - t0;
     if (!rc && m->report) {
         json_t *o = mm_report_morph(pa, pb, res, mr, &p, g, m->no_timing ? NULL : &t);
@@ -310,9 +461,7 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
         json_decref(o);
     }
     if (!rc && !m->in.quiet)
-        fprintf(stderr, "molmorph morph: %s; %zu pairs, rigid part %zu atoms (RMSD %.2f Å), "
-                "largest bond deviation %.3f Å\n", res->why, res->n, res->n_rigid, res->rmsd_rigid,
-                mr->max_bond_dev > mr->max_ca_dev ? mr->max_bond_dev : mr->max_ca_dev);
+        summary_text(res, mr);
     mm_geomorph_result_free(g);
     mm_morph_result_free(mr);
     mm_particles_free(&p);
@@ -333,6 +482,9 @@ int mm_cli_cmd_morph(int argc, char **argv)
         return r == 2 ? MM_CLI_EXIT_OK : MM_CLI_EXIT_USAGE;
     if (m.track_pdb && !m.track)
         return mm_cli_usage("morph", "--track-pdb goes with --track");
+    if (m.bfactor_disp && (m.progressive || m.lod > 0 || m.track))
+        return mm_cli_usage("morph", "--bfactor displacement goes with an atom morph, not with "
+                            "--progressive, --lod or --track");
     mm_cli_side a, b;
     mm_err err;
     memset(&a, 0, sizeof a);
