@@ -27,7 +27,7 @@
 void mm_cli_help_morph(FILE *out)
 {
     fprintf(out,
-            "usage: molmorph morph A B [OPTIONS] [-o OUT.pdb|OUT.xyz] [--report OUT.json]\n\n"
+            "usage: molmorph morph A B [OPTIONS] [-o OUT.pdb|OUT.xyz|OUT.cif] [--report OUT.json]\n\n"
             "Pairs the spheres of A and B, superposes A onto B on the largest part that\n"
             "moves as one body, and writes N frames from A to B: frame 1 is A, frame N is B\n"
             "(in B's coordinates); the rigid motion is interpolated as a rotation (slerp)\n"
