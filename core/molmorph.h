@@ -58,6 +58,7 @@
 #include "formats/report.h"
 #include "formats/source.h"
 #include "formats/source_track.h"
+#include "formats/write.h"
 #include "formats/xyz.h"
 
 #endif

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <unistd.h>
 
 #include "core/alloc.h"
 
@@ -381,30 +382,61 @@ static int write_header(FILE *f, size_t natoms, size_t nframes, int cells, int s
     return write_record(f, &n, 4, 1, swap);
 }
 
+int mm_dcd_write_header(FILE *f, size_t natoms, size_t nframes, int cells, int swap,
+                        mm_err *err)
+{
+    if (natoms > INT32_MAX || nframes > INT32_MAX)
+        return mm_err_set(err, MM_EINVAL, "DCD holds at most %d atoms and frames", INT32_MAX);
+    if (write_header(f, natoms, nframes, cells, swap))
+        return mm_err_set(err, MM_EIO, "write error");
+    return MM_OK;
+}
+
+int mm_dcd_write_frame(FILE *f, size_t natoms, const double *xyz, const double *cell, int swap,
+                       mm_err *err)
+{
+    float *v = mm_alloc_array(natoms ? natoms : 1, sizeof *v);
+    int bad = !v;
+    if (!v)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (cell) {
+        double ch[6] = {cell[0], cell[5], cell[1], cell[4], cell[3], cell[2]};
+        bad |= write_record(f, ch, 8, 6, swap);
+    }
+    for (int axis = 0; axis < 3 && !bad; axis++) {
+        for (size_t i = 0; i < natoms; i++)
+            v[i] = (float)xyz[3 * i + (size_t)axis];
+        bad |= write_record(f, v, 4, natoms, swap);
+    }
+    free(v);
+    return bad ? mm_err_set(err, MM_EIO, "write error") : MM_OK;
+}
+
+int mm_dcd_write_nframes(int fd, size_t nframes, int swap, mm_err *err)
+{
+    /* The header's first record: marker, "CORD", NSET (offset 8), ISTART,
+     * NSAVC, NSTEP (offset 20). */
+    unsigned char v[4];
+    put_i32(v, (int32_t)nframes, swap);
+    if (pwrite(fd, v, 4, 8) != 4 || pwrite(fd, v, 4, 20) != 4)
+        return mm_err_set(err, MM_EIO, "write error: %s", strerror(errno));
+    return MM_OK;
+}
+
 int mm_dcd_write(const char *path, size_t natoms, size_t nframes, const double *xyz,
                  const double *cells, int swap, mm_err *err)
 {
     FILE *f = fopen(path, "wb");
-    float *v = mm_alloc_array(natoms, sizeof *v);
-    int bad = !f || !v || write_header(f, natoms, nframes, cells != NULL, swap);
-    for (size_t k = 0; k < nframes && !bad; k++) {
-        if (cells) {
-            const double *c = cells + 6 * k;
-            double ch[6] = {c[0], c[5], c[1], c[4], c[3], c[2]};
-            bad |= write_record(f, ch, 8, 6, swap);
-        }
-        for (int axis = 0; axis < 3 && !bad; axis++) {
-            for (size_t i = 0; i < natoms; i++)
-                v[i] = (float)xyz[3 * (k * natoms + i) + (size_t)axis];
-            bad |= write_record(f, v, 4, natoms, swap);
-        }
-    }
-    free(v);
-    if (f && fclose(f) != 0)
-        bad = 1;
-    if (bad) {
+    int rc = f ? mm_dcd_write_header(f, natoms, nframes, cells != NULL, swap, err)
+               : mm_err_set(err, MM_EIO, "%s: cannot write DCD", path);
+    for (size_t k = 0; k < nframes && !rc; k++)
+        rc = mm_dcd_write_frame(f, natoms, xyz + 3 * k * natoms, cells ? cells + 6 * k : NULL,
+                                swap, err);
+    if (f && fclose(f) != 0 && !rc)
+        rc = MM_EIO;
+    if (rc) {
         remove(path);
-        return mm_err_set(err, MM_EIO, "%s: cannot write DCD", path);
+        return mm_err_set(err, rc, "%s: cannot write DCD", path);
     }
     return MM_OK;
 }

@@ -18,6 +18,7 @@
 #define MM_FORMATS_DCD_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "core/api.h"
 #include "core/err.h"
@@ -54,6 +55,19 @@ MM_API void mm_dcd_close(mm_dcd *d);
  * frames of natoms atoms, for tests and exports; cells may be NULL. */
 MM_API int mm_dcd_write(const char *path, size_t natoms, size_t nframes, const double *xyz,
                  const double *cells, int swap, mm_err *err);
+
+/* The streaming pieces of that writer (formats/write.h uses them): the
+ * header, one frame (xyz: 3 * natoms doubles; cell NULL, or the six values
+ * of mm_dcd_read_frame, then the header must say cells), and the frame
+ * count patched into a header already written to the seekable file fd
+ * (when the count given to the header turned out wrong).  f and fd stay
+ * the caller's.  Errors: MM_EIO, MM_EINVAL (over 2^31 atoms or frames),
+ * MM_ENOMEM. */
+MM_API int mm_dcd_write_header(FILE *f, size_t natoms, size_t nframes, int cells, int swap,
+                               mm_err *err);
+MM_API int mm_dcd_write_frame(FILE *f, size_t natoms, const double *xyz, const double *cell,
+                              int swap, mm_err *err);
+MM_API int mm_dcd_write_nframes(int fd, size_t nframes, int swap, mm_err *err);
 
 #ifdef __cplusplus
 }

@@ -726,15 +726,59 @@ static int write_atom(FILE *f, const mm_atom *a, int serial, const double *xyz, 
     return MM_OK;
 }
 
+/* A record other than ATOM/HETATM, padded to the 80 columns of the format
+ * (strict readers, Biopython's among them, refuse a short END). */
+static void put_record(FILE *f, const char *text)
+{
+    fprintf(f, "%-80.80s\n", text);
+}
+
+/* TER closes a polymer chain: after an ATOM record whose successor is in
+ * another chain, is a HETATM, or does not exist. */
+static int ends_chain(const mm_atom *atoms, size_t natoms, size_t i)
+{
+    if (atoms[i].hetatm)
+        return 0;
+    return i + 1 == natoms || atoms[i + 1].hetatm || strcmp(atoms[i + 1].chain, atoms[i].chain);
+}
+
+static void write_ter(FILE *f, const mm_atom *a, int serial)
+{
+    char ser[8], res[8], line[96];
+    if (mm_pdb_hy36_encode(serial, 5, ser))
+        snprintf(ser, sizeof ser, "%5s", "");
+    if (mm_pdb_hy36_encode(a->resseq, 4, res))
+        snprintf(res, sizeof res, "%4d", a->resseq % 10000);
+    snprintf(line, sizeof line, "TER   %5s      %-4.4s%c%4s%c", ser, a->resname,
+             a->chain[0] ? a->chain[0] : ' ', res, a->icode ? a->icode : ' ');
+    put_record(f, line);
+}
+
+/* What a PDB record cannot hold, refused with the alternative named. */
+static int check_names(const mm_atom *a, mm_err *err)
+{
+    if (strlen(a->chain) > 1)
+        return mm_err_set(err, MM_EINVAL, "chain id '%s' (atom %d) does not fit PDB's one "
+                          "column; write mmCIF (.cif) instead", a->chain, a->serial);
+    if (strlen(a->resname) > 4)
+        return mm_err_set(err, MM_EINVAL, "residue name '%s' (atom %d) does not fit PDB's "
+                          "columns 18-21; write mmCIF (.cif) instead", a->resname, a->serial);
+    return MM_OK;
+}
+
 static int write_records(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
-                         const double *bfactor, mm_err *err)
+                         const double *bfactor, int ter, mm_err *err)
 {
     for (size_t i = 0; i < natoms; i++) {
         const double *p = xyz ? xyz + 3 * i : atoms[i].xyz;
         int serial = atoms[i].serial > 0 ? atoms[i].serial : (int)(i + 1);
-        int rc = write_atom(f, &atoms[i], serial, p, bfactor ? bfactor[i] : atoms[i].bfactor, err);
+        int rc = check_names(&atoms[i], err);
+        if (!rc)
+            rc = write_atom(f, &atoms[i], serial, p, bfactor ? bfactor[i] : atoms[i].bfactor, err);
         if (rc)
             return rc;
+        if (ter && ends_chain(atoms, natoms, i))
+            write_ter(f, &atoms[i], serial + 1);
     }
     return MM_OK;
 }
@@ -742,7 +786,32 @@ static int write_records(FILE *f, const mm_atom *atoms, size_t natoms, const dou
 int mm_pdb_write_records(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                          mm_err *err)
 {
-    return write_records(f, atoms, natoms, xyz, NULL, err);
+    return write_records(f, atoms, natoms, xyz, NULL, 1, err);
+}
+
+int mm_pdb_write_model(FILE *f, size_t serial, mm_err *err)
+{
+    char line[32];
+    if (serial < 1 || serial > MM_PDB_MAX_MODELS)
+        return mm_err_set(err, MM_EINVAL, "model %zu: PDB holds at most %d models (MODEL "
+                          "columns 11-14); write a trajectory as .dcd or .xtc (with its PDB "
+                          "topology) or as mmCIF (.cif)", serial, MM_PDB_MAX_MODELS);
+    snprintf(line, sizeof line, "MODEL     %4zu", serial);
+    put_record(f, line);
+    return MM_OK;
+}
+
+void mm_pdb_write_endmdl(FILE *f)
+{
+    put_record(f, "ENDMDL");
+}
+
+int mm_pdb_write_end(FILE *f, mm_err *err)
+{
+    put_record(f, "END");
+    if (ferror(f))
+        return mm_err_set(err, MM_EIO, "write error");
+    return MM_OK;
 }
 
 int mm_pdb_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
@@ -751,22 +820,29 @@ int mm_pdb_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz
     return mm_pdb_write_b(f, atoms, natoms, xyz, NULL, nframes, always_models, err);
 }
 
+int mm_pdb_write_frame(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
+                       const double *bfactor, size_t model, mm_err *err)
+{
+    int rc = model ? mm_pdb_write_model(f, model, err) : MM_OK;
+    if (!rc)
+        rc = write_records(f, atoms, natoms, xyz, bfactor, 1, err);
+    if (!rc && model)
+        mm_pdb_write_endmdl(f);
+    return rc;
+}
+
 int mm_pdb_write_b(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                    const double *bfactor, size_t nframes, int always_models, mm_err *err)
 {
     int models = nframes > 1 || always_models;
+    if (models && nframes > MM_PDB_MAX_MODELS)
+        return mm_pdb_write_model(f, nframes, err);
     for (size_t fr = 0; fr < nframes; fr++) {
-        if (models)
-            fprintf(f, "MODEL     %4zu\n", fr + 1);
-        int rc = write_records(f, atoms, natoms, xyz ? xyz + 3 * fr * natoms : NULL,
-                               bfactor ? bfactor + fr * natoms : NULL, err);
+        int rc = mm_pdb_write_frame(f, atoms, natoms, xyz ? xyz + 3 * fr * natoms : NULL,
+                                    bfactor ? bfactor + fr * natoms : NULL,
+                                    models ? fr + 1 : 0, err);
         if (rc)
             return rc;
-        if (models)
-            fprintf(f, "ENDMDL\n");
     }
-    fprintf(f, "END\n");
-    if (ferror(f))
-        return mm_err_set(err, MM_EIO, "write error");
-    return MM_OK;
+    return mm_pdb_write_end(f, err);
 }

@@ -38,10 +38,30 @@ MM_API int mm_pdb_hy36_encode(int v, size_t width, char *out);
  * residue; writes a canonical symbol or "X" into out[3]. */
 MM_API void mm_pdb_infer_element(const char *name_raw, const char *resname, char out[3]);
 
+/* The most models a PDB file holds: MODEL's serial has columns 11-14. */
+#define MM_PDB_MAX_MODELS 9999
+
 /* Just the ATOM/HETATM records of natoms atoms (coordinates from xyz, 3 per
- * atom, or the atoms' own when xyz is NULL): no MODEL, ENDMDL or END. */
+ * atom, or the atoms' own when xyz is NULL), with a TER record after each
+ * polymer chain (after an ATOM record followed by another chain, a HETATM
+ * or nothing): no MODEL, ENDMDL or END.  A chain id longer than one
+ * character or a residue name longer than four cannot be written
+ * (MM_EINVAL naming mmCIF). */
 MM_API int mm_pdb_write_records(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                          mm_err *err);
+
+/* MODEL with its serial (1 to MM_PDB_MAX_MODELS, else MM_EINVAL pointing
+ * to DCD/XTC/mmCIF), ENDMDL and END, each padded to 80 columns; END also
+ * reports a write error on f (MM_EIO). */
+MM_API int mm_pdb_write_model(FILE *f, size_t serial, mm_err *err);
+MM_API void mm_pdb_write_endmdl(FILE *f);
+MM_API int mm_pdb_write_end(FILE *f, mm_err *err);
+
+/* One frame's records, inside MODEL model/ENDMDL when model > 0 (the
+ * streaming writers of formats/write.h call it frame by frame); bfactor
+ * as in mm_pdb_write_b, may be NULL. */
+MM_API int mm_pdb_write_frame(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
+                              const double *bfactor, size_t model, mm_err *err);
 
 /* Writes nframes models of natoms atoms to f, then END: atoms[i] gives the
  * records, frame f's coordinates are xyz[3 * (f * natoms + i)] (or
@@ -49,7 +69,8 @@ MM_API int mm_pdb_write_records(FILE *f, const mm_atom *atoms, size_t natoms, co
  * nframes > 1 (or always_models), the same records in every model.  Each
  * atom keeps its own serial (atoms[i].serial, in hybrid-36 past 99999);
  * an atom without one (serial <= 0) gets i + 1.  Fails with MM_EINVAL when
- * a serial does not fit hybrid-36 and MM_EIO on a write error.  The caller
+ * a serial does not fit hybrid-36 or more than MM_PDB_MAX_MODELS models
+ * are asked for, and MM_EIO on a write error.  The caller
  * owns f and everything passed. */
 MM_API int mm_pdb_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                  size_t nframes, int always_models, mm_err *err);

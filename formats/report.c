@@ -48,6 +48,15 @@ json_t *mm_report_text(const char *s)
     return j;
 }
 
+/* "RES 56D:A": name, number, insertion code (when there is one) and chain
+ * (when there is one); returns what snprintf returns. */
+static int residue_label(char *buf, size_t size, const char *sep, const mm_atom *a)
+{
+    char ic[2] = {a->icode != ' ' ? a->icode : '\0', '\0'};
+    return snprintf(buf, size, "%s%s %d%s%s%s", sep, a->resname, a->resseq, ic,
+                    a->chain[0] ? ":" : "", a->chain);
+}
+
 void mm_report_lining_residues(const mm_atom *lining, const mm_void_summary *v, char *buf,
                                size_t size)
 {
@@ -59,8 +68,7 @@ void mm_report_lining_residues(const mm_atom *lining, const mm_void_summary *v, 
         if (prev && !strcmp(prev->chain, a->chain) && prev->resseq == a->resseq
             && prev->icode == a->icode)
             continue;
-        int n = snprintf(buf + used, size - used, "%s%s %d%s%s", used ? ", " : "", a->resname,
-                         a->resseq, a->chain[0] ? ":" : "", a->chain);
+        int n = residue_label(buf + used, size - used, used ? ", " : "", a);
         used += n > 0 ? (size_t)n : 0;
         prev = a;
     }
@@ -72,16 +80,16 @@ json_t *mm_report_void_json(const mm_atom *lining, const mm_void_summary *v, int
     const mm_atom *prev = NULL;
     for (size_t i = 0; i < v->n_lining; i++) {
         const mm_atom *a = &lining[i];
-        json_array_append_new(atoms, json_pack("{s:o,s:o,s:i,s:o,s:i}", "chain",
+        char ic[2] = {a->icode != ' ' ? a->icode : '\0', '\0'};
+        json_array_append_new(atoms, json_pack("{s:o,s:o,s:i,s:o,s:o,s:i}", "chain",
                                                mm_report_text(a->chain), "resname",
                                                mm_report_text(a->resname), "resseq", a->resseq,
-                                               "name", mm_report_text(a->name), "serial",
-                                               a->serial));
+                                               "icode", mm_report_text(ic), "name",
+                                               mm_report_text(a->name), "serial", a->serial));
         if (!prev || strcmp(prev->chain, a->chain) || prev->resseq != a->resseq
             || prev->icode != a->icode) {
-            char r[32];
-            snprintf(r, sizeof r, "%s %d%s%s", a->resname, a->resseq, a->chain[0] ? ":" : "",
-                     a->chain);
+            char r[48];
+            residue_label(r, sizeof r, "", a);
             json_array_append_new(res, mm_report_text(r));
         }
         prev = a;
@@ -223,9 +231,8 @@ static json_t *track_residues(const mm_tracking_result *r, size_t t)
     for (size_t i = 0; i < n; i++) {
         if (i && same_residue(all[i - 1], all[i]))
             continue;
-        char s[32];
-        snprintf(s, sizeof s, "%s %d%s%s", all[i]->resname, all[i]->resseq,
-                 all[i]->chain[0] ? ":" : "", all[i]->chain);
+        char s[48];
+        residue_label(s, sizeof s, "", all[i]);
         json_array_append_new(res, mm_report_text(s));
     }
     free(all);
@@ -390,11 +397,10 @@ int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *e
             atoms[s->track].bfactor = cbrt(3 * s->volume / (4 * M_PI));
             atoms[s->track].occupancy = 1;
         }
-        fprintf(f, "MODEL     %4zu\n", k + 1);
-        rc = mm_pdb_write_records(f, atoms, nt, NULL, err);
-        fprintf(f, "ENDMDL\n");
+        rc = mm_pdb_write_frame(f, atoms, nt, NULL, NULL, k + 1, err);
     }
-    fprintf(f, "END\n");
+    if (!rc)
+        rc = mm_pdb_write_end(f, err);
     free(atoms);
     free(best);
     return rc;

@@ -214,31 +214,41 @@ fail:
     return rc;
 }
 
-int mm_xyz_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
-                 size_t nframes, const char *comment, mm_err *err)
+int mm_xyz_write_frame(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
+                       const char *comment, size_t number, mm_err *err)
 {
-    for (size_t fr = 0; fr < nframes; fr++) {
-        fprintf(f, "%zu\n", natoms);
-        if (nframes > 1)
-            fprintf(f, "%s frame %zu\n", comment ? comment : "molmorph", fr + 1);
-        else
-            fprintf(f, "%s\n", comment ? comment : "molmorph");
-        for (size_t i = 0; i < natoms; i++) {
-            const double *p = xyz ? xyz + 3 * (fr * natoms + i) : atoms[i].xyz;
-            const char *sym = strcmp(atoms[i].element, "X") ? atoms[i].element : atoms[i].name;
-            fprintf(f, "%-4s %12.5f %12.5f %12.5f\n", sym, p[0], p[1], p[2]);
-        }
+    fprintf(f, "%zu\n", natoms);
+    if (number)
+        fprintf(f, "%s frame %zu\n", comment ? comment : "molmorph", number);
+    else
+        fprintf(f, "%s\n", comment ? comment : "molmorph");
+    for (size_t i = 0; i < natoms; i++) {
+        const double *p = xyz ? xyz + 3 * i : atoms[i].xyz;
+        const char *sym = strcmp(atoms[i].element, "X") ? atoms[i].element : atoms[i].name;
+        fprintf(f, "%-4s %12.5f %12.5f %12.5f\n", sym, p[0], p[1], p[2]);
     }
     if (ferror(f))
         return mm_err_set(err, MM_EIO, "write error");
     return MM_OK;
 }
 
+int mm_xyz_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
+                 size_t nframes, const char *comment, mm_err *err)
+{
+    for (size_t fr = 0; fr < nframes; fr++) {
+        int rc = mm_xyz_write_frame(f, atoms, natoms, xyz ? xyz + 3 * fr * natoms : NULL, comment,
+                                    nframes > 1 ? fr + 1 : 0, err);
+        if (rc)
+            return rc;
+    }
+    return MM_OK;
+}
+
 int mm_xyzr_write(FILE *f, const mm_spheres *s, mm_err *err)
 {
     for (size_t i = 0; i < s->n; i++)
-        fprintf(f, "%.4f %.4f %.4f %.4f\n", s->xyz[3 * i], s->xyz[3 * i + 1], s->xyz[3 * i + 2],
-                s->r[i]);
+        fprintf(f, "%.17g %.17g %.17g %.17g\n", s->xyz[3 * i], s->xyz[3 * i + 1],
+                s->xyz[3 * i + 2], s->r[i]);
     if (ferror(f))
         return mm_err_set(err, MM_EIO, "write error");
     return MM_OK;

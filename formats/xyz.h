@@ -31,7 +31,14 @@ MM_API int mm_xyzr_read_lines(mm_lines *r, mm_mol **out, mm_err *err);
 MM_API int mm_xyz_write(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
                  size_t nframes, const char *comment, mm_err *err);
 
-/* One line "x y z r" per sphere, %.4f. */
+/* One frame of that: its comment line carries "frame NUMBER" when number
+ * is not 0; xyz may be NULL (the atoms' own). */
+MM_API int mm_xyz_write_frame(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,
+                              const char *comment, size_t number, mm_err *err);
+
+/* One line "x y z r" per sphere, %.17g: reading the file back (strtod)
+ * gives the same doubles bit for bit, so the spheres analysed again give
+ * the same topology. */
 MM_API int mm_xyzr_write(FILE *f, const mm_spheres *s, mm_err *err);
 
 #ifdef __cplusplus

@@ -181,3 +181,14 @@ int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, m
         *sph = sp;
     return MM_CLI_EXIT_OK;
 }
+
+int mm_cli_out_format(const char *cmd, const char *what, const char *path, unsigned accept,
+                      mm_write_kind deflt, const mm_write_format **fmt)
+{
+    char label[64];
+    mm_err err;
+    snprintf(label, sizeof label, "%s %s", cmd, what);
+    if (mm_write_format_of(path, accept, deflt, label, fmt, &err) == MM_OK)
+        return 0;
+    return mm_cli_usage(cmd, "%s", err.msg);
+}

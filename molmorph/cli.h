@@ -13,6 +13,7 @@
 #include "core/spheres.h"
 #include "formats/outfile.h"
 #include "formats/source.h"
+#include "formats/write.h"
 
 enum { MM_CLI_EXIT_OK = 0, MM_CLI_EXIT_USAGE = 1, MM_CLI_EXIT_INPUT = 2, MM_CLI_EXIT_INTERNAL = 3 };
 
@@ -126,6 +127,13 @@ void mm_cli_init(void);
  * removes them.  Returns the exit code (2 after a failed rename, with the
  * message printed). */
 int mm_cli_outputs_finish(const char *cmd, int code);
+
+/* The format of an output path (formats/write.h) among the kinds in
+ * accept, deflt for stdout and devices; 0, or prints the usage error
+ * naming the accepted extensions and returns MM_CLI_EXIT_USAGE.  what
+ * names the option ("-o"). */
+int mm_cli_out_format(const char *cmd, const char *what, const char *path, unsigned accept,
+                      mm_write_kind deflt, const mm_write_format **fmt);
 
 /* Parses a finite double / an int in [lo, hi]; 0 on success. */
 int mm_cli_double(const char *s, double *v);

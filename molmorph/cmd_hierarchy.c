@@ -126,6 +126,9 @@ int mm_cli_cmd_hierarchy(int argc, char **argv)
         return mm_cli_usage("hierarchy", "needs exactly one input FILE");
     if ((level >= 0) != (outpath != NULL))
         return mm_cli_usage("hierarchy", "--level and -o go together");
+    const mm_write_format *of;
+    if (mm_cli_out_format("hierarchy", "-o", outpath, MM_WRITE_BIT(MM_WRITE_XYZR), MM_WRITE_XYZR, &of))
+        return MM_CLI_EXIT_USAGE;
     mm_mol *mol;
     mm_spheres *sph;
     mm_hierarchy *h = NULL;

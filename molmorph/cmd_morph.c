@@ -26,7 +26,7 @@
 void mm_cli_help_morph(FILE *out)
 {
     fprintf(out,
-            "usage: molmorph morph A B [OPTIONS] [-o OUT.pdb|OUT.xyz] [--report OUT.json]\n\n"
+            "usage: molmorph morph A B [OPTIONS] [-o OUT] [--report OUT.json]\n\n"
             "Pairs the spheres of A and B, superposes A onto B on the largest part that\n"
             "moves as one body, and writes N frames from A to B: frame 1 is A, frame N is B\n"
             "(in B's coordinates); the rigid motion is interpolated as a rotation (slerp)\n"
@@ -51,14 +51,17 @@ void mm_cli_help_morph(FILE *out)
             "  --local            shape: one rigid motion per coarse subtree (hinges)\n"
             "output:\n"
             "  --frames N         models in all, >= 2 (default 50)\n"
-            "  -o, --output OUT   .pdb (default, also '-') or .xyz\n"
+            "  -o, --output OUT   by its extension: .pdb (default, also '-'), .pdb.gz,\n"
+            "                     .cif, .cif.gz, .xyz, or .dcd / .xtc with the atoms\n"
+            "                     written beside it as OUT.pdb (the topology to load\n"
+            "                     with it); PDB holds at most 9999 frames\n"
             "  --report OUT.json  the match and morph report\n"
             "  --lod K            shape: morph hierarchy level K's spheres instead of atoms\n"
             "  --progressive      refine the level of detail while morphing: frame 1 is A's\n"
             "                     coarse level (the first with <= 64 spheres, or --lod K)\n"
             "                     and each sphere geomorphs into its children down to the\n"
             "                     atoms of B at frame N; radii in the B-factor column\n"
-            "  --track OUT        also track voids along the morph; OUT .json, .csv or text\n"
+            "  --track OUT        also track voids along the morph; OUT .json, .csv or .txt\n"
             "  --track-pdb OUT    the tracks as pseudo-atoms, one model per frame\n"
             "  --probe P, --model N, --chain IDS, --keep-water, --keep-hydrogens,\n"
             "  --format F, --frame K, --top TOP, -q   as for every command (both inputs)\n"
@@ -71,6 +74,8 @@ typedef struct morph_args {
     mm_match_opts mo;
     mm_morph_opts fo;
     const char *out, *report, *track, *track_pdb, *pairs_file;
+    const mm_write_format *out_fmt;
+    int track_fmt;
     const char *pair_text[256];
     size_t npair_text;
     int lod, lod_set, progressive, no_timing, c4_set;
@@ -191,20 +196,21 @@ static int user_pairs(morph_args *m, const mm_match_input *a, const mm_match_inp
     return rc;
 }
 
-/* With radii_b, every frame's particle radii go in the B-factor column. */
-static int write_trajectory(const char *path, const mm_particles *p, const mm_morph_result *r,
-                            int radii_b, mm_err *err)
+/* Frame by frame into the writer of the output's extension; with radii_b,
+ * every frame's particle radii go in the B-factor column. */
+static int write_trajectory(const char *path, const mm_write_format *fmt, const mm_particles *p,
+                            const mm_morph_result *r, int radii_b, mm_err *err)
 {
-    mm_cli_out out;
-    size_t n = path ? strlen(path) : 0;
-    int xyz = n > 4 && !strcmp(path + n - 4, ".xyz");
-    int rc = mm_cli_out_open(path, &out, err);
-    if (rc)
+    mm_write_traj *w = NULL;
+    mm_write_traj_opts o = {r->frames, 1, "molmorph morph"};
+    int rc = mm_write_traj_open(path, fmt, p->atoms, p->n, &o, mm_cli_out_hooks(), &w, err);
+    for (size_t f = 0; !rc && f < r->frames; f++)
+        rc = mm_write_traj_frame(w, r->xyz + 3 * f * p->n, radii_b ? r->r + f * p->n : NULL, err);
+    if (rc) {
+        mm_write_traj_discard(w);
         return rc;
-    rc = xyz ? mm_xyz_write(out.f, p->atoms, p->n, r->xyz, r->frames, "molmorph morph", err)
-             : mm_pdb_write_b(out.f, p->atoms, p->n, r->xyz, radii_b ? r->r : NULL, r->frames, 1,
-                              err);
-    return mm_cli_out_done(&out, rc, err);
+    }
+    return mm_write_traj_close(w, err);
 }
 
 static int write_report(const char *path, json_t *o, mm_err *err)
@@ -226,8 +232,7 @@ static int track_morph(const morph_args *m, const mm_particles *p, const mm_morp
     mm_track_opts_default(&to);
     int rc = mm_tracking_particles(p, r, m->in.policy.probe, &to, &res, err);
     if (!rc)
-        rc = mm_cli_track_write(res, m->track, m->track_pdb, NULL, mm_cli_track_format(m->track),
-                                err);
+        rc = mm_cli_track_write(res, m->track, m->track_pdb, NULL, m->track_fmt, err);
     mm_tracking_result_free(res);
     return rc;
 }
@@ -280,7 +285,7 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
                                       &g, &t.hierarchy, err);
     t.frames = mm_clock_now() - t1 - t.hierarchy;
     double t2 = mm_clock_now();
-    rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, err);
+    rc = rc ? rc : write_trajectory(m->out, m->out_fmt, &p, mr, m->progressive || m->lod > 0, err);
     if (!rc && m->track)
         rc = track_morph(m, &p, mr, err);
     t.writing = mm_clock_now() - t2;
@@ -302,6 +307,30 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
     return rc;
 }
 
+/* Every output's extension, refused before any work when unknown. */
+static int check_outputs(morph_args *m)
+{
+    const mm_write_format *f;
+    if (mm_cli_out_format("morph", "-o", m->out, MM_WRITE_TRAJECTORIES, MM_WRITE_PDB, &m->out_fmt)
+        || (m->report && mm_cli_out_format("morph", "--report", m->report,
+                                           MM_WRITE_BIT(MM_WRITE_JSON), MM_WRITE_JSON, &f))
+        || (m->track_pdb && mm_cli_out_format("morph", "--track-pdb", m->track_pdb,
+                                              MM_WRITE_BIT(MM_WRITE_PDB), MM_WRITE_PDB, &f)))
+        return MM_CLI_EXIT_USAGE;
+    if (!mm_write_available(m->out_fmt)) {
+        fprintf(stderr, "molmorph morph: %s: writing %s is not available in this build\n",
+                m->out, m->out_fmt->name);
+        return MM_CLI_EXIT_INPUT;
+    }
+    if (m->out_fmt->kind == MM_WRITE_PDB && m->fo.frames > MM_PDB_MAX_MODELS)
+        return mm_cli_usage("morph", "--frames %zu: a PDB file holds at most %d models; write "
+                            "-o OUT.dcd or OUT.xtc (with its PDB topology beside it) or OUT.cif",
+                            m->fo.frames, MM_PDB_MAX_MODELS);
+    if (m->track && (m->track_fmt = mm_cli_track_format("morph", "--track", m->track, 0)) < 0)
+        return MM_CLI_EXIT_USAGE;
+    return 0;
+}
+
 int mm_cli_cmd_morph(int argc, char **argv)
 {
     morph_args m;
@@ -314,6 +343,8 @@ int mm_cli_cmd_morph(int argc, char **argv)
         return r == 2 ? MM_CLI_EXIT_OK : MM_CLI_EXIT_USAGE;
     if (m.track_pdb && !m.track)
         return mm_cli_usage("morph", "--track-pdb goes with --track");
+    if ((r = check_outputs(&m)))
+        return r;
     mm_cli_side a, b;
     mm_err err;
     memset(&a, 0, sizeof a);

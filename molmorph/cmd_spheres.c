@@ -13,9 +13,10 @@ void mm_cli_help_spheres(FILE *out)
             "usage: molmorph spheres FILE [OPTIONS] [-o OUT.xyzr]\n\n"
             "Writes one line 'x y z r' per sphere that the atom policy keeps (Bondi radii\n"
             "plus --probe), in file order; sphere i is atom i of the policy's order, the\n"
-            "index every report uses.  FILE may be '-' (PDB on stdin).\n\n"
+            "index every report uses.  FILE may be '-' (PDB on stdin).  The numbers have\n"
+            "all 17 digits, so reading the file back gives the very spheres analysed.\n\n"
             "options:\n"
-            "  -o, --output OUT   write to OUT instead of stdout ('-' = stdout)\n" MM_CLI_INPUT_HELP
+            "  -o, --output OUT   write to OUT.xyzr instead of stdout ('-' = stdout)\n" MM_CLI_INPUT_HELP
             "\nexample:\n  molmorph spheres protein.pdb --probe 1.4 -o protein.xyzr\n");
 }
 
@@ -38,6 +39,9 @@ int mm_cli_cmd_spheres(int argc, char **argv)
     }
     if (optind != argc - 1)
         return mm_cli_usage("spheres", "needs exactly one input FILE");
+    const mm_write_format *of;
+    if (mm_cli_out_format("spheres", "-o", outpath, MM_WRITE_BIT(MM_WRITE_XYZR), MM_WRITE_XYZR, &of))
+        return MM_CLI_EXIT_USAGE;
     mm_mol *mol;
     mm_spheres *sph;
     if ((r = mm_cli_load("spheres", argv[optind], &in, &mol, NULL, &sph)))

@@ -29,10 +29,12 @@ void mm_cli_help_track(FILE *out)
             "options:\n"
             "  --json | --csv     JSON (frames and tracks) or CSV (one row per void per\n"
             "                     frame) instead of the text summary\n"
-            "  -o, --output OUT   write the report to OUT ('-' = stdout)\n"
-            "  --pdb OUT.pdb      one MODEL per frame with one pseudo-atom per track\n"
-            "                     (residue VOI, residue number = track id, radius of equal\n"
-            "                     volume in the B-factor column; absent: occupancy 0)\n"
+            "  -o, --output OUT   write the report to OUT ('-' = stdout): .json, .csv or\n"
+            "                     .txt (text), by its extension\n"
+            "  --pdb OUT.pdb      (or .pdb.gz) one MODEL per frame with one pseudo-atom\n"
+            "                     per track (residue VOI, residue number = track id,\n"
+            "                     radius of equal volume in the B-factor column;\n"
+            "                     absent: occupancy 0)\n"
             "  --plot OUT.png     chart beta1, beta2 and void volumes against frame (as\n"
             "                     `molmorph plot` draws them)\n"
             "  --overlap F        lining overlap that continues a track (default 0.5)\n"
@@ -103,6 +105,11 @@ int mm_cli_cmd_track(int argc, char **argv)
         return mm_cli_usage("track", "needs a SOURCE (trajectory, multi-model file or files)");
     if (in.frame)
         return mm_cli_usage("track", "--frame does not apply: track uses every frame");
+    const mm_write_format *pf;
+    if ((format = mm_cli_track_format("track", "-o", outpath, format == 't' ? 0 : format)) < 0
+        || (pdbpath && mm_cli_out_format("track", "--pdb", pdbpath, MM_WRITE_BIT(MM_WRITE_PDB),
+                                         MM_WRITE_PDB, &pf)))
+        return MM_CLI_EXIT_USAGE;
     mm_source *src = NULL;
     mm_err err;
     int rc = mm_cli_source_open("track", (const char *const *)argv + optind,

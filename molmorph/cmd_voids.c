@@ -20,9 +20,11 @@ void mm_cli_help_voids(FILE *out)
             "a water molecule.\n\n"
             "options:\n"
             "  --json             JSON instead of the table\n"
-            "  -o, --output OUT   write the report to OUT ('-' = stdout)\n"
-            "  --pdb OUT.pdb      the atoms plus one pseudo-atom per void (residue VOI,\n"
-            "                     chain V, radius of equal volume in the B-factor column)\n"
+            "  -o, --output OUT   write the report to OUT ('-' = stdout): .json (JSON,\n"
+            "                     as --json) or .txt (the table)\n"
+            "  --pdb OUT.pdb      (or .pdb.gz) the atoms plus one pseudo-atom per void\n"
+            "                     (residue VOI, chain V, radius of equal volume in the\n"
+            "                     B-factor column)\n"
             MM_CLI_INPUT_HELP
             "\nexample:\n  molmorph voids 1ATP.pdb --probe 1.4 --json -o voids.json\n");
 }
@@ -31,13 +33,14 @@ void mm_cli_help_voids(FILE *out)
 static int write_pdb(const char *path, const mm_mol *m, const mm_selection *sel,
                      const mm_frame_topo *t, mm_err *err)
 {
-    mm_cli_out out;
-    int rc = mm_cli_out_open(path, &out, err);
-    if (!rc) {
-        rc = mm_report_voids_write_pdb(out.f, m, sel, t, err);
-        rc = mm_cli_out_done(&out, rc, err);
-    }
-    return rc;
+    const mm_write_format *fmt;
+    mm_write_file *w;
+    FILE *f;
+    int rc = mm_write_format_of(path, MM_WRITE_BIT(MM_WRITE_PDB), MM_WRITE_PDB, "--pdb", &fmt,
+                                err);
+    if (!rc)
+        rc = mm_write_file_open(path, fmt, mm_cli_out_hooks(), &w, &f, err);
+    return rc ? rc : mm_write_file_close(w, mm_report_voids_write_pdb(f, m, sel, t, err), err);
 }
 
 int mm_cli_cmd_voids(int argc, char **argv)
@@ -65,6 +68,17 @@ int mm_cli_cmd_voids(int argc, char **argv)
     }
     if (optind != argc - 1)
         return mm_cli_usage("voids", "needs exactly one input FILE");
+    const mm_write_format *of, *pf;
+    if (mm_cli_out_format("voids", "-o", outpath, MM_WRITE_BIT(MM_WRITE_JSON)
+                          | MM_WRITE_BIT(MM_WRITE_TEXT), as_json ? MM_WRITE_JSON : MM_WRITE_TEXT,
+                          &of)
+        || (pdbpath && mm_cli_out_format("voids", "--pdb", pdbpath, MM_WRITE_BIT(MM_WRITE_PDB),
+                                         MM_WRITE_PDB, &pf)))
+        return MM_CLI_EXIT_USAGE;
+    if (as_json && of->kind != MM_WRITE_JSON)
+        return mm_cli_usage("voids", "--json with -o %s: a JSON report goes to a .json file",
+                            outpath);
+    as_json = of->kind == MM_WRITE_JSON;
     mm_mol *mol;
     mm_selection *sel;
     mm_spheres *sph;

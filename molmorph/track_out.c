@@ -29,9 +29,8 @@ int mm_cli_track_write(const mm_tracking_result *rep, const char *outpath, const
 {
     mm_cli_out out;
     int rc = MM_OK;
-    if (pdbpath && !(rc = mm_cli_out_open(pdbpath, &out, err))) {
-        rc = mm_cli_out_done(&out, mm_report_tracking_write_pdb(rep, out.f, err), err);
-    }
+    if (pdbpath)
+        rc = mm_cli_write_pdb_file(pdbpath, mm_report_tracking_write_pdb, rep, err);
     if (!rc && !(rc = mm_cli_out_open(outpath, &out, err))) {
         rc = write_report(rep, out.f, format)
                  ? mm_err_set(err, MM_EIO, "%s: write error", outpath ? outpath : "-")
@@ -43,13 +42,33 @@ int mm_cli_track_write(const mm_tracking_result *rep, const char *outpath, const
     return rc;
 }
 
-/* The tracking report format implied by a file name: .json, .csv, else text. */
-int mm_cli_track_format(const char *path)
+int mm_cli_write_pdb_file(const char *path,
+                          int (*write)(const mm_tracking_result *, FILE *, mm_err *),
+                          const mm_tracking_result *rep, mm_err *err)
 {
-    size_t n = path ? strlen(path) : 0;
-    if (n > 5 && !strcmp(path + n - 5, ".json"))
-        return 'j';
-    if (n > 4 && !strcmp(path + n - 4, ".csv"))
-        return 'c';
-    return 't';
+    const mm_write_format *fmt;
+    mm_write_file *w;
+    FILE *f;
+    int rc = mm_write_format_of(path, MM_WRITE_BIT(MM_WRITE_PDB), MM_WRITE_PDB, "--pdb", &fmt,
+                                err);
+    if (!rc)
+        rc = mm_write_file_open(path, fmt, mm_cli_out_hooks(), &w, &f, err);
+    return rc ? rc : mm_write_file_close(w, write(rep, f, err), err);
+}
+
+int mm_cli_track_format(const char *cmd, const char *what, const char *path, int flag)
+{
+    static const unsigned reports = MM_WRITE_BIT(MM_WRITE_JSON) | MM_WRITE_BIT(MM_WRITE_CSV)
+                                  | MM_WRITE_BIT(MM_WRITE_TEXT);
+    mm_write_kind deflt = flag == 'j' ? MM_WRITE_JSON : flag == 'c' ? MM_WRITE_CSV : MM_WRITE_TEXT;
+    const mm_write_format *fmt;
+    if (mm_cli_out_format(cmd, what, path, reports, deflt, &fmt))
+        return -1;
+    int got = fmt->kind == MM_WRITE_JSON ? 'j' : fmt->kind == MM_WRITE_CSV ? 'c' : 't';
+    if (flag && got != flag) {
+        mm_cli_usage(cmd, "%s is %s, which disagrees with %s", path, fmt->name,
+                     flag == 'j' ? "--json" : "--csv");
+        return -1;
+    }
+    return got;
 }

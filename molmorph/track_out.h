@@ -5,6 +5,8 @@
 #ifndef MM_TRACK_OUT_H
 #define MM_TRACK_OUT_H
 
+#include <stdio.h>
+
 #include "core/err.h"
 #include "core/tracking.h"
 
@@ -14,7 +16,16 @@
 int mm_cli_track_write(const mm_tracking_result *rep, const char *outpath, const char *pdbpath,
                        const char *plotpath, int format, mm_err *err);
 
-/* 'j', 'c' or 't' from a file name's extension. */
-int mm_cli_track_format(const char *path);
+/* The report format ('j', 'c' or 't') of path: its extension (.json, .csv,
+ * .txt), else (stdout, a device) flag ('j' --json, 'c' --csv, 0 neither:
+ * text).  Another extension, or one that disagrees with the flag, is a
+ * usage error (printed; -1).  what names the option in the message. */
+int mm_cli_track_format(const char *cmd, const char *what, const char *path, int flag);
+
+/* Writes a PDB output (.pdb or .pdb.gz, formats/write.h) with write(rep,
+ * f, err) through a temporary that the CLI commits at the end. */
+int mm_cli_write_pdb_file(const char *path,
+                          int (*write)(const mm_tracking_result *, FILE *, mm_err *),
+                          const mm_tracking_result *rep, mm_err *err);
 
 #endif
