@@ -733,13 +733,17 @@ static void put_record(FILE *f, const char *text)
     fprintf(f, "%-80.80s\n", text);
 }
 
-/* TER closes a polymer chain: after an ATOM record whose successor is in
- * another chain, is a HETATM, or does not exist. */
+/* TER closes a polymer chain: after the last ATOM record of a run of one
+ * chain id, so that HETATM residues inside the polymer (phosphoserine)
+ * stay in it and the chain's ligands and water come after its TER. */
 static int ends_chain(const mm_atom *atoms, size_t natoms, size_t i)
 {
     if (atoms[i].hetatm)
         return 0;
-    return i + 1 == natoms || atoms[i + 1].hetatm || strcmp(atoms[i + 1].chain, atoms[i].chain);
+    for (size_t j = i + 1; j < natoms && !strcmp(atoms[j].chain, atoms[i].chain); j++)
+        if (!atoms[j].hetatm)
+            return 0;
+    return 1;
 }
 
 static void write_ter(FILE *f, const mm_atom *a, int serial)

@@ -43,8 +43,8 @@ MM_API void mm_pdb_infer_element(const char *name_raw, const char *resname, char
 
 /* Just the ATOM/HETATM records of natoms atoms (coordinates from xyz, 3 per
  * atom, or the atoms' own when xyz is NULL), with a TER record after each
- * polymer chain (after an ATOM record followed by another chain, a HETATM
- * or nothing): no MODEL, ENDMDL or END.  A chain id longer than one
+ * polymer chain (the last ATOM record before the chain id changes; HETATM
+ * residues between its ATOM records stay inside): no MODEL, ENDMDL or END.  A chain id longer than one
  * character or a residue name longer than four cannot be written
  * (MM_EINVAL naming mmCIF). */
 MM_API int mm_pdb_write_records(FILE *f, const mm_atom *atoms, size_t natoms, const double *xyz,

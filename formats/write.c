@@ -69,10 +69,11 @@ int mm_write_format_of(const char *path, unsigned accept, mm_write_kind deflt,
             best = &formats[i];
     }
     struct stat st;
-    if (!best && path && stat(path, &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode))
+    if (!best && path && stat(path, &st) == 0 && !S_ISREG(st.st_mode))
         for (size_t i = 0; i < NFORMATS && !best; i++)
             if (formats[i].kind == deflt && !formats[i].gzip)
-                best = &formats[i];  /* a device or FIFO: the command's own format */
+                best = &formats[i];  /* a device, FIFO (or a directory, which
+                                   * opening refuses): the command's format */
     if (best && (accept & MM_WRITE_BIT(best->kind))) {
         *fmt = best;
         return MM_OK;
@@ -199,7 +200,8 @@ static int sink_close(sink *s, int rc, mm_err *err)
             bad |= deflate_out(s, NULL, 0, Z_FINISH);
         deflateEnd(&s->z);
     }
-    if (bad && !rc) {
+    /* A write error says where and why, whatever the writer said. */
+    if ((bad && !rc) || s->file.werr) {
         int e = s->file.werr ? s->file.werr : EIO;
         rc = mm_err_set(err, MM_EIO, "%s: write error: %s", s->file.name, strerror(e));
     }

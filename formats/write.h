@@ -64,8 +64,9 @@ typedef struct mm_write_format {
 
 /* The format of path among the kinds in accept.  path NULL or "-" (stdout)
  * gives the table's first entry of kind deflt (which must be accepted),
- * and so does an existing device, FIFO or socket whose name has none of the
- * extensions (a null device takes any format).
+ * and so does an existing device, FIFO, socket or directory whose name has
+ * none of the extensions (a null device takes any format; opening a
+ * directory fails later with its own message).
  * what names the output in the message ("morph -o").  Errors: MM_EINVAL
  * "PATH: cannot write '.foo' (what: .pdb, .pdb.gz, ...)". */
 MM_API int mm_write_format_of(const char *path, unsigned accept, mm_write_kind deflt,
