@@ -27,7 +27,7 @@ static int write_one(const char *dir, const char *name, mm_mol *m, mm_err *err)
     int rc = mm_cli_out_open(path, &out, err);
     if (rc)
         return rc;
-    fprintf(out.f, "REMARK   built by molmorph build-demo from idealized geometry\n");
+    fprintf(out.f, "%-80s\n", "REMARK   built by molmorph build-demo from idealized geometry");
     rc = mm_pdb_write(out.f, m->atoms, m->natoms, NULL, 1, 0, err);
     return mm_cli_out_done(&out, rc, err);
 }
