@@ -28,7 +28,7 @@
 void mm_cli_help_morph(FILE *out)
 {
     fprintf(out,
-            "usage: molmorph morph A B [OPTIONS] [-o OUT.pdb|OUT.xyz|OUT.cif] [--report OUT.json]\n\n"
+            "usage: molmorph morph A B [OPTIONS] [-o OUT] [--report OUT.json]\n\n"
             "Pairs the spheres of A and B, superposes A onto B on the largest part that\n"
             "moves as one body, and writes N frames from A to B: frame 1 is A, frame N is B\n"
             "(in B's coordinates); the rigid motion is interpolated as a rotation (slerp)\n"
@@ -57,7 +57,10 @@ void mm_cli_help_morph(FILE *out)
             "  --local            shape: one rigid motion per coarse subtree (hinges)\n"
             "output:\n"
             "  --frames N         models in all, >= 2 (default 50)\n"
-            "  -o, --output OUT   .pdb (default, also '-'), .xyz, .cif or .cif.gz\n"
+            "  -o, --output OUT   by its extension: .pdb (default, also '-'), .pdb.gz,\n"
+            "                     .cif, .cif.gz, .xyz, or .dcd / .xtc with the atoms\n"
+            "                     written beside it as OUT.pdb (the topology to load\n"
+            "                     with it); PDB holds at most 9999 frames\n"
             "  --report OUT.json  the match and morph report\n"
             "  --lod K            shape: morph hierarchy level K's spheres instead of atoms\n"
             "  --progressive      refine the level of detail while morphing: frame 1 is A's\n"
@@ -66,7 +69,7 @@ void mm_cli_help_morph(FILE *out)
             "                     atoms of B at frame N; radii in the B-factor column\n"
             "  --bfactor displacement   each residue's CA displacement A to B after the fit\n"
             "                     (Å) in the B-factor column of every model (colour by it)\n"
-            "  --track OUT        also track voids along the morph; OUT .json, .csv or text\n"
+            "  --track OUT        also track voids along the morph; OUT .json, .csv or .txt\n"
             "  --track-pdb OUT    the tracks as pseudo-atoms, one model per frame\n"
             "  --probe P, --model N, --chain IDS, --keep-water, --keep-hydrogens,\n"
             "  --format F, --frame K, --top TOP, -q   as for every command (both inputs)\n"
@@ -79,6 +82,8 @@ typedef struct morph_args {
     mm_match_opts mo;
     mm_morph_opts fo;
     const char *out, *report, *track, *track_pdb, *pairs_file;
+    const mm_write_format *out_fmt;
+    int track_fmt;
     const char *pair_text[256];
     size_t npair_text;
     int lod, lod_set, progressive, no_timing, c4_set, bfactor_disp;
@@ -205,38 +210,21 @@ static int user_pairs(morph_args *m, const mm_match_input *a, const mm_match_inp
     return rc;
 }
 
-/* The morph as mmCIF, one model per frame, gzip-compressed for .gz. */
-static int write_cif(FILE *f, int gz, const mm_particles *p, const mm_morph_result *r,
-                     int radii_b, mm_err *err)
+/* Frame by frame into the writer of the output's extension; with radii_b,
+ * every frame's particle radii go in the B-factor column. */
+static int write_trajectory(const char *path, const mm_write_format *fmt, const mm_particles *p,
+                            const mm_morph_result *r, int radii_b, mm_err *err)
 {
-    FILE *g = f;
-    int rc = gz ? mm_cif_gzip_open(f, &g, err) : MM_OK;
-    if (!rc)
-        rc = mm_cif_write(g, "morph", p->atoms, p->n, r->xyz, radii_b ? r->r : NULL, r->frames,
-                          err);
-    if (gz && g && fclose(g) && !rc)
-        rc = mm_err_set(err, MM_EIO, "write error");
-    return rc;
-}
-
-/* With radii_b, every frame's particle radii go in the B-factor column. */
-static int write_trajectory(const char *path, const mm_particles *p, const mm_morph_result *r,
-                            int radii_b, mm_err *err)
-{
-    mm_cli_out out;
-    size_t n = path ? strlen(path) : 0;
-    int xyz = n > 4 && !strcmp(path + n - 4, ".xyz"), gz;
-    int cif = mm_cif_path(path, &gz);
-    int rc = mm_cli_out_open(path, &out, err);
-    if (rc)
+    mm_write_traj *w = NULL;
+    mm_write_traj_opts o = {r->frames, 1, "molmorph morph"};
+    int rc = mm_write_traj_open(path, fmt, p->atoms, p->n, &o, mm_cli_out_hooks(), &w, err);
+    for (size_t f = 0; !rc && f < r->frames; f++)
+        rc = mm_write_traj_frame(w, r->xyz + 3 * f * p->n, radii_b ? r->r + f * p->n : NULL, err);
+    if (rc) {
+        mm_write_traj_discard(w);
         return rc;
-    if (cif)
-        rc = write_cif(out.f, gz, p, r, radii_b, err);
-    else
-        rc = xyz ? mm_xyz_write(out.f, p->atoms, p->n, r->xyz, r->frames, "molmorph morph", err)
-                 : mm_pdb_write_b(out.f, p->atoms, p->n, r->xyz, radii_b ? r->r : NULL, r->frames,
-                                  1, err);
-    return mm_cli_out_done(&out, rc, err);
+    }
+    return mm_write_traj_close(w, err);
 }
 
 /* Each particle's B-factor for --bfactor displacement: its residue's CA
@@ -261,13 +249,12 @@ static void residue_displacement(const mm_particles *p, const mm_match_result *r
     }
 }
 
-/* The streamed trajectory: each frame written as it comes (a progress bar
- * on a terminal), with its B-factors in a scratch copy of the records. */
+/* The streamed trajectory: each frame goes to the output's writer as it
+ * comes (a progress bar on a terminal), with radii or displacements as
+ * its B-factors. */
 typedef struct stream_out {
-    mm_cli_out out;
-    int xyz, radii_b, show;
-    const mm_particles *p;
-    mm_atom *atoms;
+    mm_write_traj *w;
+    int radii_b, show;
     const double *bfac;       /* per particle, or NULL */
     size_t frames;
     double t_writing;
@@ -286,23 +273,7 @@ static int write_frame(void *user, size_t f, const double *xyz, const double *r,
 {
     stream_out *s = user;
     double t0 = mm_clock_now();
-    char comment[64];
-    int rc;
-    if (s->xyz) {
-        snprintf(comment, sizeof comment, "molmorph morph frame %zu", f + 1);
-        rc = mm_xyz_write(s->out.f, s->p->atoms, s->p->n, xyz, 1, comment, err);
-    } else {
-        for (size_t k = 0; k < s->p->n; k++)
-            s->atoms[k].bfactor = s->radii_b && r ? r[k] : s->bfac ? s->bfac[k]
-                                                                : s->p->atoms[k].bfactor;
-        fprintf(s->out.f, "MODEL     %4zu\n", f + 1);
-        rc = mm_pdb_write_records(s->out.f, s->atoms, s->p->n, xyz, err);
-        fprintf(s->out.f, "ENDMDL\n");
-        if (!rc && f + 1 == s->frames)
-            fprintf(s->out.f, "END\n");
-    }
-    if (!rc && ferror(s->out.f))
-        rc = mm_err_set(err, MM_EIO, "write error");
+    int rc = mm_write_traj_frame(s->w, xyz, s->radii_b && r ? r : s->bfac, err);
     if (s->show)
         progress(f + 1, s->frames);
     s->t_writing += mm_clock_now() - t0;
@@ -313,28 +284,26 @@ static int write_frame(void *user, size_t f, const double *xyz, const double *r,
 static int stream_morph(const morph_args *m, const mm_match_result *res, const mm_particles *p,
                         mm_morph_input *in, mm_morph_result **mr, double *t_writing, mm_err *err)
 {
-    size_t n = m->out ? strlen(m->out) : 0;
-    stream_out s = {{NULL, {0}}, n > 4 && !strcmp(m->out + n - 4, ".xyz"), m->lod > 0, 0, p,
-                    mm_alloc_array(p->n ? p->n : 1, sizeof *s.atoms), NULL, m->fo.frames, 0};
+    stream_out s = {NULL, m->lod > 0, !m->in.quiet && isatty(STDERR_FILENO), NULL, m->fo.frames,
+                    0};
     double *bfac = m->bfactor_disp ? mm_alloc_array(p->n ? p->n : 1, sizeof *bfac) : NULL;
-    s.show = !m->in.quiet && isatty(STDERR_FILENO);
-    if (!s.atoms || (m->bfactor_disp && !bfac)) {
-        free(s.atoms);
-        free(bfac);
+    if (m->bfactor_disp && !bfac)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
-    }
-    memcpy(s.atoms, p->atoms, p->n * sizeof *s.atoms);
     if (bfac)
         residue_displacement(p, res, bfac);
     s.bfac = bfac;
     mm_particles_morph_input(p, res, !(m->lod > 0 && !m->progressive), in);
-    int rc = mm_cli_out_open(m->out, &s.out, err);
+    mm_write_traj_opts o = {m->fo.frames, 1, "molmorph morph"};
+    int rc = mm_write_traj_open(m->out, m->out_fmt, p->atoms, p->n, &o, mm_cli_out_hooks(), &s.w,
+                                err);
     if (!rc) {
         rc = mm_morph_stream(in, &m->fo, write_frame, &s, mr, err);
-        rc = mm_cli_out_done(&s.out, rc, err);
+        if (rc)
+            mm_write_traj_discard(s.w);
+        else
+            rc = mm_write_traj_close(s.w, err);
     }
     *t_writing = s.t_writing;
-    free(s.atoms);
     free(bfac);
     return rc;
 }
@@ -358,8 +327,7 @@ static int track_morph(const morph_args *m, const mm_particles *p, const mm_morp
     mm_track_opts_default(&to);
     int rc = mm_tracking_particles(p, r, m->in.policy.probe, &to, &res, err);
     if (!rc)
-        rc = mm_cli_track_write(res, m->track, m->track_pdb, NULL, mm_cli_track_format(m->track),
-                                err);
+        rc = mm_cli_track_write(res, m->track, m->track_pdb, NULL, m->track_fmt, err);
     mm_tracking_result_free(res);
     return rc;
 }
@@ -449,7 +417,8 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
                                           mr, &g, &t.hierarchy, err);
         t.frames = mm_clock_now() - t1 - t.hierarchy;
         double t2 = mm_clock_now();
-        rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, err);
+        rc = rc ? rc : write_trajectory(m->out, m->out_fmt, &p, mr,
+                                           m->progressive || m->lod > 0, err);
         if (!rc && m->track)
             rc = track_morph(m, &p, mr, err);
         t.writing = mm_clock_now() - t2;
@@ -470,6 +439,32 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
     return rc;
 }
 
+/* Every output's extension, refused before any work when unknown. */
+static int check_outputs(morph_args *m)
+{
+    const mm_write_format *f;
+    if (mm_cli_out_format("morph", "-o", m->out, MM_WRITE_TRAJECTORIES, MM_WRITE_PDB, &m->out_fmt)
+        || (m->report && mm_cli_out_format("morph", "--report", m->report,
+                                           MM_WRITE_BIT(MM_WRITE_JSON), MM_WRITE_JSON, &f))
+        || (m->track_pdb
+            && mm_cli_out_format("morph", "--track-pdb", m->track_pdb,
+                                 MM_WRITE_BIT(MM_WRITE_PDB) | MM_WRITE_BIT(MM_WRITE_CIF),
+                                 MM_WRITE_PDB, &f)))
+        return MM_CLI_EXIT_USAGE;
+    if (!mm_write_available(m->out_fmt)) {
+        fprintf(stderr, "molmorph morph: %s: writing %s is not available in this build\n",
+                m->out, m->out_fmt->name);
+        return MM_CLI_EXIT_INPUT;
+    }
+    if (m->out_fmt->kind == MM_WRITE_PDB && m->fo.frames > MM_PDB_MAX_MODELS)
+        return mm_cli_usage("morph", "--frames %zu: a PDB file holds at most %d models; write "
+                            "-o OUT.dcd or OUT.xtc (with its PDB topology beside it) or OUT.cif",
+                            m->fo.frames, MM_PDB_MAX_MODELS);
+    if (m->track && (m->track_fmt = mm_cli_track_format("morph", "--track", m->track, 0)) < 0)
+        return MM_CLI_EXIT_USAGE;
+    return 0;
+}
+
 int mm_cli_cmd_morph(int argc, char **argv)
 {
     morph_args m;
@@ -485,6 +480,8 @@ int mm_cli_cmd_morph(int argc, char **argv)
     if (m.bfactor_disp && (m.progressive || m.lod > 0 || m.track))
         return mm_cli_usage("morph", "--bfactor displacement goes with an atom morph, not with "
                             "--progressive, --lod or --track");
+    if ((r = check_outputs(&m)))
+        return r;
     mm_cli_side a, b;
     mm_err err;
     memset(&a, 0, sizeof a);

@@ -21,10 +21,11 @@ void mm_cli_help_voids(FILE *out)
             "a water molecule.\n\n"
             "options:\n"
             "  --json             JSON instead of the table\n"
-            "  -o, --output OUT   write the report to OUT ('-' = stdout)\n"
-            "  --pdb OUT.pdb      the atoms plus one pseudo-atom per void (residue VOI,\n"
-            "                     chain V, radius of equal volume in the B-factor column);\n"
-            "                     mmCIF when OUT ends in .cif or .cif.gz\n"
+            "  -o, --output OUT   write the report to OUT ('-' = stdout): .json (JSON,\n"
+            "                     as --json) or .txt (the table)\n"
+            "  --pdb OUT.pdb      (or .pdb.gz, .cif, .cif.gz) the atoms plus one\n"
+            "                     pseudo-atom per void (residue VOI, chain V, radius of\n"
+            "                     equal volume in the B-factor column)\n"
             MM_CLI_INPUT_HELP
             "\nexample:\n  molmorph voids 1ATP.pdb --probe 1.4 --json -o voids.json\n");
 }
@@ -33,21 +34,18 @@ void mm_cli_help_voids(FILE *out)
 static int write_pdb(const char *path, const mm_mol *m, const mm_selection *sel,
                      const mm_frame_topo *t, mm_err *err)
 {
-    mm_cli_out out;
-    int gz, cif = mm_cif_path(path, &gz);
-    int rc = mm_cli_out_open(path, &out, err);
-    if (!rc) {
-        FILE *g = out.f;
-        if (cif && gz)
-            rc = mm_cif_gzip_open(out.f, &g, err);
-        if (!rc)
-            rc = cif ? mm_report_voids_write_cif(g, m, sel, t, err)
-                     : mm_report_voids_write_pdb(g, m, sel, t, err);
-        if (g && g != out.f && fclose(g) && !rc)
-            rc = mm_err_set(err, MM_EIO, "%s: write error", path);
-        rc = mm_cli_out_done(&out, rc, err);
-    }
-    return rc;
+    const mm_write_format *fmt;
+    mm_write_file *w;
+    FILE *f;
+    int rc = mm_write_format_of(path, MM_WRITE_BIT(MM_WRITE_PDB) | MM_WRITE_BIT(MM_WRITE_CIF),
+                                MM_WRITE_PDB, "--pdb", &fmt, err);
+    if (!rc)
+        rc = mm_write_file_open(path, fmt, mm_cli_out_hooks(), &w, &f, err);
+    if (rc)
+        return rc;
+    rc = fmt->kind == MM_WRITE_CIF ? mm_report_voids_write_cif(f, m, sel, t, err)
+                                   : mm_report_voids_write_pdb(f, m, sel, t, err);
+    return mm_write_file_close(w, rc, err);
 }
 
 int mm_cli_cmd_voids(int argc, char **argv)
@@ -75,6 +73,17 @@ int mm_cli_cmd_voids(int argc, char **argv)
     }
     if (optind != argc - 1)
         return mm_cli_usage("voids", "needs exactly one input FILE");
+    const mm_write_format *of, *pf;
+    if (mm_cli_out_format("voids", "-o", outpath, MM_WRITE_BIT(MM_WRITE_JSON)
+                          | MM_WRITE_BIT(MM_WRITE_TEXT), as_json ? MM_WRITE_JSON : MM_WRITE_TEXT,
+                          &of)
+        || (pdbpath && mm_cli_out_format("voids", "--pdb", pdbpath, MM_WRITE_BIT(MM_WRITE_PDB),
+                                         MM_WRITE_PDB, &pf)))
+        return MM_CLI_EXIT_USAGE;
+    if (as_json && of->kind != MM_WRITE_JSON)
+        return mm_cli_usage("voids", "--json with -o %s: a JSON report goes to a .json file",
+                            outpath);
+    as_json = of->kind == MM_WRITE_JSON;
     mm_mol *mol;
     mm_selection *sel;
     mm_spheres *sph;
