@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "core/alloc.h"
@@ -440,6 +441,30 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
 }
 
 /* Every output's extension, refused before any work when unknown. */
+/* 1 when a and b name one existing file. */
+static int same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev
+        && sa.st_ino == sb.st_ino;
+}
+
+/* A DCD or XTC output writes its topology beside it (OUT.pdb), which must
+ * not replace an input the user did not name as an output. */
+static int check_topology(const morph_args *m, const char *pa, const char *pb)
+{
+    char top[4096];
+    mm_err err;
+    if (m->out_fmt->kind != MM_WRITE_DCD && m->out_fmt->kind != MM_WRITE_XTC)
+        return 0;
+    if (mm_write_topology_path(m->out, top, sizeof top, &err))
+        return mm_cli_usage("morph", "%s", err.msg);
+    if (same_file(top, pa) || same_file(top, pb))
+        return mm_cli_usage("morph", "-o %s would write its topology to %s, which is an input; "
+                            "choose another output name", m->out, top);
+    return 0;
+}
+
 static int check_outputs(morph_args *m)
 {
     const mm_write_format *f;
@@ -480,7 +505,7 @@ int mm_cli_cmd_morph(int argc, char **argv)
     if (m.bfactor_disp && (m.progressive || m.lod > 0 || m.track))
         return mm_cli_usage("morph", "--bfactor displacement goes with an atom morph, not with "
                             "--progressive, --lod or --track");
-    if ((r = check_outputs(&m)))
+    if ((r = check_outputs(&m)) || (r = check_topology(&m, argv[optind], argv[optind + 1])))
         return r;
     mm_cli_side a, b;
     mm_err err;
