@@ -9,6 +9,10 @@
 void mm_morph_opts_default(mm_morph_opts *o)
 {
     o->frames = 50;
+    o->method = MM_INTERP_CORKSCREW;
+    o->stagger = 0.15;
+    o->rate = MM_RATE_LINEAR;
+    o->domains = 0;
     o->rigid_groups = 1;
     o->restore_bonds = 1;
     o->iterations = 200;
@@ -20,6 +24,7 @@ void mm_morph_result_free(mm_morph_result *r)
         return;
     free(r->xyz);
     free(r->r);
+    mm_domains_free(r->domains);
     free(r);
 }
 
@@ -32,6 +37,8 @@ typedef struct work {
     mm_xform *gxf;       /* per group: A's members onto B's */
     double *gpivot;      /* per group: centroid of A's members */
     double *la, *lb;     /* per bond */
+    mm_domains_result *dom; /* the domains, or NULL */
+    mm_interp *ip;       /* corkscrew or linear; NULL: per-residue bodies */
 } work;
 
 static double dist(const double *p, const double *q)
@@ -165,7 +172,9 @@ static double bond_dev(const double *x, const mm_morph_input *in, const work *w,
 static void one_frame(const mm_morph_input *in, const mm_morph_opts *o, const work *w, double t,
                       double *x, double *dev, double *cadev)
 {
-    for (size_t k = 0; k < in->npairs; k++) {
+    if (w->ip)
+        mm_interp_frame(w->ip, t, x);
+    for (size_t k = 0; !w->ip && k < in->npairs; k++) {
         const double *a = in->a + 3 * k, *b = w->bp + 3 * k;
         size_t g = o->rigid_groups ? w->gid[k] : MM_MORPH_NOGROUP;
         if (g == MM_MORPH_NOGROUP) {
@@ -220,6 +229,8 @@ static void work_free(work *w)
     free(w->gpivot);
     free(w->la);
     free(w->lb);
+    mm_domains_free(w->dom);
+    mm_interp_free(w->ip);
 }
 
 static int prepare(const mm_morph_input *in, work *w, mm_err *err)
@@ -244,6 +255,21 @@ static int prepare(const mm_morph_input *in, work *w, mm_err *err)
     return fit_groups(in, w, err);
 }
 
+/* The domains (corkscrew, or when asked for) and the interpolation. */
+static int prepare_method(const mm_morph_input *in, const mm_morph_opts *o, work *w, mm_err *err)
+{
+    int rc = MM_OK;
+    if ((o->method == MM_INTERP_CORKSCREW || o->domains) && in->group)
+        rc = mm_domains_find(in->npairs, in->a, w->bp, in->group, in->atoms, NULL, &w->dom, err);
+    if (rc == MM_EINVAL)
+        rc = MM_OK;    /* too few residues for domains: the corkscrew is a straight line */
+    if (!rc && o->method != MM_INTERP_RESIDUE)
+        rc = mm_interp_create(o->method == MM_INTERP_CORKSCREW && !w->dom ? MM_INTERP_LINEAR
+                              : o->method, in->npairs, in->a, w->bp, w->dom, o->stagger,
+                              &w->ip, err);
+    return rc;
+}
+
 int mm_morph_run(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_result **out,
                  mm_err *err)
 {
@@ -252,6 +278,7 @@ int mm_morph_run(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_resu
         return mm_err_set(err, MM_EINVAL, "a morph needs at least 2 frames");
     mm_morph_result *res = calloc(1, sizeof *res);
     int rc = res ? prepare(in, &w, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
+    rc = rc ? rc : prepare_method(in, o, &w, err);
     size_t F = o->frames, n = in->npairs;
     if (!rc && !(res->xyz = mm_alloc_array(mm_size_mul(F, n), 3 * sizeof *res->xyz)))
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
@@ -266,7 +293,7 @@ int mm_morph_run(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_resu
     double dev = 0, cadev = 0;
 #pragma omp parallel for schedule(dynamic) reduction(max : dev, cadev)
     for (long f = 0; f < (long)F; f++) {
-        double t = (double)f / (double)(F - 1);
+        double t = mm_interp_rate_apply(o->rate, (double)f / (double)(F - 1));
         one_frame(in, o, &w, t, res->xyz + 3 * n * (size_t)f, &dev, &cadev);
         for (size_t k = 0; res->r && k < n; k++)
             res->r[(size_t)f * n + k] = (1 - t) * in->ra[k] + t * in->rb[k];
@@ -277,6 +304,8 @@ int mm_morph_run(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_resu
     res->max_bond_dev = dev;
     res->max_ca_dev = cadev;
     res->linear_max_bond_dev = linear_dev(in, &w, F);
+    res->domains = w.dom;
+    w.dom = NULL;
     work_free(&w);
     *out = res;
     return MM_OK;

@@ -21,7 +21,10 @@
 #include "core/api.h"
 #include "core/align.h"
 #include "core/bonds.h"
+#include "core/domains.h"
 #include "core/err.h"
+#include "core/interp.h"
+#include "core/mol.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -39,10 +42,15 @@ typedef struct mm_morph_input {
     size_t nbonds;
     mm_xform xf;              /* global rigid motion, A onto B */
     double pivot[3];          /* where the global rotation turns (A's rigid part centroid) */
+    const mm_atom *atoms;     /* npairs atom records (backbone names for domains); may be NULL */
 } mm_morph_input;
 
 typedef struct mm_morph_opts {
     size_t frames;            /* >= 2, default 50 */
+    int method;               /* MM_INTERP_* (core/interp.h), default MM_INTERP_CORKSCREW */
+    int rate;                 /* MM_RATE_*, default MM_RATE_LINEAR */
+    int domains;              /* find domains even when the method needs none */
+    double stagger;           /* corkscrew: domains' start offsets (core/interp.h), default 0.15 */
     int rigid_groups;         /* interpolate groups as bodies (default 1) */
     int restore_bonds;        /* restore bond lengths in each frame (default 1) */
     int iterations;           /* restoration sweeps per frame (default 200) */
@@ -58,6 +66,7 @@ typedef struct mm_morph_result {
     double max_bond_dev;      /* largest distance of a bond outside its end-point range (Å) */
     double max_ca_dev;        /* the same for CA–CA pseudo-bonds */
     double linear_max_bond_dev; /* what straight-line interpolation would give */
+    mm_domains_result *domains; /* owned; NULL unless corkscrew or opts.domains */
 } mm_morph_result;
 
 /* Computes opts->frames frames of in->npairs particles (o NULL: defaults).

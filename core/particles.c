@@ -139,8 +139,9 @@ void mm_particles_morph_input(const mm_particles *p, const mm_match_result *r, i
                               mm_morph_input *in)
 {
     mm_morph_input t = {p->n, p->a, p->b, p->ra, p->rb, p->group, p->bonds, p->nbonds, r->xf,
-                        {0, 0, 0}};
+                        {0, 0, 0}, NULL};
     size_t k = 0;
+    t.atoms = p->atoms;   /* the domains read backbone names */
     for (size_t i = 0; i < r->n && atoms; i++)
         if (r->rigid[i]) {
             for (int d = 0; d < 3; d++)

@@ -469,3 +469,80 @@ json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
     json_object_set_new(o, "pairs", pairs);
     return o;
 }
+
+/* Residues r with keep(r) as ranges "A:1-29,A:60-121" (chain omitted when
+ * blank); consecutive numbers in one chain make a range. */
+static void residue_ranges(const mm_domains_result *d, const mm_atom *atoms, int label, int hinge,
+                           char *buf, size_t cap)
+{
+    size_t len = 0;
+    buf[0] = '\0';
+    for (size_t r = 0; r < d->nres;) {
+        int keep = hinge ? d->hinge[r] : d->label[r] == label;
+        if (!keep) {
+            r++;
+            continue;
+        }
+        const mm_atom *s = &atoms[d->first[r]];
+        size_t e = r;
+        while (e + 1 < d->nres && (hinge ? d->hinge[e + 1] : d->label[e + 1] == label) &&
+               !strcmp(atoms[d->first[e + 1]].chain, s->chain) &&
+               atoms[d->first[e + 1]].resseq == atoms[d->first[e]].resseq + 1)
+            e++;
+        const mm_atom *t = &atoms[d->first[e]];
+        int w = snprintf(buf + len, len < cap ? cap - len : 0, "%s%s%s%d", len ? "," : "",
+                         s->chain, s->chain[0] ? ":" : "", s->resseq);
+        len += w > 0 ? (size_t)w : 0;
+        if (e > r) {
+            w = snprintf(buf + len, len < cap ? cap - len : 0, "-%d", t->resseq);
+            len += w > 0 ? (size_t)w : 0;
+        }
+        r = e + 1;
+    }
+    if (len >= cap && cap > 4)
+        memcpy(buf + cap - 4, "...", 4);
+}
+
+json_t *mm_report_domains_json(const mm_domains_result *d, const mm_atom *atoms)
+{
+    size_t cap = 16 * d->nres + 64;
+    char *s = malloc(cap);
+    json_t *list = json_array();
+    for (size_t j = 0; s && j < d->ndomains; j++) {
+        const mm_domain *m = &d->d[j];
+        residue_ranges(d, atoms, (int)j, 0, s, cap);
+        json_array_append_new(list, json_pack("{s:s,s:I,s:f,s:[f,f,f],s:[f,f,f],s:f,s:f}",
+            "residues", s, "count", (json_int_t)m->nres, "angle", m->angle, "axis", m->axis[0],
+            m->axis[1], m->axis[2], "point", m->point[0], m->point[1], m->point[2], "shift",
+            m->shift, "rmsd", m->rmsd));
+    }
+    if (s)
+        residue_ranges(d, atoms, -1, 1, s, cap);
+    json_t *o = json_pack("{s:s,s:I,s:o,s:s}", "rule", "DynDom-like: k-means of 5-residue "
+                          "window rotation vectors, domains >= 20 residues, inter/intra motion "
+                          ">= 1", "fixed", (json_int_t)d->fixed, "domains", list, "hinges",
+                          s ? s : "");
+    free(s);
+    return o;
+}
+
+int mm_report_domains_write_text(FILE *f, const mm_domains_result *d, const mm_atom *atoms)
+{
+    size_t cap = 16 * d->nres + 64;
+    char *s = malloc(cap);
+    if (!s)
+        return -1;
+    int bad = fprintf(f, "domains: %zu (fixed: %zu)\n", d->ndomains, d->fixed + 1) < 0;
+    for (size_t j = 0; j < d->ndomains; j++) {
+        const mm_domain *m = &d->d[j];
+        residue_ranges(d, atoms, (int)j, 0, s, cap);
+        bad |= fprintf(f, "  domain %zu: %zu residues %s; %.1f deg about axis (%.3f %.3f %.3f) "
+                       "through (%.2f %.2f %.2f), shift %.2f A\n", j + 1, m->nres, s, m->angle,
+                       m->axis[0], m->axis[1], m->axis[2], m->point[0], m->point[1],
+                       m->point[2], m->shift) < 0;
+    }
+    residue_ranges(d, atoms, -1, 1, s, cap);
+    bad |= fprintf(f, "  hinges: %s\n", s[0] ? s : "none") < 0;
+    free(s);
+    return bad ? -1 : 0;
+}

@@ -16,6 +16,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "core/domains.h"
 #include "core/err.h"
 #include "core/geomorph.h"
 #include "core/match.h"
@@ -102,6 +103,12 @@ typedef struct mm_morph_times {
 MM_API json_t *mm_report_morph(const char *a, const char *b, const mm_match_result *r,
                         const mm_morph_result *m, const mm_particles *p,
                         const mm_geomorph_result *g, const mm_morph_times *t);
+
+/* The domains and hinges of a morph (core/domains.h) as JSON (a new
+ * reference) and as text lines; atoms are the particles' records (residue
+ * names and numbers).  The text writer returns -1 on a write error. */
+MM_API json_t *mm_report_domains_json(const mm_domains_result *d, const mm_atom *atoms);
+MM_API int mm_report_domains_write_text(FILE *f, const mm_domains_result *d, const mm_atom *atoms);
 
 #ifdef __cplusplus
 }

@@ -49,6 +49,15 @@ void mm_cli_help_morph(FILE *out)
             "  --pairs FILE       such pairs, one per line\n"
             "  --scale            also fit a uniform scale\n"
             "  --local            shape: one rigid motion per coarse subtree (hinges)\n"
+            "interpolation:\n"
+            "  --method M         corkscrew (default): each domain a screw motion about its\n"
+            "                     axis, hinges blended; residue: each residue a rigid body;\n"
+            "                     linear: straight lines (all then restore bond lengths)\n"
+            "  --stagger S        corkscrew: the domains start one after another, largest\n"
+            "                     rotation first, each taking 1-S of the time (default 0.15)\n"
+            "  --rate R           linear (default), ramp (slow start) or sinusoidal\n"
+            "  --domains          find rigid domains and hinges (DynDom-like); printed and\n"
+            "                     in the report (corkscrew always reports them)\n"
             "output:\n"
             "  --frames N         models in all, >= 2 (default 50)\n"
             "  -o, --output OUT   .pdb (default, also '-') or .xyz\n"
@@ -75,6 +84,9 @@ typedef struct morph_args {
     size_t npair_text;
     int lod, lod_set, progressive, no_timing, c4_set;
 } morph_args;
+
+/* Long options without a letter. */
+enum { OPT_METHOD = 300, OPT_RATE, OPT_DOMAINS, OPT_STAGGER };
 
 static int weight_option(int opt, const char *arg, morph_args *m)
 {
@@ -110,6 +122,19 @@ static int morph_option(int opt, const char *arg, morph_args *m)
         m->lod_set = 1;
         return 1;
     case 'g': m->progressive = 1; return 1;
+    case OPT_METHOD:
+        if ((m->fo.method = mm_interp_method_parse(arg)) < 0)
+            return mm_cli_usage("morph", "--method is corkscrew, residue or linear"), -1;
+        return 1;
+    case OPT_RATE:
+        if ((m->fo.rate = mm_interp_rate_parse(arg)) < 0)
+            return mm_cli_usage("morph", "--rate is linear, ramp or sinusoidal"), -1;
+        return 1;
+    case OPT_DOMAINS: m->fo.domains = 1; return 1;
+    case OPT_STAGGER:
+        if (mm_cli_double(arg, &m->fo.stagger) || !(m->fo.stagger >= 0 && m->fo.stagger < 1))
+            return mm_cli_usage("morph", "--stagger is a number in [0, 1), not '%s'", arg), -1;
+        return 1;
     case '1': case '2': case '3': case '4': case 't':
         return weight_option(opt, arg, m);
     case 'o': m->out = arg; return 1;
@@ -144,7 +169,9 @@ static int parse(int argc, char **argv, morph_args *m)
         {"pairs", required_argument, NULL, 'f'}, {"scale", no_argument, NULL, 's'},
         {"local", no_argument, NULL, 'l'}, {"lod", required_argument, NULL, 'L'},
         {"track", required_argument, NULL, 'k'}, {"track-pdb", required_argument, NULL, 'K'},
-        {"no-timing", no_argument, NULL, 'T'}, {"progressive", no_argument, NULL, 'g'},
+        {"no-timing", no_argument, NULL, 'T'}, {"method", required_argument, NULL, OPT_METHOD},
+        {"rate", required_argument, NULL, OPT_RATE}, {"domains", no_argument, NULL, OPT_DOMAINS},
+        {"stagger", required_argument, NULL, OPT_STAGGER}, {"progressive", no_argument, NULL, 'g'},
         {"probe", required_argument, NULL, 'P'}, {"model", required_argument, NULL, 'M'},
         {"chain", required_argument, NULL, 'C'}, {"keep-water", no_argument, NULL, 'W'},
         {"keep-hydrogens", no_argument, NULL, 'H'}, {"format", required_argument, NULL, 'F'},
@@ -255,6 +282,17 @@ static int atom_morph(const morph_args *m, const mm_match_result *res, const mm_
     return mm_morph_run(in, &m->fo, mr, err);
 }
 
+/* The interpolation method and rate, and the domains when found. */
+static void add_interp_json(json_t *o, const mm_morph_opts *fo, const mm_morph_result *mr,
+                            const mm_particles *p)
+{
+    json_object_set_new(o, "interpolation", json_pack("{s:s,s:s,s:f}", "method",
+                        mm_interp_method_name(fo->method), "rate", mm_interp_rate_name(fo->rate),
+                        "stagger", fo->method == MM_INTERP_CORKSCREW ? fo->stagger : 0.0));
+    if (mr->domains)
+        json_object_set_new(o, "domains", mm_report_domains_json(mr->domains, p->atoms));
+}
+
 static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side *sa,
                const mm_cli_side *sb, mm_err *err)
 {
@@ -287,6 +325,8 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
     t.total = mm_clock_now() - t0;
     if (!rc && m->report) {
         json_t *o = mm_report_morph(pa, pb, res, mr, &p, g, m->no_timing ? NULL : &t);
+        if (o)
+            add_interp_json(o, &m->fo, mr, &p);
         rc = o ? write_report(m->report, o, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
         json_decref(o);
     }
@@ -294,6 +334,8 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
         fprintf(stderr, "molmorph morph: %s; %zu pairs, rigid part %zu atoms (RMSD %.2f Å), "
                 "largest bond deviation %.3f Å\n", res->why, res->n, res->n_rigid, res->rmsd_rigid,
                 mr->max_bond_dev > mr->max_ca_dev ? mr->max_bond_dev : mr->max_ca_dev);
+    if (!rc && !m->in.quiet && m->fo.domains && mr->domains)
+        mm_report_domains_write_text(stderr, mr->domains, p.atoms);
     mm_geomorph_result_free(g);
     mm_morph_result_free(mr);
     mm_particles_free(&p);

@@ -265,7 +265,7 @@ static int st_morph(pipeline *p, mm_err *err)
         return rc;
     p->bonds = bonds;
     p->nbonds = nb;
-    mm_morph_input in = {n, p->pa, p->pb, NULL, NULL, NULL, bonds, nb, r->xf, {0, 0, 0}};
+    mm_morph_input in = {n, p->pa, p->pb, NULL, NULL, NULL, bonds, nb, r->xf, {0, 0, 0}, NULL};
     mm_morph_opts o;
     mm_morph_opts_default(&o);
     o.frames = 4;
