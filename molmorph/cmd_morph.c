@@ -191,8 +191,13 @@ static int parse(int argc, char **argv, morph_args *m)
         if ((r = morph_option(opt, optarg, m)) <= 0)
             return r < 0 ? -1 : (mm_cli_usage("morph", "unknown option"), -1);
     }
-    if (optind != argc - 2)
-        return mm_cli_usage("morph", "needs two inputs, A and B"), -1;
+    if (optind > argc - 2)
+        return mm_cli_usage("morph", "needs at least two inputs, A and B"), -1;
+    if (optind < argc - 2 && (m->progressive || m->lod_set || m->npair_text || m->pairs_file))
+        return mm_cli_usage("morph", "waypoints (more than two inputs) do not take --progressive, "
+                            "--lod or user pairs"), -1;
+    if (optind < argc - 2 && m->fo.frames < (size_t)(argc - optind))
+        return mm_cli_usage("morph", "--frames must be at least the number of inputs"), -1;
     return 0;
 }
 
@@ -344,6 +349,168 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
     return rc;
 }
 
+/* Waypoints: segment s morphs the particles' atoms in input s into their
+ * partners in input s + 1 (the segment's own match and fit). */
+static int waypoint_segment(const morph_args *m, const mm_particles *p, const size_t *ia,
+                            const size_t *ib, const mm_cli_side *sa, const mm_cli_side *sb,
+                            const mm_match_result *r, size_t frames, mm_morph_result **out,
+                            mm_err *err)
+{
+    size_t n = p->n;
+    double *a = mm_alloc_array(n + 1, 3 * sizeof *a), *b = mm_alloc_array(n + 1, 3 * sizeof *b);
+    if (!a || !b) {
+        free(a);
+        free(b);
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    mm_morph_input in;
+    memset(&in, 0, sizeof in);
+    for (size_t k = 0; k < n; k++) {
+        memcpy(a + 3 * k, sa->sph->xyz + 3 * ia[k], 3 * sizeof *a);
+        memcpy(b + 3 * k, sb->sph->xyz + 3 * ib[k], 3 * sizeof *b);
+        for (int d = 0; d < 3; d++)
+            in.pivot[d] += a[3 * k + d] / (double)n;
+    }
+    in.npairs = n;
+    in.a = a;
+    in.b = b;
+    in.group = p->group;
+    in.bonds = p->bonds;
+    in.nbonds = p->nbonds;
+    in.atoms = p->atoms;
+    in.xf = r->xf;
+    mm_morph_opts o = m->fo;
+    o.frames = frames;
+    int rc = mm_morph_run(&in, &o, out, err);
+    free(a);
+    free(b);
+    return rc;
+}
+
+/* Where each particle's atom is in the next input, through r's pairs;
+ * an atom without a partner there is an error. */
+static int chain_next(const mm_match_result *r, const mm_cli_side *from, const mm_cli_side *to,
+                      const char *path, size_t n, const size_t *cur, size_t *next, mm_err *err)
+{
+    size_t *map = mm_alloc_array(from->sph->n + 1, sizeof *map);
+    if (!map)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t i = 0; i < from->sph->n; i++)
+        map[i] = (size_t)-1;
+    for (size_t k = r->n; k-- > 0;)
+        map[r->pairs[k].a] = r->pairs[k].b;
+    int rc = MM_OK;
+    for (size_t k = 0; k < n && !rc; k++)
+        if ((next[k] = map[cur[k]]) == (size_t)-1 || next[k] >= to->sph->n)
+            rc = mm_err_set(err, MM_EINVAL, "%s: waypoints need every morphed atom in every input; "
+                            "sphere %zu of the previous input has no partner", path, cur[k]);
+    free(map);
+    return rc;
+}
+
+/* Appends segment seg's frames (all but its first after the first segment). */
+static void append_frames(mm_morph_result *all, const mm_morph_result *seg, size_t n, size_t *at)
+{
+    size_t skip = *at ? 1 : 0, f = seg->frames - skip;
+    memcpy(all->xyz + 3 * n * *at, seg->xyz + 3 * n * skip, 3 * n * f * sizeof *all->xyz);
+    *at += f;
+    all->max_bond_dev = fmax(all->max_bond_dev, seg->max_bond_dev);
+    all->max_ca_dev = fmax(all->max_ca_dev, seg->max_ca_dev);
+    all->linear_max_bond_dev = fmax(all->linear_max_bond_dev, seg->linear_max_bond_dev);
+}
+
+static json_t *waypoint_json(const char *a, const char *b, const mm_match_result *r,
+                             const mm_morph_result *seg, const mm_particles *p)
+{
+    json_t *o = json_pack("{s:o,s:o,s:s,s:I,s:f,s:f}", "a", mm_report_text(a), "b",
+                          mm_report_text(b), "match", mm_match_mode_name(r->mode), "frames",
+                          (json_int_t)seg->frames, "rmsd_after", r->rmsd_after,
+                          "max_bond_deviation", fmax(seg->max_bond_dev, seg->max_ca_dev));
+    if (seg->domains)
+        json_object_set_new(o, "domains", mm_report_domains_json(seg->domains, p->atoms));
+    return o;
+}
+
+/* The segments' morphs, one after another, into all (frames split as
+ * evenly as they go, the earlier segments taking the remainder). */
+static int waypoint_morphs(morph_args *m, size_t ns, char **paths, const mm_cli_side *sd,
+                           mm_match_result **res, const mm_particles *p, mm_morph_result *all,
+                           json_t *list, mm_err *err)
+{
+    size_t n = p->n, F = m->fo.frames, at = 0;
+    size_t *cur = mm_alloc_array(n + 1, sizeof *cur), *next = mm_alloc_array(n + 1, sizeof *next);
+    int rc = cur && next ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t k = 0; !rc && k < n; k++) {
+        cur[k] = res[0]->pairs[k].a;
+        next[k] = res[0]->pairs[k].b;
+    }
+    for (size_t s = 0; !rc && s < ns; s++) {
+        mm_morph_result *seg = NULL;
+        if (s > 0) {
+            memcpy(cur, next, n * sizeof *cur);
+            rc = chain_next(res[s], &sd[s], &sd[s + 1], paths[s + 1], n, cur, next, err);
+        }
+        size_t steps = (F - 1) / ns + (s < (F - 1) % ns);
+        rc = rc ? rc : waypoint_segment(m, p, cur, next, &sd[s], &sd[s + 1], res[s], steps + 1,
+                                        &seg, err);
+        if (!rc) {
+            append_frames(all, seg, n, &at);
+            json_array_append_new(list, waypoint_json(paths[s], paths[s + 1], res[s], seg, p));
+        }
+        mm_morph_result_free(seg);
+    }
+    free(cur);
+    free(next);
+    return rc;
+}
+
+/* `morph A B C ...`: each consecutive pair matched, the first pair's
+ * particles carried through every input. */
+static int run_waypoints(morph_args *m, size_t nin, char **paths, const mm_cli_side *sd,
+                         mm_err *err)
+{
+    size_t ns = nin - 1;
+    mm_match_result **res = calloc(ns, sizeof *res);
+    mm_morph_result *all = calloc(1, sizeof *all);
+    json_t *list = json_array();
+    mm_particles p;
+    memset(&p, 0, sizeof p);
+    int rc = res && all && list ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t s = 0; !rc && s < ns; s++) {
+        mm_match_input ia = mm_cli_side_input(&sd[s]), ib = mm_cli_side_input(&sd[s + 1]);
+        rc = mm_match(&ia, &ib, &m->mo, &res[s], err);
+        if (!rc && s == 0)
+            rc = mm_particles_from_atoms(&ia, &ib, res[0], &p, err);
+    }
+    if (!rc && !(all->xyz = mm_alloc_array(mm_size_mul(m->fo.frames, p.n), 3 * sizeof *all->xyz)))
+        rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+    all->frames = m->fo.frames;
+    rc = rc ? rc : waypoint_morphs(m, ns, paths, sd, res, &p, all, list, err);
+    rc = rc ? rc : write_trajectory(m->out, &p, all, 0, err);
+    if (!rc && m->track)
+        rc = track_morph(m, &p, all, err);
+    if (!rc && m->report) {
+        json_t *o = mm_report_morph(paths[0], paths[ns], res[0], all, &p, NULL, NULL);
+        if (o) {
+            add_interp_json(o, &m->fo, all, &p);
+            json_object_set(o, "waypoints", list);
+        }
+        rc = o ? write_report(m->report, o, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
+        json_decref(o);
+    }
+    if (!rc && !m->in.quiet)
+        fprintf(stderr, "molmorph morph: %zu inputs, %zu segments; %zu particles carried through, "
+                "largest bond deviation %.3f Å\n", nin, ns, p.n,
+                fmax(all->max_bond_dev, all->max_ca_dev));
+    for (size_t s = 0; res && s < ns; s++)
+        mm_match_result_free(res[s]);
+    free(res);
+    json_decref(list);
+    mm_morph_result_free(all);
+    mm_particles_free(&p);
+    return rc;
+}
+
 int mm_cli_cmd_morph(int argc, char **argv)
 {
     morph_args m;
@@ -356,18 +523,21 @@ int mm_cli_cmd_morph(int argc, char **argv)
         return r == 2 ? MM_CLI_EXIT_OK : MM_CLI_EXIT_USAGE;
     if (m.track_pdb && !m.track)
         return mm_cli_usage("morph", "--track-pdb goes with --track");
-    mm_cli_side a, b;
+    size_t nin = (size_t)(argc - optind);
+    mm_cli_side *sd = calloc(nin, sizeof *sd);
     mm_err err;
-    memset(&a, 0, sizeof a);
-    memset(&b, 0, sizeof b);
-    if ((r = load_side(argv[optind], &m.in, &a)))
+    if (!sd)
+        return mm_cli_usage("morph", "out of memory");
+    for (size_t i = 0; i < nin && !r; i++)
+        r = load_side(argv[optind + (int)i], &m.in, &sd[i]);
+    int rc = MM_OK;
+    if (!r)
+        rc = nin == 2 ? run(&m, argv[optind], argv[optind + 1], &sd[0], &sd[1], &err)
+                      : run_waypoints(&m, nin, argv + optind, sd, &err);
+    for (size_t i = 0; i < nin; i++)
+        mm_cli_side_free(&sd[i]);
+    free(sd);
+    if (r)
         return r;
-    if ((r = load_side(argv[optind + 1], &m.in, &b))) {
-        mm_cli_side_free(&a);
-        return r;
-    }
-    int rc = run(&m, argv[optind], argv[optind + 1], &a, &b, &err);
-    mm_cli_side_free(&a);
-    mm_cli_side_free(&b);
     return rc ? mm_cli_fail("morph", &err) : MM_CLI_EXIT_OK;
 }

@@ -122,10 +122,33 @@ def domains():
         check(near <= 16, f"a hinge residue within 16 of residue {h}", near)
 
 
+def waypoints():
+    """morph A B A --frames 21: 10 steps a segment, frame 11 is B and frame
+    21 is A exactly (as MDAnalysis reads the trajectory)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out, rep = os.path.join(tmp, "w.pdb"), os.path.join(tmp, "w.json")
+        r = subprocess.run([MOLMORPH, "morph", CLOSED, OPEN, CLOSED, "--frames", "21", "-q",
+                            "--no-timing", "-o", out, "--report", rep], capture_output=True,
+                           text=True)
+        check(r.returncode == 0, "morph A B A exits 0", r.stderr[-300:])
+        u = mda.Universe(out)
+        check(len(u.trajectory) == 21, "waypoints: 21 frames", len(u.trajectory))
+        ca = u.select_atoms("name CA")
+        for frame, path in ((10, OPEN), (20, CLOSED), (0, CLOSED)):
+            u.trajectory[frame]
+            want = mda.Universe(path).select_atoms("name CA").positions
+            err = float(np.abs(ca.positions - want).max())
+            check(err < 1e-3, f"waypoints: frame {frame + 1} is {os.path.basename(path)}", err)
+        segs = json.load(open(rep))["waypoints"]
+        check([w["frames"] for w in segs] == [11, 11], "waypoints: 11 frames a segment",
+              [w["frames"] for w in segs])
+
+
 if __name__ == "__main__":
     if not (CLOSED and OPEN and PSF and DCD):
         print("skipped: AdK data missing")
     else:
         paths()
         domains()
-    report()
+        waypoints()
+    sys.exit(report())
