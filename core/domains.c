@@ -66,6 +66,39 @@ static size_t find_id(const size_t *ids, size_t u, size_t g)
     return lo;
 }
 
+/* Residue r's backbone atoms (all its atoms when it has none) as
+ * rs->atom[rs->start[r] .. rs->start[r + 1]), and each residue's chain. */
+static int fill_backbone(size_t n, const size_t *group, const mm_atom *atoms, const size_t *ids,
+                         const unsigned char *hasbb, res_set *rs, const mm_domains_result *out)
+{
+    size_t u = rs->nres;
+    for (size_t k = 0; k < n; k++)
+        if (group[k] != NOGROUP) {
+            size_t r = find_id(ids, u, group[k]);
+            if (!hasbb[r] || is_backbone(&atoms[k]))
+                rs->start[r + 1]++;
+        }
+    for (size_t r = 0; r < u; r++)
+        rs->start[r + 1] += rs->start[r];
+    size_t *fill = mm_alloc_array(u + 1, sizeof *fill);
+    if (!fill)
+        return -1;
+    memcpy(fill, rs->start, u * sizeof *fill);
+    for (size_t k = 0; k < n; k++)
+        if (group[k] != NOGROUP) {
+            size_t r = find_id(ids, u, group[k]);
+            if (!hasbb[r] || is_backbone(&atoms[k]))
+                rs->atom[fill[r]++] = k;
+        }
+    for (size_t r = 1; r < u; r++) {
+        const char *c0 = atoms ? atoms[out->first[r - 1]].chain : "";
+        const char *c1 = atoms ? atoms[out->first[r]].chain : "";
+        rs->chain[r] = rs->chain[r - 1] + (strcmp(c0, c1) != 0);
+    }
+    free(fill);
+    return 0;
+}
+
 /* The residue of every grouped particle and whether the residue has
  * backbone atoms; fills rs->start/atom/chain and out->first. */
 static int build_residues(size_t n, const size_t *group, const mm_atom *atoms, res_set *rs,
@@ -108,36 +141,10 @@ static int build_residues(size_t n, const size_t *group, const mm_atom *atoms, r
         if (atoms && is_backbone(&atoms[k]))
             hasbb[r] = 1;
     }
-    for (size_t k = 0; k < n; k++)
-        if (group[k] != NOGROUP) {
-            size_t r = find_id(ids, u, group[k]);
-            if (!hasbb[r] || is_backbone(&atoms[k]))
-                rs->start[r + 1]++;
-        }
-    for (size_t r = 0; r < u; r++)
-        rs->start[r + 1] += rs->start[r];
-    size_t *fill = mm_alloc_array(u + 1, sizeof *fill);
-    if (!fill) {
-        free(ids);
-        free(hasbb);
-        return -1;
-    }
-    memcpy(fill, rs->start, u * sizeof *fill);
-    for (size_t k = 0; k < n; k++)
-        if (group[k] != NOGROUP) {
-            size_t r = find_id(ids, u, group[k]);
-            if (!hasbb[r] || is_backbone(&atoms[k]))
-                rs->atom[fill[r]++] = k;
-        }
-    for (size_t r = 1; r < u; r++) {
-        const char *c0 = atoms ? atoms[out->first[r - 1]].chain : "";
-        const char *c1 = atoms ? atoms[out->first[r]].chain : "";
-        rs->chain[r] = rs->chain[r - 1] + (strcmp(c0, c1) != 0);
-    }
-    free(fill);
+    int rc = fill_backbone(n, group, atoms, ids, hasbb, rs, out);
     free(ids);
     free(hasbb);
-    return 0;
+    return rc;
 }
 
 /* Fits the backbone atoms of the residues r with keep(r) (A onto B). */
