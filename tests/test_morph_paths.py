@@ -144,6 +144,26 @@ def waypoints():
               [w["frames"] for w in segs])
 
 
+def options():
+    """Bad values are usage errors (exit 1); a rate changes the inner frames
+    but not the ends; the same options give byte-identical output."""
+    base = [MOLMORPH, "morph", CLOSED, OPEN, "--frames", "5", "-q"]
+    for bad in (["--method", "spiral"], ["--rate", "fast"], ["--stagger", "1"],
+                ["--stagger", "-0.1"]):
+        r = subprocess.run(base + bad + ["-o", "-"], capture_output=True, text=True)
+        check(r.returncode == 1 and "morph" in r.stderr, f"{' '.join(bad)} is a usage error",
+              r.returncode)
+    outs = {}
+    for rate in ("linear", "sinusoidal", "sinusoidal"):
+        r = subprocess.run(base + ["--rate", rate, "-o", "-"], capture_output=True, text=True)
+        models = r.stdout.split("MODEL")
+        outs.setdefault(rate, []).append(models)
+    lin, sin = outs["linear"][0], outs["sinusoidal"][0]
+    check(outs["sinusoidal"][0] == outs["sinusoidal"][1], "same options, identical output")
+    check(lin[1] == sin[1] and lin[-1] == sin[-1], "--rate keeps the end frames")
+    check(lin[2] != sin[2], "--rate sinusoidal moves the inner frames")
+
+
 if __name__ == "__main__":
     if not (CLOSED and OPEN and PSF and DCD):
         print("skipped: AdK data missing")
@@ -151,4 +171,5 @@ if __name__ == "__main__":
         paths()
         domains()
         waypoints()
+        options()
     sys.exit(report())
