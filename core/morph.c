@@ -10,6 +10,10 @@
 void mm_morph_opts_default(mm_morph_opts *o)
 {
     o->frames = 50;
+    o->method = MM_INTERP_CORKSCREW;
+    o->stagger = 0.15;
+    o->rate = MM_RATE_LINEAR;
+    o->domains = 0;
     o->rigid_groups = 1;
     o->restore_bonds = 1;
     o->iterations = 100;
@@ -27,6 +31,7 @@ void mm_morph_result_free(mm_morph_result *r)
     free(r->quality);
     free(r->linear_quality);
     free(r->displacement);
+    mm_domains_free(r->domains);
     free(r);
 }
 
@@ -40,6 +45,8 @@ typedef struct work {
     double *gpivot;      /* per group: centroid of A's members */
     double *la, *lb;     /* per bond */
     mm_quality_topo *topo; /* the chemistry restored and measured (NULL: bonds only) */
+    mm_domains_result *dom; /* the domains, or NULL */
+    mm_interp *ip;       /* corkscrew or linear; NULL: per-residue bodies */
 } work;
 
 static double dist(const double *p, const double *q)
@@ -175,7 +182,9 @@ static double bond_dev(const double *x, const mm_morph_input *in, const work *w,
 static void interpolate(const mm_morph_input *in, const mm_morph_opts *o, const work *w, double t,
                         double *x)
 {
-    for (size_t k = 0; k < in->npairs; k++) {
+    if (w->ip)
+        mm_interp_frame(w->ip, t, x);
+    for (size_t k = 0; !w->ip && k < in->npairs; k++) {
         const double *a = in->a + 3 * k, *b = w->bp + 3 * k;
         size_t g = o->rigid_groups ? w->gid[k] : MM_MORPH_NOGROUP;
         if (g == MM_MORPH_NOGROUP) {
@@ -274,6 +283,8 @@ static void work_free(work *w)
     free(w->la);
     free(w->lb);
     mm_quality_topo_free(w->topo);
+    mm_domains_free(w->dom);
+    mm_interp_free(w->ip);
 }
 
 static int prepare(const mm_morph_input *in, const mm_morph_opts *o, work *w, mm_err *err)
@@ -361,7 +372,8 @@ static int block_frames(const mm_morph_input *in, const mm_morph_opts *o, const 
     for (long s = 0; s < (long)m; s++) {
         double secs[2];
         size_t f = f0 + (size_t)s;
-        double t = (double)f / (double)(F - 1), *x = bl->x + 3 * n * (size_t)s;
+        double t = mm_interp_rate_apply(o->rate, (double)f / (double)(F - 1));
+        double *x = bl->x + 3 * n * (size_t)s;
         mm_quality_row *q = res->quality ? res->quality + f : NULL;
         mm_quality_row *lq = res->linear_quality ? res->linear_quality + f : NULL;
         bl->rc[s] = one_frame(in, o, w, t, x, bl->scratch + 3 * n * (size_t)s, q, lq, &dev,
@@ -418,6 +430,21 @@ static int result_alloc(const mm_morph_opts *o, int quality, mm_morph_result **o
     return MM_OK;
 }
 
+/* The domains (corkscrew, or when asked for) and the interpolation. */
+static int prepare_method(const mm_morph_input *in, const mm_morph_opts *o, work *w, mm_err *err)
+{
+    int rc = MM_OK;
+    if ((o->method == MM_INTERP_CORKSCREW || o->domains) && in->group)
+        rc = mm_domains_find(in->npairs, in->a, w->bp, in->group, in->atoms, NULL, &w->dom, err);
+    if (rc == MM_EINVAL)
+        rc = MM_OK;    /* too few residues for domains: the corkscrew is a straight line */
+    if (!rc && o->method != MM_INTERP_RESIDUE)
+        rc = mm_interp_create(o->method == MM_INTERP_CORKSCREW && !w->dom ? MM_INTERP_LINEAR
+                              : o->method, in->npairs, in->a, w->bp, w->dom, o->stagger,
+                              &w->ip, err);
+    return rc;
+}
+
 int mm_morph_stream(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_frame_fn fn,
                     void *user, mm_morph_result **out, mm_err *err)
 {
@@ -426,6 +453,7 @@ int mm_morph_stream(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_f
     if (o->frames < 2)
         return mm_err_set(err, MM_EINVAL, "a morph needs at least 2 frames");
     int rc = prepare(in, o, &w, err);
+    rc = rc ? rc : prepare_method(in, o, &w, err);
     int quality = o->quality && w.topo;
     rc = rc ? rc : result_alloc(o, quality, &res, err);
     if (!rc && what_moved(in, &w, res))
@@ -438,6 +466,8 @@ int mm_morph_stream(const mm_morph_input *in, const mm_morph_opts *o, mm_morph_f
             mm_quality_worst(res->quality, o->frames, &res->worst);
             mm_quality_worst(res->linear_quality, o->frames, &res->linear_worst);
         }
+        res->domains = w.dom;
+        w.dom = NULL;
     }
     work_free(&w);
     if (rc) {

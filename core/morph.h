@@ -30,9 +30,11 @@
 #include "core/api.h"
 #include "core/align.h"
 #include "core/bonds.h"
+#include "core/domains.h"
 #include "core/err.h"
 #include "core/mol.h"
 #include "core/quality.h"
+#include "core/interp.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -56,6 +58,10 @@ typedef struct mm_morph_input {
 
 typedef struct mm_morph_opts {
     size_t frames;            /* >= 2, default 50 */
+    int method;               /* MM_INTERP_* (core/interp.h), default MM_INTERP_CORKSCREW */
+    int rate;                 /* MM_RATE_*, default MM_RATE_LINEAR */
+    int domains;              /* find domains even when the method needs none */
+    double stagger;           /* corkscrew: domains' start offsets (core/interp.h), default 0.15 */
     int rigid_groups;         /* interpolate groups as bodies (default 1) */
     int restore_bonds;        /* restore bond lengths in each frame (default 1) */
     int iterations;           /* restoration sweeps per frame (default 100) */
@@ -82,6 +88,7 @@ typedef struct mm_morph_result {
     double *displacement;     /* npairs: each particle's distance A to B after the fit */
     double t_restore, t_quality; /* seconds spent restoring and measuring, summed over
                                     frames (and threads) */
+    mm_domains_result *domains; /* owned; NULL unless corkscrew or opts.domains */
 } mm_morph_result;
 
 /* Receives frame f (0-based, in order) of a streamed morph: xyz 3 * npairs,

@@ -56,6 +56,15 @@ void mm_cli_help_morph(FILE *out)
             "  --pairs FILE       such pairs, one per line\n"
             "  --scale            also fit a uniform scale\n"
             "  --local            shape: one rigid motion per coarse subtree (hinges)\n"
+            "interpolation:\n"
+            "  --method M         corkscrew (default): each domain a screw motion about its\n"
+            "                     axis, hinges blended; residue: each residue a rigid body;\n"
+            "                     linear: straight lines (all then restore bond lengths)\n"
+            "  --stagger S        corkscrew: the domains start one after another, largest\n"
+            "                     rotation first, each taking 1-S of the time (default 0.15)\n"
+            "  --rate R           linear (default), ramp (slow start) or sinusoidal\n"
+            "  --domains          find rigid domains and hinges (DynDom-like); printed and\n"
+            "                     in the report (corkscrew always reports them)\n"
             "output:\n"
             "  --frames N         models in all, >= 2 (default 50)\n"
             "  -o, --output OUT   by its extension: .pdb (default, also '-'), .pdb.gz,\n"
@@ -89,6 +98,9 @@ typedef struct morph_args {
     size_t npair_text;
     int lod, lod_set, progressive, no_timing, c4_set, bfactor_disp;
 } morph_args;
+
+/* Long options without a letter. */
+enum { OPT_METHOD = 300, OPT_RATE, OPT_DOMAINS, OPT_STAGGER };
 
 static int weight_option(int opt, const char *arg, morph_args *m)
 {
@@ -124,6 +136,19 @@ static int morph_option(int opt, const char *arg, morph_args *m)
         m->lod_set = 1;
         return 1;
     case 'g': m->progressive = 1; return 1;
+    case OPT_METHOD:
+        if ((m->fo.method = mm_interp_method_parse(arg)) < 0)
+            return mm_cli_usage("morph", "--method is corkscrew, residue or linear"), -1;
+        return 1;
+    case OPT_RATE:
+        if ((m->fo.rate = mm_interp_rate_parse(arg)) < 0)
+            return mm_cli_usage("morph", "--rate is linear, ramp or sinusoidal"), -1;
+        return 1;
+    case OPT_DOMAINS: m->fo.domains = 1; return 1;
+    case OPT_STAGGER:
+        if (mm_cli_double(arg, &m->fo.stagger) || !(m->fo.stagger >= 0 && m->fo.stagger < 1))
+            return mm_cli_usage("morph", "--stagger is a number in [0, 1), not '%s'", arg), -1;
+        return 1;
     case '1': case '2': case '3': case '4': case 't':
         return weight_option(opt, arg, m);
     case 'o': m->out = arg; return 1;
@@ -165,6 +190,9 @@ static int parse(int argc, char **argv, morph_args *m)
         {"track", required_argument, NULL, 'k'}, {"track-pdb", required_argument, NULL, 'K'},
         {"no-timing", no_argument, NULL, 'T'}, {"progressive", no_argument, NULL, 'g'},
         {"bfactor", required_argument, NULL, 'B'},
+        {"method", required_argument, NULL, OPT_METHOD},
+        {"rate", required_argument, NULL, OPT_RATE}, {"domains", no_argument, NULL, OPT_DOMAINS},
+        {"stagger", required_argument, NULL, OPT_STAGGER},
         {"probe", required_argument, NULL, 'P'}, {"model", required_argument, NULL, 'M'},
         {"chain", required_argument, NULL, 'C'}, {"keep-water", no_argument, NULL, 'W'},
         {"keep-hydrogens", no_argument, NULL, 'H'}, {"format", required_argument, NULL, 'F'},
@@ -184,8 +212,13 @@ static int parse(int argc, char **argv, morph_args *m)
         if ((r = morph_option(opt, optarg, m)) <= 0)
             return r < 0 ? -1 : (mm_cli_usage("morph", "unknown option"), -1);
     }
-    if (optind != argc - 2)
-        return mm_cli_usage("morph", "needs two inputs, A and B"), -1;
+    if (optind > argc - 2)
+        return mm_cli_usage("morph", "needs at least two inputs, A and B"), -1;
+    if (optind < argc - 2 && (m->progressive || m->lod_set || m->npair_text || m->pairs_file))
+        return mm_cli_usage("morph", "waypoints (more than two inputs) do not take --progressive, "
+                            "--lod or user pairs"), -1;
+    if (optind < argc - 2 && m->fo.frames < (size_t)(argc - optind))
+        return mm_cli_usage("morph", "--frames must be at least the number of inputs"), -1;
     return 0;
 }
 
@@ -389,6 +422,17 @@ static void summary_text(const mm_match_result *res, const mm_morph_result *mr)
         fprintf(stderr, "molmorph morph: warning: the inputs look unrelated: %s\n", why);
 }
 
+/* The interpolation method and rate, and the domains when found. */
+static void add_interp_json(json_t *o, const mm_morph_opts *fo, const mm_morph_result *mr,
+                            const mm_particles *p)
+{
+    json_object_set_new(o, "interpolation", json_pack("{s:s,s:s,s:f}", "method",
+                        mm_interp_method_name(fo->method), "rate", mm_interp_rate_name(fo->rate),
+                        "stagger", fo->method == MM_INTERP_CORKSCREW ? fo->stagger : 0.0));
+    if (mr->domains)
+        json_object_set_new(o, "domains", mm_report_domains_json(mr->domains, p->atoms));
+}
+
 static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side *sa,
                const mm_cli_side *sb, mm_err *err)
 {
@@ -427,11 +471,15 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
     t.total = mm_clock_now() - t0;
     if (!rc && m->report) {
         json_t *o = mm_report_morph(pa, pb, res, mr, &p, g, m->no_timing ? NULL : &t);
+        if (o)
+            add_interp_json(o, &m->fo, mr, &p);
         rc = o ? write_report(m->report, o, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
         json_decref(o);
     }
     if (!rc && !m->in.quiet)
         summary_text(res, mr);
+    if (!rc && !m->in.quiet && m->fo.domains && mr->domains)
+        mm_report_domains_write_text(stderr, mr->domains, p.atoms);
     mm_geomorph_result_free(g);
     mm_morph_result_free(mr);
     mm_particles_free(&p);
@@ -440,7 +488,6 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
     return rc;
 }
 
-/* Every output's extension, refused before any work when unknown. */
 /* 1 when a and b name one existing file. */
 static int same_file(const char *a, const char *b)
 {
@@ -490,6 +537,168 @@ static int check_outputs(morph_args *m)
     return 0;
 }
 
+/* Waypoints: segment s morphs the particles' atoms in input s into their
+ * partners in input s + 1 (the segment's own match and fit). */
+static int waypoint_segment(const morph_args *m, const mm_particles *p, const size_t *ia,
+                            const size_t *ib, const mm_cli_side *sa, const mm_cli_side *sb,
+                            const mm_match_result *r, size_t frames, mm_morph_result **out,
+                            mm_err *err)
+{
+    size_t n = p->n;
+    double *a = mm_alloc_array(n + 1, 3 * sizeof *a), *b = mm_alloc_array(n + 1, 3 * sizeof *b);
+    if (!a || !b) {
+        free(a);
+        free(b);
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    mm_morph_input in;
+    memset(&in, 0, sizeof in);
+    for (size_t k = 0; k < n; k++) {
+        memcpy(a + 3 * k, sa->sph->xyz + 3 * ia[k], 3 * sizeof *a);
+        memcpy(b + 3 * k, sb->sph->xyz + 3 * ib[k], 3 * sizeof *b);
+        for (int d = 0; d < 3; d++)
+            in.pivot[d] += a[3 * k + d] / (double)n;
+    }
+    in.npairs = n;
+    in.a = a;
+    in.b = b;
+    in.group = p->group;
+    in.bonds = p->bonds;
+    in.nbonds = p->nbonds;
+    in.atoms = p->atoms;
+    in.xf = r->xf;
+    mm_morph_opts o = m->fo;
+    o.frames = frames;
+    int rc = mm_morph_run(&in, &o, out, err);
+    free(a);
+    free(b);
+    return rc;
+}
+
+/* Where each particle's atom is in the next input, through r's pairs;
+ * an atom without a partner there is an error. */
+static int chain_next(const mm_match_result *r, const mm_cli_side *from, const mm_cli_side *to,
+                      const char *path, size_t n, const size_t *cur, size_t *next, mm_err *err)
+{
+    size_t *map = mm_alloc_array(from->sph->n + 1, sizeof *map);
+    if (!map)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t i = 0; i < from->sph->n; i++)
+        map[i] = (size_t)-1;
+    for (size_t k = r->n; k-- > 0;)
+        map[r->pairs[k].a] = r->pairs[k].b;
+    int rc = MM_OK;
+    for (size_t k = 0; k < n && !rc; k++)
+        if ((next[k] = map[cur[k]]) == (size_t)-1 || next[k] >= to->sph->n)
+            rc = mm_err_set(err, MM_EINVAL, "%s: waypoints need every morphed atom in every input; "
+                            "sphere %zu of the previous input has no partner", path, cur[k]);
+    free(map);
+    return rc;
+}
+
+/* Appends segment seg's frames (all but its first after the first segment). */
+static void append_frames(mm_morph_result *all, const mm_morph_result *seg, size_t n, size_t *at)
+{
+    size_t skip = *at ? 1 : 0, f = seg->frames - skip;
+    memcpy(all->xyz + 3 * n * *at, seg->xyz + 3 * n * skip, 3 * n * f * sizeof *all->xyz);
+    *at += f;
+    all->max_bond_dev = fmax(all->max_bond_dev, seg->max_bond_dev);
+    all->max_ca_dev = fmax(all->max_ca_dev, seg->max_ca_dev);
+    all->linear_max_bond_dev = fmax(all->linear_max_bond_dev, seg->linear_max_bond_dev);
+}
+
+static json_t *waypoint_json(const char *a, const char *b, const mm_match_result *r,
+                             const mm_morph_result *seg, const mm_particles *p)
+{
+    json_t *o = json_pack("{s:o,s:o,s:s,s:I,s:f,s:f}", "a", mm_report_text(a), "b",
+                          mm_report_text(b), "match", mm_match_mode_name(r->mode), "frames",
+                          (json_int_t)seg->frames, "rmsd_after", r->rmsd_after,
+                          "max_bond_deviation", fmax(seg->max_bond_dev, seg->max_ca_dev));
+    if (seg->domains)
+        json_object_set_new(o, "domains", mm_report_domains_json(seg->domains, p->atoms));
+    return o;
+}
+
+/* The segments' morphs, one after another, into all (frames split as
+ * evenly as they go, the earlier segments taking the remainder). */
+static int waypoint_morphs(morph_args *m, size_t ns, char **paths, const mm_cli_side *sd,
+                           mm_match_result **res, const mm_particles *p, mm_morph_result *all,
+                           json_t *list, mm_err *err)
+{
+    size_t n = p->n, F = m->fo.frames, at = 0;
+    size_t *cur = mm_alloc_array(n + 1, sizeof *cur), *next = mm_alloc_array(n + 1, sizeof *next);
+    int rc = cur && next ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t k = 0; !rc && k < n; k++) {
+        cur[k] = res[0]->pairs[k].a;
+        next[k] = res[0]->pairs[k].b;
+    }
+    for (size_t s = 0; !rc && s < ns; s++) {
+        mm_morph_result *seg = NULL;
+        if (s > 0) {
+            memcpy(cur, next, n * sizeof *cur);
+            rc = chain_next(res[s], &sd[s], &sd[s + 1], paths[s + 1], n, cur, next, err);
+        }
+        size_t steps = (F - 1) / ns + (s < (F - 1) % ns);
+        rc = rc ? rc : waypoint_segment(m, p, cur, next, &sd[s], &sd[s + 1], res[s], steps + 1,
+                                        &seg, err);
+        if (!rc) {
+            append_frames(all, seg, n, &at);
+            json_array_append_new(list, waypoint_json(paths[s], paths[s + 1], res[s], seg, p));
+        }
+        mm_morph_result_free(seg);
+    }
+    free(cur);
+    free(next);
+    return rc;
+}
+
+/* `morph A B C ...`: each consecutive pair matched, the first pair's
+ * particles carried through every input. */
+static int run_waypoints(morph_args *m, size_t nin, char **paths, const mm_cli_side *sd,
+                         mm_err *err)
+{
+    size_t ns = nin - 1;
+    mm_match_result **res = calloc(ns, sizeof *res);
+    mm_morph_result *all = calloc(1, sizeof *all);
+    json_t *list = json_array();
+    mm_particles p;
+    memset(&p, 0, sizeof p);
+    int rc = res && all && list ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t s = 0; !rc && s < ns; s++) {
+        mm_match_input ia = mm_cli_side_input(&sd[s]), ib = mm_cli_side_input(&sd[s + 1]);
+        rc = mm_match(&ia, &ib, &m->mo, &res[s], err);
+        if (!rc && s == 0)
+            rc = mm_particles_from_atoms(&ia, &ib, res[0], &p, err);
+    }
+    if (!rc && !(all->xyz = mm_alloc_array(mm_size_mul(m->fo.frames, p.n), 3 * sizeof *all->xyz)))
+        rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+    all->frames = m->fo.frames;
+    rc = rc ? rc : waypoint_morphs(m, ns, paths, sd, res, &p, all, list, err);
+    rc = rc ? rc : write_trajectory(m->out, m->out_fmt, &p, all, 0, err);
+    if (!rc && m->track)
+        rc = track_morph(m, &p, all, err);
+    if (!rc && m->report) {
+        json_t *o = mm_report_morph(paths[0], paths[ns], res[0], all, &p, NULL, NULL);
+        if (o) {
+            add_interp_json(o, &m->fo, all, &p);
+            json_object_set(o, "waypoints", list);
+        }
+        rc = o ? write_report(m->report, o, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
+        json_decref(o);
+    }
+    if (!rc && !m->in.quiet)
+        fprintf(stderr, "molmorph morph: %zu inputs, %zu segments; %zu particles carried through, "
+                "largest bond deviation %.3f Å\n", nin, ns, p.n,
+                fmax(all->max_bond_dev, all->max_ca_dev));
+    for (size_t s = 0; res && s < ns; s++)
+        mm_match_result_free(res[s]);
+    free(res);
+    json_decref(list);
+    mm_morph_result_free(all);
+    mm_particles_free(&p);
+    return rc;
+}
+
 int mm_cli_cmd_morph(int argc, char **argv)
 {
     morph_args m;
@@ -505,20 +714,27 @@ int mm_cli_cmd_morph(int argc, char **argv)
     if (m.bfactor_disp && (m.progressive || m.lod > 0 || m.track))
         return mm_cli_usage("morph", "--bfactor displacement goes with an atom morph, not with "
                             "--progressive, --lod or --track");
-    if ((r = check_outputs(&m)) || (r = check_topology(&m, argv[optind], argv[optind + 1])))
+    if ((r = check_outputs(&m)))
         return r;
-    mm_cli_side a, b;
+    size_t nin = (size_t)(argc - optind);
+    for (size_t i = 0; i + 1 < nin; i++)
+        if ((r = check_topology(&m, argv[optind + (int)i], argv[optind + (int)i + 1])))
+            return r;
+    size_t nin = (size_t)(argc - optind);
+    mm_cli_side *sd = calloc(nin, sizeof *sd);
     mm_err err;
-    memset(&a, 0, sizeof a);
-    memset(&b, 0, sizeof b);
-    if ((r = load_side(argv[optind], &m.in, &a)))
+    if (!sd)
+        return mm_cli_usage("morph", "out of memory");
+    for (size_t i = 0; i < nin && !r; i++)
+        r = load_side(argv[optind + (int)i], &m.in, &sd[i]);
+    int rc = MM_OK;
+    if (!r)
+        rc = nin == 2 ? run(&m, argv[optind], argv[optind + 1], &sd[0], &sd[1], &err)
+                      : run_waypoints(&m, nin, argv + optind, sd, &err);
+    for (size_t i = 0; i < nin; i++)
+        mm_cli_side_free(&sd[i]);
+    free(sd);
+    if (r)
         return r;
-    if ((r = load_side(argv[optind + 1], &m.in, &b))) {
-        mm_cli_side_free(&a);
-        return r;
-    }
-    int rc = run(&m, argv[optind], argv[optind + 1], &a, &b, &err);
-    mm_cli_side_free(&a);
-    mm_cli_side_free(&b);
     return rc ? mm_cli_fail("morph", &err) : MM_CLI_EXIT_OK;
 }
