@@ -657,6 +657,8 @@ static int waypoint_morphs(morph_args *m, size_t ns, char **paths, const mm_cli_
 static int run_waypoints(morph_args *m, size_t nin, char **paths, const mm_cli_side *sd,
                          mm_err *err)
 {
+    if (nin < 2)
+        return mm_err_set(err, MM_EINVAL, "a morph needs at least 2 inputs");
     size_t ns = nin - 1;
     mm_match_result **res = calloc(ns, sizeof *res);
     mm_morph_result *all = calloc(1, sizeof *all);
@@ -720,7 +722,6 @@ int mm_cli_cmd_morph(int argc, char **argv)
     for (size_t i = 0; i + 1 < nin; i++)
         if ((r = check_topology(&m, argv[optind + (int)i], argv[optind + (int)i + 1])))
             return r;
-    size_t nin = (size_t)(argc - optind);
     mm_cli_side *sd = calloc(nin, sizeof *sd);
     mm_err err;
     if (!sd)
