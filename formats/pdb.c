@@ -793,13 +793,22 @@ int mm_pdb_write_records(FILE *f, const mm_atom *atoms, size_t natoms, const dou
     return write_records(f, atoms, natoms, xyz, NULL, 1, err);
 }
 
+int mm_pdb_check_models(size_t n, mm_err *err)
+{
+    if (n > MM_PDB_MAX_MODELS)
+        return mm_err_set(err, MM_EINVAL, "model %zu: PDB holds at most %d models (MODEL "
+                          "columns 11-14); write a trajectory as .dcd or .xtc (with its PDB "
+                          "topology) or as mmCIF (.cif)", n, MM_PDB_MAX_MODELS);
+    return MM_OK;
+}
+
 int mm_pdb_write_model(FILE *f, size_t serial, mm_err *err)
 {
     char line[32];
-    if (serial < 1 || serial > MM_PDB_MAX_MODELS)
-        return mm_err_set(err, MM_EINVAL, "model %zu: PDB holds at most %d models (MODEL "
-                          "columns 11-14); write a trajectory as .dcd or .xtc (with its PDB "
-                          "topology) or as mmCIF (.cif)", serial, MM_PDB_MAX_MODELS);
+    if (serial < 1)
+        return mm_err_set(err, MM_EINVAL, "model serials start at 1");
+    if (mm_pdb_check_models(serial, err))
+        return MM_EINVAL;
     snprintf(line, sizeof line, "MODEL     %4zu", serial);
     put_record(f, line);
     return MM_OK;
@@ -839,8 +848,8 @@ int mm_pdb_write_b(FILE *f, const mm_atom *atoms, size_t natoms, const double *x
                    const double *bfactor, size_t nframes, int always_models, mm_err *err)
 {
     int models = nframes > 1 || always_models;
-    if (models && nframes > MM_PDB_MAX_MODELS)
-        return mm_pdb_write_model(f, nframes, err);
+    if (models && mm_pdb_check_models(nframes, err))
+        return MM_EINVAL;
     for (size_t fr = 0; fr < nframes; fr++) {
         int rc = mm_pdb_write_frame(f, atoms, natoms, xyz ? xyz + 3 * fr * natoms : NULL,
                                     bfactor ? bfactor + fr * natoms : NULL,

@@ -54,6 +54,8 @@ MM_API int mm_pdb_write_records(FILE *f, const mm_atom *atoms, size_t natoms, co
  * to DCD/XTC/mmCIF), ENDMDL and END, each padded to 80 columns; END also
  * reports a write error on f (MM_EIO). */
 MM_API int mm_pdb_write_model(FILE *f, size_t serial, mm_err *err);
+/* MM_OK when n models fit a PDB file, else that MM_EINVAL message. */
+MM_API int mm_pdb_check_models(size_t n, mm_err *err);
 MM_API void mm_pdb_write_endmdl(FILE *f);
 MM_API int mm_pdb_write_end(FILE *f, mm_err *err);
 

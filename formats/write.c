@@ -303,8 +303,8 @@ int mm_write_traj_open(const char *path, const mm_write_format *fmt, const mm_at
     if (binary && (!path || !strcmp(path, "-")))
         return mm_err_set(err, MM_EINVAL, "-: %s needs a file name (its topology goes beside it)",
                           fmt->name);
-    if (fmt->kind == MM_WRITE_PDB && opts->nframes > MM_PDB_MAX_MODELS)
-        return mm_pdb_write_model(NULL, opts->nframes, err);
+    if (fmt->kind == MM_WRITE_PDB && mm_pdb_check_models(opts->nframes, err))
+        return MM_EINVAL;
     mm_write_traj *w = calloc(1, sizeof *w);
     if (!w)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
