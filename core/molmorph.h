@@ -58,6 +58,9 @@
 #include "formats/report.h"
 #include "formats/source.h"
 #include "formats/source_track.h"
+#include "formats/traj.h"
+#include "formats/trr.h"
+#include "formats/xtc.h"
 #include "formats/xyz.h"
 
 #endif

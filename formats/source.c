@@ -9,13 +9,18 @@
 #include "formats/dcd.h"
 #include "formats/lines.h"
 #include "formats/read.h"
+#include "formats/trr.h"
+#include "formats/xtc.h"
 
-enum { SRC_MODELS, SRC_DCD, SRC_LIST };
+enum { SRC_MODELS, SRC_DCD, SRC_XTC, SRC_TRR, SRC_LIST };
 
 struct mm_source {
     int kind;
-    mm_mol *mol;        /* the models, or the DCD's topology */
+    mm_mol *mol;        /* the models, or the trajectory's topology */
     mm_dcd *dcd;
+    mm_xtc *xtc;
+    mm_trr *trr;
+    size_t *trr_frames; /* the TRR frames that hold coordinates */
     char **files;       /* SRC_LIST */
     size_t nfiles;
     char *format;
@@ -32,6 +37,17 @@ static int has_ext(const char *path, const char *ext)
 int mm_source_is_dcd(const char *path)
 {
     return has_ext(path, ".dcd");
+}
+
+int mm_source_is_trajectory(const char *path)
+{
+    return has_ext(path, ".dcd") || has_ext(path, ".xtc") || has_ext(path, ".trr");
+}
+
+const char *mm_source_trajectory_format(const mm_source *s)
+{
+    return s->kind == SRC_DCD ? "DCD" : s->kind == SRC_XTC ? "XTC"
+         : s->kind == SRC_TRR ? "TRR" : NULL;
 }
 
 static int add_file(mm_source *s, const char *dir, const char *name, mm_err *err)
@@ -83,21 +99,57 @@ static int read_list(mm_source *s, const char *path, mm_err *err)
     return rc == MM_EEMPTY ? MM_OK : rc;
 }
 
-static int open_dcd(mm_source *s, const char *path, const char *top, mm_err *err)
+/* The TRR frames with coordinates, in order. */
+static int index_trr(mm_source *s, mm_err *err)
 {
+    size_t n = mm_trr_nframes(s->trr);
+    if (!(s->trr_frames = mm_alloc_array(n, sizeof *s->trr_frames)))
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t k = 0; k < n; k++)
+        if (mm_trr_frame_flags(s->trr, k) & MM_TRR_X)
+            s->trr_frames[s->nframes++] = k;
+    return MM_OK;
+}
+
+static int open_reader(mm_source *s, const char *path, size_t *natoms, mm_err *err)
+{
+    int rc;
+    if (has_ext(path, ".xtc")) {
+        s->kind = SRC_XTC;
+        if ((rc = mm_xtc_open(path, &s->xtc, err)))
+            return rc;
+        *natoms = mm_xtc_natoms(s->xtc);
+        s->nframes = mm_xtc_nframes(s->xtc);
+    } else if (has_ext(path, ".trr")) {
+        s->kind = SRC_TRR;
+        if ((rc = mm_trr_open(path, &s->trr, err)) || (rc = index_trr(s, err)))
+            return rc;
+        *natoms = mm_trr_natoms(s->trr);
+    } else {
+        s->kind = SRC_DCD;
+        if ((rc = mm_dcd_open(path, &s->dcd, err)))
+            return rc;
+        *natoms = mm_dcd_natoms(s->dcd);
+        s->nframes = mm_dcd_nframes(s->dcd);
+    }
+    return MM_OK;
+}
+
+static int open_trajectory(mm_source *s, const char *path, const char *top, mm_err *err)
+{
+    size_t natoms = 0;
     if (!top)
-        return mm_err_set(err, MM_EINVAL, "%s: a DCD trajectory needs its topology (--top FILE.pdb)",
-                          path);
+        return mm_err_set(err, MM_EINVAL, "%s: %s trajectory needs its topology (--top "
+                          "FILE.pdb)", path, has_ext(path, ".xtc") ? "an XTC"
+                          : has_ext(path, ".trr") ? "a TRR" : "a DCD");
     int rc = mm_read(top, NULL, &s->mol, err);
     if (!rc)
-        rc = mm_dcd_open(path, &s->dcd, err);
+        rc = open_reader(s, path, &natoms, err);
     if (rc)
         return rc;
-    if (mm_dcd_natoms(s->dcd) != s->mol->models[0].count)
+    if (natoms != s->mol->models[0].count)
         return mm_err_set(err, MM_EINVAL, "%s: %zu atoms per frame, but the topology %s has %zu",
-                          path, mm_dcd_natoms(s->dcd), top, s->mol->models[0].count);
-    s->kind = SRC_DCD;
-    s->nframes = mm_dcd_nframes(s->dcd);
+                          path, natoms, top, s->mol->models[0].count);
     return MM_OK;
 }
 
@@ -112,8 +164,8 @@ int mm_source_open(const char *const *paths, size_t npaths, const char *top,
     }
     if (npaths == 0) {
         rc = mm_err_set(err, MM_EINVAL, "no input");
-    } else if (npaths == 1 && mm_source_is_dcd(paths[0])) {
-        rc = open_dcd(s, paths[0], top, err);
+    } else if (npaths == 1 && mm_source_is_trajectory(paths[0])) {
+        rc = open_trajectory(s, paths[0], top, err);
     } else if (npaths == 1 && (has_ext(paths[0], ".txt") || has_ext(paths[0], ".list"))) {
         s->kind = SRC_LIST;
         rc = read_list(s, paths[0], err);
@@ -144,7 +196,8 @@ size_t mm_source_nframes(const mm_source *s)
 
 const char *mm_source_warning(const mm_source *s)
 {
-    return s->dcd ? mm_dcd_warning(s->dcd) : NULL;
+    return s->dcd ? mm_dcd_warning(s->dcd) : s->xtc ? mm_xtc_warning(s->xtc)
+         : s->trr ? mm_trr_warning(s->trr) : NULL;
 }
 
 int mm_source_fixed_atoms(const mm_source *s)
@@ -152,7 +205,32 @@ int mm_source_fixed_atoms(const mm_source *s)
     return s->kind != SRC_LIST;
 }
 
-static int dcd_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
+/* Reads trajectory frame k's coordinates and what the format tells of it. */
+static int read_coords(mm_source *s, size_t k, double *xyz, mm_frame *f, mm_err *err)
+{
+    mm_traj_meta meta;
+    int rc;
+    f->step = (long)k;
+    if (s->kind == SRC_DCD) {
+        if ((rc = mm_dcd_read_frame(s->dcd, k, xyz, f->cell, err)))
+            return rc;
+        f->has_cell = mm_dcd_has_cell(s->dcd) && f->cell[0] > 0.0;
+        return MM_OK;
+    }
+    rc = s->kind == SRC_XTC ? mm_xtc_read_frame(s->xtc, k, xyz, &meta, err)
+                            : mm_trr_read_frame(s->trr, s->trr_frames[k], xyz, NULL, NULL, &meta,
+                                                err);
+    if (rc)
+        return rc;
+    memcpy(f->cell, meta.cell, sizeof f->cell);
+    f->has_cell = meta.has_cell;
+    f->time_ps = meta.time_ps;
+    f->has_time = 1;
+    f->step = meta.step;
+    return MM_OK;
+}
+
+static int trajectory_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
 {
     mm_mol *m;
     int rc = mm_mol_copy_model(s->mol, 1, &m, err);
@@ -163,13 +241,20 @@ static int dcd_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
         mm_mol_free(m);
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     }
-    if ((rc = mm_dcd_read_frame(s->dcd, k, xyz, NULL, err)) == MM_OK)
+    if ((rc = read_coords(s, k, xyz, f, err)) == MM_OK)
         for (size_t i = 0; i < m->natoms; i++)
             memcpy(m->atoms[i].xyz, xyz + 3 * i, 3 * sizeof *xyz);
     free(xyz);
     if (rc) {
         mm_mol_free(m);
         return rc;
+    }
+    /* The molecule of an XTC or TRR frame carries the frame's box; a DCD
+     * frame's molecule keeps its topology's CRYST1, as before (its cell is
+     * in f->cell). */
+    if (f->has_cell && s->kind != SRC_DCD) {
+        memcpy(m->cell, f->cell, sizeof m->cell);
+        m->has_cell = 1;
     }
     f->mol = f->owned = m;
     f->model = 1;
@@ -182,12 +267,17 @@ int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
     memset(f, 0, sizeof *f);
     if (k >= s->nframes)
         return mm_err_set(err, MM_EINVAL, "no frame %zu (the input has %zu)", k + 1, s->nframes);
+    f->step = (long)k;
     if (s->kind == SRC_MODELS) {
         f->mol = s->mol;
         f->model = (int)k + 1;
         snprintf(f->label, sizeof f->label, "%s#%zu", s->mol->source, k + 1);
-    } else if (s->kind == SRC_DCD) {
-        rc = dcd_frame(s, k, f, err);
+        if (s->mol->has_cell) {
+            memcpy(f->cell, s->mol->cell, sizeof f->cell);
+            f->has_cell = 1;
+        }
+    } else if (s->kind != SRC_LIST) {
+        rc = trajectory_frame(s, k, f, err);
         snprintf(f->label, sizeof f->label, "%s#%zu", s->name, k + 1);
     } else {
         mm_mol *m;
@@ -195,6 +285,10 @@ int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
             f->mol = f->owned = m;
             f->model = 1;
             snprintf(f->label, sizeof f->label, "%s", s->files[k]);
+            if (m->has_cell) {
+                memcpy(f->cell, m->cell, sizeof f->cell);
+                f->has_cell = 1;
+            }
         }
     }
     return rc;
@@ -214,6 +308,9 @@ void mm_source_free(mm_source *s)
         return;
     mm_mol_free(s->mol);
     mm_dcd_close(s->dcd);
+    mm_xtc_close(s->xtc);
+    mm_trr_close(s->trr);
+    free(s->trr_frames);
     for (size_t i = 0; i < s->nfiles; i++)
         free(s->files[i]);
     free(s->files);

@@ -1,8 +1,9 @@
 /* formats/source.h — any multi-frame input as a stream of frames.
  *
  * A source is one of: a multi-model PDB or multi-frame XYZ (each model is a
- * frame), a DCD trajectory with a topology file (each frame is the
- * topology's atoms at the DCD's coordinates), or a list of structure files
+ * frame), a DCD, XTC or TRR trajectory with a topology file (each frame is
+ * the topology's atoms at the trajectory's coordinates; a TRR's frames
+ * without coordinates are skipped), or a list of structure files
  * (each file is a frame; given as several paths, or as a .txt/.list file
  * naming one path per line, relative to the list's folder, as mdpocket
  * takes them).  Frames of a list may hold different atoms.
@@ -31,10 +32,15 @@ typedef struct mm_frame {
     int model;           /* 1-based model of mol that is this frame */
     mm_mol *owned;       /* non-NULL when the frame owns mol */
     char label[256];     /* the file or "file#frame" for reports */
+    double cell[6];      /* the frame's unit cell (a, b, c in Å, angles in degrees) */
+    int has_cell;        /* 1 when cell is known (a trajectory's box or the file's CRYST1) */
+    double time_ps;      /* the simulation time (XTC, TRR) */
+    int has_time;        /* 1 when time_ps is known */
+    long step;           /* the simulation step (XTC, TRR), else the 0-based frame */
 } mm_frame;
 
 /* paths: npaths inputs (one path may be a list file).  top: the topology
- * for a DCD (required then, ignored otherwise).  format: as in mm_read. */
+ * for a trajectory (required then, ignored otherwise).  format: as in mm_read. */
 MM_API int mm_source_open(const char *const *paths, size_t npaths, const char *top,
                    const char *format, mm_source **out, mm_err *err);
 
@@ -42,7 +48,8 @@ MM_API int mm_source_open(const char *const *paths, size_t npaths, const char *t
 MM_API size_t mm_source_nframes(const mm_source *s);
 
 /* NULL, or what the input says against itself that was not an error (a
- * DCD's cut last frame or wrong header frame count; see formats/dcd.h), for
+ * trajectory's cut last frame, a DCD's wrong header frame count; see
+ * formats/dcd.h, formats/xtc.h, formats/trr.h), for
  * the caller to show as a warning.  Owned by s. */
 MM_API const char *mm_source_warning(const mm_source *s);
 
@@ -62,6 +69,13 @@ MM_API void mm_source_free(mm_source *s);
 
 /* 1 when path names a DCD file (by its extension). */
 MM_API int mm_source_is_dcd(const char *path);
+
+/* 1 when path names a trajectory that needs a topology: .dcd, .xtc, .trr
+ * (by its extension). */
+MM_API int mm_source_is_trajectory(const char *path);
+
+/* The trajectory's format ("DCD", "XTC", "TRR"), or NULL for other sources. */
+MM_API const char *mm_source_trajectory_format(const mm_source *s);
 
 #ifdef __cplusplus
 }

@@ -538,35 +538,45 @@ struct mm_xtc_writer {
     size_t natoms;
     double precision;
     long nframes;
-    int failed;
+    int failed, own;      /* own: w opened f and closes it */
     int64_t *ints;        /* 3 * natoms, the frame as integers */
     unsigned char *buf;   /* the compressed frame */
 };
 
-int mm_xtc_writer_open(const char *path, size_t natoms, double precision, mm_xtc_writer **out,
-                       mm_err *err)
+int mm_xtc_writer_begin(FILE *f, const char *name, size_t natoms, double precision,
+                        mm_xtc_writer **out, mm_err *err)
 {
     if (natoms == 0 || natoms > INT_MAX / 16)
-        return mm_err_set(err, MM_EINVAL, "%s: cannot write an XTC of %zu atoms", path, natoms);
+        return mm_err_set(err, MM_EINVAL, "%s: cannot write an XTC of %zu atoms", name, natoms);
     if (precision == 0.0)
         precision = 1000.0;
     if (!(precision > 0.0) || !isfinite(precision))
-        return mm_err_set(err, MM_EINVAL, "%s: the XTC precision must be positive", path);
+        return mm_err_set(err, MM_EINVAL, "%s: the XTC precision must be positive", name);
     mm_xtc_writer *w = calloc(1, sizeof *w);
-    if (!w || !(w->path = strdup(path)) || !(w->ints = mm_alloc_array(natoms, 3 * sizeof *w->ints))
+    if (!w || !(w->path = strdup(name)) || !(w->ints = mm_alloc_array(natoms, 3 * sizeof *w->ints))
         || !(w->buf = mm_alloc_array(natoms, 16))) {
         mm_xtc_writer_close(w, NULL);
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     }
+    w->f = f;
     w->natoms = natoms;
     w->precision = (float)precision;
-    if (!(w->f = fopen(path, "wb"))) {
-        int rc = mm_err_set(err, MM_EIO, "%s: cannot create: %s", path, strerror(errno));
-        mm_xtc_writer_close(w, NULL);
-        return rc;
-    }
     *out = w;
     return MM_OK;
+}
+
+int mm_xtc_writer_open(const char *path, size_t natoms, double precision, mm_xtc_writer **out,
+                       mm_err *err)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return mm_err_set(err, MM_EIO, "%s: cannot create: %s", path, strerror(errno));
+    int rc = mm_xtc_writer_begin(f, path, natoms, precision, out, err);
+    if (rc)
+        fclose(f);
+    else
+        (*out)->own = 1;
+    return rc;
 }
 
 static int64_t iabs64(int64_t v)
@@ -795,9 +805,12 @@ int mm_xtc_writer_close(mm_xtc_writer *w, mm_err *err)
 {
     if (!w)
         return MM_OK;
-    int rc = MM_OK;
-    if (w->f && (fclose(w->f) != 0 || w->failed))
-        rc = mm_err_set(err, MM_EIO, "%s: cannot write the XTC file", w->path);
+    int bad = w->failed;
+    if (w->f && w->own)
+        bad |= fclose(w->f) != 0;
+    else if (w->f)
+        bad |= fflush(w->f) != 0 || ferror(w->f);
+    int rc = bad ? mm_err_set(err, MM_EIO, "%s: cannot write the XTC file", w->path) : MM_OK;
     free(w->path);
     free(w->ints);
     free(w->buf);

@@ -21,6 +21,7 @@
 #define MM_FORMATS_XTC_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "core/api.h"
 #include "core/err.h"
@@ -56,6 +57,11 @@ typedef struct mm_xtc_writer mm_xtc_writer;
 MM_API int mm_xtc_writer_open(const char *path, size_t natoms, double precision,
                               mm_xtc_writer **out, mm_err *err);
 
+/* The same on a stream the caller opened and keeps (name for messages);
+ * mm_xtc_writer_close then flushes f but does not close it. */
+MM_API int mm_xtc_writer_begin(FILE *f, const char *name, size_t natoms, double precision,
+                               mm_xtc_writer **out, mm_err *err);
+
 /* Appends one frame: xyz in Å; meta may be NULL (step = frame number, time
  * = step, no box).  The box comes from meta->box, or from meta->cell when
  * the box is all zero.  MM_EINVAL when a coordinate does not fit the
@@ -63,7 +69,8 @@ MM_API int mm_xtc_writer_open(const char *path, size_t natoms, double precision,
 MM_API int mm_xtc_writer_frame(mm_xtc_writer *w, const double *xyz, const mm_traj_meta *meta,
                                mm_err *err);
 
-/* Flushes and closes the file and frees w (also on error; accepts NULL). */
+/* Flushes (and closes, when w opened it) the file and frees w, also on
+ * error; accepts NULL.  Any write error so far makes it fail (MM_EIO). */
 MM_API int mm_xtc_writer_close(mm_xtc_writer *w, mm_err *err);
 
 #ifdef __cplusplus

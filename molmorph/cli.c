@@ -125,11 +125,11 @@ int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
 }
 
 /* The molecule to use: the file itself, or one frame of it when --frame or
- * a DCD asks for that; *model is then the frame's model. */
+ * a trajectory (DCD, XTC, TRR) asks for that; *model is then the frame's model. */
 static int load_frame(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **m,
                       int *model, mm_err *err)
 {
-    if (!o->frame && !mm_source_is_dcd(path))
+    if (!o->frame && !mm_source_is_trajectory(path))
         return mm_read(path, o->format, m, err);
     mm_source *src;
     mm_frame f;

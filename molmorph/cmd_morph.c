@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "core/alloc.h"
 #include "core/clock.h"
@@ -17,6 +18,7 @@
 #include "formats/pairs.h"
 #include "formats/pdb.h"
 #include "formats/report.h"
+#include "formats/xtc.h"
 #include "formats/xyz.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
@@ -26,7 +28,8 @@
 void mm_cli_help_morph(FILE *out)
 {
     fprintf(out,
-            "usage: molmorph morph A B [OPTIONS] [-o OUT.pdb|OUT.xyz] [--report OUT.json]\n\n"
+            "usage: molmorph morph A B [OPTIONS] [-o OUT.pdb|OUT.xyz|OUT.xtc]\n"
+            "                      [--report OUT.json]\n\n"
             "Pairs the spheres of A and B, superposes A onto B on the largest part that\n"
             "moves as one body, and writes N frames from A to B: frame 1 is A, frame N is B\n"
             "(in B's coordinates); the rigid motion is interpolated as a rotation (slerp)\n"
@@ -51,7 +54,8 @@ void mm_cli_help_morph(FILE *out)
             "  --local            shape: one rigid motion per coarse subtree (hinges)\n"
             "output:\n"
             "  --frames N         models in all, >= 2 (default 50)\n"
-            "  -o, --output OUT   .pdb (default, also '-') or .xyz\n"
+            "  -o, --output OUT   .pdb (default, also '-'), .xyz, or .xtc (with OUT.pdb beside\n"
+            "                     it as the topology: frame 1's atoms)\n"
             "  --report OUT.json  the match and morph report\n"
             "  --lod K            shape: morph hierarchy level K's spheres instead of atoms\n"
             "  --progressive      refine the level of detail while morphing: frame 1 is A's\n"
@@ -191,13 +195,51 @@ static int user_pairs(morph_args *m, const mm_match_input *a, const mm_match_inp
     return rc;
 }
 
+/* 1 when a and b name one existing file. */
+static int same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev
+        && sa.st_ino == sb.st_ino;
+}
+
+/* An XTC holds no atoms: its topology (frame 1 as a PDB) goes beside it as
+ * OUT.pdb, which must not be one of the inputs. */
+static int write_xtc(const char *path, const mm_particles *p, const mm_morph_result *r,
+                     const char *pa, const char *pb, mm_err *err)
+{
+    char top[4096];
+    snprintf(top, sizeof top, "%.*s.pdb", (int)(strlen(path) - 4), path);
+    if (same_file(top, pa) || same_file(top, pb))
+        return mm_err_set(err, MM_EINVAL, "%s: the XTC's topology would go to %s, which is an "
+                          "input; choose another output name", path, top);
+    mm_cli_out out, tout;
+    mm_xtc_writer *w = NULL;
+    int rc = mm_cli_out_open(path, &out, err);
+    if (rc)
+        return rc;
+    rc = mm_xtc_writer_begin(out.f, path, p->n, 1000.0, &w, err);
+    for (size_t f = 0; f < r->frames && !rc; f++) {
+        mm_traj_meta meta = {(long)f, (double)f, {0}, {0}, 0};
+        rc = mm_xtc_writer_frame(w, r->xyz + 3 * f * p->n, &meta, err);
+    }
+    int crc = mm_xtc_writer_close(w, rc ? NULL : err);
+    rc = mm_cli_out_done(&out, rc ? rc : crc, err);
+    if (rc || (rc = mm_cli_out_open(top, &tout, err)))
+        return rc;
+    rc = mm_pdb_write_b(tout.f, p->atoms, p->n, r->xyz, NULL, 1, 0, err);
+    return mm_cli_out_done(&tout, rc, err);
+}
+
 /* With radii_b, every frame's particle radii go in the B-factor column. */
 static int write_trajectory(const char *path, const mm_particles *p, const mm_morph_result *r,
-                            int radii_b, mm_err *err)
+                            int radii_b, const char *pa, const char *pb, mm_err *err)
 {
     mm_cli_out out;
     size_t n = path ? strlen(path) : 0;
     int xyz = n > 4 && !strcmp(path + n - 4, ".xyz");
+    if (n > 4 && !strcmp(path + n - 4, ".xtc"))
+        return write_xtc(path, p, r, pa, pb, err);
     int rc = mm_cli_out_open(path, &out, err);
     if (rc)
         return rc;
@@ -280,7 +322,8 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
                                       &g, &t.hierarchy, err);
     t.frames = mm_clock_now() - t1 - t.hierarchy;
     double t2 = mm_clock_now();
-    rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, err);
+    rc = rc ? rc : write_trajectory(m->out, &p, mr, m->progressive || m->lod > 0, pa, pb,
+                                       err);
     if (!rc && m->track)
         rc = track_morph(m, &p, mr, err);
     t.writing = mm_clock_now() - t2;

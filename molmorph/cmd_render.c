@@ -20,7 +20,7 @@ void mm_cli_viz_help_render(FILE *out)
             "Draws the atoms as spheres (or the zero alpha-shape skeleton) off screen.  One\n"
             "frame gives one image (any format OpenImageIO writes: .png, .tif, .exr, .jpg,\n"
             ".gif); several frames (a multi-model PDB such as a morph, a multi-frame XYZ,\n"
-            "a DCD with --top, a list of files) give an animated GIF, a multi-page TIFF, or\n"
+            "a DCD, XTC or TRR with --top, a list of files) give an animated GIF, a multi-page TIFF, or\n"
             "with --strip a film strip, all under one camera that holds every frame.  With\n"
             "no DISPLAY a private Xvfb runs for the duration of the command.\n\n"
             "options:\n"

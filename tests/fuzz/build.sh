@@ -3,17 +3,18 @@
 # number of seconds, runs each that long on a corpus seeded from
 # tests/data, ../shared/data (when present) and the adversarial inputs of
 # tests/fuzz/corpus/
-# (text files per format, binary ones written by corpus/gen_binary.py).
+# (text files per format, binary ones written by corpus/gen_binary.py when
+# present), and for XTC and TRR small files written by MDAnalysis (seed_traj.py).
 # Not part of CI:  make fuzz FUZZ_SECONDS=600
 set -e
 SECONDS_EACH=${1:-0}
 DATA=${MM_SHARED_DATA:-../shared/data}
 OUT=build/fuzz
 mkdir -p "$OUT"
-SRC="core/alloc.c core/err.c core/mol.c core/elements.c core/spheres.c core/select.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c"
-for fmt in pdb xyz xyzr dcd; do
+SRC="core/alloc.c core/err.c core/mol.c core/elements.c core/spheres.c core/select.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c formats/traj.c formats/xtc.c formats/trr.c"
+for fmt in pdb xyz xyzr dcd xtc trr; do
     target=tests/fuzz/fuzz_read.c
-    [ $fmt = dcd ] && target=tests/fuzz/fuzz_dcd.c
+    case $fmt in dcd|xtc|trr) target=tests/fuzz/fuzz_$fmt.c ;; esac
     clang -g -O1 -std=c11 -I. -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE \
         -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
         -DMM_FUZZ_FORMAT="\"$fmt\"" $target $SRC -lz -lm -o "$OUT/fuzz_$fmt"
@@ -26,9 +27,11 @@ for fmt in pdb xyz xyzr dcd; do
         xyz) find tests/data "$DATA" -name '*.xyz' -size -400k -exec cp {} "$corpus/" \; 2>/dev/null || : ;;
         xyzr) printf '1 2 3 1.5\n0 0 0 1\n' > "$corpus/seed.xyzr" ;;
         dcd) head -c 200000 tests/data/adk/adk_dims_excerpt.dcd > "$corpus/adk_head.dcd" ;;
+        xtc|trr) [ -d "$OUT/seed_traj" ] || /usr/bin/python3 tests/fuzz/seed_traj.py "$OUT/seed_traj"
+             cp "$OUT/seed_traj/$fmt"/* "$corpus/" ;;
     esac
     [ -d tests/fuzz/corpus/$fmt ] && cp tests/fuzz/corpus/$fmt/* "$corpus/"
-    /usr/bin/python3 tests/fuzz/corpus/gen_binary.py "$OUT/corpus_gen"
+    [ -f tests/fuzz/corpus/gen_binary.py ] && /usr/bin/python3 tests/fuzz/corpus/gen_binary.py "$OUT/corpus_gen"
     [ -d "$OUT/corpus_gen/$fmt" ] && cp "$OUT/corpus_gen/$fmt"/* "$corpus/"
     echo "built $OUT/fuzz_$fmt"
     if [ "$SECONDS_EACH" -gt 0 ]; then
