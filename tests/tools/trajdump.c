@@ -3,7 +3,9 @@
  * "frame K step S time T cell a b c alpha beta gamma" and its coordinates
  * (Å, one atom a line), for tests/test_xtc_mda.py.  -f K prints only frame
  * K (0-based, seeking to it); -q reads every frame and prints only the
- * seconds taken and a checksum, for tests/bench/xtc.sh. */
+ * seconds taken and a checksum, for tests/bench/xtc.sh; -w OUT.xtc writes
+ * every frame (with its step, time and box) to OUT.xtc with our writer at
+ * precision 1000. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -58,6 +60,8 @@ int main(int argc, char **argv)
         return 1;
     int quiet = argc > 2 && strcmp(argv[2], "-q") == 0;
     long only = argc > 3 && strcmp(argv[2], "-f") == 0 ? atol(argv[3]) : -1;
+    const char *wpath = argc > 3 && strcmp(argv[2], "-w") == 0 ? argv[3] : NULL;
+    mm_xtc_writer *w = NULL;
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     traj tr;
@@ -68,17 +72,23 @@ int main(int argc, char **argv)
         return 2;
     }
     double *xyz = mm_alloc_array(natoms, 3 * sizeof *xyz), sum = 0.0;
-    if (!quiet)
-        printf("%zu %zu\n", natoms, nframes);
     int rc = 0;
+    if (wpath && (rc = mm_xtc_writer_open(wpath, natoms, 1000.0, &w, &err)) != 0)
+        fprintf(stderr, "%s\n", err.msg);
+    if (!quiet && !wpath)
+        printf("%zu %zu\n", natoms, nframes);
     for (size_t k = 0; xyz && k < nframes && !rc; k++) {
         mm_traj_meta m;
         if (only >= 0 && k != (size_t)only)
             continue;
         if ((rc = traj_read(&tr, k, xyz, &m, &err)) != 0)
             fprintf(stderr, "%s\n", err.msg);
+        else if (w && (rc = mm_xtc_writer_frame(w, xyz, &m, &err)) != 0)
+            fprintf(stderr, "%s\n", err.msg);
         else if (quiet)
             sum += xyz[0] + xyz[3 * natoms - 1];
+        else if (w)
+            continue;
         else
             print_frame(k, xyz, natoms, &m);
     }
@@ -86,6 +96,10 @@ int main(int argc, char **argv)
     if (quiet)
         printf("%.6f %zu %zu %.3f\n", (double)(t1.tv_sec - t0.tv_sec)
                + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec), nframes, natoms, sum);
+    if (w && mm_xtc_writer_close(w, &err) != 0 && !rc) {
+        fprintf(stderr, "%s\n", err.msg);
+        rc = 2;
+    }
     free(xyz);
     mm_xtc_close(tr.x);
     mm_trr_close(tr.t);
