@@ -107,27 +107,96 @@ typedef struct {
     int nacc, over;
 } bitrd;
 
+/* Refills 32 bits at a time while 4 bytes remain, then byte by byte. */
 static uint32_t get_bits(bitrd *b, int n)
 {
-    while (b->nacc < n) {
-        unsigned v = 0;
-        if (b->pos < b->n)
-            v = b->p[b->pos];
-        else
-            b->over = 1;
-        b->pos++;
-        b->acc = b->acc << 8 | v;
-        b->nacc += 8;
+    if (b->nacc < n) {
+        if (b->pos + 4 <= b->n) {
+            b->acc = b->acc << 32 | be32(b->p + b->pos);
+            b->pos += 4;
+            b->nacc += 32;
+        }
+        while (b->nacc < n) {
+            unsigned v = 0;
+            if (b->pos < b->n)
+                v = b->p[b->pos];
+            else
+                b->over = 1;
+            b->pos++;
+            b->acc = b->acc << 8 | v;
+            b->nacc += 8;
+        }
     }
     b->nacc -= n;
     return (uint32_t)((b->acc >> b->nacc) & ((UINT64_C(1) << n) - 1));
 }
 
+/* Division by a divisor fixed for a whole frame or run: a multiply by a
+ * precomputed 2^64 / d (Lemire, Kaser and Kurz, "Faster remainder by
+ * direct computation", 2019), exact for 32-bit dividends, where the
+ * compiler has 128-bit products; plain division elsewhere. */
+typedef struct {
+    uint32_t d;
+    uint64_t m;   /* ceil(2^64 / d), 0 for d = 1 */
+} divider;
+
+static divider divider_of(uint32_t d)
+{
+    divider v = {d, d > 1 ? UINT64_MAX / d + 1 : 0};
+    return v;
+}
+
+static uint32_t div32(uint32_t w, const divider *v)
+{
+#ifdef __SIZEOF_INT128__
+    return v->d == 1 ? w : (uint32_t)(((unsigned __int128)v->m * w) >> 64);
+#else
+    return w / v->d;
+#endif
+}
+
+/* v = (out[0] * s[1] + out[1]) * s[2] + out[2], split; 32-bit arithmetic
+ * when it fits (small differences nearly always do). */
+static void split3(uint64_t v, const divider dv[3], int64_t out[3])
+{
+    if (v <= UINT32_MAX) {
+        uint32_t w = (uint32_t)v, q = div32(w, &dv[2]);
+        out[2] = w - q * dv[2].d;
+        uint32_t q1 = div32(q, &dv[1]);
+        out[1] = q - q1 * dv[1].d;
+        out[0] = q1;
+        return;
+    }
+    out[2] = (int64_t)(v % dv[2].d);
+    v /= dv[2].d;
+    out[1] = (int64_t)(v % dv[1].d);
+    out[0] = (int64_t)(uint32_t)(v / dv[1].d);
+}
+
+static uint32_t bswap32(uint32_t v)
+{
+    return (v >> 24) | ((v >> 8) & 0xff00u) | ((v << 8) & 0xff0000u) | (v << 24);
+}
+
 /* Three integers packed as one number of nbits bits (sent as little-endian
  * chunks of 8 bits, the last one shorter), in mixed radix s[0], s[1], s[2]
- * with the last one least significant. */
-static void get_ints(bitrd *b, int nbits, const uint32_t s[3], int64_t out[3])
+ * with the last one least significant.  Up to 64 bits, whole chunks are
+ * read at once and byte-swapped. */
+static void get_ints(bitrd *b, int nbits, const divider dv[3], int64_t out[3])
 {
+    if (nbits <= 64) {
+        int nfull = (nbits - 1) / 8, rest = nbits - 8 * nfull;
+        uint64_t v = 0;
+        if (nfull > 4) {
+            v = bswap32(get_bits(b, 32));
+            v |= (uint64_t)(bswap32(get_bits(b, 8 * (nfull - 4))) >> (64 - 8 * nfull)) << 32;
+        } else if (nfull > 0) {
+            v = bswap32(get_bits(b, 8 * nfull)) >> (32 - 8 * nfull);
+        }
+        v |= (uint64_t)get_bits(b, rest) << (8 * nfull);
+        split3(v, dv, out);
+        return;
+    }
     unsigned char bytes[12] = {0};
     int nb = 0;
     while (nbits > 8) {
@@ -135,22 +204,12 @@ static void get_ints(bitrd *b, int nbits, const uint32_t s[3], int64_t out[3])
         nbits -= 8;
     }
     bytes[nb++] = (unsigned char)get_bits(b, nbits);
-    if (nb <= 8) {
-        uint64_t v = 0;
-        for (int j = nb - 1; j >= 0; j--)
-            v = v << 8 | bytes[j];
-        out[2] = (int64_t)(v % s[2]);
-        v /= s[2];
-        out[1] = (int64_t)(v % s[1]);
-        out[0] = (int64_t)(uint32_t)(v / s[1]);
-        return;
-    }
     for (int i = 2; i > 0; i--) {
         uint64_t rem = 0;
         for (int j = nb - 1; j >= 0; j--) {
             rem = rem << 8 | bytes[j];
-            bytes[j] = (unsigned char)(rem / s[i]);
-            rem %= s[i];
+            bytes[j] = (unsigned char)(rem / dv[i].d);
+            rem %= dv[i].d;
         }
         out[i] = (int64_t)rem;
     }
@@ -163,6 +222,7 @@ typedef struct {
     int smallidx;
     int64_t smallnum, smaller;
     uint32_t sizesmall[3];
+    divider dsmall[3];
 } smallstate;
 
 static void small_set(smallstate *s, int idx)
@@ -170,6 +230,7 @@ static void small_set(smallstate *s, int idx)
     s->smallidx = idx;
     s->smallnum = magicints[idx] / 2;
     s->sizesmall[0] = s->sizesmall[1] = s->sizesmall[2] = (uint32_t)magicints[idx];
+    s->dsmall[0] = s->dsmall[1] = s->dsmall[2] = divider_of((uint32_t)magicints[idx]);
 }
 
 /* Moves the difference width one step (dir -1 or +1); 0 when the index
@@ -188,6 +249,7 @@ static int small_step(smallstate *s, int dir)
     }
     s->smallidx = idx;
     s->sizesmall[0] = s->sizesmall[1] = s->sizesmall[2] = (uint32_t)magicints[idx];
+    s->dsmall[0] = s->dsmall[1] = s->dsmall[2] = divider_of((uint32_t)magicints[idx]);
     return 1;
 }
 
@@ -196,6 +258,7 @@ typedef struct {
     double precision;
     int64_t minint[3];
     uint32_t sizeint[3];
+    divider dint[3];
     int bitsizeint[3], bitsize, smallidx;
     size_t nbytes;
 } coded;
@@ -220,8 +283,10 @@ static int parse_coded(const mm_xtc *x, size_t k, const unsigned char *h, coded 
         c->sizeint[i] = (uint32_t)(hi - lo + 1);
         big |= c->sizeint[i] > 0xffffff;
     }
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < 3; i++) {
         c->bitsizeint[i] = big ? bits_of(c->sizeint[i]) : 0;
+        c->dint[i] = divider_of(c->sizeint[i]);
+    }
     c->bitsize = big ? 0 : bits_of_product(c->sizeint);
     c->smallidx = be_i32(h + 84);
     if (c->smallidx < FIRSTIDX || c->smallidx >= NMAGIC)
@@ -247,7 +312,7 @@ static int decode_group(bitrd *b, const coded *c, smallstate *s, int *run, doubl
         for (int k = 0; k < 3; k++)
             prev[k] = get_bits(b, c->bitsizeint[k]);
     else
-        get_ints(b, c->bitsize, c->sizeint, prev);
+        get_ints(b, c->bitsize, c->dint, prev);
     for (int k = 0; k < 3; k++)
         prev[k] += c->minint[k];
     int dir = 0;
@@ -261,7 +326,7 @@ static int decode_group(bitrd *b, const coded *c, smallstate *s, int *run, doubl
     if (*run == 0)
         put_atom(xyz, (*i)++, prev, scale);
     for (int r = 0; r < *run; r += 3) {
-        get_ints(b, s->smallidx, s->sizesmall, cur);
+        get_ints(b, s->smallidx, s->dsmall, cur);
         for (int k = 0; k < 3; k++)
             cur[k] += prev[k] - s->smallnum;
         if (r == 0) {

@@ -3,7 +3,7 @@
  * "frame K step S time T cell a b c alpha beta gamma" and its coordinates
  * (Å, one atom a line), for tests/test_xtc_mda.py.  -f K prints only frame
  * K (0-based, seeking to it); -q reads every frame and prints only the
- * seconds taken and a checksum, for tests/bench/xtc.sh; -w OUT.xtc writes
+ * seconds taken (wall clock, then CPU), the counts and a checksum, for tests/bench/xtc.sh; -w OUT.xtc writes
  * every frame (with its step, time and box) to OUT.xtc with our writer at
  * precision 1000. */
 #include <stdio.h>
@@ -62,8 +62,9 @@ int main(int argc, char **argv)
     long only = argc > 3 && strcmp(argv[2], "-f") == 0 ? atol(argv[3]) : -1;
     const char *wpath = argc > 3 && strcmp(argv[2], "-w") == 0 ? argv[3] : NULL;
     mm_xtc_writer *w = NULL;
-    struct timespec t0, t1;
+    struct timespec t0, t1, c0, c1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
     traj tr;
     size_t natoms = 0, nframes = 0;
     mm_err err;
@@ -93,9 +94,11 @@ int main(int argc, char **argv)
             print_frame(k, xyz, natoms, &m);
     }
     clock_gettime(CLOCK_MONOTONIC, &t1);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
     if (quiet)
-        printf("%.6f %zu %zu %.3f\n", (double)(t1.tv_sec - t0.tv_sec)
-               + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec), nframes, natoms, sum);
+        printf("%.6f %.6f %zu %zu %.3f\n", (double)(t1.tv_sec - t0.tv_sec)
+               + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec), (double)(c1.tv_sec - c0.tv_sec)
+               + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec), nframes, natoms, sum);
     if (w && mm_xtc_writer_close(w, &err) != 0 && !rc) {
         fprintf(stderr, "%s\n", err.msg);
         rc = 2;
