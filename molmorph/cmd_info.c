@@ -8,6 +8,7 @@
 #include "core/elements.h"
 #include "core/alloc.h"
 #include "formats/report.h"
+#include "formats/source.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
 
@@ -135,6 +136,65 @@ static json_t *info_json(const char *path, const mm_mol *m, const mm_cli_input_o
     return o;
 }
 
+/* Frame k's time and box into *out (its molecule released), or -1. */
+static int frame_facts(mm_source *src, size_t k, mm_frame *out)
+{
+    mm_err err;
+    mm_frame f;
+    if (mm_source_frame(src, k, &f, &err))
+        return -1;
+    *out = f;
+    out->mol = NULL;
+    out->owned = NULL;
+    mm_frame_release(&f);
+    return 0;
+}
+
+/* For a trajectory: its format, frames, atoms, first frame's box, and the
+ * time of the first and last frames and between the first two. */
+static json_t *trajectory_json(const char *path, const mm_cli_input_opts *in)
+{
+    mm_source *src;
+    mm_err err;
+    if (mm_source_open(&path, 1, in->top, in->format, &src, &err))
+        return NULL;
+    size_t n = mm_source_nframes(src);
+    mm_frame f0, f1, fl;
+    json_t *o = NULL;
+    if (frame_facts(src, 0, &f0) == 0) {
+        o = json_pack("{s:s,s:i}", "format", mm_source_trajectory_format(src), "frames", (int)n);
+        json_object_set_new(o, "box", f0.has_cell ? json_pack("[f,f,f,f,f,f]", f0.cell[0],
+                            f0.cell[1], f0.cell[2], f0.cell[3], f0.cell[4], f0.cell[5])
+                            : json_null());
+        int timed = f0.has_time && frame_facts(src, n - 1, &fl) == 0
+                    && (n < 2 || frame_facts(src, 1, &f1) == 0);
+        json_object_set_new(o, "time_first_ps", timed ? json_real(f0.time_ps) : json_null());
+        json_object_set_new(o, "time_last_ps", timed ? json_real(fl.time_ps) : json_null());
+        json_object_set_new(o, "time_step_ps", timed && n >= 2 ? json_real(f1.time_ps - f0.time_ps)
+                                                              : json_null());
+    }
+    mm_source_free(src);
+    return o;
+}
+
+static void print_trajectory(const json_t *t)
+{
+    const json_t *box = json_object_get(t, "box");
+    printf("trajectory %s, %d frames", json_string_value(json_object_get(t, "format")),
+           (int)json_integer_value(json_object_get(t, "frames")));
+    if (json_is_real(json_object_get(t, "time_first_ps")))
+        printf(", %g to %g ps", json_real_value(json_object_get(t, "time_first_ps")),
+               json_real_value(json_object_get(t, "time_last_ps")));
+    if (json_is_real(json_object_get(t, "time_step_ps")))
+        printf(" every %g ps", json_real_value(json_object_get(t, "time_step_ps")));
+    if (json_is_array(box))
+        printf("; box %.3f %.3f %.3f Å, %.2f %.2f %.2f°",
+               json_real_value(json_array_get(box, 0)), json_real_value(json_array_get(box, 1)),
+               json_real_value(json_array_get(box, 2)), json_real_value(json_array_get(box, 3)),
+               json_real_value(json_array_get(box, 4)), json_real_value(json_array_get(box, 5)));
+    printf("\n");
+}
+
 static void print_table(const json_t *o)
 {
     const char *key;
@@ -198,6 +258,9 @@ int mm_cli_cmd_info(int argc, char **argv)
     if ((r = mm_cli_load("info", argv[optind], &in, &mol, &sel, NULL)))
         return r;
     json_t *o = info_json(argv[optind], mol, &in, sel);
+    json_t *traj = mm_source_is_trajectory(argv[optind]) ? trajectory_json(argv[optind], &in) : NULL;
+    if (traj)
+        json_object_set_new(o, "trajectory", traj);
     if (as_json) {
         char *s = json_dumps(o, JSON_INDENT(2) | JSON_PRESERVE_ORDER);
         if (s)
@@ -205,6 +268,8 @@ int mm_cli_cmd_info(int argc, char **argv)
         free(s);
     } else {
         print_table(o);
+        if (traj)
+            print_trajectory(traj);
     }
     json_decref(o);
     mm_selection_free(sel);

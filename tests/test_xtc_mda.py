@@ -7,6 +7,7 @@ by us (tests/tools/trajdump, and molmorph spheres --top --frame) and by
 MDAnalysis: coordinates to 1e-3 Å for XTC, 1e-5 Å for TRR, box and time.
 Then our XTC output (morph -o OUT.xtc, and our writer re-encoding the
 fixtures) read back by MDAnalysis and PyMOL."""
+import json
 import os
 import shutil
 import struct
@@ -102,6 +103,21 @@ def test_mda_fixtures():
         if sph.shape[0] == len(heavy):
             err = np.abs(sph[:, :3] - heavy.positions).max()
             check(err < 1e-3, f"spheres adk.xtc --frame {k}: {err:.2e} Å from MDAnalysis")
+    # info's trajectory facts, and a TRR frame through the CLI.
+    p = subprocess.run([MOLMORPH, "info", xtc, "--top", top, "--json"], capture_output=True, text=True)
+    t = json.loads(p.stdout).get("trajectory", {}) if p.returncode == 0 else {}
+    check(t.get("format") == "XTC" and t.get("frames") == len(u.trajectory),
+          f"info adk.xtc: trajectory {t.get('format')}, {t.get('frames')} frames")
+    check(abs((t.get("time_step_ps") or 0) - u.trajectory.dt) < 1e-4, f"info adk.xtc: time step {t.get('time_step_ps')} vs {u.trajectory.dt}")
+    check(np.abs(np.array(t.get("box") or [0] * 6) - u.trajectory[0].dimensions).max() < 1e-3, f"info adk.xtc: box {t.get('box')}")
+    ut = mda.Universe(top, trr)
+    ut.trajectory[4]
+    p = subprocess.run([MOLMORPH, "spheres", "-q", trr, "--top", top, "--frame", "5"],
+                       capture_output=True, text=True)
+    sph = np.loadtxt(p.stdout.splitlines(), ndmin=2) if p.returncode == 0 else np.zeros((0, 4))
+    heavy = ut.select_atoms("not name H*")
+    check(sph.shape[0] == len(heavy) and np.abs(sph[:, :3] - heavy.positions).max() < 1e-4,
+          "spheres adk.trr --frame 5 against MDAnalysis")
     # The cut last frame is left out with a warning, not an error.
     cut = os.path.join(tmp, "cut.xtc")
     with open(xtc, "rb") as f, open(cut, "wb") as g:
