@@ -400,6 +400,12 @@ static int frame_size(mm_xtc *x, size_t k, off_t pos, off_t size, off_t *fsize, 
     } else if (got < XTC_CODED_HEADER) {
         *cut = 1;
         return MM_OK;
+    } else if ((uint64_t)be32(h + 88) * 4 < (uint64_t)n) {
+        /* Every atom takes at least 2 bits, so the atom count (and what a
+         * caller allocates for it) stays bounded by the file's size. */
+        return mm_err_set(err, MM_EPARSE, "%s: frame %zu (byte %lld): %d atoms cannot fit in "
+                          "%u bytes of compressed data", x->path, k + 1, (long long)pos, (int)n,
+                          (unsigned)be32(h + 88));
     } else {
         *fsize = XTC_CODED_HEADER + (((off_t)be32(h + 88) + 3) & ~(off_t)3);
     }

@@ -222,6 +222,31 @@ static void test_corrupt_headers(void)
     write_xtc(N, F, 1000, 60);
     put_be(frame_at(2) + 88, 0x7ffffff0u);
     CHECK(opens_with(MM_OK, "frame (3,"));
+    /* A huge atom count with a few bytes of data is refused before anyone
+     * allocates for it. */
+    write_xtc(N, F, 1000, 60);
+    put_be(4, 0x7fffff00u);
+    put_be(52, 0x7fffff00u);
+    CHECK(opens_with(MM_EPARSE, "cannot fit in"));
+}
+
+/* All atoms at one point: a box of size 1 (1 bit per atom) and runs. */
+static void test_degenerate(void)
+{
+    enum { N = 100 };
+    double xyz[3 * N], back[3 * N];
+    mm_xtc_writer *w;
+    mm_xtc *x;
+    mm_err err;
+    for (size_t i = 0; i < 3 * N; i++)
+        xyz[i] = 12.5;
+    CHECK(mm_xtc_writer_open(path, N, 1000, &w, &err) == MM_OK);
+    CHECK(mm_xtc_writer_frame(w, xyz, NULL, &err) == MM_OK);
+    CHECK(mm_xtc_writer_close(w, &err) == MM_OK);
+    CHECK(mm_xtc_open(path, &x, &err) == MM_OK);
+    CHECK(mm_xtc_read_frame(x, 0, back, NULL, &err) == MM_OK);
+    CHECK(max_diff(xyz, back, 3 * N) < 1e-9);
+    mm_xtc_close(x);
 }
 
 /* A frame whose coder parameters are impossible fails alone, naming it. */
@@ -462,6 +487,7 @@ int main(void)
     RUN(test_truncated);
     RUN(test_corrupt_headers);
     RUN(test_corrupt_coder);
+    RUN(test_degenerate);
     RUN(test_garbage_data);
     RUN(test_trr);
     RUN(test_trr_hostile);
