@@ -62,7 +62,10 @@
 #include "formats/report.h"
 #include "formats/source.h"
 #include "formats/source_track.h"
+#include "formats/traj.h"
+#include "formats/trr.h"
 #include "formats/write.h"
+#include "formats/xtc.h"
 #include "formats/xyz.h"
 
 #endif

@@ -13,6 +13,7 @@
 #include "formats/cif.h"
 #include "formats/dcd.h"
 #include "formats/pdb.h"
+#include "formats/xtc.h"
 #include "formats/xyz.h"
 
 /* Every extension molmorph writes.  Longer extensions come before their
@@ -93,7 +94,8 @@ int mm_write_format_of(const char *path, unsigned accept, mm_write_kind deflt,
 
 int mm_write_available(const mm_write_format *fmt)
 {
-    return fmt->kind != MM_WRITE_XTC;
+    (void)fmt;
+    return 1;
 }
 
 int mm_write_topology_path(const char *path, char *buf, size_t size, mm_err *err)
@@ -253,6 +255,7 @@ struct mm_write_traj {
     char *top_path;     /* DCD/XTC: the topology beside it */
     sink out, top;
     mm_cif_writer *cif; /* mmCIF: the atom_site loop, begun with the first frame */
+    mm_xtc_writer *xtc; /* XTC: begun with the first frame */
     int top_open, failed;
 };
 
@@ -302,6 +305,23 @@ static int frame_dcd(mm_write_traj *w, const double *xyz, mm_err *err)
             rc = topology_frame(w, xyz, err);
     }
     return rc ? rc : mm_dcd_write_frame(w->out.f, w->natoms, xyz, NULL, 0, err);
+}
+
+/* XTC: frame k at step k and time k ps (a morph has no simulation time),
+ * its topology beside it with the first frame. */
+static int frame_xtc(mm_write_traj *w, const double *xyz, mm_err *err)
+{
+    int rc = MM_OK;
+    if (!w->xtc) {
+        rc = mm_xtc_writer_begin(w->out.f, w->out.file.name, w->natoms, 1000.0, &w->xtc, err);
+        if (!rc)
+            rc = topology_frame(w, xyz, err);
+    }
+    mm_traj_meta meta;
+    memset(&meta, 0, sizeof meta);
+    meta.step = (long)w->frames;
+    meta.time_ps = (double)w->frames;
+    return rc ? rc : mm_xtc_writer_frame(w->xtc, xyz, &meta, err);
 }
 
 int mm_write_traj_open(const char *path, const mm_write_format *fmt, const mm_atom *atoms,
@@ -367,11 +387,9 @@ int mm_write_traj_frame(mm_write_traj *w, const double *xyz, const double *bfact
     case MM_WRITE_XYZ: rc = frame_xyz(w, p, err); break;
     case MM_WRITE_DCD: rc = frame_dcd(w, p, err); break;
     case MM_WRITE_CIF: rc = frame_cif(w, p, bfactor, err); break;
+    case MM_WRITE_XTC: rc = frame_xtc(w, p, err); break;
     default:
-        /* mmCIF and XTC frames: their modules' writers are called here
-         * once they are linked (mm_write_available then says so) */
-        rc = mm_err_set(err, MM_EUNSUP, "writing %s is not available in this build",
-                        w->fmt->name);
+        rc = mm_err_set(err, MM_EINVAL, "%s is not a trajectory format", w->fmt->name);
     }
     free(own);
     if (rc)
@@ -409,6 +427,13 @@ int mm_write_traj_close(mm_write_traj *w, mm_err *err)
         int end = mm_cif_write_end(w->cif, rc ? &scratch : err);
         rc = rc ? rc : end;
     }
+    if (w->xtc) {
+        mm_err scratch;
+        int end = mm_xtc_writer_close(w->xtc, rc ? &scratch : err);
+        rc = rc ? rc : end;
+    } else if (!rc && w->fmt->kind == MM_WRITE_XTC) {
+        rc = mm_err_set(err, MM_EINVAL, "%s: an XTC needs at least one frame", w->out.file.name);
+    }
     rc = sink_close(&w->out, rc, err);
     if (w->top_open)
         rc = sink_close(&w->top, rc, err);
@@ -424,6 +449,8 @@ void mm_write_traj_discard(mm_write_traj *w)
     mm_err e;
     if (w->cif)
         mm_cif_write_end(w->cif, &e);
+    if (w->xtc)
+        mm_xtc_writer_close(w->xtc, &e);
     sink_close(&w->out, MM_EINVAL, &e);
     if (w->top_open)
         sink_close(&w->top, MM_EINVAL, &e);

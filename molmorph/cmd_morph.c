@@ -20,6 +20,7 @@
 #include "formats/pairs.h"
 #include "formats/pdb.h"
 #include "formats/report.h"
+#include "formats/xtc.h"
 #include "formats/xyz.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
