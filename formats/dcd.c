@@ -19,6 +19,8 @@ struct mm_dcd {
     int swap;
     int charmm, has_cell, four_d;
     long header_frames;
+    long istart, nsavc;  /* first step and steps between frames */
+    double delta;        /* the integration time step, AKMA units */
     size_t natoms, nframes;
     int truncated;
     char warning[256];  /* what the body says against the header, or "" */
@@ -87,6 +89,23 @@ static int read_main_header(mm_dcd *d, mm_err *err)
     for (int i = 0; i < 20; i++)
         ic[i] = get_i32(d, h + 4 + 4 * i);
     d->header_frames = ic[0];
+    d->istart = ic[1];
+    d->nsavc = ic[2];
+    if (ic[19] != 0) {
+        float f;
+        uint32_t bits = (uint32_t)ic[9];
+        memcpy(&f, &bits, 4);
+        d->delta = f;
+    } else {
+        /* X-PLOR keeps the time step as a double in ICNTRL(10-11). */
+        uint64_t bits;
+        memcpy(&bits, h + 40, 8);
+        if (d->swap)
+            bits = bswap64(bits);
+        memcpy(&d->delta, &bits, 8);
+    }
+    if (!isfinite(d->delta))
+        d->delta = 0;
     d->charmm = ic[19] != 0;
     d->has_cell = d->charmm && ic[10] != 0;
     d->four_d = d->charmm && ic[11] != 0;
@@ -241,6 +260,19 @@ size_t mm_dcd_natoms(const mm_dcd *d) { return d->natoms; }
 size_t mm_dcd_nframes(const mm_dcd *d) { return d->nframes; }
 long mm_dcd_header_frames(const mm_dcd *d) { return d->header_frames; }
 int mm_dcd_has_cell(const mm_dcd *d) { return d->has_cell; }
+
+/* One AKMA time unit in ps (CHARMM's sqrt(Å² amu / (kcal/mol))). */
+#define AKMA_PS 0.04888821
+
+int mm_dcd_timing(const mm_dcd *d, long *istart, long *nsavc, double *dt_ps)
+{
+    if (d->nsavc <= 0 || !(d->delta > 0))
+        return 0;
+    *istart = d->istart;
+    *nsavc = d->nsavc;
+    *dt_ps = d->delta * AKMA_PS;
+    return 1;
+}
 int mm_dcd_truncated(const mm_dcd *d) { return d->truncated; }
 const char *mm_dcd_warning(const mm_dcd *d) { return d->warning[0] ? d->warning : NULL; }
 

@@ -39,6 +39,12 @@ MM_API size_t mm_dcd_nframes(const mm_dcd *d);       /* complete frames in the f
 MM_API long mm_dcd_header_frames(const mm_dcd *d);   /* what the header claims */
 MM_API int mm_dcd_has_cell(const mm_dcd *d);
 MM_API int mm_dcd_truncated(const mm_dcd *d);        /* 1 when a partial frame was left out */
+/* The header's clock: the step of the first frame (ISTART), the steps
+ * between frames (NSAVC) and the integration time step in ps (DELTA, kept
+ * in AKMA units); frame k is step istart + k * nsavc at time
+ * step * dt_ps (as MDAnalysis reads it).  Returns 1 when the header gives
+ * a positive step and time step, else 0 (outputs untouched). */
+MM_API int mm_dcd_timing(const mm_dcd *d, long *istart, long *nsavc, double *dt_ps);
 MM_API const char *mm_dcd_warning(const mm_dcd *d);  /* NULL, or the warnings (owned by d) */
 
 /* Reads frame k (0-based) into xyz (3 * natoms doubles, Å) and, when cell is

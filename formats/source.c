@@ -7,6 +7,7 @@
 
 #include "core/alloc.h"
 #include "formats/dcd.h"
+#include "formats/gro.h"
 #include "formats/lines.h"
 #include "formats/read.h"
 
@@ -16,11 +17,14 @@ struct mm_source {
     int kind;
     mm_mol *mol;        /* the models, or the DCD's topology */
     mm_dcd *dcd;
+    mm_gro_frame *gro;  /* per model, for a .gro input */
     char **files;       /* SRC_LIST */
     size_t nfiles;
     char *format;
     char *name;         /* the first input path, for labels */
-    size_t nframes;
+    const char *fmt;    /* the input's format name (static) */
+    size_t nframes;     /* frames in the input */
+    size_t first, step, count;  /* the range view: frames first + i * step, i < count */
 };
 
 static int has_ext(const char *path, const char *ext)
@@ -31,7 +35,9 @@ static int has_ext(const char *path, const char *ext)
 
 int mm_source_is_dcd(const char *path)
 {
-    return has_ext(path, ".dcd");
+    const char *name;
+    mm_err err;
+    return mm_read_detect(path, NULL, &name, &err) == MM_OK && !strcmp(name, "dcd");
 }
 
 static int add_file(mm_source *s, const char *dir, const char *name, mm_err *err)
@@ -88,7 +94,7 @@ static int open_dcd(mm_source *s, const char *path, const char *top, mm_err *err
     if (!top)
         return mm_err_set(err, MM_EINVAL, "%s: a DCD trajectory needs its topology (--top FILE.pdb)",
                           path);
-    int rc = mm_read(top, NULL, &s->mol, err);
+    int rc = mm_read_topology(top, NULL, &s->mol, err);
     if (!rc)
         rc = mm_dcd_open(path, &s->dcd, err);
     if (rc)
@@ -97,8 +103,31 @@ static int open_dcd(mm_source *s, const char *path, const char *top, mm_err *err
         return mm_err_set(err, MM_EINVAL, "%s: %zu atoms per frame, but the topology %s has %zu",
                           path, mm_dcd_natoms(s->dcd), top, s->mol->models[0].count);
     s->kind = SRC_DCD;
+    s->fmt = "dcd";
     s->nframes = mm_dcd_nframes(s->dcd);
     return MM_OK;
+}
+
+/* One structure file whose models are the frames; a .gro keeps what each
+ * frame's title and box say. */
+static int open_models(mm_source *s, const char *path, const char *format, mm_err *err)
+{
+    const char *fmt;
+    int rc = mm_read_detect(path, format, &fmt, err);
+    s->kind = SRC_MODELS;
+    if (!rc && !strcmp(fmt, "gro")) {
+        mm_lines *r;
+        if ((rc = mm_lines_open(path, &r, err)) == MM_OK)
+            rc = mm_gro_read_lines(r, &s->mol, &s->gro, err);
+        mm_lines_close(r);
+    } else if (!rc) {
+        rc = mm_read(path, format, &s->mol, err);
+    }
+    if (!rc) {
+        s->fmt = s->mol->format;
+        s->nframes = s->mol->nmodels;
+    }
+    return rc;
 }
 
 int mm_source_open(const char *const *paths, size_t npaths, const char *top,
@@ -119,16 +148,18 @@ int mm_source_open(const char *const *paths, size_t npaths, const char *top,
         rc = read_list(s, paths[0], err);
         s->nframes = s->nfiles;
     } else if (npaths == 1) {
-        s->kind = SRC_MODELS;
-        rc = mm_read(paths[0], format, &s->mol, err);
-        if (!rc)
-            s->nframes = s->mol->nmodels;
+        rc = open_models(s, paths[0], format, err);
     } else {
         s->kind = SRC_LIST;
         for (size_t i = 0; i < npaths && !rc; i++)
             rc = add_file(s, "", paths[i], err);
         s->nframes = s->nfiles;
     }
+    if (s->kind == SRC_LIST)
+        s->fmt = "list";
+    s->first = 0;
+    s->step = 1;
+    s->count = s->nframes;
     if (rc) {
         mm_source_free(s);
         return rc;
@@ -139,7 +170,29 @@ int mm_source_open(const char *const *paths, size_t npaths, const char *top,
 
 size_t mm_source_nframes(const mm_source *s)
 {
-    return s->nframes;
+    return s->count;
+}
+
+int mm_source_set_range(mm_source *s, long start, long stop, long step, mm_err *err)
+{
+    size_t n = s->nframes;
+    if (start < 1 || step < 1 || stop < 0)
+        return mm_err_set(err, MM_EINVAL, "frame ranges count from 1 with a step from 1");
+    if ((size_t)start > n)
+        return mm_err_set(err, MM_EINVAL, "no frame %ld: the input has %zu frames", start, n);
+    size_t last = stop == 0 || (size_t)stop > n ? n : (size_t)stop;
+    if (last < (size_t)start)
+        return mm_err_set(err, MM_EINVAL, "the last frame (%zu) comes before the first (%ld)", last,
+                          start);
+    s->first = (size_t)start - 1;
+    s->step = (size_t)step;
+    s->count = (last - s->first - 1) / s->step + 1;
+    return MM_OK;
+}
+
+size_t mm_source_input_frame(const mm_source *s, size_t k)
+{
+    return s->first + k * s->step;
 }
 
 const char *mm_source_warning(const mm_source *s)
@@ -155,6 +208,8 @@ int mm_source_fixed_atoms(const mm_source *s)
 static int dcd_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
 {
     mm_mol *m;
+    long istart, nsavc;
+    double dt;
     int rc = mm_mol_copy_model(s->mol, 1, &m, err);
     if (rc)
         return rc;
@@ -163,7 +218,7 @@ static int dcd_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
         mm_mol_free(m);
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     }
-    if ((rc = mm_dcd_read_frame(s->dcd, k, xyz, NULL, err)) == MM_OK)
+    if ((rc = mm_dcd_read_frame(s->dcd, k, xyz, f->cell, err)) == MM_OK)
         for (size_t i = 0; i < m->natoms; i++)
             memcpy(m->atoms[i].xyz, xyz + 3 * i, 3 * sizeof *xyz);
     free(xyz);
@@ -171,20 +226,46 @@ static int dcd_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
         mm_mol_free(m);
         return rc;
     }
+    /* NAMD writes a zero cell record when it ran without a box. */
+    f->has_cell = mm_dcd_has_cell(s->dcd) && (f->cell[0] > 0 || f->cell[1] > 0 || f->cell[2] > 0);
+    if (mm_dcd_timing(s->dcd, &istart, &nsavc, &dt)) {
+        f->step = istart + (long)k * nsavc;
+        f->time_ps = (double)f->step * dt;
+        f->has_time = 1;
+    }
     f->mol = f->owned = m;
     f->model = 1;
     return MM_OK;
+}
+
+/* Model k of a multi-model file, with its .gro box and time or the
+ * molecule's cell. */
+static void models_frame(const mm_source *s, size_t k, mm_frame *f)
+{
+    f->mol = s->mol;
+    f->model = (int)k + 1;
+    if (s->gro) {
+        memcpy(f->cell, s->gro[k].cell, sizeof f->cell);
+        f->has_cell = s->gro[k].has_cell;
+        f->time_ps = s->gro[k].time_ps;
+        f->has_time = s->gro[k].has_time;
+        f->step = s->gro[k].step;
+    } else if (s->mol->has_cell) {
+        memcpy(f->cell, s->mol->cell, sizeof f->cell);
+        f->has_cell = 1;
+    }
 }
 
 int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
 {
     int rc = MM_OK;
     memset(f, 0, sizeof *f);
-    if (k >= s->nframes)
-        return mm_err_set(err, MM_EINVAL, "no frame %zu (the input has %zu)", k + 1, s->nframes);
+    f->step = -1;
+    if (k >= s->count)
+        return mm_err_set(err, MM_EINVAL, "no frame %zu (the input has %zu)", k + 1, s->count);
+    k = s->first + k * s->step;
     if (s->kind == SRC_MODELS) {
-        f->mol = s->mol;
-        f->model = (int)k + 1;
+        models_frame(s, k, f);
         snprintf(f->label, sizeof f->label, "%s#%zu", s->mol->source, k + 1);
     } else if (s->kind == SRC_DCD) {
         rc = dcd_frame(s, k, f, err);
@@ -194,10 +275,82 @@ int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
         if ((rc = mm_read(s->files[k], s->format, &m, err)) == MM_OK) {
             f->mol = f->owned = m;
             f->model = 1;
+            f->has_cell = m->has_cell;
+            memcpy(f->cell, m->cell, sizeof f->cell);
             snprintf(f->label, sizeof f->label, "%s", s->files[k]);
         }
     }
     return rc;
+}
+
+/* The DCD's facts (the first frame is read for its box). */
+static void dcd_summary(mm_dcd *d, mm_source_summary *out)
+{
+    long istart, nsavc;
+    double dt;
+    mm_err err;
+    out->format = "dcd";
+    out->frames = mm_dcd_nframes(d);
+    out->atoms = mm_dcd_natoms(d);
+    out->has_cell = mm_dcd_has_cell(d);
+    if (mm_dcd_timing(d, &istart, &nsavc, &dt)) {
+        out->has_time = 1;
+        out->dt_ps = dt * (double)nsavc;
+        out->first_step = istart;
+        out->step_interval = nsavc;
+        out->first_time_ps = (double)istart * dt;
+    }
+    double *xyz = out->has_cell && out->frames ? mm_alloc_array(out->atoms, 3 * sizeof *xyz)
+                                               : NULL;
+    if (!xyz || mm_dcd_read_frame(d, 0, xyz, out->cell, &err) != MM_OK
+        || !(out->cell[0] > 0 || out->cell[1] > 0 || out->cell[2] > 0))
+        out->has_cell = 0;
+    free(xyz);
+}
+
+int mm_source_info(const mm_source *s, mm_source_summary *out)
+{
+    mm_frame f;
+    memset(out, 0, sizeof *out);
+    out->format = s->fmt ? s->fmt : "";
+    out->frames = s->nframes;
+    out->first_step = -1;
+    if (s->kind == SRC_LIST)
+        return MM_OK;
+    if (s->kind == SRC_DCD) {
+        dcd_summary(s->dcd, out);
+        return MM_OK;
+    }
+    out->atoms = s->mol->models[0].count;
+    memset(&f, 0, sizeof f);
+    f.step = -1;
+    models_frame(s, 0, &f);
+    memcpy(out->cell, f.cell, sizeof out->cell);
+    out->has_cell = f.has_cell;
+    out->has_time = f.has_time;
+    out->first_time_ps = f.time_ps;
+    out->first_step = f.step;
+    if (s->gro && s->nframes > 1 && s->gro[1].has_time && f.has_time) {
+        out->dt_ps = s->gro[1].time_ps - f.time_ps;
+        if (f.step >= 0 && s->gro[1].step >= 0)
+            out->step_interval = s->gro[1].step - f.step;
+    }
+    return MM_OK;
+}
+
+int mm_source_trajectory_info(const char *path, mm_source_summary *out, mm_err *err)
+{
+    mm_dcd *d;
+    if (!mm_source_is_dcd(path))
+        return mm_err_set(err, MM_EINVAL, "%s: not a trajectory molmorph reads (DCD)", path);
+    int rc = mm_dcd_open(path, &d, err);
+    if (rc)
+        return rc;
+    memset(out, 0, sizeof *out);
+    out->first_step = -1;
+    dcd_summary(d, out);
+    mm_dcd_close(d);
+    return MM_OK;
 }
 
 void mm_frame_release(mm_frame *f)
@@ -214,6 +367,7 @@ void mm_source_free(mm_source *s)
         return;
     mm_mol_free(s->mol);
     mm_dcd_close(s->dcd);
+    free(s->gro);
     for (size_t i = 0; i < s->nfiles; i++)
         free(s->files[i]);
     free(s->files);

@@ -1,8 +1,9 @@
 /* formats/source.h — any multi-frame input as a stream of frames.
  *
- * A source is one of: a multi-model PDB or multi-frame XYZ (each model is a
- * frame), a DCD trajectory with a topology file (each frame is the
- * topology's atoms at the DCD's coordinates), or a list of structure files
+ * A source is one of: a multi-model PDB, multi-frame XYZ or multi-frame
+ * GRO (each model is a frame), a DCD trajectory with a topology file (PDB,
+ * GRO, PSF, ...; each frame is the topology's atoms at the DCD's
+ * coordinates), or a list of structure files
  * (each file is a frame; given as several paths, or as a .txt/.list file
  * naming one path per line, relative to the list's folder, as mdpocket
  * takes them).  Frames of a list may hold different atoms.
@@ -30,16 +31,51 @@ typedef struct mm_frame {
     const mm_mol *mol;   /* borrowed from the source or owned (see owned) */
     int model;           /* 1-based model of mol that is this frame */
     mm_mol *owned;       /* non-NULL when the frame owns mol */
-    char label[256];     /* the file or "file#frame" for reports */
+    char label[256];     /* the file or "file#frame" (frame of the input,
+                            1-based, whatever the range) for reports */
+    double cell[6];      /* a, b, c (Å), alpha, beta, gamma (degrees) */
+    int has_cell;        /* 1 when the frame (or its file) gives a box */
+    double time_ps;      /* simulation time, when has_time */
+    int has_time;        /* 1 for DCD (header clock) and .gro ("t=") frames */
+    long step;           /* MD step, -1 when unknown */
 } mm_frame;
+
+/* What a source says about itself (molmorph info on a trajectory). */
+typedef struct mm_source_summary {
+    const char *format;  /* "dcd", "pdb", "gro", "xyz", "list", ... (static) */
+    size_t frames;       /* frames in the input (before any range) */
+    size_t atoms;        /* atoms per frame (first model's; 0 for a list) */
+    double cell[6];      /* the first frame's box, when has_cell */
+    int has_cell;
+    int has_time;        /* the format gives simulation times */
+    double first_time_ps;
+    double dt_ps;        /* time between frames (0 when unknown) */
+    long first_step;     /* -1 when unknown */
+    long step_interval;  /* MD steps between frames (0 when unknown) */
+} mm_source_summary;
 
 /* paths: npaths inputs (one path may be a list file).  top: the topology
  * for a DCD (required then, ignored otherwise).  format: as in mm_read. */
 MM_API int mm_source_open(const char *const *paths, size_t npaths, const char *top,
                    const char *format, mm_source **out, mm_err *err);
 
-/* Number of frames. */
+/* Number of frames (of the range, when one was set). */
 MM_API size_t mm_source_nframes(const mm_source *s);
+
+/* Restricts the source to frames start, start + step, ... up to stop
+ * (1-based, inclusive, as --frame counts; stop 0 or past the end means the
+ * last frame).  Frame k of the source is then frame start + k * step of
+ * the input (MDAnalysis' u.trajectory[start - 1:stop:step]); nothing is
+ * read until a frame is asked for.  Errors: MM_EINVAL (start past the end,
+ * stop before start, start or step below 1). */
+MM_API int mm_source_set_range(mm_source *s, long start, long stop, long step, mm_err *err);
+
+/* The 0-based frame of the input that frame k of the range is. */
+MM_API size_t mm_source_input_frame(const mm_source *s, size_t k);
+
+/* Fills *out (see mm_source_summary; the first DCD frame is read for its
+ * box).  Returns MM_OK. */
+MM_API int mm_source_info(const mm_source *s, mm_source_summary *out);
 
 /* NULL, or what the input says against itself that was not an error (a
  * DCD's cut last frame or wrong header frame count; see formats/dcd.h), for
@@ -60,7 +96,13 @@ MM_API void mm_frame_release(mm_frame *f);
 /* Releases s and every molecule it read (frames lent from it become invalid); accepts NULL. */
 MM_API void mm_source_free(mm_source *s);
 
-/* 1 when path names a DCD file (by its extension). */
+/* The summary of a trajectory file read alone, without its topology (a
+ * DCD; format, frames, atoms, box, clock).  Errors: MM_EINVAL (not a
+ * trajectory), those of the reader. */
+MM_API int mm_source_trajectory_info(const char *path, mm_source_summary *out, mm_err *err);
+
+/* 1 when path is a DCD file (by its magic bytes, or its extension when it
+ * cannot be read twice). */
 MM_API int mm_source_is_dcd(const char *path);
 
 #ifdef __cplusplus

@@ -74,6 +74,27 @@ void mm_cli_input_opts_default(mm_cli_input_opts *o)
     mm_policy_default(&o->policy);
 }
 
+/* --frame picks one frame, a range several: together they are ambiguous. */
+static int range_with_frame(const char *cmd, const mm_cli_input_opts *o)
+{
+    if (o->frame && (o->start || o->stop || o->step))
+        return mm_cli_usage(cmd, "--frame K picks one frame; --start/--stop/--step pick a range: "
+                            "give one or the other"), -1;
+    return 1;
+}
+
+static int range_option(const char *cmd, int opt, const char *arg, mm_cli_input_opts *o)
+{
+    static const char *const names[] = {"--start", "--stop", "--step"};
+    int *v = opt == MM_CLI_OPT_START ? &o->start : opt == MM_CLI_OPT_STOP ? &o->stop : &o->step;
+    if (mm_cli_int(arg, 1, 100000000, v))
+        return mm_cli_usage(cmd, "%s needs a whole number from 1, not '%s' (frames count from 1)",
+                            names[opt - MM_CLI_OPT_START], arg), -1;
+    if (o->start && o->stop && o->stop < o->start)
+        return mm_cli_usage(cmd, "--stop %d comes before --start %d", o->stop, o->start), -1;
+    return range_with_frame(cmd, o);
+}
+
 int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_opts *o)
 {
     switch (opt) {
@@ -95,8 +116,8 @@ int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_
         o->policy.keep_hydrogens = 1;
         return 1;
     case 'F':
-        if (strcmp(arg, "pdb") && strcmp(arg, "xyz") && strcmp(arg, "xyzr"))
-            return mm_cli_usage(cmd, "--format is pdb, xyz or xyzr, not '%s'", arg), -1;
+        if (strcmp(arg, "pdb") && strcmp(arg, "xyz") && strcmp(arg, "xyzr") && strcmp(arg, "gro"))
+            return mm_cli_usage(cmd, "--format is pdb, xyz, xyzr or gro, not '%s'", arg), -1;
         o->format = arg;
         return 1;
     case 'q':
@@ -108,7 +129,11 @@ int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_
     case 'K':
         if (mm_cli_int(arg, 1, 100000000, &o->frame))
             return mm_cli_usage(cmd, "--frame needs a frame number from 1, not '%s'", arg), -1;
-        return 1;
+        return range_with_frame(cmd, o);
+    case MM_CLI_OPT_START:
+    case MM_CLI_OPT_STOP:
+    case MM_CLI_OPT_STEP:
+        return range_option(cmd, opt, arg, o);
     default:
         return 0;
     }
@@ -118,6 +143,12 @@ int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
                        const mm_cli_input_opts *o, mm_source **src, mm_err *err)
 {
     int rc = mm_source_open(paths, npaths, o->top, o->format, src, err);
+    if (!rc && (o->start || o->stop || o->step)
+        && (rc = mm_source_set_range(*src, o->start ? o->start : 1, o->stop,
+                                     o->step ? o->step : 1, err))) {
+        mm_source_free(*src);
+        *src = NULL;
+    }
     const char *w = rc ? NULL : mm_source_warning(*src);
     if (w && !o->quiet)
         fprintf(stderr, "molmorph %s: warning: %s: %s\n", cmd, paths[0], w);
@@ -159,6 +190,9 @@ int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, m
     char missing[256];
     mm_policy policy = o->policy;
     mm_err_clear(&err);
+    if (o->start || o->stop || o->step)
+        return mm_cli_usage(cmd, "--start/--stop/--step select frames for track, render and view; "
+                            "here use --frame K");
     int rc = load_frame(cmd, path, o, &m, &policy.model, &err);
     if (!rc)
         rc = mm_select(m, &policy, &s, &err);

@@ -43,8 +43,12 @@ typedef struct mm_cli_input_opts {
     const char *format;
     const char *top;      /* topology for a DCD (--top) */
     int frame;            /* --frame K, 1-based; 0 when not given */
+    int start, stop, step; /* --start/--stop/--step (1-based, inclusive); 0 when not given */
     int quiet;
 } mm_cli_input_opts;
+
+/* getopt values of --start/--stop/--step (above any letter). */
+enum { MM_CLI_OPT_START = 0x101, MM_CLI_OPT_STOP, MM_CLI_OPT_STEP };
 
 #define MM_CLI_INPUT_LONGOPTS                                    \
     {"probe", required_argument, NULL, 'P'},                 \
@@ -55,6 +59,9 @@ typedef struct mm_cli_input_opts {
     {"format", required_argument, NULL, 'F'},                \
     {"top", required_argument, NULL, 'T'},                   \
     {"frame", required_argument, NULL, 'K'},                 \
+    {"start", required_argument, NULL, MM_CLI_OPT_START},    \
+    {"stop", required_argument, NULL, MM_CLI_OPT_STOP},      \
+    {"step", required_argument, NULL, MM_CLI_OPT_STEP},      \
     {"quiet", no_argument, NULL, 'q'},                       \
     {"help", no_argument, NULL, 'h'}
 
@@ -64,10 +71,13 @@ typedef struct mm_cli_input_opts {
     "  --chain IDS        keep only these chains (e.g. A or AB)\n"            \
     "  --keep-water       keep water (HOH WAT H2O DOD TIP3 TIP4 SOL SPC)\n"   \
     "  --keep-hydrogens   keep hydrogen atoms\n"                              \
-    "  --format F         pdb, xyz or xyzr (default: from the name/content)\n" \
-    "  --top TOP          topology (PDB) for a DCD trajectory\n"            \
+    "  --format F         pdb, xyz, xyzr or gro (default: from the name/content)\n" \
+    "  --top TOP          topology (PDB, GRO or PSF) for a DCD trajectory\n" \
     "  --frame K          use frame K (1-based) of a trajectory, multi-model\n" \
     "                     PDB, multi-frame XYZ or list of files (.txt)\n"   \
+    "  --start A, --stop B, --step S\n"                                   \
+    "                     frames A, A+S, ... up to B of a trajectory (1-based,\n" \
+    "                     inclusive, as --frame counts; defaults 1, last, 1)\n" \
     "  -q, --quiet        no warnings or progress on stderr\n"                \
     "  -h, --help         this help\n"
 
@@ -84,8 +94,9 @@ int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_
 int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **mol,
                 mm_selection **sel, mm_spheres **sph);
 
-/* Opens a frame source (mm_source_open) and prints its warning, if any, to
- * stderr unless o->quiet.  On failure fills err and returns the status. */
+/* Opens a frame source (mm_source_open), restricts it to --start/--stop/
+ * --step when given, and prints its warning, if any, to stderr unless
+ * o->quiet.  On failure fills err and returns the status. */
 int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
                        const mm_cli_input_opts *o, mm_source **src, mm_err *err);
 

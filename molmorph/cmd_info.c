@@ -16,7 +16,10 @@ void mm_cli_help_info(FILE *out)
     fprintf(out,
             "usage: molmorph info FILE [OPTIONS]\n\n"
             "Prints the models, chains, residues, atoms by element, the ligands, and what\n"
-            "the atom policy keeps and drops (for the model chosen with --model).\n\n"
+            "the atom policy keeps and drops (for the model chosen with --model).  On a\n"
+            "trajectory (DCD) it prints its format, frames, atoms, box and clock (time\n"
+            "step, first time); with --top also the topology's atoms at frame 1 (or\n"
+            "--frame K).\n\n"
             "options:\n"
             "  --json             one JSON object instead of the table\n" MM_CLI_INPUT_HELP
             "\nexample:\n  molmorph info 1ATP.pdb --json\n");
@@ -135,8 +138,57 @@ static json_t *info_json(const char *path, const mm_mol *m, const mm_cli_input_o
     return o;
 }
 
+/* A trajectory's facts; "box" is null when the file has none. */
+static json_t *trajectory_json(const mm_source_summary *t)
+{
+    json_t *o = json_pack("{s:s,s:i,s:i}", "format", t->format, "frames", (int)t->frames,
+                          "atoms", (int)t->atoms);
+    json_object_set_new(o, "box", t->has_cell ? json_pack("[f,f,f,f,f,f]", t->cell[0],
+                        t->cell[1], t->cell[2], t->cell[3], t->cell[4], t->cell[5])
+                                              : json_null());
+    json_object_set_new(o, "time_step_ps", t->has_time && t->dt_ps > 0 ? json_real(t->dt_ps)
+                                                                      : json_null());
+    json_object_set_new(o, "first_time_ps", t->has_time ? json_real(t->first_time_ps)
+                                                        : json_null());
+    json_object_set_new(o, "first_step", t->first_step >= 0 ? json_integer(t->first_step)
+                                                            : json_null());
+    json_object_set_new(o, "step_interval", t->step_interval > 0
+                                                ? json_integer(t->step_interval) : json_null());
+    return o;
+}
+
+static void print_trajectory(const json_t *t)
+{
+    json_t *box = json_object_get(t, "box");
+    printf("trajectory %s, %d frames of %d atoms\n", json_string_value(json_object_get(t, "format")),
+           (int)json_integer_value(json_object_get(t, "frames")),
+           (int)json_integer_value(json_object_get(t, "atoms")));
+    if (json_is_array(box))
+        printf("box       %.3f %.3f %.3f Å, %.2f %.2f %.2f° (frame 1)\n",
+               json_real_value(json_array_get(box, 0)), json_real_value(json_array_get(box, 1)),
+               json_real_value(json_array_get(box, 2)), json_real_value(json_array_get(box, 3)),
+               json_real_value(json_array_get(box, 4)), json_real_value(json_array_get(box, 5)));
+    else
+        printf("box       none\n");
+    if (json_is_real(json_object_get(t, "first_time_ps")))
+        printf("time      from %g ps", json_real_value(json_object_get(t, "first_time_ps")));
+    else
+        printf("time      not recorded");
+    if (json_is_real(json_object_get(t, "time_step_ps")))
+        printf(", %g ps between frames", json_real_value(json_object_get(t, "time_step_ps")));
+    if (json_is_integer(json_object_get(t, "step_interval")))
+        printf(" (%d MD steps)", (int)json_integer_value(json_object_get(t, "step_interval")));
+    printf("\n");
+}
+
 static void print_table(const json_t *o)
 {
+    if (!json_object_get(o, "file")) {
+        print_trajectory(json_object_get(o, "trajectory"));
+        return;
+    }
+    if (json_object_get(o, "trajectory"))
+        print_trajectory(json_object_get(o, "trajectory"));
     const char *key;
     json_t *v;
     size_t i;
@@ -172,6 +224,24 @@ static void print_table(const json_t *o)
            (int)json_integer_value(json_object_get(p, "dropped_chain")));
 }
 
+/* The trajectory section of a DCD, read alone or with its --top. */
+static int trajectory_facts(const char *path, const mm_cli_input_opts *in, json_t **out)
+{
+    mm_source_summary t;
+    mm_source *src = NULL;
+    mm_err err;
+    mm_err_clear(&err);
+    int rc = in->top ? mm_cli_source_open("info", &path, 1, in, &src, &err)
+                     : mm_source_trajectory_info(path, &t, &err);
+    if (!rc && src)
+        rc = mm_source_info(src, &t);
+    mm_source_free(src);
+    if (rc)
+        return mm_cli_fail("info", &err);
+    *out = trajectory_json(&t);
+    return MM_CLI_EXIT_OK;
+}
+
 int mm_cli_cmd_info(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -190,14 +260,28 @@ int mm_cli_cmd_info(int argc, char **argv)
     }
     if (optind != argc - 1)
         return mm_cli_usage("info", "needs exactly one input FILE");
-    mm_mol *mol;
-    mm_selection *sel;
-    /* info reports what the policy keeps, and keeping nothing is a report
-     * (kept 0); the commands that need atoms still refuse. */
-    in.policy.allow_empty = 1;
-    if ((r = mm_cli_load("info", argv[optind], &in, &mol, &sel, NULL)))
+    const char *path = argv[optind];
+    json_t *traj = NULL, *o;
+    if (mm_source_is_dcd(path) && (r = trajectory_facts(path, &in, &traj)))
         return r;
-    json_t *o = info_json(argv[optind], mol, &in, sel);
+    if (traj && !in.top) {
+        o = json_pack("{s:o}", "trajectory", traj);
+    } else {
+        mm_mol *mol;
+        mm_selection *sel;
+        /* info reports what the policy keeps, and keeping nothing is a
+         * report (kept 0); the commands that need atoms still refuse. */
+        in.policy.allow_empty = 1;
+        if ((r = mm_cli_load("info", path, &in, &mol, &sel, NULL))) {
+            json_decref(traj);
+            return r;
+        }
+        o = info_json(path, mol, &in, sel);
+        if (traj)
+            json_object_set_new(o, "trajectory", traj);
+        mm_selection_free(sel);
+        mm_mol_free(mol);
+    }
     if (as_json) {
         char *s = json_dumps(o, JSON_INDENT(2) | JSON_PRESERVE_ORDER);
         if (s)
@@ -207,7 +291,5 @@ int mm_cli_cmd_info(int argc, char **argv)
         print_table(o);
     }
     json_decref(o);
-    mm_selection_free(sel);
-    mm_mol_free(mol);
     return MM_CLI_EXIT_OK;
 }
