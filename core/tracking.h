@@ -39,6 +39,8 @@ extern "C" {
 typedef struct mm_tracking_frame {
     mm_frame_topo *topo;
     char label[256];
+    double time_ps;        /* simulation time of the frame, when has_time */
+    int has_time;
     mm_atom **lining;      /* lining[v]: topo->voids[v].n_lining atoms, in lining order */
 } mm_tracking_frame;
 

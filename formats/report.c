@@ -255,9 +255,14 @@ json_t *mm_report_tracking_json(const mm_tracking_result *r)
         for (size_t v = 0; v < t->n_voids; v++)
             json_array_append_new(voids, mm_report_void_json(r->frames[k].lining[v], &t->voids[v],
                                                              (int)v + 1, (long)t->voids[v].track + 1));
-        json_array_append_new(frames, json_pack("{s:i,s:o,s:[i,i,i],s:o}", "frame", (int)k + 1,
-                                                "label", mm_report_text(r->frames[k].label), "betti", (int)t->betti[0],
-                                                (int)t->betti[1], (int)t->betti[2], "voids", voids));
+        json_t *fr = json_pack("{s:i,s:o}", "frame", (int)k + 1, "label",
+                               mm_report_text(r->frames[k].label));
+        if (r->frames[k].has_time)
+            json_object_set_new(fr, "time_ps", json_real(r->frames[k].time_ps));
+        json_object_set_new(fr, "betti", json_pack("[i,i,i]", (int)t->betti[0], (int)t->betti[1],
+                                                   (int)t->betti[2]));
+        json_object_set_new(fr, "voids", voids);
+        json_array_append_new(frames, fr);
     }
     for (size_t i = 0; i < r->tracks->n; i++) {
         const mm_track *t = &r->tracks->tracks[i];
@@ -295,8 +300,12 @@ static void csv_field(FILE *f, const char *s)
 int mm_report_tracking_write_csv(const mm_tracking_result *r, FILE *f)
 {
     char res[8192];
+    int timed = 0;
+    for (size_t k = 0; k < r->nframes; k++)
+        timed |= r->frames[k].has_time;
+    /* time_ps, the last column, only for inputs that record times. */
     fprintf(f, "frame,label,beta0,beta1,beta2,void,track,volume,area,clearance,x,y,z,atoms,"
-               "lining_residues\n");
+               "lining_residues%s\n", timed ? ",time_ps" : "");
     for (size_t k = 0; k < r->nframes; k++) {
         const mm_frame_topo *t = r->frames[k].topo;
         for (size_t v = 0; v < t->n_voids; v++) {
@@ -311,6 +320,10 @@ int mm_report_tracking_write_csv(const mm_tracking_result *r, FILE *f)
                     t->betti[1], t->betti[2], v + 1, s->track + 1, s->volume, s->area,
                     s->clearance, s->centre[0], s->centre[1], s->centre[2], s->n_lining);
             csv_field(f, res);
+            if (timed && r->frames[k].has_time)
+                fprintf(f, ",%.10g", r->frames[k].time_ps);
+            else if (timed)
+                fputc(',', f);
             fputc('\n', f);
         }
     }

@@ -83,8 +83,11 @@ static int run_chunk(mm_source *src, size_t k0, size_t n, const mm_policy *polic
                     : MM_OK;
     if (!rc && load)
         rc = mm_err_set(err, load_err.code, "%s", load_err.msg);
-    for (size_t i = 0; i < c.loaded && !rc; i++)
+    for (size_t i = 0; i < c.loaded && !rc; i++) {
         rc = mm_tracking_frame_keep(&out[i], c.fr[i].mol, c.sel[i], c.fr[i].label, err);
+        out[i].time_ps = c.fr[i].time_ps;
+        out[i].has_time = c.fr[i].has_time;
+    }
     chunk_free(&c);
     return rc;
 }
