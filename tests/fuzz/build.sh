@@ -10,10 +10,12 @@ SECONDS_EACH=${1:-0}
 DATA=${MM_SHARED_DATA:-../shared/data}
 OUT=build/fuzz
 mkdir -p "$OUT"
-SRC="core/alloc.c core/err.c core/mol.c core/elements.c core/spheres.c core/select.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c"
-for fmt in pdb xyz xyzr dcd; do
+SRC="core/alloc.c core/err.c core/mol.c core/elements.c core/spheres.c core/select.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c formats/gro.c formats/psf.c"
+for fmt in ${MM_FUZZ_ONLY:-pdb xyz xyzr dcd gro psf}; do
     target=tests/fuzz/fuzz_read.c
     [ $fmt = dcd ] && target=tests/fuzz/fuzz_dcd.c
+    [ $fmt = gro ] && target=tests/fuzz/fuzz_gro.c
+    [ $fmt = psf ] && target=tests/fuzz/fuzz_psf.c
     clang -g -O1 -std=c11 -I. -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE \
         -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
         -DMM_FUZZ_FORMAT="\"$fmt\"" $target $SRC -lz -lm -o "$OUT/fuzz_$fmt"
@@ -26,9 +28,12 @@ for fmt in pdb xyz xyzr dcd; do
         xyz) find tests/data "$DATA" -name '*.xyz' -size -400k -exec cp {} "$corpus/" \; 2>/dev/null || : ;;
         xyzr) printf '1 2 3 1.5\n0 0 0 1\n' > "$corpus/seed.xyzr" ;;
         dcd) head -c 200000 tests/data/adk/adk_dims_excerpt.dcd > "$corpus/adk_head.dcd" ;;
+        gro) find tests/data "$DATA" -name '*.gro*' -size -300k -exec cp {} "$corpus/" \; 2>/dev/null || :
+             /usr/bin/python3 tests/fuzz/seed_md.py gro "$corpus" ;;
+        psf) /usr/bin/python3 tests/fuzz/seed_md.py psf "$corpus" ;;
     esac
     [ -d tests/fuzz/corpus/$fmt ] && cp tests/fuzz/corpus/$fmt/* "$corpus/"
-    /usr/bin/python3 tests/fuzz/corpus/gen_binary.py "$OUT/corpus_gen"
+    [ -f tests/fuzz/corpus/gen_binary.py ] && /usr/bin/python3 tests/fuzz/corpus/gen_binary.py "$OUT/corpus_gen"
     [ -d "$OUT/corpus_gen/$fmt" ] && cp "$OUT/corpus_gen/$fmt"/* "$corpus/"
     echo "built $OUT/fuzz_$fmt"
     if [ "$SECONDS_EACH" -gt 0 ]; then
