@@ -184,7 +184,10 @@ static void set_element(mm_atom *a, double mass)
 {
     const char *el = mm_psf_element_from_mass(mass);
     char raw[5];
-    if (el) {
+    /* A massless particle is a virtual site (TIP4P's lone pair), no atom. */
+    if (mass < 0.5) {
+        snprintf(a->element, sizeof a->element, "X");
+    } else if (el) {
         snprintf(a->element, sizeof a->element, "%s", el);
     } else {
         snprintf(raw, sizeof raw, "%-4.4s", a->name);

@@ -8,7 +8,8 @@
  * alphanumeric atom types are read alike, and a line whose fields are all
  * present (the NAMD habit) is read by whitespace instead of columns.  The
  * element comes from the mass (the nearest standard atomic mass within 0.1
- * u), else from the atom name.  The chain is the segment id when that is one
+ * u), else from the atom name; a massless particle (a virtual site) is
+ * "X".  The chain is the segment id when that is one
  * character, or its last letter for the CHARMM-GUI names PROA, DNAB, RNAC,
  * HETD, ...; otherwise blank.  Bonds (!NBOND) become the molecule's CONECT
  * list (atom serials).  Sections after !NBOND are not read.  Coordinates
