@@ -50,10 +50,12 @@
 #include "core/voids.h"
 
 #include "formats/dcd.h"
+#include "formats/gro.h"
 #include "formats/lines.h"
 #include "formats/outfile.h"
 #include "formats/pairs.h"
 #include "formats/pdb.h"
+#include "formats/psf.h"
 #include "formats/read.h"
 #include "formats/report.h"
 #include "formats/source.h"
