@@ -45,11 +45,13 @@ typedef struct mm_cli_input_opts {
     int label_ids;        /* --label-ids: mmCIF label ids (mm_cli_input_format) */
     const char *top;      /* topology for a DCD (--top) */
     int frame;            /* --frame K, 1-based; 0 when not given */
+    int start, stop, step; /* --start/--stop/--step (1-based, inclusive); 0 when not given */
     int quiet;
 } mm_cli_input_opts;
 
 /* Long options without a short letter take codes above any character. */
 #define MM_CLI_OPT_LABEL_IDS 0x1001
+enum { MM_CLI_OPT_START = 0x101, MM_CLI_OPT_STOP, MM_CLI_OPT_STEP };
 
 #define MM_CLI_INPUT_LONGOPTS                                    \
     {"probe", required_argument, NULL, 'P'},                 \
@@ -61,6 +63,9 @@ typedef struct mm_cli_input_opts {
     {"label-ids", no_argument, NULL, MM_CLI_OPT_LABEL_IDS},  \
     {"top", required_argument, NULL, 'T'},                   \
     {"frame", required_argument, NULL, 'K'},                 \
+    {"start", required_argument, NULL, MM_CLI_OPT_START},    \
+    {"stop", required_argument, NULL, MM_CLI_OPT_STOP},      \
+    {"step", required_argument, NULL, MM_CLI_OPT_STEP},      \
     {"quiet", no_argument, NULL, 'q'},                       \
     {"help", no_argument, NULL, 'h'}
 
@@ -71,11 +76,14 @@ typedef struct mm_cli_input_opts {
     "                     unless the file has a chain AB)\n"                \
     "  --keep-water       keep water (HOH WAT H2O DOD TIP3 TIP4 SOL SPC)\n"   \
     "  --keep-hydrogens   keep hydrogen atoms\n"                              \
-    "  --format F         pdb, cif, xyz or xyzr (default: from the name/content)\n" \
+    "  --format F         pdb, cif, xyz, xyzr or gro (default: from the name/content)\n" \
     "  --label-ids        mmCIF: label_asym/seq/comp/atom_id, not the author ids\n" \
-    "  --top TOP          topology (PDB) for a DCD trajectory\n"            \
+    "  --top TOP          topology (PDB, mmCIF, GRO or PSF) of a DCD, XTC or TRR\n" \
     "  --frame K          use frame K (1-based) of a trajectory, multi-model\n" \
     "                     PDB, multi-frame XYZ or list of files (.txt)\n"   \
+    "  --start A, --stop B, --step S\n"                                   \
+    "                     frames A, A+S, ... up to B of a trajectory (1-based,\n" \
+    "                     inclusive, as --frame counts; defaults 1, last, 1)\n" \
     "  -q, --quiet        no warnings or progress on stderr\n"                \
     "  -h, --help         this help\n"
 
@@ -96,8 +104,9 @@ int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_
 int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **mol,
                 mm_selection **sel, mm_spheres **sph);
 
-/* Opens a frame source (mm_source_open) and prints its warning, if any, to
- * stderr unless o->quiet.  On failure fills err and returns the status. */
+/* Opens a frame source (mm_source_open), restricts it to --start/--stop/
+ * --step when given, and prints its warning, if any, to stderr unless
+ * o->quiet.  On failure fills err and returns the status. */
 int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
                        const mm_cli_input_opts *o, mm_source **src, mm_err *err);
 

@@ -1,15 +1,14 @@
 /* molmorph info: what a structure file holds and what the atom policy
  * keeps of it, as a table or as JSON. */
 #include <jansson.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <stdint.h>
 #include <string.h>
 
 #include "core/elements.h"
 #include "core/alloc.h"
 #include "formats/report.h"
-#include "formats/source.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
 
@@ -18,7 +17,10 @@ void mm_cli_help_info(FILE *out)
     fprintf(out,
             "usage: molmorph info FILE [OPTIONS]\n\n"
             "Prints the models, chains, residues, atoms by element, the ligands, and what\n"
-            "the atom policy keeps and drops (for the model chosen with --model).\n\n"
+            "the atom policy keeps and drops (for the model chosen with --model).  On a\n"
+            "trajectory (DCD, XTC, TRR) it prints its format, frames, atoms, box and clock (time\n"
+            "step, first time); with --top also the topology's atoms at frame 1 (or\n"
+            "--frame K).\n\n"
             "options:\n"
             "  --json             one JSON object instead of the table\n" MM_CLI_INPUT_HELP
             "\nexample:\n  molmorph info 1ATP.pdb --json\n");
@@ -165,67 +167,57 @@ static json_t *info_json(const char *path, const mm_mol *m, const mm_cli_input_o
     return o;
 }
 
-/* Frame k's time and box into *out (its molecule released), or -1. */
-static int frame_facts(mm_source *src, size_t k, mm_frame *out)
+/* A trajectory's facts; "box" is null when the file has none. */
+static json_t *trajectory_json(const mm_source_summary *t)
 {
-    mm_err err;
-    mm_frame f;
-    if (mm_source_frame(src, k, &f, &err))
-        return -1;
-    *out = f;
-    out->mol = NULL;
-    out->owned = NULL;
-    mm_frame_release(&f);
-    return 0;
-}
-
-/* For a trajectory: its format, frames, atoms, first frame's box, and the
- * time of the first and last frames and between the first two. */
-static json_t *trajectory_json(const char *path, const mm_cli_input_opts *in)
-{
-    mm_source *src;
-    mm_err err;
-    if (mm_source_open(&path, 1, in->top, in->format, &src, &err))
-        return NULL;
-    size_t n = mm_source_nframes(src);
-    mm_frame f0, f1, fl;
-    json_t *o = NULL;
-    if (frame_facts(src, 0, &f0) == 0) {
-        o = json_pack("{s:s,s:i}", "format", mm_source_trajectory_format(src), "frames", (int)n);
-        json_object_set_new(o, "box", f0.has_cell ? json_pack("[f,f,f,f,f,f]", f0.cell[0],
-                            f0.cell[1], f0.cell[2], f0.cell[3], f0.cell[4], f0.cell[5])
-                            : json_null());
-        int timed = f0.has_time && frame_facts(src, n - 1, &fl) == 0
-                    && (n < 2 || frame_facts(src, 1, &f1) == 0);
-        json_object_set_new(o, "time_first_ps", timed ? json_real(f0.time_ps) : json_null());
-        json_object_set_new(o, "time_last_ps", timed ? json_real(fl.time_ps) : json_null());
-        json_object_set_new(o, "time_step_ps", timed && n >= 2 ? json_real(f1.time_ps - f0.time_ps)
-                                                              : json_null());
-    }
-    mm_source_free(src);
+    json_t *o = json_pack("{s:s,s:i,s:i}", "format", t->format, "frames", (int)t->frames,
+                          "atoms", (int)t->atoms);
+    json_object_set_new(o, "box", t->has_cell ? json_pack("[f,f,f,f,f,f]", t->cell[0],
+                        t->cell[1], t->cell[2], t->cell[3], t->cell[4], t->cell[5])
+                                              : json_null());
+    json_object_set_new(o, "time_step_ps", t->has_time && t->dt_ps > 0 ? json_real(t->dt_ps)
+                                                                      : json_null());
+    json_object_set_new(o, "first_time_ps", t->has_time ? json_real(t->first_time_ps)
+                                                        : json_null());
+    json_object_set_new(o, "first_step", t->first_step >= 0 ? json_integer(t->first_step)
+                                                            : json_null());
+    json_object_set_new(o, "step_interval", t->step_interval > 0
+                                                ? json_integer(t->step_interval) : json_null());
     return o;
 }
 
 static void print_trajectory(const json_t *t)
 {
-    const json_t *box = json_object_get(t, "box");
-    printf("trajectory %s, %d frames", json_string_value(json_object_get(t, "format")),
-           (int)json_integer_value(json_object_get(t, "frames")));
-    if (json_is_real(json_object_get(t, "time_first_ps")))
-        printf(", %g to %g ps", json_real_value(json_object_get(t, "time_first_ps")),
-               json_real_value(json_object_get(t, "time_last_ps")));
-    if (json_is_real(json_object_get(t, "time_step_ps")))
-        printf(" every %g ps", json_real_value(json_object_get(t, "time_step_ps")));
+    json_t *box = json_object_get(t, "box");
+    printf("trajectory %s, %d frames of %d atoms\n", json_string_value(json_object_get(t, "format")),
+           (int)json_integer_value(json_object_get(t, "frames")),
+           (int)json_integer_value(json_object_get(t, "atoms")));
     if (json_is_array(box))
-        printf("; box %.3f %.3f %.3f Å, %.2f %.2f %.2f°",
+        printf("box       %.3f %.3f %.3f Å, %.2f %.2f %.2f° (frame 1)\n",
                json_real_value(json_array_get(box, 0)), json_real_value(json_array_get(box, 1)),
                json_real_value(json_array_get(box, 2)), json_real_value(json_array_get(box, 3)),
                json_real_value(json_array_get(box, 4)), json_real_value(json_array_get(box, 5)));
+    else
+        printf("box       none\n");
+    if (json_is_real(json_object_get(t, "first_time_ps")))
+        printf("time      from %g ps", json_real_value(json_object_get(t, "first_time_ps")));
+    else
+        printf("time      not recorded");
+    if (json_is_real(json_object_get(t, "time_step_ps")))
+        printf(", %g ps between frames", json_real_value(json_object_get(t, "time_step_ps")));
+    if (json_is_integer(json_object_get(t, "step_interval")))
+        printf(" (%d MD steps)", (int)json_integer_value(json_object_get(t, "step_interval")));
     printf("\n");
 }
 
 static void print_table(const json_t *o)
 {
+    if (!json_object_get(o, "file")) {
+        print_trajectory(json_object_get(o, "trajectory"));
+        return;
+    }
+    if (json_object_get(o, "trajectory"))
+        print_trajectory(json_object_get(o, "trajectory"));
     const char *key;
     json_t *v;
     size_t i;
@@ -261,6 +253,24 @@ static void print_table(const json_t *o)
            (int)json_integer_value(json_object_get(p, "dropped_chain")));
 }
 
+/* The trajectory section of a DCD, XTC or TRR, read alone or with its --top. */
+static int trajectory_facts(const char *path, const mm_cli_input_opts *in, json_t **out)
+{
+    mm_source_summary t;
+    mm_source *src = NULL;
+    mm_err err;
+    mm_err_clear(&err);
+    int rc = in->top ? mm_cli_source_open("info", &path, 1, in, &src, &err)
+                     : mm_source_trajectory_info(path, &t, &err);
+    if (!rc && src)
+        rc = mm_source_info(src, &t);
+    mm_source_free(src);
+    if (rc)
+        return mm_cli_fail("info", &err);
+    *out = trajectory_json(&t);
+    return MM_CLI_EXIT_OK;
+}
+
 int mm_cli_cmd_info(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -279,17 +289,28 @@ int mm_cli_cmd_info(int argc, char **argv)
     }
     if (optind != argc - 1)
         return mm_cli_usage("info", "needs exactly one input FILE");
-    mm_mol *mol;
-    mm_selection *sel;
-    /* info reports what the policy keeps, and keeping nothing is a report
-     * (kept 0); the commands that need atoms still refuse. */
-    in.policy.allow_empty = 1;
-    if ((r = mm_cli_load("info", argv[optind], &in, &mol, &sel, NULL)))
+    const char *path = argv[optind];
+    json_t *traj = NULL, *o;
+    if (mm_source_is_trajectory(path) && (r = trajectory_facts(path, &in, &traj)))
         return r;
-    json_t *o = info_json(argv[optind], mol, &in, sel);
-    json_t *traj = mm_source_is_trajectory(argv[optind]) ? trajectory_json(argv[optind], &in) : NULL;
-    if (traj)
-        json_object_set_new(o, "trajectory", traj);
+    if (traj && !in.top) {
+        o = json_pack("{s:o}", "trajectory", traj);
+    } else {
+        mm_mol *mol;
+        mm_selection *sel;
+        /* info reports what the policy keeps, and keeping nothing is a
+         * report (kept 0); the commands that need atoms still refuse. */
+        in.policy.allow_empty = 1;
+        if ((r = mm_cli_load("info", path, &in, &mol, &sel, NULL))) {
+            json_decref(traj);
+            return r;
+        }
+        o = info_json(path, mol, &in, sel);
+        if (traj)
+            json_object_set_new(o, "trajectory", traj);
+        mm_selection_free(sel);
+        mm_mol_free(mol);
+    }
     if (as_json) {
         char *s = json_dumps(o, JSON_INDENT(2) | JSON_PRESERVE_ORDER);
         if (s)
@@ -297,11 +318,7 @@ int mm_cli_cmd_info(int argc, char **argv)
         free(s);
     } else {
         print_table(o);
-        if (traj)
-            print_trajectory(traj);
     }
     json_decref(o);
-    mm_selection_free(sel);
-    mm_mol_free(mol);
     return MM_CLI_EXIT_OK;
 }

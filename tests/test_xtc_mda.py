@@ -106,7 +106,7 @@ def test_mda_fixtures():
     # info's trajectory facts, and a TRR frame through the CLI.
     p = subprocess.run([MOLMORPH, "info", xtc, "--top", top, "--json"], capture_output=True, text=True)
     t = json.loads(p.stdout).get("trajectory", {}) if p.returncode == 0 else {}
-    check(t.get("format") == "XTC" and t.get("frames") == len(u.trajectory),
+    check((t.get("format") or "").lower() == "xtc" and t.get("frames") == len(u.trajectory),
           f"info adk.xtc: trajectory {t.get('format')}, {t.get('frames')} frames")
     check(abs((t.get("time_step_ps") or 0) - u.trajectory.dt) < 1e-4, f"info adk.xtc: time step {t.get('time_step_ps')} vs {u.trajectory.dt}")
     check(np.abs(np.array(t.get("box") or [0] * 6) - u.trajectory[0].dimensions).max() < 1e-3, f"info adk.xtc: box {t.get('box')}")
