@@ -51,6 +51,8 @@ typedef enum mm_write_kind {
 /* A structure or a multi-model trajectory in one file. */
 #define MM_WRITE_STRUCTURES \
     (MM_WRITE_BIT(MM_WRITE_PDB) | MM_WRITE_BIT(MM_WRITE_CIF) | MM_WRITE_BIT(MM_WRITE_XYZ))
+/* The structures that carry residues, chains and B-factors (pseudo-atom outputs). */
+#define MM_WRITE_PDB_OR_CIF (MM_WRITE_BIT(MM_WRITE_PDB) | MM_WRITE_BIT(MM_WRITE_CIF))
 /* Those and the coordinate-only trajectories (with a topology beside). */
 #define MM_WRITE_TRAJECTORIES \
     (MM_WRITE_STRUCTURES | MM_WRITE_BIT(MM_WRITE_DCD) | MM_WRITE_BIT(MM_WRITE_XTC))

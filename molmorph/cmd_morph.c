@@ -521,7 +521,7 @@ static int check_outputs(morph_args *m)
                                            MM_WRITE_BIT(MM_WRITE_JSON), MM_WRITE_JSON, &f))
         || (m->track_pdb
             && mm_cli_out_format("morph", "--track-pdb", m->track_pdb,
-                                 MM_WRITE_BIT(MM_WRITE_PDB) | MM_WRITE_BIT(MM_WRITE_CIF),
+                                 MM_WRITE_PDB_OR_CIF,
                                  MM_WRITE_PDB, &f)))
         return MM_CLI_EXIT_USAGE;
     if (!mm_write_available(m->out_fmt)) {

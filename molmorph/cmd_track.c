@@ -107,7 +107,7 @@ int mm_cli_cmd_track(int argc, char **argv)
         return mm_cli_usage("track", "--frame does not apply: track uses every frame");
     const mm_write_format *pf;
     if ((format = mm_cli_track_format("track", "-o", outpath, format == 't' ? 0 : format)) < 0
-        || (pdbpath && mm_cli_out_format("track", "--pdb", pdbpath, MM_WRITE_BIT(MM_WRITE_PDB),
+        || (pdbpath && mm_cli_out_format("track", "--pdb", pdbpath, MM_WRITE_PDB_OR_CIF,
                                          MM_WRITE_PDB, &pf)))
         return MM_CLI_EXIT_USAGE;
     mm_source *src = NULL;

@@ -37,7 +37,7 @@ static int write_pdb(const char *path, const mm_mol *m, const mm_selection *sel,
     const mm_write_format *fmt;
     mm_write_file *w;
     FILE *f;
-    int rc = mm_write_format_of(path, MM_WRITE_BIT(MM_WRITE_PDB) | MM_WRITE_BIT(MM_WRITE_CIF),
+    int rc = mm_write_format_of(path, MM_WRITE_PDB_OR_CIF,
                                 MM_WRITE_PDB, "--pdb", &fmt, err);
     if (!rc)
         rc = mm_write_file_open(path, fmt, mm_cli_out_hooks(), &w, &f, err);
@@ -77,7 +77,7 @@ int mm_cli_cmd_voids(int argc, char **argv)
     if (mm_cli_out_format("voids", "-o", outpath, MM_WRITE_BIT(MM_WRITE_JSON)
                           | MM_WRITE_BIT(MM_WRITE_TEXT), as_json ? MM_WRITE_JSON : MM_WRITE_TEXT,
                           &of)
-        || (pdbpath && mm_cli_out_format("voids", "--pdb", pdbpath, MM_WRITE_BIT(MM_WRITE_PDB),
+        || (pdbpath && mm_cli_out_format("voids", "--pdb", pdbpath, MM_WRITE_PDB_OR_CIF,
                                          MM_WRITE_PDB, &pf)))
         return MM_CLI_EXIT_USAGE;
     if (as_json && of->kind != MM_WRITE_JSON)

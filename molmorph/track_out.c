@@ -52,7 +52,7 @@ int mm_cli_write_pdb_file(const char *path,
     const mm_write_format *fmt;
     mm_write_file *w;
     FILE *f;
-    int rc = mm_write_format_of(path, MM_WRITE_BIT(MM_WRITE_PDB) | MM_WRITE_BIT(MM_WRITE_CIF),
+    int rc = mm_write_format_of(path, MM_WRITE_PDB_OR_CIF,
                                 MM_WRITE_PDB, "--pdb", &fmt, err);
     if (!rc)
         rc = mm_write_file_open(path, fmt, mm_cli_out_hooks(), &w, &f, err);

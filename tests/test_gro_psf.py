@@ -390,13 +390,13 @@ def test_unsupported(tmp):
               f"{name}: exit {p.returncode}, names {fmt} and {tool}: {p.stderr.strip()[:110]}")
     p = run("info", os.path.join(tmp, "run.dtr"))
     check(p.returncode == 2 and "Desmond" in p.stderr, f"run.dtr (a folder): {p.stderr.strip()[:100]}")
-    # Formats other helpers add readers for: a message now, a reading later.
-    for name, content, fmt in (("x.cif", b"data_1ABC\n_entry.id 1ABC\n", "mmCIF"),
-                               ("t.xtc", b"\0\0\x07\xcb" + b"\0" * 80, "XTC"),
-                               ("t.trr", b"\0\0\x07\xc9" + b"\0" * 80, "TRR")):
+    # Broken files of the formats we read: exit 2 naming the file and what is wrong.
+    for name, content, what in (("x.cif", b"data_1ABC\n_entry.id 1ABC\n", "_atom_site"),
+                                ("t.xtc", b"\0\0\x07\xcb" + b"\0" * 80, "frame 1"),
+                                ("t.trr", b"\0\0\x07\xc9" + b"\0" * 80, "frame 1")):
         p = run("info", put(name, content))
-        check(p.returncode == 2 and (fmt in p.stderr or "cif" in p.stderr.lower()),
-              f"{name}: exit 2 naming {fmt}: {p.stderr.strip()[:100]}")
+        check(p.returncode == 2 and name in p.stderr and what in p.stderr,
+              f"{name}: exit 2 naming {what}: {p.stderr.strip()[:100]}")
     p = run("info", put("traj.dcd.bin", open(data("adk/adk_dims_excerpt.dcd"), "rb").read()))
     check(p.returncode == 0 and "dcd" in p.stdout, "a DCD under another name is found by its magic")
 
