@@ -36,7 +36,10 @@ void mm_cli_help_track(FILE *out)
             "  --plot OUT.png     chart beta1, beta2 and void volumes against frame (as\n"
             "                     `molmorph plot` draws them)\n"
             "  --overlap F        lining overlap that continues a track (default 0.5)\n"
-            "  --top TOP          topology for a DCD\n"
+            "  --top TOP          topology for a DCD (PDB, GRO or PSF)\n"
+            "  --start A, --stop B, --step S\n"
+            "                     track frames A, A+S, ... up to B (1-based, inclusive,\n"
+            "                     as --frame counts: MDAnalysis' u.trajectory[A-1:B:S])\n"
             "  --probe P, --keep-water, --keep-hydrogens, --chain IDS, --format F, -q\n"
             "\nexample:\n"
             "  molmorph track adk_dims.dcd --top adk_closed.pdb --probe 1.4 --json -o t.json\n");
