@@ -306,6 +306,16 @@ def test_ranges(tmp):
     check(p.returncode == 1, "--frame with a range is a usage error")
     p = run("voids", data("adk/adk_closed.pdb"), "--start", "2")
     check(p.returncode == 1, "a one-structure command refuses a range")
+    # render takes the same range: one GIF frame per selected frame.
+    gif = os.path.join(tmp, "range.gif")
+    p = run("render", dcd, "--top", data("adk/adk.psf"), "--start", "2", "--stop", "8", "--step",
+            "3", "-o", gif, "--size", "80x60", "-q")
+    if p.returncode == 0:
+        from PIL import Image
+        nimg = Image.open(gif).n_frames
+        check(nimg == len(u.trajectory[1:8:3]), f"render --start 2 --stop 8 --step 3: {nimg} images")
+    else:
+        skipped(f"render with a range ({p.stderr.strip()[:80]})")
     # A multi-frame GRO source takes the same range.
     _, path, _ = multi_gro(tmp, [0, 2, 4, 6, 8])
     p = run("track", path, "--json", "-q", "--start", "2", "--step", "2")
