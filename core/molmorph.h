@@ -29,6 +29,7 @@
 #include "core/alloc.h"
 #include "core/align.h"
 #include "core/alpha.h"
+#include "core/atomsel.h"
 #include "core/bonds.h"
 #include "core/build.h"
 #include "core/clock.h"

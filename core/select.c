@@ -107,12 +107,30 @@ static size_t drop_altlocs(const mm_mol *m, const mm_model *md, unsigned char *d
     return dropped;
 }
 
+/* The atoms of model md that sel selects, as a mask over the model. */
+static int select_mask(const mm_mol *m, const mm_model *md, const mm_atomsel *sel,
+                       unsigned char **out, mm_err *err)
+{
+    unsigned char *mask = mm_alloc_array(md->count ? md->count : 1, 1);
+    if (!mask)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    int rc = mm_atomsel_eval(sel, m, md->first, md->count, mask, err);
+    if (rc) {
+        free(mask);
+        return rc;
+    }
+    *out = mask;
+    return MM_OK;
+}
+
 int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *err)
 {
     if (p->model < 1 || (size_t)p->model > m->nmodels)
         return mm_err_set(err, MM_EINVAL, "%s: no model %d (the file has %zu)", m->source,
                           p->model, m->nmodels);
     const mm_model *md = &m->models[p->model - 1];
+    unsigned char *picked = NULL;
+    int rc;
     mm_selection *s = calloc(1, sizeof *s);
     unsigned char *drop = mm_calloc_array(md->count, 1);
     if (s)
@@ -122,32 +140,44 @@ int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *e
     s->model_atoms = md->count;
     if ((s->dropped_altloc = drop_altlocs(m, md, drop)) == (size_t)-1)
         goto nomem;
+    if (p->select && (rc = select_mask(m, md, p->select, &picked, err)))
+        goto fail;
+    int water = p->keep_water || (p->select && mm_atomsel_mentions(p->select, MM_ATOMSEL_WATER));
+    int hydrogens = p->keep_hydrogens
+        || (p->select && mm_atomsel_mentions(p->select, MM_ATOMSEL_HYDROGEN));
     for (size_t i = 0; i < md->count; i++) {
         const mm_atom *a = &m->atoms[md->first + i];
         if (drop[i])
             continue;
-        if (!p->keep_water && mm_mol_is_water(a->resname))
+        if (!water && mm_mol_is_water(a->resname))
             s->dropped_water++;
-        else if (!p->keep_hydrogens && is_hydrogen(a))
+        else if (!hydrogens && is_hydrogen(a))
             s->dropped_hydrogens++;
         else if (!chain_wanted(p->chains, a))
             s->dropped_chain++;
+        else if (picked && !picked[i])
+            s->dropped_select++;
         else
             s->atom[s->n++] = md->first + i;
     }
     free(drop);
+    free(picked);
     if (s->n == 0 && !p->allow_empty) {
         mm_selection_free(s);
-        return mm_err_set(err, MM_EEMPTY, "%s: no atoms left after the atom policy (model %d%s%s%s)",
-                          m->source, p->model, p->keep_water ? "" : ", no water",
-                          p->keep_hydrogens ? "" : ", no hydrogens", p->chains ? ", chains" : "");
+        return mm_err_set(err, MM_EEMPTY, "%s: no atoms left after the atom policy (model %d%s%s%s%s%s)",
+                          m->source, p->model, water ? "" : ", no water",
+                          hydrogens ? "" : ", no hydrogens", p->chains ? ", chains" : "",
+                          p->select ? ", selection " : "", p->select ? mm_atomsel_text(p->select) : "");
     }
     *out = s;
     return MM_OK;
 nomem:
+    rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+fail:
     free(drop);
+    free(picked);
     mm_selection_free(s);
-    return mm_err_set(err, MM_ENOMEM, "out of memory");
+    return rc;
 }
 
 static void note_missing(char *missing, size_t size, const char *sym)

@@ -2,8 +2,12 @@
  *
  * By default: the first model, no water, no hydrogens, every chain, and for
  * atoms with alternate locations the one with the highest occupancy (ties go
- * to the first in the file).  mm_select returns the kept atom indices in file
- * order plus counts of what was dropped and why; the caller owns the result.
+ * to the first in the file).  An atom selection (core/atomsel.h) keeps only
+ * the atoms it selects; one that names water or hydrogen explicitly
+ * (mm_atomsel_mentions) lifts the no-water or no-hydrogen default, so that
+ * "resname HOH" or "hydrogen and resid 12" select what they say.
+ * mm_select returns the kept atom indices in file order plus counts of what
+ * was dropped and why; the caller owns the result.
  */
 #ifndef MM_CORE_SELECT_H
 #define MM_CORE_SELECT_H
@@ -11,6 +15,7 @@
 #include <stddef.h>
 
 #include "core/api.h"
+#include "core/atomsel.h"
 #include "core/mol.h"
 #include "core/spheres.h"
 
@@ -25,10 +30,11 @@ typedef struct mm_policy {
     const char *chains;   /* chain ids to keep ("AB" or "A,B"), NULL for all; borrowed */
     double probe;         /* added to every radius (Å) */
     int allow_empty;      /* 1: keeping no atom is a result (info), not an error */
+    const mm_atomsel *select; /* keep only these atoms, NULL for all; borrowed */
 } mm_policy;
 
 /* Fills *p with the default policy (model 1, no water, no hydrogens, every
- * chain, probe 0). */
+ * chain, probe 0, no selection). */
 MM_API void mm_policy_default(mm_policy *p);
 
 typedef struct mm_selection {
@@ -39,6 +45,7 @@ typedef struct mm_selection {
     size_t dropped_hydrogens;
     size_t dropped_altloc;
     size_t dropped_chain;
+    size_t dropped_select;     /* not selected by policy->select */
 } mm_selection;
 
 /* Fails with MM_EINVAL when the model does not exist and MM_EEMPTY when no

@@ -190,7 +190,7 @@ int mm_tracking_particles(const mm_particles *p, const mm_morph_result *r, doubl
     mm_spheres **sph = mm_calloc_array(nf, sizeof *sph);
     uint64_t *keys = mm_alloc_array(n, sizeof *keys);
     mm_mol *mol = NULL;
-    mm_selection sel = {n, mm_alloc_array(n, sizeof(size_t)), n, 0, 0, 0, 0};
+    mm_selection sel = {n, mm_alloc_array(n, sizeof(size_t)), n, 0, 0, 0, 0, 0};
     int rc = sph && keys && sel.atom ? mm_mol_create("morph", "pdb", &mol, err)
                                      : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t i = 0; !rc && i < n; i++) {

@@ -174,7 +174,7 @@ static void test_spheres_and_report(void)
     mm_mol *m = NULL;
     mm_err err;
     CHECK(mm_mol_create("lattice", "pdb", &m, &err) == MM_OK);
-    mm_selection sel = {26, calloc(26, sizeof(size_t)), 26, 0, 0, 0, 0};
+    mm_selection sel = {26, calloc(26, sizeof(size_t)), 26, 0, 0, 0, 0, 0};
     uint64_t keys[26];
     for (int i = 0; i < 26; i++) {
         mm_atom a;

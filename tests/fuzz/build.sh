@@ -10,7 +10,7 @@ SECONDS_EACH=${1:-0}
 DATA=${MM_SHARED_DATA:-../shared/data}
 OUT=build/fuzz
 mkdir -p "$OUT"
-SRC="core/alloc.c core/err.c core/mol.c core/elements.c core/spheres.c core/select.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c"
+SRC="core/alloc.c core/err.c core/mol.c core/elements.c core/spheres.c core/select.c core/atomsel.c core/kdtree.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c"
 for fmt in pdb xyz xyzr dcd; do
     target=tests/fuzz/fuzz_read.c
     [ $fmt = dcd ] && target=tests/fuzz/fuzz_dcd.c
