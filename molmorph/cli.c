@@ -74,9 +74,43 @@ void mm_cli_input_opts_default(mm_cli_input_opts *o)
     mm_policy_default(&o->policy);
 }
 
+/* A repeated --model, --frame, --chain or --select: refused, since a
+ * second value would silently replace the first (and in morph apply to
+ * both inputs). */
+static int repeated(const char *cmd, int bit, const char *name, mm_cli_input_opts *o)
+{
+    if (!(o->given & (unsigned)bit)) {
+        o->given |= (unsigned)bit;
+        return 0;
+    }
+    mm_cli_usage(cmd, "--%s given twice; an option holds one value for every input.  To give "
+                 "each input its own, write it into the input: FILE@K for model or frame K, "
+                 "'FILE{SELECTION}' for atoms (e.g. molmorph morph nmr.pdb@1 nmr.pdb@5, or "
+                 "'x.pdb{chain A}' 'x.pdb{chain B}')", name);
+    return -1;
+}
+
+static int select_option(const char *cmd, const char *arg, mm_cli_input_opts *o)
+{
+    mm_atomsel *sel;
+    if (repeated(cmd, MM_CLI_GIVEN_SELECT, "select", o))
+        return -1;
+    if (mm_cli_select_compile(cmd, arg, "", &sel))
+        return -1;
+    mm_atomsel_free(sel);
+    o->select = arg;
+    return 1;
+}
+
 int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_opts *o)
 {
+    if ((opt == 'M' && repeated(cmd, MM_CLI_GIVEN_MODEL, "model", o))
+        || (opt == 'K' && repeated(cmd, MM_CLI_GIVEN_FRAME, "frame", o))
+        || (opt == 'C' && repeated(cmd, MM_CLI_GIVEN_CHAIN, "chain", o)))
+        return -1;
     switch (opt) {
+    case MM_CLI_OPT_SELECT:
+        return select_option(cmd, arg, o);
     case 'P':
         if (mm_cli_double(arg, &o->policy.probe) || o->policy.probe < 0 || o->policy.probe > 10)
             return mm_cli_usage(cmd, "--probe needs a radius in Å from 0 to 10, not '%s'", arg), -1;
@@ -149,22 +183,153 @@ static int load_frame(const char *cmd, const char *path, const mm_cli_input_opts
     return rc;
 }
 
-int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **mol,
+/* Where in arg the selection part starts ('{', or ':' before it), or
+ * NULL when arg does not end in a {SELECTION}. */
+static const char *select_start(const char *arg)
+{
+    size_t n = strlen(arg);
+    if (!n || arg[n - 1] != '}')
+        return NULL;
+    const char *slash = strrchr(arg, '/');
+    const char *open = strchr(slash ? slash : arg, '{');
+    if (!open)
+        return NULL;
+    return open > arg && open[-1] == ':' ? open - 1 : open;
+}
+
+/* A trailing @K of path[0..*n-1] into *k, shortening *n. */
+static int model_suffix(const char *cmd, const char *arg, const char *path, size_t *n, int *k)
+{
+    const char *at = NULL;
+    for (size_t i = *n; i-- > 0 && !at;)
+        if (path[i] == '@')
+            at = path + i;
+    if (!at)
+        return 0;
+    char num[32];
+    size_t len = (size_t)(path + *n - at - 1);
+    if (len == 0 || len >= sizeof num || strspn(at + 1, "0123456789") < len)
+        return 0;
+    memcpy(num, at + 1, len);
+    num[len] = '\0';
+    if (mm_cli_int(num, 1, 100000000, k))
+        return mm_cli_usage(cmd, "%s: @K needs a model or frame number from 1", arg);
+    *n = (size_t)(at - path);
+    return 0;
+}
+
+int mm_cli_spec_parse(const char *cmd, const char *arg, mm_cli_spec *s)
+{
+    memset(s, 0, sizeof *s);
+    size_t n = strlen(arg);
+    const char *sel = !strcmp(arg, "-") || access(arg, F_OK) == 0 ? NULL : select_start(arg);
+    if (sel) {
+        const char *open = *sel == ':' ? sel + 1 : sel;
+        size_t len = n - (size_t)(open - arg) - 2;
+        if (len >= sizeof s->select)
+            return mm_cli_usage(cmd, "%.40s...: the selection is longer than %zu characters", arg,
+                                sizeof s->select - 1);
+        memcpy(s->select, open + 1, len);
+        s->select[len] = '\0';
+        if (strspn(s->select, " \t") == len)
+            return mm_cli_usage(cmd, "%s: empty {SELECTION} (use {all} for every atom)", arg);
+        n = (size_t)(sel - arg);
+    }
+    int r = access(arg, F_OK) == 0 ? 0 : model_suffix(cmd, arg, arg, &n, &s->k);
+    if (r)
+        return r;
+    if (n >= sizeof s->path)
+        return mm_cli_usage(cmd, "%.40s...: the path is longer than %zu characters", arg,
+                            sizeof s->path - 1);
+    memcpy(s->path, arg, n);
+    s->path[n] = '\0';
+    return 0;
+}
+
+static int compile_one(const char *cmd, const char *where, const char *text, mm_atomsel **out)
+{
+    mm_err err;
+    mm_err_clear(&err);
+    int rc = mm_atomsel_compile(text, out, &err);
+    if (rc == MM_EPARSE)
+        return mm_cli_usage(cmd, "%s: %s", where, err.msg);
+    return rc ? mm_cli_fail(cmd, &err) : 0;
+}
+
+int mm_cli_select_compile(const char *cmd, const char *global, const char *local,
+                          mm_atomsel **out)
+{
+    mm_atomsel *g = NULL, *l = NULL;
+    int r = global ? compile_one(cmd, "--select", global, &g) : 0;
+    if (!r && local && *local)
+        r = compile_one(cmd, "{SELECTION}", local, &l);
+    if (r || !g || !l) {
+        *out = r ? NULL : g ? g : l;
+        if (r)
+            mm_atomsel_free(g);
+        return r;
+    }
+    /* Both: one expression "(global) and (local)", each already checked. */
+    size_t n = strlen(global) + strlen(local) + 12;
+    char *both = mm_alloc_array(n, 1);
+    if (both)
+        snprintf(both, n, "(%s) and (%s)", global, local);
+    mm_atomsel_free(g);
+    mm_atomsel_free(l);
+    r = both ? compile_one(cmd, "--select", both, out)
+             : (fprintf(stderr, "molmorph %s: out of memory\n", cmd), MM_CLI_EXIT_INTERNAL);
+    free(both);
+    return r;
+}
+
+/* The input's own options: @K as --frame K, {SELECTION} with --select. */
+static int spec_options(const char *cmd, const char *arg, const mm_cli_input_opts *o,
+                        mm_cli_spec *spec, mm_cli_input_opts *own, mm_atomsel **sel)
+{
+    int r = mm_cli_spec_parse(cmd, arg, spec);
+    if (r)
+        return r;
+    *own = *o;
+    if (spec->k && (o->frame || (o->given & MM_CLI_GIVEN_MODEL)))
+        return mm_cli_usage(cmd, "%s: @%d and --%s both choose the model; give one", arg,
+                            spec->k, o->frame ? "frame" : "model");
+    if (spec->k)
+        own->frame = spec->k;
+    if ((r = mm_cli_select_compile(cmd, o->select, spec->select, sel)))
+        return r;
+    own->policy.select = *sel;
+    return 0;
+}
+
+int mm_cli_load(const char *cmd, const char *arg, const mm_cli_input_opts *o, mm_mol **mol,
                 mm_selection **sel, mm_spheres **sph)
 {
     mm_err err;
     mm_mol *m = NULL;
     mm_selection *s = NULL;
     mm_spheres *sp = NULL;
+    mm_atomsel *as = NULL;
     char missing[256];
-    mm_policy policy = o->policy;
+    mm_cli_spec *spec = malloc(sizeof *spec);
+    mm_cli_input_opts own;
+    if (!spec)
+        return fprintf(stderr, "molmorph %s: out of memory\n", cmd), MM_CLI_EXIT_INTERNAL;
+    int r = spec_options(cmd, arg, o, spec, &own, &as);
+    if (r) {
+        free(spec);
+        return r;
+    }
+    const char *path = spec->path;
+    mm_policy policy = own.policy;
     mm_err_clear(&err);
-    int rc = load_frame(cmd, path, o, &m, &policy.model, &err);
+    int rc = load_frame(cmd, path, &own, &m, &policy.model, &err);
     if (!rc)
         rc = mm_select(m, &policy, &s, &err);
     if (!rc && sph)
         rc = mm_select_spheres(m, s, o->policy.probe, &sp, missing, sizeof missing, &err);
+    mm_atomsel_free(as);
     if (rc) {
+        free(spec);
         mm_selection_free(s);
         mm_mol_free(m);
         return mm_cli_fail(cmd, &err);
@@ -172,6 +337,7 @@ int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, m
     if (sph && missing[0] && !o->quiet)
         fprintf(stderr, "molmorph %s: warning: %s: no Bondi radius for %s; using %.2f Å\n", cmd,
                 path, missing, MM_DEFAULT_RADIUS);
+    free(spec);
     *mol = m;
     if (sel)
         *sel = s;

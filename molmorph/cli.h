@@ -39,17 +39,27 @@ int mm_cli_usage(const char *cmd, const char *fmt, ...)
 
 /* Input options every structure-reading command takes. */
 typedef struct mm_cli_input_opts {
-    mm_policy policy;
+    mm_policy policy;     /* policy.select is set only while a command runs */
     const char *format;
     const char *top;      /* topology for a DCD (--top) */
     int frame;            /* --frame K, 1-based; 0 when not given */
     int quiet;
+    const char *select;   /* --select EXPR (core/atomsel.h), NULL when not given */
+    unsigned given;       /* MM_CLI_GIVEN_* of the options seen, to refuse repeats */
 } mm_cli_input_opts;
+
+enum { MM_CLI_GIVEN_MODEL = 1, MM_CLI_GIVEN_FRAME = 2, MM_CLI_GIVEN_CHAIN = 4,
+       MM_CLI_GIVEN_SELECT = 8 };
+
+/* getopt's value for --select: not a character, and not one whose low byte
+ * is 0 (some commands test options with strchr). */
+#define MM_CLI_OPT_SELECT 0x101
 
 #define MM_CLI_INPUT_LONGOPTS                                    \
     {"probe", required_argument, NULL, 'P'},                 \
     {"model", required_argument, NULL, 'M'},                 \
     {"chain", required_argument, NULL, 'C'},                 \
+    {"select", required_argument, NULL, MM_CLI_OPT_SELECT},  \
     {"keep-water", no_argument, NULL, 'W'},                  \
     {"keep-hydrogens", no_argument, NULL, 'H'},              \
     {"format", required_argument, NULL, 'F'},                \
@@ -62,6 +72,9 @@ typedef struct mm_cli_input_opts {
     "  --probe P          add P Å to every radius (default 0; 1.4 = water)\n" \
     "  --model N          use model N, 1-based (default 1)\n"                 \
     "  --chain IDS        keep only these chains (e.g. A or AB)\n"            \
+    "  --select EXPR      keep only the atoms EXPR selects, e.g. 'protein and not\n" \
+    "                     resid 1-5' (README, Selections); per input: FILE@K\n" \
+    "                     (model or frame K) and 'FILE{EXPR}'\n"                 \
     "  --keep-water       keep water (HOH WAT H2O DOD TIP3 TIP4 SOL SPC)\n"   \
     "  --keep-hydrogens   keep hydrogen atoms\n"                              \
     "  --format F         pdb, xyz or xyzr (default: from the name/content)\n" \
@@ -77,7 +90,29 @@ void mm_cli_input_opts_default(mm_cli_input_opts *o);
  * option is not an input option, -1 on a bad value (message printed). */
 int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_opts *o);
 
-/* Reads path, applies the policy and makes spheres.  Warnings (elements
+/* An input argument split into its parts: PATH[@K][{SELECTION}] (":{" is
+ * accepted for "{").  An argument that exists as a file as written is all
+ * path.  Fixed buffers: longer parts are a usage error. */
+typedef struct mm_cli_spec {
+    char path[4096];
+    int k;                /* @K (model or frame, 1-based), 0 when absent */
+    char select[2048];    /* "" when absent */
+} mm_cli_spec;
+
+/* Splits arg into *s; on a malformed argument prints a usage error and
+ * returns its exit code, else 0. */
+int mm_cli_spec_parse(const char *cmd, const char *arg, mm_cli_spec *s);
+
+/* Compiles the selection of --select (global, may be NULL) and of the
+ * input (local, may be ""): both must hold.  *out is NULL when there is
+ * neither.  On a syntax error prints "molmorph CMD: WHERE: unexpected 'x'
+ * at column N" and returns the usage exit code, else 0; the caller frees
+ * *out with mm_atomsel_free. */
+int mm_cli_select_compile(const char *cmd, const char *global, const char *local,
+                          mm_atomsel **out);
+
+/* Reads path, applies the policy and makes spheres.  path may carry @K and
+ * {SELECTION} (mm_cli_spec).  Warnings (elements
  * without a Bondi radius) go to stderr unless quiet.  On failure prints the
  * message and returns the exit code; on success returns 0 and the caller
  * owns *mol, *sel and *sph. */

@@ -123,11 +123,12 @@ static json_t *info_json(const char *path, const mm_mol *m, const mm_cli_input_o
     json_object_set_new(o, "chains", chains_json(m, md));
     json_object_set_new(o, "elements", elements_json(m, md));
     json_object_set_new(o, "ligands", ligands_json(m, md));
-    json_object_set_new(o, "policy", json_pack("{s:i,s:i,s:i,s:i,s:i}",
+    json_object_set_new(o, "policy", json_pack("{s:i,s:i,s:i,s:i,s:i,s:i}",
         "kept", (int)sel->n, "dropped_water", (int)sel->dropped_water,
         "dropped_hydrogens", (int)sel->dropped_hydrogens,
         "dropped_altloc", (int)sel->dropped_altloc,
-        "dropped_chain", (int)sel->dropped_chain));
+        "dropped_chain", (int)sel->dropped_chain,
+        "dropped_select", (int)sel->dropped_select));
     if (m->has_cell)
         json_object_set_new(o, "cell", json_pack("[f,f,f,f,f,f]", m->cell[0], m->cell[1],
                             m->cell[2], m->cell[3], m->cell[4], m->cell[5]));
@@ -164,12 +165,14 @@ static void print_table(const json_t *o)
                (int)json_integer_value(json_object_get(v, "resseq")),
                (int)json_integer_value(json_object_get(v, "atoms")));
     json_t *p = json_object_get(o, "policy");
-    printf("\npolicy    kept %d; dropped %d water, %d hydrogens, %d altloc, %d other-chain\n",
+    printf("\npolicy    kept %d; dropped %d water, %d hydrogens, %d altloc, %d other-chain, "
+           "%d unselected\n",
            (int)json_integer_value(json_object_get(p, "kept")),
            (int)json_integer_value(json_object_get(p, "dropped_water")),
            (int)json_integer_value(json_object_get(p, "dropped_hydrogens")),
            (int)json_integer_value(json_object_get(p, "dropped_altloc")),
-           (int)json_integer_value(json_object_get(p, "dropped_chain")));
+           (int)json_integer_value(json_object_get(p, "dropped_chain")),
+           (int)json_integer_value(json_object_get(p, "dropped_select")));
 }
 
 int mm_cli_cmd_info(int argc, char **argv)

@@ -60,10 +60,19 @@ void mm_cli_help_morph(FILE *out)
             "                     atoms of B at frame N; radii in the B-factor column\n"
             "  --track OUT        also track voids along the morph; OUT .json, .csv or text\n"
             "  --track-pdb OUT    the tracks as pseudo-atoms, one model per frame\n"
-            "  --probe P, --model N, --chain IDS, --keep-water, --keep-hydrogens,\n"
-            "  --format F, --frame K, --top TOP, -q   as for every command (both inputs)\n"
-            "\nexample:\n"
-            "  molmorph morph adk_closed.pdb adk_open.pdb --frames 50 -o adk.pdb --report r.json\n");
+            "inputs:\n"
+            "  A and B are FILE, FILE@K (model K of a multi-model file, frame K of a\n"
+            "  trajectory) and 'FILE{SELECTION}' or 'FILE@K{SELECTION}' (README, Selections);\n"
+            "  a name that exists as a file as written is always a file.\n"
+            "  --select EXPR, --chain IDS   apply to both inputs (said on stderr)\n"
+            "  --model/--frame   refused: write A@K B@K\n"
+            "  --probe P, --keep-water, --keep-hydrogens, --format F, --top TOP, -q\n"
+            "                     as for every command (both inputs)\n"
+            "\nexamples:\n"
+            "  molmorph morph adk_closed.pdb adk_open.pdb --frames 50 -o adk.pdb --report r.json\n"
+            "  molmorph morph nmr.pdb@1 nmr.pdb@5 -o m.pdb\n"
+            "  molmorph morph 'x.pdb{chain A}' 'x.pdb{chain B}' -o ab.pdb\n"
+            "  molmorph morph --top adk.pdb traj.dcd@1 traj.dcd@98 -o m.pdb\n");
 }
 
 typedef struct morph_args {
@@ -133,6 +142,28 @@ static int morph_option(int opt, const char *arg, morph_args *m)
     }
 }
 
+/* --model and --frame would pick the same model of both inputs (a morph
+ * of a model onto itself); the per-input form says which of each.
+ * --select and --chain apply to both, which is what comparing, say, the
+ * backbone of two structures needs; stderr says so. */
+static int both_inputs(const morph_args *m, const char *a, const char *b)
+{
+    const mm_cli_input_opts *in = &m->in;
+    if (in->given & (MM_CLI_GIVEN_MODEL | MM_CLI_GIVEN_FRAME)) {
+        const char *opt = in->given & MM_CLI_GIVEN_MODEL ? "model" : "frame";
+        int k = in->given & MM_CLI_GIVEN_MODEL ? in->policy.model : in->frame;
+        return mm_cli_usage("morph", "--%s would apply to both inputs; give each its own model "
+                            "or frame as FILE@K: molmorph morph %s@%d %s@K", opt, a, k, b), -1;
+    }
+    if (!in->quiet && in->select)
+        fprintf(stderr, "molmorph morph: note: --select '%s' applies to both inputs (for one "
+                "input only: 'FILE{%s}')\n", in->select, in->select);
+    if (!in->quiet && in->policy.chains)
+        fprintf(stderr, "molmorph morph: note: --chain %s applies to both inputs (for one input "
+                "only: 'FILE{chain %s}')\n", in->policy.chains, in->policy.chains);
+    return 0;
+}
+
 static int parse(int argc, char **argv, morph_args *m)
 {
     static const struct option longopts[] = {
@@ -146,7 +177,8 @@ static int parse(int argc, char **argv, morph_args *m)
         {"track", required_argument, NULL, 'k'}, {"track-pdb", required_argument, NULL, 'K'},
         {"no-timing", no_argument, NULL, 'T'}, {"progressive", no_argument, NULL, 'g'},
         {"probe", required_argument, NULL, 'P'}, {"model", required_argument, NULL, 'M'},
-        {"chain", required_argument, NULL, 'C'}, {"keep-water", no_argument, NULL, 'W'},
+        {"chain", required_argument, NULL, 'C'}, {"select", required_argument, NULL, MM_CLI_OPT_SELECT},
+        {"keep-water", no_argument, NULL, 'W'},
         {"keep-hydrogens", no_argument, NULL, 'H'}, {"format", required_argument, NULL, 'F'},
         {"top", required_argument, NULL, 'Y'}, {"frame", required_argument, NULL, 'X'},
         {"quiet", no_argument, NULL, 'q'}, {"help", no_argument, NULL, 'h'},
@@ -166,7 +198,7 @@ static int parse(int argc, char **argv, morph_args *m)
     }
     if (optind != argc - 2)
         return mm_cli_usage("morph", "needs two inputs, A and B"), -1;
-    return 0;
+    return both_inputs(m, argv[optind], argv[optind + 1]);
 }
 
 static int load_side(const char *path, const mm_cli_input_opts *in, mm_cli_side *s)
