@@ -36,3 +36,14 @@ for fmt in pdb xyz xyzr dcd; do
             -artifact_prefix="$OUT/crash-$fmt-" "$corpus" 2>&1 | tail -n 3
     fi
 done
+# The atom-selection parser (core/atomsel.h): inputs are expressions.
+clang -g -O1 -std=c11 -I. -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE \
+    -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+    tests/fuzz/fuzz_atomsel.c $SRC -lz -lm -o "$OUT/fuzz_atomsel"
+mkdir -p "$OUT/corpus_atomsel"
+cp tests/fuzz/corpus/atomsel/* "$OUT/corpus_atomsel/"
+echo "built $OUT/fuzz_atomsel"
+if [ "$SECONDS_EACH" -gt 0 ]; then
+    "$OUT/fuzz_atomsel" -max_total_time="$SECONDS_EACH" -max_len=4096 -rss_limit_mb=4096 \
+        -artifact_prefix="$OUT/crash-atomsel-" "$OUT/corpus_atomsel" 2>&1 | tail -n 3
+fi
