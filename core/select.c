@@ -107,20 +107,34 @@ static size_t drop_altlocs(const mm_mol *m, const mm_model *md, unsigned char *d
     return dropped;
 }
 
-/* The atoms of model md that sel selects, as a mask over the model. */
-static int select_mask(const mm_mol *m, const mm_model *md, const mm_atomsel *sel,
-                       unsigned char **out, mm_err *err)
+/* The atoms of model md that both selections (either may be NULL) select,
+ * as a mask over the model. */
+static int select_mask(const mm_mol *m, const mm_model *md, const mm_atomsel *a,
+                       const mm_atomsel *b, unsigned char **out, mm_err *err)
 {
-    unsigned char *mask = mm_alloc_array(md->count ? md->count : 1, 1);
-    if (!mask)
-        return mm_err_set(err, MM_ENOMEM, "out of memory");
-    int rc = mm_atomsel_eval(sel, m, md->first, md->count, mask, err);
+    size_t n = md->count ? md->count : 1;
+    unsigned char *mask = mm_alloc_array(n, 1), *other = b ? mm_alloc_array(n, 1) : NULL;
+    int rc = mask && (!b || other) ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (!rc)
+        rc = a ? mm_atomsel_eval(a, m, md->first, md->count, mask, err)
+               : (memset(mask, 1, n), MM_OK);
+    if (!rc && b)
+        rc = mm_atomsel_eval(b, m, md->first, md->count, other, err);
+    for (size_t i = 0; !rc && b && i < md->count; i++)
+        mask[i] = mask[i] && other[i];
+    free(other);
     if (rc) {
         free(mask);
         return rc;
     }
     *out = mask;
     return MM_OK;
+}
+
+static int mentions(const mm_policy *p, int what)
+{
+    return (p->select && mm_atomsel_mentions(p->select, what))
+        || (p->input_select && mm_atomsel_mentions(p->input_select, what));
 }
 
 int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *err)
@@ -140,11 +154,11 @@ int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *e
     s->model_atoms = md->count;
     if ((s->dropped_altloc = drop_altlocs(m, md, drop)) == (size_t)-1)
         goto nomem;
-    if (p->select && (rc = select_mask(m, md, p->select, &picked, err)))
+    if ((p->select || p->input_select)
+        && (rc = select_mask(m, md, p->select, p->input_select, &picked, err)))
         goto fail;
-    int water = p->keep_water || (p->select && mm_atomsel_mentions(p->select, MM_ATOMSEL_WATER));
-    int hydrogens = p->keep_hydrogens
-        || (p->select && mm_atomsel_mentions(p->select, MM_ATOMSEL_HYDROGEN));
+    int water = p->keep_water || mentions(p, MM_ATOMSEL_WATER);
+    int hydrogens = p->keep_hydrogens || mentions(p, MM_ATOMSEL_HYDROGEN);
     for (size_t i = 0; i < md->count; i++) {
         const mm_atom *a = &m->atoms[md->first + i];
         if (drop[i])
@@ -167,7 +181,9 @@ int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *e
         return mm_err_set(err, MM_EEMPTY, "%s: no atoms left after the atom policy (model %d%s%s%s%s%s)",
                           m->source, p->model, water ? "" : ", no water",
                           hydrogens ? "" : ", no hydrogens", p->chains ? ", chains" : "",
-                          p->select ? ", selection " : "", p->select ? mm_atomsel_text(p->select) : "");
+                          p->select || p->input_select ? ", selection " : "",
+                          p->select ? mm_atomsel_text(p->select)
+                                    : p->input_select ? mm_atomsel_text(p->input_select) : "");
     }
     *out = s;
     return MM_OK;

@@ -31,6 +31,8 @@ typedef struct mm_policy {
     double probe;         /* added to every radius (Å) */
     int allow_empty;      /* 1: keeping no atom is a result (info), not an error */
     const mm_atomsel *select; /* keep only these atoms, NULL for all; borrowed */
+    const mm_atomsel *input_select; /* the input's own selection (mm_frame.select), which
+                                     * must hold as well; NULL for none; borrowed */
 } mm_policy;
 
 /* Fills *p with the default policy (model 1, no water, no hydrogens, every
@@ -45,7 +47,7 @@ typedef struct mm_selection {
     size_t dropped_hydrogens;
     size_t dropped_altloc;
     size_t dropped_chain;
-    size_t dropped_select;     /* not selected by policy->select */
+    size_t dropped_select;     /* not selected by policy->select or ->input_select */
 } mm_selection;
 
 /* Fails with MM_EINVAL when the model does not exist and MM_EEMPTY when no

@@ -7,6 +7,13 @@
  * naming one path per line, relative to the list's folder, as mdpocket
  * takes them).  Frames of a list may hold different atoms.
  *
+ * Every input (a path given, or a line of a list file) may carry its own
+ * model or frame and atom selection: PATH[@K][{SELECTION}] (":{" is
+ * accepted for "{"; see mm_source_input_parse).  An input with @K is one
+ * frame (model K of a multi-model file, frame K of a trajectory); a single
+ * input without @K but with a selection is every frame of it, each lending
+ * that selection (mm_frame.select).
+ *
  * The source owns what it reads.  A frame lends a molecule and the 1-based
  * model to use in it; mm_frame_release returns what the frame owned.
  * mm_source_frame is not thread-safe on one source: load frames from one
@@ -18,6 +25,7 @@
 #include <stddef.h>
 
 #include "core/api.h"
+#include "core/atomsel.h"
 #include "core/mol.h"
 
 #ifdef __cplusplus
@@ -31,7 +39,24 @@ typedef struct mm_frame {
     int model;           /* 1-based model of mol that is this frame */
     mm_mol *owned;       /* non-NULL when the frame owns mol */
     char label[256];     /* the file or "file#frame" for reports */
+    const mm_atomsel *select; /* the input's own selection, NULL for none; owned by the source */
 } mm_frame;
+
+/* One input argument split into its parts. */
+typedef struct mm_source_input {
+    char *path;          /* owned */
+    int k;               /* @K (model or frame, 1-based), 0 when absent */
+    char *select;        /* the {SELECTION} text, NULL when absent; owned */
+} mm_source_input;
+
+/* Splits arg as PATH[@K][{SELECTION}] into *out (cleared first; release
+ * with mm_source_input_clear).  An argument that exists as a file as
+ * written (or "-") is all path.  Fails with MM_EINVAL for a bad @K or an
+ * empty {}; the selection text is not compiled here. */
+MM_API int mm_source_input_parse(const char *arg, mm_source_input *out, mm_err *err);
+
+/* Frees what in owns and zeroes it; accepts a zeroed struct. */
+MM_API void mm_source_input_clear(mm_source_input *in);
 
 /* paths: npaths inputs (one path may be a list file).  top: the topology
  * for a DCD (required then, ignored otherwise).  format: as in mm_read. */

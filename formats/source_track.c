@@ -50,6 +50,7 @@ static int chunk_load(mm_source *src, size_t k0, const mm_policy *policy, chunk 
         c->loaded = i + 1;
         c->labels[i] = c->fr[i].label;
         p.model = c->fr[i].model;
+        p.input_select = c->fr[i].select;
         rc = mm_select(c->fr[i].mol, &p, &c->sel[i], err);
         if (!rc)
             rc = mm_select_spheres(c->fr[i].mol, c->sel[i], p.probe, &c->sph[i], NULL, 0, err);

@@ -183,66 +183,25 @@ static int load_frame(const char *cmd, const char *path, const mm_cli_input_opts
     return rc;
 }
 
-/* Where in arg the selection part starts ('{', or ':' before it), or
- * NULL when arg does not end in a {SELECTION}. */
-static const char *select_start(const char *arg)
-{
-    size_t n = strlen(arg);
-    if (!n || arg[n - 1] != '}')
-        return NULL;
-    const char *slash = strrchr(arg, '/');
-    const char *open = strchr(slash ? slash : arg, '{');
-    if (!open)
-        return NULL;
-    return open > arg && open[-1] == ':' ? open - 1 : open;
-}
-
-/* A trailing @K of path[0..*n-1] into *k, shortening *n. */
-static int model_suffix(const char *cmd, const char *arg, const char *path, size_t *n, int *k)
-{
-    const char *at = NULL;
-    for (size_t i = *n; i-- > 0 && !at;)
-        if (path[i] == '@')
-            at = path + i;
-    if (!at)
-        return 0;
-    char num[32];
-    size_t len = (size_t)(path + *n - at - 1);
-    if (len == 0 || len >= sizeof num || strspn(at + 1, "0123456789") < len)
-        return 0;
-    memcpy(num, at + 1, len);
-    num[len] = '\0';
-    if (mm_cli_int(num, 1, 100000000, k))
-        return mm_cli_usage(cmd, "%s: @K needs a model or frame number from 1", arg);
-    *n = (size_t)(at - path);
-    return 0;
-}
-
 int mm_cli_spec_parse(const char *cmd, const char *arg, mm_cli_spec *s)
 {
+    mm_source_input in;
+    mm_err err;
+    mm_err_clear(&err);
     memset(s, 0, sizeof *s);
-    size_t n = strlen(arg);
-    const char *sel = !strcmp(arg, "-") || access(arg, F_OK) == 0 ? NULL : select_start(arg);
-    if (sel) {
-        const char *open = *sel == ':' ? sel + 1 : sel;
-        size_t len = n - (size_t)(open - arg) - 2;
-        if (len >= sizeof s->select)
-            return mm_cli_usage(cmd, "%.40s...: the selection is longer than %zu characters", arg,
-                                sizeof s->select - 1);
-        memcpy(s->select, open + 1, len);
-        s->select[len] = '\0';
-        if (strspn(s->select, " \t") == len)
-            return mm_cli_usage(cmd, "%s: empty {SELECTION} (use {all} for every atom)", arg);
-        n = (size_t)(sel - arg);
+    int rc = mm_source_input_parse(arg, &in, &err);
+    if (rc == MM_EINVAL)
+        return mm_cli_usage(cmd, "%s", err.msg);
+    if (rc)
+        return mm_cli_fail(cmd, &err);
+    s->k = in.k;
+    if (strlen(in.path) >= sizeof s->path || (in.select && strlen(in.select) >= sizeof s->select)) {
+        mm_source_input_clear(&in);
+        return mm_cli_usage(cmd, "%.40s...: longer than %zu characters", arg, sizeof s->path - 1);
     }
-    int r = access(arg, F_OK) == 0 ? 0 : model_suffix(cmd, arg, arg, &n, &s->k);
-    if (r)
-        return r;
-    if (n >= sizeof s->path)
-        return mm_cli_usage(cmd, "%.40s...: the path is longer than %zu characters", arg,
-                            sizeof s->path - 1);
-    memcpy(s->path, arg, n);
-    s->path[n] = '\0';
+    snprintf(s->path, sizeof s->path, "%s", in.path);
+    snprintf(s->select, sizeof s->select, "%s", in.select ? in.select : "");
+    mm_source_input_clear(&in);
     return 0;
 }
 
@@ -280,6 +239,21 @@ int mm_cli_select_compile(const char *cmd, const char *global, const char *local
              : (fprintf(stderr, "molmorph %s: out of memory\n", cmd), MM_CLI_EXIT_INTERNAL);
     free(both);
     return r;
+}
+
+int mm_cli_inputs_check(const char *cmd, const char *const *args, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        mm_cli_spec spec;
+        mm_atomsel *sel = NULL;
+        int r = mm_cli_spec_parse(cmd, args[i], &spec);
+        if (!r)
+            r = mm_cli_select_compile(cmd, NULL, spec.select, &sel);
+        mm_atomsel_free(sel);
+        if (r)
+            return r;
+    }
+    return 0;
 }
 
 /* The input's own options: @K as --frame K, {SELECTION} with --select. */

@@ -111,6 +111,11 @@ int mm_cli_spec_parse(const char *cmd, const char *arg, mm_cli_spec *s);
 int mm_cli_select_compile(const char *cmd, const char *global, const char *local,
                           mm_atomsel **out);
 
+/* Checks the per-input parts (@K, {SELECTION}) of the command line's
+ * inputs, so that a malformed one is a usage error (exit 1) before any
+ * file is read; returns 0 or the exit code (message printed). */
+int mm_cli_inputs_check(const char *cmd, const char *const *args, size_t n);
+
 /* Reads path, applies the policy and makes spheres.  path may carry @K and
  * {SELECTION} (mm_cli_spec).  Warnings (elements
  * without a Bondi radius) go to stderr unless quiet.  On failure prints the

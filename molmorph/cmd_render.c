@@ -28,6 +28,8 @@ void mm_cli_viz_help_render(FILE *out)
             "  --fps F            animation frame rate (default 10)\n"
             "  --strip            lay the frames out side by side in one image\n"
             "  --columns C        frames per row of the strip (default: all up to 10, else 10)\n"
+            "  SOURCE may be FILE@K (model or frame K) and 'FILE{SELECTION}'; each file of\n"
+            "  a list carries its own (README, Selections)\n"
             MM_CLI_INPUT_HELP
             "\nexamples:\n"
             "  molmorph render adk_open.pdb --size 800x600 -o adk.png\n"
@@ -142,6 +144,9 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
     }
     if (optind >= argc)
         return mm_cli_usage("render", "needs a FILE or trajectory");
+    if ((r = mm_cli_inputs_check("render", (const char *const *)argv + optind,
+                                 (size_t)(argc - optind))))
+        return r;
     if (!o->out || !strcmp(o->out, "-"))
         return mm_cli_usage("render", "needs -o OUT (an image file; not standard output)");
     return mm_cli_rscene_check("render", ro) ? MM_CLI_EXIT_USAGE : 0;

@@ -37,6 +37,9 @@ void mm_cli_help_track(FILE *out)
             "                     `molmorph plot` draws them)\n"
             "  --overlap F        lining overlap that continues a track (default 0.5)\n"
             "  --top TOP          topology for a DCD\n"
+            "  --select EXPR      keep only the atoms EXPR selects (README, Selections);\n"
+            "                     per input: 'FILE{EXPR}', and in a list FILE@K for model\n"
+            "                     or frame K of FILE\n"
             "  --probe P, --keep-water, --keep-hydrogens, --chain IDS, --format F, -q\n"
             "\nexample:\n"
             "  molmorph track adk_dims.dcd --top adk_closed.pdb --probe 1.4 --json -o t.json\n");
@@ -104,11 +107,18 @@ int mm_cli_cmd_track(int argc, char **argv)
     if (in.frame)
         return mm_cli_usage("track", "--frame does not apply: track uses every frame");
     mm_source *src = NULL;
+    mm_atomsel *sel = NULL;
     mm_err err;
+    if ((r = mm_cli_inputs_check("track", (const char *const *)argv + optind,
+                                 (size_t)(argc - optind)))
+        || (r = mm_cli_select_compile("track", in.select, "", &sel)))
+        return r;
+    in.policy.select = sel;
     int rc = mm_cli_source_open("track", (const char *const *)argv + optind,
                                 (size_t)(argc - optind), &in, &src, &err);
     if (!rc)
         rc = track_source(src, argv[optind], &in, &to, outpath, pdbpath, plotpath, format, &err);
     mm_source_free(src);
+    mm_atomsel_free(sel);
     return rc ? mm_cli_fail("track", &err) : MM_CLI_EXIT_OK;
 }

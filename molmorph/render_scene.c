@@ -44,7 +44,8 @@ typedef struct pool {
 
 struct mm_cli_rscene {
     mm_cli_rscene_opts o;
-    mm_cli_input_opts in;
+    mm_cli_input_opts in;  /* in.policy.select is select below */
+    mm_atomsel *select;    /* --select, compiled */
     char cmd[32];
     mm_source *src;
     size_t nframes;
@@ -202,6 +203,7 @@ static int load_frame(mm_cli_rscene *r, size_t k, mm_err *err)
     r->k = k;
     r->lod = 0;
     p.model = r->fr.model;
+    p.input_select = r->fr.select;
     rc = mm_select(r->fr.mol, &p, &r->sel, err);
     if (!rc)
         rc = mm_select_spheres(r->fr.mol, r->sel, p.probe, &r->atoms, missing, sizeof missing,
@@ -692,6 +694,11 @@ int mm_cli_rscene_open(const char *cmd, const char *const *paths, size_t npaths,
         r->o = *o;
         r->in = *in;
         snprintf(r->cmd, sizeof r->cmd, "%s", cmd);
+        if (mm_cli_select_compile(cmd, in->select, "", &r->select)) {
+            free(r);
+            return MM_CLI_EXIT_USAGE;
+        }
+        r->in.policy.select = r->select;
         rc = open_scene(r, &err);
     }
     if (!rc)
@@ -727,6 +734,7 @@ void mm_cli_rscene_free(mm_cli_rscene *r)
     mm_scene_free(r->scene);
     mm_hierarchy_free(r->h);
     mm_source_free(r->src);
+    mm_atomsel_free(r->select);
     pool_free(&r->main);
     pool_free(&r->lining);
     pool_free(&r->voids);
