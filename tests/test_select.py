@@ -1,5 +1,6 @@
 """Atom selections (--select, core/atomsel.h) and per-input models, frames
-and selections (FILE@K, 'FILE{SELECTION}'), against MDAnalysis.
+and selections (FILE@K, 'FILE{SELECTION}') of morph, track and file lists, against
+MDAnalysis.
 
 For each structure and expression, the atoms `molmorph spheres --select`
 keeps are MDAnalysis' select_atoms of the same expression (spelled in its
@@ -229,8 +230,10 @@ def chains(tmp):
 
 
 def dcd(tmp):
+    """Frame 1 vs frame 98 of the full AdK DIMS trajectory in the larger set,
+    else first vs last frame of the excerpt in tests/data."""
     top = data("adk/adk_closed.pdb")
-    traj = data("adk/adk_dims_excerpt.dcd")
+    traj = data("adk/adk_dims.dcd") or data("adk/adk_dims_excerpt.dcd")
     u = mda.Universe(top, traj)
     n = len(u.trajectory)
     last = min(n, 98)
@@ -262,6 +265,44 @@ def errors():
     check(r.returncode == 1 and "column 11" in r.stderr, f"per-input error column: {r.stderr.strip()}")
 
 
+def track_list(tmp):
+    """A list file whose lines carry their own model and selection tracks
+    the same frames as the atoms MDAnalysis picks and writes to files."""
+    nmr = plain(data("odd/nmr_neopetrosiamide.pdb"), tmp)
+    u = mda.Universe(nmr)
+    entries = [(2, "resid 1-14", "resid 1-14"), (7, "backbone", "backbone"),
+               (11, "not (resid 20:28 or name C*)", "not (resid 20:28 or name C*)")]
+    files = []
+    for k, _, theirs in entries:
+        u.trajectory[k - 1]
+        out = os.path.join(tmp, f"sel{k}.pdb")
+        u.select_atoms(theirs).write(out)
+        files.append(out)
+    lst = os.path.join(tmp, "per_input.txt")
+    with open(lst, "w") as f:
+        f.write("# model and selection per line\n")
+        for k, mine, _ in entries:
+            f.write(f"{os.path.basename(nmr)}@{k} {{{mine}}}\n")
+    per = run("track", lst, "--json", "-q", "--probe", "0.5")
+    ref = run("track", *files, "--json", "-q", "--probe", "0.5")
+    if check(per.returncode == 0 and ref.returncode == 0, f"track: {per.stderr} {ref.stderr}"):
+        a, b = json.loads(per.stdout), json.loads(ref.stdout)
+        check([f["betti"] for f in a["frames"]] == [f["betti"] for f in b["frames"]]
+              and len(a["frames"]) == 3, "per-input list = MDAnalysis' selected files, frame by frame")
+        check(a["frames"][0]["label"].endswith("@2"), f"label {a['frames'][0]['label']}")
+    cmdline = run("track", f"{nmr}@2{{resid 1-14}}", f"{nmr}@7:{{backbone}}",
+                  f"{nmr}@11{{not (resid 20:28 or name C*)}}", "--json", "-q", "--probe", "0.5")
+    check(cmdline.returncode == 0 and json.loads(cmdline.stdout)["frames"] == json.loads(per.stdout)["frames"]
+          if cmdline.returncode == 0 and per.returncode == 0 else False,
+          f"per-input on the command line = in a list ({cmdline.stderr.strip()})")
+    bad = os.path.join(tmp, "bad.txt")
+    with open(bad, "w") as f:
+        f.write(f"{os.path.basename(nmr)}@2\n{os.path.basename(nmr)}@3{{resid 1-x}}\n")
+    r = run("track", bad)
+    check(r.returncode == 2 and "bad.txt:2:" in r.stderr and "column 7" in r.stderr,
+          f"a bad selection in a list: file:line and column, exit 2 ({r.stderr.strip()})")
+
+
 def main():
     with tempfile.TemporaryDirectory() as tmp:
         files = [data("adk/adk_open.pdb"), data("pdb/1ATP.pdb"), data("pdb/1UYD.pdb"),
@@ -276,6 +317,7 @@ def main():
         nmr_models(tmp)
         chains(tmp)
         dcd(tmp)
+        track_list(tmp)
         errors()
     return report()
 
