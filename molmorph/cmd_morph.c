@@ -160,7 +160,7 @@ static int both_inputs(const morph_args *m, const char *a, const char *b)
                 "input only: 'FILE{%s}')\n", in->select, in->select);
     if (!in->quiet && in->policy.chains)
         fprintf(stderr, "molmorph morph: note: --chain %s applies to both inputs (for one input "
-                "only: 'FILE{chain %s}')\n", in->policy.chains, in->policy.chains);
+                "only: 'FILE{chain ID ...}')\n", in->policy.chains);
     return 0;
 }
 
