@@ -139,12 +139,44 @@ static size_t drop_altlocs(const mm_mol *m, const mm_model *md, unsigned char *d
     return dropped;
 }
 
+/* The atoms of model md that both selections (either may be NULL) select,
+ * as a mask over the model. */
+static int select_mask(const mm_mol *m, const mm_model *md, const mm_atomsel *a,
+                       const mm_atomsel *b, unsigned char **out, mm_err *err)
+{
+    size_t n = md->count ? md->count : 1;
+    unsigned char *mask = mm_alloc_array(n, 1), *other = b ? mm_alloc_array(n, 1) : NULL;
+    int rc = mask && (!b || other) ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (!rc)
+        rc = a ? mm_atomsel_eval(a, m, md->first, md->count, mask, err)
+               : (memset(mask, 1, n), MM_OK);
+    if (!rc && b)
+        rc = mm_atomsel_eval(b, m, md->first, md->count, other, err);
+    for (size_t i = 0; !rc && b && i < md->count; i++)
+        mask[i] = mask[i] && other[i];
+    free(other);
+    if (rc) {
+        free(mask);
+        return rc;
+    }
+    *out = mask;
+    return MM_OK;
+}
+
+static int mentions(const mm_policy *p, int what)
+{
+    return (p->select && mm_atomsel_mentions(p->select, what))
+        || (p->input_select && mm_atomsel_mentions(p->input_select, what));
+}
+
 int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *err)
 {
     if (p->model < 1 || (size_t)p->model > m->nmodels)
         return mm_err_set(err, MM_EINVAL, "%s: no model %d (the file has %zu)", m->source,
                           p->model, m->nmodels);
     const mm_model *md = &m->models[p->model - 1];
+    unsigned char *picked = NULL;
+    int rc;
     mm_selection *s = calloc(1, sizeof *s);
     unsigned char *drop = mm_calloc_array(md->count, 1);
     if (s)
@@ -155,32 +187,46 @@ int mm_select(const mm_mol *m, const mm_policy *p, mm_selection **out, mm_err *e
     if ((s->dropped_altloc = drop_altlocs(m, md, drop)) == (size_t)-1)
         goto nomem;
     int letters = chains_are_letters(m, md, p->chains);
+    if ((p->select || p->input_select)
+        && (rc = select_mask(m, md, p->select, p->input_select, &picked, err)))
+        goto fail;
+    int water = p->keep_water || mentions(p, MM_ATOMSEL_WATER);
+    int hydrogens = p->keep_hydrogens || mentions(p, MM_ATOMSEL_HYDROGEN);
     for (size_t i = 0; i < md->count; i++) {
         const mm_atom *a = &m->atoms[md->first + i];
         if (drop[i])
             continue;
-        if (!p->keep_water && mm_mol_is_water(a->resname))
+        if (!water && mm_mol_is_water(a->resname))
             s->dropped_water++;
-        else if (!p->keep_hydrogens && is_hydrogen(a))
+        else if (!hydrogens && is_hydrogen(a))
             s->dropped_hydrogens++;
         else if (!chain_wanted(p->chains, letters, a))
             s->dropped_chain++;
+        else if (picked && !picked[i])
+            s->dropped_select++;
         else
             s->atom[s->n++] = md->first + i;
     }
     free(drop);
+    free(picked);
     if (s->n == 0 && !p->allow_empty) {
         mm_selection_free(s);
-        return mm_err_set(err, MM_EEMPTY, "%s: no atoms left after the atom policy (model %d%s%s%s)",
-                          m->source, p->model, p->keep_water ? "" : ", no water",
-                          p->keep_hydrogens ? "" : ", no hydrogens", p->chains ? ", chains" : "");
+        return mm_err_set(err, MM_EEMPTY, "%s: no atoms left after the atom policy (model %d%s%s%s%s%s)",
+                          m->source, p->model, water ? "" : ", no water",
+                          hydrogens ? "" : ", no hydrogens", p->chains ? ", chains" : "",
+                          p->select || p->input_select ? ", selection " : "",
+                          p->select ? mm_atomsel_text(p->select)
+                                    : p->input_select ? mm_atomsel_text(p->input_select) : "");
     }
     *out = s;
     return MM_OK;
 nomem:
+    rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+fail:
     free(drop);
+    free(picked);
     mm_selection_free(s);
-    return mm_err_set(err, MM_ENOMEM, "out of memory");
+    return rc;
 }
 
 static void note_missing(char *missing, size_t size, const char *sym)

@@ -9,6 +9,13 @@
  * naming one path per line, relative to the list's folder, as mdpocket
  * takes them).  Frames of a list may hold different atoms.
  *
+ * Every input (a path given, or a line of a list file) may carry its own
+ * model or frame and atom selection: PATH[@K][{SELECTION}] (":{" is
+ * accepted for "{"; see mm_source_input_parse).  An input with @K is one
+ * frame (model K of a multi-model file, frame K of a trajectory); a single
+ * input without @K but with a selection is every frame of it, each lending
+ * that selection (mm_frame.select).
+ *
  * The source owns what it reads.  A frame lends a molecule and the 1-based
  * model to use in it; mm_frame_release returns what the frame owned.
  * mm_source_frame is not thread-safe on one source: load frames from one
@@ -20,6 +27,7 @@
 #include <stddef.h>
 
 #include "core/api.h"
+#include "core/atomsel.h"
 #include "core/mol.h"
 
 #ifdef __cplusplus
@@ -39,6 +47,7 @@ typedef struct mm_frame {
     double time_ps;      /* simulation time, when has_time */
     int has_time;        /* 1 for XTC, TRR, DCD (header clock) and .gro ("t=") frames */
     long step;           /* MD step, -1 when unknown */
+    const mm_atomsel *select; /* the input's own selection, NULL for none; owned by the source */
 } mm_frame;
 
 /* What a source says about itself (molmorph info on a trajectory). */
@@ -54,6 +63,22 @@ typedef struct mm_source_summary {
     long first_step;     /* -1 when unknown */
     long step_interval;  /* MD steps between frames (0 when unknown) */
 } mm_source_summary;
+
+/* One input argument split into its parts. */
+typedef struct mm_source_input {
+    char *path;          /* owned */
+    int k;               /* @K (model or frame, 1-based), 0 when absent */
+    char *select;        /* the {SELECTION} text, NULL when absent; owned */
+} mm_source_input;
+
+/* Splits arg as PATH[@K][{SELECTION}] into *out (cleared first; release
+ * with mm_source_input_clear).  An argument that exists as a file as
+ * written (or "-") is all path.  Fails with MM_EINVAL for a bad @K or an
+ * empty {}; the selection text is not compiled here. */
+MM_API int mm_source_input_parse(const char *arg, mm_source_input *out, mm_err *err);
+
+/* Frees what in owns and zeroes it; accepts a zeroed struct. */
+MM_API void mm_source_input_clear(mm_source_input *in);
 
 /* paths: npaths inputs (one path may be a list file).  top: the topology
  * for a trajectory (required then, ignored otherwise).  format: as in mm_read. */

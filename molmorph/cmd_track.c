@@ -42,6 +42,9 @@ void mm_cli_help_track(FILE *out)
             "  --start A, --stop B, --step S\n"
             "                     track frames A, A+S, ... up to B (1-based, inclusive,\n"
             "                     as --frame counts: MDAnalysis' u.trajectory[A-1:B:S])\n"
+            "  --select EXPR      keep only the atoms EXPR selects (README, Selections);\n"
+            "                     per input: 'FILE{EXPR}', and in a list FILE@K for model\n"
+            "                     or frame K of FILE\n"
             "  --probe P, --keep-water, --keep-hydrogens, --chain IDS, --format F, -q\n"
             "\nexample:\n"
             "  molmorph track adk_dims.dcd --top adk_closed.pdb --probe 1.4 --json -o t.json\n");
@@ -114,11 +117,18 @@ int mm_cli_cmd_track(int argc, char **argv)
                                          MM_WRITE_PDB, &pf)))
         return MM_CLI_EXIT_USAGE;
     mm_source *src = NULL;
+    mm_atomsel *sel = NULL;
     mm_err err;
+    if ((r = mm_cli_inputs_check("track", (const char *const *)argv + optind,
+                                 (size_t)(argc - optind)))
+        || (r = mm_cli_select_compile("track", in.select, "", &sel)))
+        return r;
+    in.policy.select = sel;
     int rc = mm_cli_source_open("track", (const char *const *)argv + optind,
                                 (size_t)(argc - optind), &in, &src, &err);
     if (!rc)
         rc = track_source(src, argv[optind], &in, &to, outpath, pdbpath, plotpath, format, &err);
     mm_source_free(src);
+    mm_atomsel_free(sel);
     return rc ? mm_cli_fail("track", &err) : MM_CLI_EXIT_OK;
 }

@@ -12,7 +12,7 @@ SECONDS_EACH=${1:-0}
 DATA=${MM_SHARED_DATA:-../shared/data}
 OUT=build/fuzz
 mkdir -p "$OUT"
-SRC="core/alloc.c core/err.c core/mol.c core/elements.c core/spheres.c core/select.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c formats/traj.c formats/xtc.c formats/trr.c formats/gro.c formats/psf.c formats/cif_write.c"
+SRC="core/alloc.c core/err.c core/mol.c core/elements.c core/spheres.c core/select.c core/atomsel.c core/kdtree.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c formats/traj.c formats/xtc.c formats/trr.c formats/gro.c formats/psf.c formats/cif_write.c"
 # The readers call the mmCIF adapter (C++, over gemmi): every target is
 # linked by clang++ with it, all built with the same sanitizers.
 FLAGS="-g -O1 -I. -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -fsanitize=address,undefined -fno-sanitize-recover=undefined"
@@ -40,6 +40,7 @@ run() {
         gro) find tests/data "$DATA" -name '*.gro*' -size -300k -exec cp {} "$corpus/" \; 2>/dev/null || :
              /usr/bin/python3 tests/fuzz/seed_md.py gro "$corpus" ;;
         psf) /usr/bin/python3 tests/fuzz/seed_md.py psf "$corpus" ;;
+        atomsel) ;;  # expressions: tests/fuzz/corpus/atomsel when present
         cif) for d in tests/data "$DATA"; do
                  [ -d "$d" ] && find "$d" -name '*.cif*' -exec sh -c 'zcat -f "$1" | head -c 60000 > "$2/$(basename "$1" .gz)"' _ {} "$corpus" \;
              done ;;
@@ -53,9 +54,9 @@ run() {
             -artifact_prefix="$OUT/crash-$fmt-" "$corpus" 2>&1 | tail -n 3
     fi
 }
-for fmt in ${MM_FUZZ_ONLY:-pdb xyz xyzr dcd xtc trr gro psf cif}; do
+for fmt in ${MM_FUZZ_ONLY:-pdb xyz xyzr dcd xtc trr gro psf cif atomsel}; do
     case $fmt in
-        dcd|xtc|trr|gro|psf|cif) run $fmt tests/fuzz/fuzz_$fmt.c ;;
+        dcd|xtc|trr|gro|psf|cif|atomsel) run $fmt tests/fuzz/fuzz_$fmt.c ;;
         *) run $fmt tests/fuzz/fuzz_read.c ;;
     esac
 done
