@@ -52,7 +52,8 @@ static void cross(const double *u, const double *v, double *w)
 }
 
 /* One signed-volume restraint: the four atoms move along the volume's
- * gradient by the amount that meets target to first order. */
+ * gradient, 1.5 times the amount that meets target to first order
+ * (over-relaxed as the distances). */
 static double project_volume(double *x, const size_t *ix, double target)
 {
     double *p[4] = {x + 3 * ix[0], x + 3 * ix[1], x + 3 * ix[2], x + 3 * ix[3]};
@@ -72,7 +73,7 @@ static double project_volume(double *x, const size_t *ix, double target)
         norm += g[a][0] * g[a][0] + g[a][1] * g[a][1] + g[a][2] * g[a][2];
     if (norm < 1e-12)
         return 0;
-    double lambda = (v - target) / norm;
+    double lambda = 1.5 * (v - target) / norm;
     for (int a = 0; a < 4; a++)
         for (int d = 0; d < 3; d++)
             p[a][d] -= lambda * g[a][d];
@@ -110,9 +111,10 @@ static int relief_build(const mm_quality_topo *q, const double *x, relief *r)
  * moving each pair a little past its target speeds it several times. */
 #define SOR 1.5
 
-/* One sweep: relief, 1-3 distances, bonds, then the volumes (planarity
- * and chirality are the restraints that distance corrections disturb
- * most, bonds the ones that volume corrections disturb least); returns the
+/* One sweep: relief, 1-3 distances, bonds, then the volumes twice
+ * (planarity and chirality are the restraints that distance corrections
+ * disturb most, bonds the ones that volume corrections disturb least; one
+ * volume pass left ω 0.9° beyond the ends on AdK, two 0.19°); returns the
  * largest violation met (volumes in Å³ scaled by 0.1, about one Å³ per
  * 6° of ω). */
 static double sweep(const mm_quality_topo *q, double t, const relief *r, double *x)
@@ -126,8 +128,9 @@ static double sweep(const mm_quality_topo *q, double t, const relief *r, double 
     for (size_t b = 0; b < q->nb; b++)
         worst = fmax(worst, project_pair(x + 3 * q->bonds[b].i, x + 3 * q->bonds[b].j,
                                          (1 - t) * q->la[b] + t * q->lb[b], 0, SOR));
-    for (size_t m = 0; m < q->nv; m++)
-        worst = fmax(worst, 0.1 * project_volume(x, q->vol[m], (1 - t) * q->va[m] + t * q->vb[m]));
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t m = 0; m < q->nv; m++)
+            worst = fmax(worst, 0.1 * project_volume(x, q->vol[m], (1 - t) * q->va[m] + t * q->vb[m]));
     return worst;
 }
 

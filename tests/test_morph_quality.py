@@ -161,7 +161,7 @@ def test_adk_quality():
     check(worst(ours, "omega_beyond_ends") <= 20, "omega within 20° of the ends' range")
     check(worst(ours, "chirality_inversions") == 0, "no CA chirality inversion")
     check(worst(ours, "ca_breaks") == 0, "no CA-CA break")
-    for k in ("clashes", "angle_mean_deviation", "tau_outliers", "chirality_inversions", "ca_breaks"):
+    for k in ROWS:
         check(worst(ours, k) <= worst(lin, k), f"{k}: morph no worse than linear")
     check(worst(lin, "clashes") > 0 and worst(lin, "angle_mean_deviation") > 2,
           "the linear baseline does show the defects (the test can fail)")
