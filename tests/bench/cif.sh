@@ -44,7 +44,22 @@ for _ in range(3):
 print("%.6f %d" % (best, sum(m.count_atom_sites() for m in st)))
 PY
 )
+# CPU seconds (user + system) of one read each, which a loaded machine
+# disturbs less than wall time: readbench as a process, gemmi in-process.
+cpu_ours=$(for i in 1 2 3; do /usr/bin/time -f "%U %S" "$B/tools/readbench" "$F" 1 2>&1 >/dev/null | awk '{print $1 + $2}'; done | sort -n | head -n 1)
+cpu_theirs=$(/usr/bin/python3 - "$F" <<'PY'
+import sys, time, gemmi
+best = 1e9
+for _ in range(3):
+    t = time.process_time()
+    st = gemmi.read_structure(sys.argv[1])
+    best = min(best, time.process_time() - t)
+    del st
+print("%.3f" % best)
+PY
+)
 t0=$(date +%s.%N); "$M" info "$F" >/dev/null; t1=$(date +%s.%N)
 echo "cif: tiled 1UYD ($(du -k "$F" | cut -f1) KiB): molmorph $(echo $ours | cut -d' ' -f1) s ($(echo $ours | cut -d' ' -f2) atoms), gemmi $(echo $theirs | cut -d' ' -f1) s ($(echo $theirs | cut -d' ' -f2) atoms)"
 echo "cif: speed ratio gemmi/molmorph = $(echo "$theirs $ours" | awk '{printf "%.2f", $1/$3}') (>= 1 means molmorph is faster)"
+echo "cif: CPU seconds per read: molmorph $cpu_ours, gemmi $cpu_theirs, ratio gemmi/molmorph = $(echo "$cpu_theirs $cpu_ours" | awk '{printf "%.2f", $1/$2}')"
 echo "cif: whole 'molmorph info' process: $(echo "$t0 $t1" | awk '{printf "%.3f", $2-$1}') s"

@@ -10,13 +10,18 @@ SECONDS_EACH=${1:-0}
 DATA=${MM_SHARED_DATA:-../shared/data}
 OUT=build/fuzz
 mkdir -p "$OUT"
-SRC="core/alloc.c core/err.c core/mol.c core/elements.c core/spheres.c core/select.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c"
+SRC="core/alloc.c core/err.c core/mol.c core/elements.c core/spheres.c core/select.c formats/lines.c formats/pdb.c formats/xyz.c formats/read.c formats/dcd.c formats/cif_write.c"
+# formats/read.c reaches the mmCIF reader, a C++ adapter over gemmi: it is
+# compiled once with clang++ and the same sanitizers (vptr checks off, so the
+# C driver can link it with -lstdc++) and linked into every target.
+FLAGS="-g -O1 -I. -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -fsanitize=address,undefined -fno-sanitize-recover=undefined"
+clang++ $FLAGS -fno-sanitize=vptr -std=c++17 -fsanitize=fuzzer-no-link -c formats/cif.cpp -o "$OUT/cif.o"
 for fmt in pdb xyz xyzr dcd; do
     target=tests/fuzz/fuzz_read.c
     [ $fmt = dcd ] && target=tests/fuzz/fuzz_dcd.c
     clang -g -O1 -std=c11 -I. -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE \
         -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-        -DMM_FUZZ_FORMAT="\"$fmt\"" $target $SRC -lz -lm -o "$OUT/fuzz_$fmt"
+        -DMM_FUZZ_FORMAT="\"$fmt\"" $target $SRC "$OUT/cif.o" -lstdc++ -lz -lm -o "$OUT/fuzz_$fmt"
     corpus="$OUT/corpus_$fmt"
     mkdir -p "$corpus"
     case $fmt in
@@ -28,7 +33,7 @@ for fmt in pdb xyz xyzr dcd; do
         dcd) head -c 200000 tests/data/adk/adk_dims_excerpt.dcd > "$corpus/adk_head.dcd" ;;
     esac
     [ -d tests/fuzz/corpus/$fmt ] && cp tests/fuzz/corpus/$fmt/* "$corpus/"
-    /usr/bin/python3 tests/fuzz/corpus/gen_binary.py "$OUT/corpus_gen"
+    [ ! -f tests/fuzz/corpus/gen_binary.py ] || /usr/bin/python3 tests/fuzz/corpus/gen_binary.py "$OUT/corpus_gen"
     [ -d "$OUT/corpus_gen/$fmt" ] && cp "$OUT/corpus_gen/$fmt"/* "$corpus/"
     echo "built $OUT/fuzz_$fmt"
     if [ "$SECONDS_EACH" -gt 0 ]; then
@@ -36,14 +41,9 @@ for fmt in pdb xyz xyzr dcd; do
             -artifact_prefix="$OUT/crash-$fmt-" "$corpus" 2>&1 | tail -n 3
     fi
 done
-# mmCIF: the C++ adapter over gemmi is compiled with clang++ and the same
-# sanitizers, then linked with the C sources by clang++.
-FLAGS="-g -O1 -I. -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -fsanitize=address,undefined -fno-sanitize-recover=undefined"
-clang++ $FLAGS -std=c++17 -fsanitize=fuzzer-no-link -c formats/cif.cpp -o "$OUT/cif.o"
-for c in $SRC formats/cif_write.c tests/fuzz/fuzz_cif.c; do
-    clang $FLAGS -std=c11 -fsanitize=fuzzer-no-link -c "$c" -o "$OUT/$(basename "$c" .c)_cif.o"
-done
-clang++ $FLAGS -fsanitize=fuzzer "$OUT"/*_cif.o "$OUT/cif.o" -lz -lm -o "$OUT/fuzz_cif"
+# mmCIF: reading with both id sets, writing, reading back.
+clang $FLAGS -std=c11 -fsanitize=fuzzer tests/fuzz/fuzz_cif.c $SRC "$OUT/cif.o" -lstdc++ -lz -lm \
+    -o "$OUT/fuzz_cif"
 corpus="$OUT/corpus_cif"
 mkdir -p "$corpus"
 for d in tests/data "$DATA"; do
