@@ -1,11 +1,13 @@
 #include "core/bonds.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "core/alloc.h"
 #include "core/elements.h"
 #include "core/kdtree.h"
+#include "core/pbc.h"
 
 /* Longest CA–CA distance still taken as consecutive residues (a cis or
  * trans peptide is 2.9–3.8 Å; beyond this the chain is broken). */
@@ -73,12 +75,102 @@ static int bond_groups(const pos_idx *p, const size_t *first, size_t g, size_t h
     return 0;
 }
 
+/* The bonds of position g with the positions the tree finds within bond
+ * reach of q (g itself or one of its periodic images); each pair once. */
+static int group_query(const mm_kdtree *tree, const double q[3], const pos_idx *p,
+                       const size_t *first, size_t g, const double *rc, mm_kdtree_hits *hits,
+                       bond_list *l, mm_err *err)
+{
+    int st = mm_kdtree_radius(tree, q, MM_BOND_REACH, hits, err);
+    for (size_t h = 0; h < hits->n && !st; h++)
+        if (hits->idx[h] > g && hits->d2[h] > 0.16
+            && bond_groups(p, first, g, hits->idx[h], hits->d2[h], rc, l))
+            st = mm_err_set(err, MM_ENOMEM, "out of memory");
+    return st;
+}
+
+/* Two atoms a bond across a face of the box may join: one residue, or
+ * consecutive residues of one chain.  Crystal structures have lattice
+ * contacts under bond length (a water 1.5 Å from a lattice copy of the
+ * protein in wwPDB entries 2yex and 5opb), which are no bonds, while what a
+ * simulation cuts at a face is a bond within a residue or to the next. */
+static int may_bond_across(const mm_atom *a, const mm_atom *b)
+{
+    if (strcmp(a->chain, b->chain) || strcmp(a->segid, b->segid))
+        return 0;
+    if (a->resseq == b->resseq)
+        return a->icode == b->icode && !strcmp(a->resname, b->resname);
+    return (a->resseq == b->resseq + 1 || b->resseq == a->resseq + 1)
+           && mm_mol_is_polymer_residue(a->resname) && mm_mol_is_polymer_residue(b->resname);
+}
+
+/* Drops the bonds found only across a face (longer than any bond as the
+ * coordinates stand) that may_bond_across rules out. */
+static void keep_across(const mm_mol *m, const size_t *idx, const double *xyz, bond_list *l)
+{
+    size_t k = 0;
+    for (size_t e = 0; e < l->n; e++) {
+        const double *a = xyz + 3 * l->v[e].i, *b = xyz + 3 * l->v[e].j;
+        double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+        if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= MM_BOND_REACH * MM_BOND_REACH
+            || may_bond_across(&m->atoms[idx[l->v[e].i]], &m->atoms[idx[l->v[e].j]]))
+            l->v[k++] = l->v[e];
+    }
+    l->n = k;
+}
+
+/* Moves x into the box (fractional coordinates in [0, 1)). */
+static void wrap(const mm_pbc_box *box, double x[3])
+{
+    double f[3], y[3] = {0, 0, 0};
+    for (int k = 0; k < 3; k++) {
+        f[k] = x[0] * box->inv[0][k] + x[1] * box->inv[1][k] + x[2] * box->inv[2][k];
+        f[k] -= floor(f[k]);
+    }
+    for (int k = 0; k < 3; k++)
+        for (int c = 0; c < 3; c++)
+            y[c] += f[k] * box->h[k][c];
+    memcpy(x, y, sizeof y);
+}
+
+/* Under periodic boundaries a wrapped position bonds to positions across a
+ * face it is within bond reach of: the query is repeated at its image one
+ * box vector over, for each combination of such faces (at most 8 queries,
+ * one for an atom away from every face).  mm_pbc_box_from_cell refuses
+ * boxes narrower than twice the reach, so one image over is enough. */
+static int image_queries(const mm_kdtree *tree, const mm_pbc_box *box, const double x[3],
+                         const pos_idx *p, const size_t *first, size_t g, const double *rc,
+                         mm_kdtree_hits *hits, bond_list *l, mm_err *err)
+{
+    int side[3];
+    for (int k = 0; k < 3; k++) {
+        double f = x[0] * box->inv[0][k] + x[1] * box->inv[1][k] + x[2] * box->inv[2][k];
+        double near = MM_BOND_REACH / box->width[k];
+        side[k] = f < near ? 1 : f > 1 - near ? -1 : 0;
+    }
+    int st = MM_OK;
+    for (int s = 0; s < 8 && !st; s++) {
+        double q[3] = {x[0], x[1], x[2]};
+        int skip = 0;
+        for (int k = 0; k < 3; k++)
+            if (s >> k & 1) {
+                skip |= side[k] == 0;
+                for (int c = 0; c < 3; c++)
+                    q[c] += side[k] * box->h[k][c];
+            }
+        if (!skip)
+            st = group_query(tree, q, p, first, g, rc, hits, l, err);
+    }
+    return st;
+}
+
 /* Atoms closer than 0.4 Å are not bonded (a clash or a duplicate, as Open
  * Babel has it).  Atoms at exactly one position share their neighbours, so
  * the tree holds each position once: n coincident atoms cost one query, not
  * n queries of n hits each.  Atoms without a covalent radius (metals) are
  * left out from the start. */
-static int distance_bonds(const double *xyz, const double *rc, size_t n, bond_list *l, mm_err *err)
+static int distance_bonds(const double *xyz, const double *rc, size_t n, const mm_pbc_box *box,
+                          bond_list *l, mm_err *err)
 {
     pos_idx *p = mm_alloc_array(n, sizeof *p);
     size_t *first = mm_alloc_array(n + 1, sizeof *first), m = 0, ng = 0;
@@ -89,6 +181,8 @@ static int distance_bonds(const double *xyz, const double *rc, size_t n, bond_li
     for (size_t i = 0; !st && i < n; i++)
         if (rc[i] > 0) {
             memcpy(p[m].x, xyz + 3 * i, sizeof p[m].x);
+            if (box)
+                wrap(box, p[m].x);
             p[m++].i = i;
         }
     if (!st && m)
@@ -102,14 +196,9 @@ static int distance_bonds(const double *xyz, const double *rc, size_t n, bond_li
         first[ng] = m;
     if (!st)
         st = mm_kdtree_create(ng, ux, &tree, err);
-    for (size_t g = 0; !st && g < ng; g++) {
-        if ((st = mm_kdtree_radius(tree, ux + 3 * g, 2 * 1.39 + MM_BOND_TOLERANCE, &hits, err)))
-            break;
-        for (size_t h = 0; h < hits.n && !st; h++)
-            if (hits.idx[h] > g && hits.d2[h] > 0.16
-                && bond_groups(p, first, g, hits.idx[h], hits.d2[h], rc, l))
-                st = mm_err_set(err, MM_ENOMEM, "out of memory");
-    }
+    for (size_t g = 0; !st && g < ng; g++)
+        st = box ? image_queries(tree, box, ux + 3 * g, p, first, g, rc, &hits, l, err)
+                 : group_query(tree, ux + 3 * g, p, first, g, rc, &hits, l, err);
     mm_kdtree_hits_free(&hits);
     mm_kdtree_free(tree);
     free(p);
@@ -118,13 +207,17 @@ static int distance_bonds(const double *xyz, const double *rc, size_t n, bond_li
     return st;
 }
 
-static double d2(const double *a, const double *b)
+/* Squared distance of a and b, under the minimum image when box is given. */
+static double d2(const double *a, const double *b, const mm_pbc_box *box)
 {
-    double x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
-    return x * x + y * y + z * z;
+    double v[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+    if (box)
+        mm_pbc_min_image(box, v, v, NULL);
+    return v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
 }
 
-static int ca_bonds(const mm_mol *m, const size_t *idx, size_t n, const double *xyz, bond_list *l)
+static int ca_bonds(const mm_mol *m, const size_t *idx, size_t n, const double *xyz,
+                    const mm_pbc_box *box, bond_list *l)
 {
     size_t prev = (size_t)-1;
     for (size_t i = 0; i < n; i++) {
@@ -133,7 +226,7 @@ static int ca_bonds(const mm_mol *m, const size_t *idx, size_t n, const double *
             continue;
         if (prev != (size_t)-1) {
             const mm_atom *p = &m->atoms[idx[prev]];
-            if (!strcmp(p->chain, a->chain) && d2(xyz + 3 * prev, xyz + 3 * i) < MM_CA_CA_MAX * MM_CA_CA_MAX
+            if (!strcmp(p->chain, a->chain) && d2(xyz + 3 * prev, xyz + 3 * i, box) < MM_CA_CA_MAX * MM_CA_CA_MAX
                 && add(l, prev, i, MM_BOND_CA))
                 return -1;
         }
@@ -196,6 +289,12 @@ static int conect_bonds(const mm_mol *m, const size_t *idx, size_t n, bond_list 
 int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *xyz,
                    mm_bond **bonds, size_t *nbonds, mm_err *err)
 {
+    return mm_bonds_infer_box(m, idx, n, xyz, NULL, bonds, nbonds, err);
+}
+
+int mm_bonds_infer_box(const mm_mol *m, const size_t *idx, size_t n, const double *xyz,
+                       const mm_pbc_box *box, mm_bond **bonds, size_t *nbonds, mm_err *err)
+{
     bond_list l = {NULL, 0, 0};
     double *own = NULL, *rc = mm_alloc_array(n, sizeof *rc);
     int st = rc ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
@@ -209,8 +308,10 @@ int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *x
     for (size_t i = 0; !st && i < n; i++)
         rc[i] = mm_element_covalent(mm_element_number(m->atoms[idx[i]].element));
     if (!st && n)
-        st = distance_bonds(xyz, rc, n, &l, err);
-    if (!st && (conect_bonds(m, idx, n, &l) || ca_bonds(m, idx, n, xyz, &l)))
+        st = distance_bonds(xyz, rc, n, box, &l, err);
+    if (!st && box)
+        keep_across(m, idx, xyz, &l);
+    if (!st && (conect_bonds(m, idx, n, &l) || ca_bonds(m, idx, n, xyz, box, &l)))
         st = mm_err_set(err, MM_ENOMEM, "out of memory");
     free(rc);
     free(own);

@@ -14,12 +14,17 @@
 
 #include "core/api.h"
 #include "core/mol.h"
+#include "core/pbc.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
 #define MM_BOND_TOLERANCE 0.45
+
+/* The longest distance a bond can have: twice the largest covalent radius
+ * plus the tolerance. */
+#define MM_BOND_REACH (2 * 1.39 + MM_BOND_TOLERANCE)
 
 typedef struct mm_bond {
     size_t i, j;
@@ -32,6 +37,17 @@ enum { MM_BOND_COVALENT = 0, MM_BOND_CA = 1 };
  * (3n; NULL to use the atoms' own). */
 MM_API int mm_bonds_infer(const mm_mol *m, const size_t *idx, size_t n, const double *xyz,
                    mm_bond **bonds, size_t *nbonds, mm_err *err);
+
+/* The same under periodic boundaries: distances (covalent and CA–CA) are
+ * minimum-image distances in box, so that a bond cut by a face of the box is
+ * still found.  A bond found only across a face joins atoms of one residue
+ * (chain, segment, number, insertion code and name) or of consecutive
+ * polymer residues of one chain: in a crystal, contacts with lattice copies
+ * closer than a bond (waters 1.5 Å from the protein's copy) are not bonds.  box NULL is mm_bonds_infer.  Linear in n (a k-d tree over
+ * the wrapped positions, queried again at the images of atoms near a face). */
+MM_API int mm_bonds_infer_box(const mm_mol *m, const size_t *idx, size_t n, const double *xyz,
+                              const mm_pbc_box *box, mm_bond **bonds, size_t *nbonds,
+                              mm_err *err);
 
 /* The bonds of morph particles: particle k stands for atom pa[k] of side A
  * (0 .. na-1) and atom pb[k] of side B (0 .. nb-1), and ba / bb are the

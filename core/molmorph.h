@@ -41,6 +41,7 @@
 #include "core/mol.h"
 #include "core/morph.h"
 #include "core/particles.h"
+#include "core/pbc.h"
 #include "core/select.h"
 #include "core/seqalign.h"
 #include "core/spheres.h"

@@ -145,6 +145,12 @@ int mm_report_voids_write_text(FILE *f, const char *path, const mm_tracking_fram
     return ferror(f) ? -1 : 0;
 }
 
+json_t *mm_report_pbc_json(const mm_pbc_stats *st)
+{
+    return json_pack("{s:I,s:I,s:I}", "molecules", (json_int_t)st->molecules, "atoms",
+                     (json_int_t)st->atoms, "frames", (json_int_t)st->frames);
+}
+
 json_t *mm_report_voids_json(const char *path, const mm_tracking_frame *tf, double probe)
 {
     const mm_frame_topo *t = tf->topo;

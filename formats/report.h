@@ -11,6 +11,7 @@
 #define MM_FORMATS_REPORT_H
 
 #include "core/api.h"
+#include "core/pbc.h"
 
 #include <jansson.h>
 #include <stdint.h>
@@ -53,6 +54,11 @@ MM_API json_t *mm_report_text(const char *s);
 /* Dumps o as indented JSON (keys in insertion order) to f; 0 or -1 on a
  * write error. */
 MM_API int mm_report_dump(json_t *o, FILE *f);
+
+/* What unwrapping across the periodic box did (core/pbc.h), as the object
+ * {"molecules": N, "atoms": N, "frames": N} that a report carries under
+ * "unwrapped" when molecules were made whole; NULL on allocation failure. */
+MM_API json_t *mm_report_pbc_json(const mm_pbc_stats *st);
 
 /* The voids of one structure (tf from mm_tracking_frame_analyze; path names
  * it): {"file", "atoms", "probe", "betti", "voids": [void JSON]}; NULL when

@@ -21,6 +21,11 @@ struct mm_source {
     char *format;
     char *name;         /* the first input path, for labels */
     size_t nframes;
+    int no_unwrap;
+    unsigned char *model_done;  /* SRC_MODELS: models already unwrapped in place */
+    mm_pbc_stats pbc;
+    int stretch_checked;
+    char *stretched;
 };
 
 static int has_ext(const char *path, const char *ext)
@@ -163,7 +168,7 @@ static int dcd_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
         mm_mol_free(m);
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     }
-    if ((rc = mm_dcd_read_frame(s->dcd, k, xyz, NULL, err)) == MM_OK)
+    if ((rc = mm_dcd_read_frame(s->dcd, k, xyz, f->cell, err)) == MM_OK)
         for (size_t i = 0; i < m->natoms; i++)
             memcpy(m->atoms[i].xyz, xyz + 3 * i, 3 * sizeof *xyz);
     free(xyz);
@@ -173,7 +178,60 @@ static int dcd_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
     }
     f->mol = f->owned = m;
     f->model = 1;
+    f->has_cell = mm_dcd_has_cell(s->dcd);
     return MM_OK;
+}
+
+void mm_source_set_unwrap(mm_source *s, int on)
+{
+    s->no_unwrap = !on;
+}
+
+void mm_source_pbc_stats(const mm_source *s, mm_pbc_stats *st)
+{
+    *st = s->pbc;
+}
+
+const char *mm_source_stretched(const mm_source *s)
+{
+    return s->stretched;
+}
+
+/* Without a box, the first frame's stretched bonds become the warning. */
+static int check_stretched(mm_source *s, const mm_frame *f, mm_err *err)
+{
+    char msg[800];
+    s->stretch_checked = 1;
+    if (!mm_pbc_stretched_warning(f->mol, f->model, msg, sizeof msg))
+        return MM_OK;
+    if (!(s->stretched = strdup(msg)))
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    return MM_OK;
+}
+
+/* Makes the frame's molecules whole in its box; a frame lent from the
+ * source's own models is unwrapped in place, once. */
+static int unwrap_frame(mm_source *s, mm_frame *f, mm_err *err)
+{
+    if (!f->has_cell && f->mol->has_cell) {
+        memcpy(f->cell, f->mol->cell, sizeof f->cell);
+        f->has_cell = 1;
+    }
+    mm_pbc_box box;
+    if (!f->has_cell || !mm_pbc_box_from_cell(f->cell, &box))
+        return s->stretch_checked ? MM_OK : check_stretched(s, f, err);
+    if (s->no_unwrap)
+        return MM_OK;
+    if (f->owned)
+        return mm_pbc_unwrap_model(f->owned, f->model, f->cell, &s->pbc, err);
+    if (f->mol != s->mol)
+        return MM_OK;
+    if (!s->model_done && !(s->model_done = calloc(s->mol->nmodels, 1)))
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (s->model_done[f->model - 1])
+        return MM_OK;
+    s->model_done[f->model - 1] = 1;
+    return mm_pbc_unwrap_model(s->mol, f->model, f->cell, &s->pbc, err);
 }
 
 int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
@@ -197,6 +255,8 @@ int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
             snprintf(f->label, sizeof f->label, "%s", s->files[k]);
         }
     }
+    if (!rc && (rc = unwrap_frame(s, f, err)))
+        mm_frame_release(f);
     return rc;
 }
 
@@ -219,5 +279,7 @@ void mm_source_free(mm_source *s)
     free(s->files);
     free(s->format);
     free(s->name);
+    free(s->model_done);
+    free(s->stretched);
     free(s);
 }

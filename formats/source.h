@@ -19,6 +19,7 @@
 
 #include "core/api.h"
 #include "core/mol.h"
+#include "core/pbc.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -31,6 +32,11 @@ typedef struct mm_frame {
     int model;           /* 1-based model of mol that is this frame */
     mm_mol *owned;       /* non-NULL when the frame owns mol */
     char label[256];     /* the file or "file#frame" for reports */
+    double cell[6];      /* the frame's box (a b c alpha beta gamma), when has_cell */
+    int has_cell;
+    double time_ps;      /* simulation time, when has_time */
+    int has_time;
+    long step;           /* MD step, when the format has one (else 0) */
 } mm_frame;
 
 /* paths: npaths inputs (one path may be a list file).  top: the topology
@@ -56,6 +62,22 @@ MM_API int mm_source_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err);
 /* Frees what f owns (f->owned) and clears f; the source's own molecules
  * stay.  Accepts a zeroed frame. */
 MM_API void mm_frame_release(mm_frame *f);
+
+/* Periodic boundaries (core/pbc.h).  By default every frame with a usable
+ * box (a DCD unit cell, a PDB CRYST1, the box of an MD format) has its
+ * molecules made whole before it is handed out (a multi-model file's model
+ * once, in place); on 0, frames come as the file has them.  Call before the
+ * first frame. */
+MM_API void mm_source_set_unwrap(mm_source *s, int on);
+
+/* What unwrapping did over the frames handed out so far. */
+MM_API void mm_source_pbc_stats(const mm_source *s, mm_pbc_stats *st);
+
+/* NULL, or a sentence about the bonds a residue topology says exist that
+ * are stretched past 4 Å in the first frame handed out without a box
+ * (mm_pbc_stretched): molecules broken across a box the input does not
+ * give.  Owned by s. */
+MM_API const char *mm_source_stretched(const mm_source *s);
 
 /* Releases s and every molecule it read (frames lent from it become invalid); accepts NULL. */
 MM_API void mm_source_free(mm_source *s);

@@ -102,6 +102,9 @@ int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_
     case 'q':
         o->quiet = 1;
         return 1;
+    case 'U':
+        o->no_unwrap = 1;
+        return 1;
     case 'T':
         o->top = arg;
         return 1;
@@ -118,19 +121,73 @@ int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
                        const mm_cli_input_opts *o, mm_source **src, mm_err *err)
 {
     int rc = mm_source_open(paths, npaths, o->top, o->format, src, err);
+    if (!rc)
+        mm_source_set_unwrap(*src, !o->no_unwrap);
     const char *w = rc ? NULL : mm_source_warning(*src);
     if (w && !o->quiet)
         fprintf(stderr, "molmorph %s: warning: %s: %s\n", cmd, paths[0], w);
     return rc;
 }
 
-/* The molecule to use: the file itself, or one frame of it when --frame or
- * a DCD asks for that; *model is then the frame's model. */
-static int load_frame(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **m,
-                      int *model, mm_err *err)
+void mm_cli_pbc_note(const char *cmd, const char *path, const mm_pbc_stats *st,
+                     const char *stretched, const mm_cli_input_opts *o)
 {
-    if (!o->frame && !mm_source_is_dcd(path))
-        return mm_read(path, o->format, m, err);
+    if (o->quiet)
+        return;
+    if (st && st->molecules && st->frames > 1)
+        fprintf(stderr,
+                "molmorph %s: note: %s: made molecules whole across the periodic box in %zu "
+                "frames (%zu molecules, %zu atoms moved in all; --no-unwrap to skip)\n",
+                cmd, path, st->frames, st->molecules, st->atoms);
+    else if (st && st->molecules)
+        fprintf(stderr,
+                "molmorph %s: note: %s: made %zu molecule%s whole across the periodic box "
+                "(%zu atoms moved; --no-unwrap to skip)\n",
+                cmd, path, st->molecules, st->molecules == 1 ? "" : "s", st->atoms);
+    if (stretched)
+        fprintf(stderr, "molmorph %s: warning: %s: %s\n", cmd, path, stretched);
+}
+
+void mm_cli_source_note(const char *cmd, const char *path, const mm_source *src,
+                        const mm_cli_input_opts *o)
+{
+    mm_pbc_stats st;
+    mm_source_pbc_stats(src, &st);
+    mm_cli_pbc_note(cmd, path, &st, mm_source_stretched(src), o);
+}
+
+/* A single structure: made whole in its CRYST1 box, or, without a usable
+ * box, checked for bonds stretched across one. */
+static void single_pbc(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol *m,
+                       int model, mm_pbc_stats *st, mm_err *err, int *rc)
+{
+    mm_pbc_box box;
+    char msg[800];
+    if (m->has_cell && mm_pbc_box_from_cell(m->cell, &box)) {
+        if (!o->no_unwrap && !(*rc = mm_pbc_unwrap_model(m, model, NULL, st, err)))
+            mm_cli_pbc_note(cmd, path, st, NULL, o);
+        return;
+    }
+    if (mm_pbc_stretched_warning(m, model, msg, sizeof msg))
+        mm_cli_pbc_note(cmd, path, NULL, msg, o);
+}
+
+/* The molecule to use: the file itself, or one frame of it when --frame or
+ * a DCD asks for that; *model is then the frame's model.  Either way its
+ * molecules are made whole in the periodic box, when it has one. */
+static int load_frame(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **m,
+                      int *model, mm_pbc_stats *st, mm_err *err)
+{
+    if (!o->frame && !mm_source_is_dcd(path)) {
+        int rc = mm_read(path, o->format, m, err);
+        if (!rc && *model >= 1 && (size_t)*model <= (*m)->nmodels)
+            single_pbc(cmd, path, o, *m, *model, st, err, &rc);
+        if (rc) {
+            mm_mol_free(*m);
+            *m = NULL;
+        }
+        return rc;
+    }
     mm_source *src;
     mm_frame f;
     int rc = mm_cli_source_open(cmd, &path, 1, o, &src, err);
@@ -143,6 +200,10 @@ static int load_frame(const char *cmd, const char *path, const mm_cli_input_opts
         *m = f.owned;
         f.owned = NULL;
     }
+    if (!rc) {
+        mm_source_pbc_stats(src, st);
+        mm_cli_source_note(cmd, path, src, o);
+    }
     *model = 1;
     mm_frame_release(&f);
     mm_source_free(src);
@@ -152,6 +213,13 @@ static int load_frame(const char *cmd, const char *path, const mm_cli_input_opts
 int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **mol,
                 mm_selection **sel, mm_spheres **sph)
 {
+    return mm_cli_load_pbc(cmd, path, o, mol, sel, sph, NULL);
+}
+
+int mm_cli_load_pbc(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **mol,
+                    mm_selection **sel, mm_spheres **sph, mm_pbc_stats *pbc)
+{
+    mm_pbc_stats st = {0, 0, 0};
     mm_err err;
     mm_mol *m = NULL;
     mm_selection *s = NULL;
@@ -159,7 +227,7 @@ int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, m
     char missing[256];
     mm_policy policy = o->policy;
     mm_err_clear(&err);
-    int rc = load_frame(cmd, path, o, &m, &policy.model, &err);
+    int rc = load_frame(cmd, path, o, &m, &policy.model, &st, &err);
     if (!rc)
         rc = mm_select(m, &policy, &s, &err);
     if (!rc && sph)
@@ -173,6 +241,8 @@ int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, m
         fprintf(stderr, "molmorph %s: warning: %s: no Bondi radius for %s; using %.2f Å\n", cmd,
                 path, missing, MM_DEFAULT_RADIUS);
     *mol = m;
+    if (pbc)
+        *pbc = st;
     if (sel)
         *sel = s;
     else

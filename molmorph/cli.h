@@ -44,6 +44,7 @@ typedef struct mm_cli_input_opts {
     const char *top;      /* topology for a DCD (--top) */
     int frame;            /* --frame K, 1-based; 0 when not given */
     int quiet;
+    int no_unwrap;        /* --no-unwrap: leave molecules broken across the box */
 } mm_cli_input_opts;
 
 #define MM_CLI_INPUT_LONGOPTS                                    \
@@ -56,6 +57,7 @@ typedef struct mm_cli_input_opts {
     {"top", required_argument, NULL, 'T'},                   \
     {"frame", required_argument, NULL, 'K'},                 \
     {"quiet", no_argument, NULL, 'q'},                       \
+    {"no-unwrap", no_argument, NULL, 'U'},                   \
     {"help", no_argument, NULL, 'h'}
 
 #define MM_CLI_INPUT_HELP                                                        \
@@ -68,6 +70,8 @@ typedef struct mm_cli_input_opts {
     "  --top TOP          topology (PDB) for a DCD trajectory\n"            \
     "  --frame K          use frame K (1-based) of a trajectory, multi-model\n" \
     "                     PDB, multi-frame XYZ or list of files (.txt)\n"   \
+    "  --no-unwrap        leave molecules broken across the periodic box as\n" \
+    "                     they are (default: made whole when a box is known)\n" \
     "  -q, --quiet        no warnings or progress on stderr\n"                \
     "  -h, --help         this help\n"
 
@@ -84,8 +88,23 @@ int mm_cli_input_option(const char *cmd, int opt, const char *arg, mm_cli_input_
 int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **mol,
                 mm_selection **sel, mm_spheres **sph);
 
+/* mm_cli_load that also gives what unwrapping across the periodic box did
+ * (pbc may be NULL).  The note (molecules made whole) or the warning
+ * (stretched bonds without a box) goes to stderr once, unless quiet. */
+int mm_cli_load_pbc(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **mol,
+                    mm_selection **sel, mm_spheres **sph, mm_pbc_stats *pbc);
+
+/* Prints, unless o->quiet, the note on what unwrapping did (when it moved
+ * atoms) and the warning on stretched bonds (when stretched is not NULL). */
+void mm_cli_pbc_note(const char *cmd, const char *path, const mm_pbc_stats *st,
+                     const char *stretched, const mm_cli_input_opts *o);
+
+/* mm_cli_pbc_note for what a source did over the frames read so far. */
+void mm_cli_source_note(const char *cmd, const char *path, const mm_source *src,
+                        const mm_cli_input_opts *o);
+
 /* Opens a frame source (mm_source_open) and prints its warning, if any, to
- * stderr unless o->quiet.  On failure fills err and returns the status. */
+ * stderr unless o->quiet; unwrapping follows o->no_unwrap.  On failure fills err and returns the status. */
 int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
                        const mm_cli_input_opts *o, mm_source **src, mm_err *err);
 

@@ -37,6 +37,7 @@ void mm_cli_help_track(FILE *out)
             "                     `molmorph plot` draws them)\n"
             "  --overlap F        lining overlap that continues a track (default 0.5)\n"
             "  --top TOP          topology for a DCD\n"
+            "  --no-unwrap        leave molecules broken across the periodic box\n"
             "  --probe P, --keep-water, --keep-hydrogens, --chain IDS, --format F, -q\n"
             "\nexample:\n"
             "  molmorph track adk_dims.dcd --top adk_closed.pdb --probe 1.4 --json -o t.json\n");
@@ -61,8 +62,12 @@ static int track_source(mm_source *src, const char *name, const mm_cli_input_opt
     mm_tracking_result *res = NULL;
     int show = !in->quiet && isatty(STDERR_FILENO);
     int rc = mm_source_track(src, name, &in->policy, to, show ? progress : NULL, NULL, &res, err);
+    mm_pbc_stats pbc;
+    mm_source_pbc_stats(src, &pbc);
     if (!rc)
-        rc = mm_cli_track_write(res, outpath, pdbpath, plotpath, format, err);
+        mm_cli_source_note("track", name, src, in);
+    if (!rc)
+        rc = mm_cli_track_write_pbc(res, &pbc, outpath, pdbpath, plotpath, format, err);
     mm_tracking_result_free(res);
     return rc;
 }

@@ -72,7 +72,8 @@ int mm_cli_cmd_voids(int argc, char **argv)
     mm_err err;
     mm_cli_out out;
     memset(&out, 0, sizeof out);
-    if ((r = mm_cli_load("voids", argv[optind], &in, &mol, &sel, &sph)))
+    mm_pbc_stats pbc;
+    if ((r = mm_cli_load_pbc("voids", argv[optind], &in, &mol, &sel, &sph, &pbc)))
         return r;
     memset(&tf, 0, sizeof tf);
     int rc = mm_tracking_frame_analyze(sph, mol, sel, argv[optind], &tf, &err);
@@ -83,6 +84,8 @@ int mm_cli_cmd_voids(int argc, char **argv)
     if (!rc) {
         if (as_json) {
             json_t *o = mm_report_voids_json(argv[optind], &tf, in.policy.probe);
+            if (o && pbc.molecules)
+                json_object_set_new(o, "unwrapped", mm_report_pbc_json(&pbc));
             if (!o || mm_report_dump(o, out.f))
                 rc = mm_err_set(&err, MM_EIO, "%s: write error", outpath ? outpath : "-");
             json_decref(o);

@@ -64,7 +64,7 @@ struct mm_cli_rscene {
     int skel_layer;
     double *fit_xyz, *fit_r;  /* every sphere of the fitted frames */
     size_t n_fit;
-    int framed, warned;
+    int framed, warned, pbc_noted;
 };
 
 void mm_cli_rscene_opts_default(mm_cli_rscene_opts *o)
@@ -201,6 +201,8 @@ static int load_frame(mm_cli_rscene *r, size_t k, mm_err *err)
     r->have_frame = 1;
     r->k = k;
     r->lod = 0;
+    if (!r->pbc_noted++)
+        mm_cli_source_note(r->cmd, r->fr.label, r->src, &r->in);
     p.model = r->fr.model;
     rc = mm_select(r->fr.mol, &p, &r->sel, err);
     if (!rc)

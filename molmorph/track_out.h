@@ -6,6 +6,7 @@
 #define MM_TRACK_OUT_H
 
 #include "core/err.h"
+#include "core/pbc.h"
 #include "core/tracking.h"
 
 /* Writes the PDB (when pdbpath) and the report (format 'j', 'c' or 't') to
@@ -13,6 +14,12 @@
  * plotpath is given the chart of `molmorph plot` there. */
 int mm_cli_track_write(const mm_tracking_result *rep, const char *outpath, const char *pdbpath,
                        const char *plotpath, int format, mm_err *err);
+
+/* The same, the JSON report carrying "unwrapped" (mm_report_pbc_json) when
+ * pbc says molecules were made whole across the periodic box. */
+int mm_cli_track_write_pbc(const mm_tracking_result *rep, const mm_pbc_stats *pbc,
+                           const char *outpath, const char *pdbpath, const char *plotpath,
+                           int format, mm_err *err);
 
 /* 'j', 'c' or 't' from a file name's extension. */
 int mm_cli_track_format(const char *path);
