@@ -61,7 +61,8 @@ void mm_cli_help_morph(FILE *out)
             "  --track OUT        also track voids along the morph; OUT .json, .csv or text\n"
             "  --track-pdb OUT    the tracks as pseudo-atoms, one model per frame\n"
             "  --probe P, --model N, --chain IDS, --keep-water, --keep-hydrogens,\n"
-            "  --format F, --frame K, --top TOP, -q   as for every command (both inputs)\n"
+            "  --format F, --frame K, --top TOP, --no-unwrap, -q   as for every command\n"
+            "                     (both inputs)\n"
             "\nexample:\n"
             "  molmorph morph adk_closed.pdb adk_open.pdb --frames 50 -o adk.pdb --report r.json\n");
 }
@@ -150,7 +151,7 @@ static int parse(int argc, char **argv, morph_args *m)
         {"keep-hydrogens", no_argument, NULL, 'H'}, {"format", required_argument, NULL, 'F'},
         {"top", required_argument, NULL, 'Y'}, {"frame", required_argument, NULL, 'X'},
         {"quiet", no_argument, NULL, 'q'}, {"help", no_argument, NULL, 'h'},
-        {NULL, 0, NULL, 0}};
+        {"no-unwrap", no_argument, NULL, 'U'}, {NULL, 0, NULL, 0}};
     int opt, r;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
@@ -171,7 +172,7 @@ static int parse(int argc, char **argv, morph_args *m)
 
 static int load_side(const char *path, const mm_cli_input_opts *in, mm_cli_side *s)
 {
-    return mm_cli_load("morph", path, in, &s->mol, &s->sel, &s->sph);
+    return mm_cli_load_pbc("morph", path, in, &s->mol, &s->sel, &s->sph, &s->pbc);
 }
 
 static int user_pairs(morph_args *m, const mm_match_input *a, const mm_match_input *b,
@@ -287,6 +288,10 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
     t.total = mm_clock_now() - t0;
     if (!rc && m->report) {
         json_t *o = mm_report_morph(pa, pb, res, mr, &p, g, m->no_timing ? NULL : &t);
+        if (o && (sa->pbc.molecules || sb->pbc.molecules))
+            json_object_set_new(o, "unwrapped", json_pack("{s:o,s:o}", "a",
+                                                          mm_report_pbc_json(&sa->pbc), "b",
+                                                          mm_report_pbc_json(&sb->pbc)));
         rc = o ? write_report(m->report, o, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
         json_decref(o);
     }

@@ -7,6 +7,7 @@
 
 #include "core/match.h"
 #include "core/mol.h"
+#include "core/pbc.h"
 #include "core/select.h"
 #include "core/spheres.h"
 
@@ -15,6 +16,7 @@ typedef struct mm_cli_side {
     mm_mol *mol;
     mm_selection *sel;
     mm_spheres *sph;
+    mm_pbc_stats pbc;    /* what unwrapping across the periodic box did */
 } mm_cli_side;
 
 void mm_cli_side_free(mm_cli_side *s);

@@ -219,12 +219,32 @@ def stretched_case(tmp, wrapped, meta):
     check(q.returncode == 0 and q.stderr == "", "-q silences it")
 
 
+def morph_case(tmp):
+    """morph reads both inputs unwrapped: the reference against its broken
+    copy is a rigid RMSD of 0, and the report says which side was made
+    whole; without unwrapping the pieces do not superpose."""
+    ref, broken = os.path.join(tmp, "ortho_ref.pdb"), os.path.join(tmp, "ortho.pdb")
+    rep = os.path.join(tmp, "r.json")
+    out = os.path.join(tmp, "m.pdb")
+    p = run("morph", ref, broken, "--frames", "2", "-o", out, "--report", rep, "--no-timing")
+    rmsd = re.search(r"RMSD ([0-9.]+) Å", p.stderr)
+    check(p.returncode == 0 and rmsd and float(rmsd.group(1)) < 0.01, f"morph: rigid RMSD 0: {p.stderr!r}")
+    if p.returncode == 0:
+        un = json.load(open(rep)).get("unwrapped", {})
+        check(un.get("a", {}).get("molecules") == 0 and un.get("b", {}).get("molecules", 0) >= 1,
+              f"morph report: B made whole ({un})")
+    q = run("morph", ref, broken, "--frames", "2", "-o", out, "--no-unwrap")
+    rmsd = re.search(r"RMSD ([0-9.]+) Å", q.stderr)
+    check(q.returncode != 0 or (rmsd and float(rmsd.group(1)) > 1), f"morph --no-unwrap: broken ({q.stderr!r})")
+
+
 def main():
     with tempfile.TemporaryDirectory() as tmp:
         ortho = [64.0, 64.0, 64.0, 90.0, 90.0, 90.0]
         broken, wrapped, meta = case(tmp, "ortho", ortho, np.array([0.0, 0.0, 0.0]))
         case(tmp, "dodecahedron", [80.0, 80.0, 80.0, 60.0, 60.0, 90.0], np.array([2.0, 3.0, 1.0]))
         dcd_case(tmp, broken, ortho)
+        morph_case(tmp)
         stretched_case(tmp, wrapped, meta)
         # A crystal structure's CRYST1 changes nothing, and says nothing.
         for rel in ("pdb/1ATP.pdb", "chk1/5opb.pdb", "adk/adk_open.pdb"):
