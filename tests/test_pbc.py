@@ -22,7 +22,7 @@ warnings.filterwarnings("ignore")
 import MDAnalysis as mda  # noqa: E402
 from MDAnalysis.coordinates.DCD import DCDWriter  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
-from oracle import check, report, data, MOLMORPH  # noqa: E402
+from oracle import check, report, data, shared, skipped, MOLMORPH  # noqa: E402
 
 
 def run(*args):
@@ -238,6 +238,53 @@ def morph_case(tmp):
     check(q.returncode != 0 or (rmsd and float(rmsd.group(1)) > 1), f"morph --no-unwrap: broken ({q.stderr!r})")
 
 
+def gromacs_case(tmp):
+    """The real GROMACS system (cobrotoxin in water with 19 ions, whole in
+    its XTC): its three frames moved to straddle a corner and wrapped atom by
+    atom into each frame's box, as a DCD with the box per frame (MDAnalysis'
+    writer), give the Betti numbers of the same frames made whole by
+    MDAnalysis' unwrap (which leaves the ions where the wrap put them, as we
+    do), and broken ones with --no-unwrap."""
+    top, xtc = shared("gromacs/cobrotoxin.pdb"), shared("gromacs/cobrotoxin.xtc")
+    if not top or not xtc:
+        skipped("a wrapped GROMACS trajectory")
+        return
+    u = mda.Universe(top, xtc)
+    prot = u.select_atoms("protein")
+    ref_dcd, wrapped_dcd = os.path.join(tmp, "cobro_ref.dcd"), os.path.join(tmp, "cobro.dcd")
+    with DCDWriter(wrapped_dcd, u.atoms.n_atoms) as ww:
+        for ts in u.trajectory:
+            u.atoms.positions = u.atoms.positions - prot.positions.mean(axis=0) + np.float32(1.5)
+            u.atoms.wrap(compound="atoms")
+            ww.write(u.atoms)
+    # Atoms whose type MDAnalysis cannot guess (the ions) bond to nothing.
+    v = mda.Universe(top, wrapped_dcd, guess_bonds=True, vdwradii={"DUMMY": 0.1})
+    with DCDWriter(ref_dcd, v.atoms.n_atoms) as wr:
+        for ts in v.trajectory:
+            v.atoms.unwrap(compound="fragments", reference=None)
+            wr.write(v.atoms)
+    p = run("track", ref_dcd, "--top", top, "--json", "-q")
+    q = run("track", wrapped_dcd, "--top", top, "--json")
+    r = run("track", wrapped_dcd, "--top", top, "--json", "--no-unwrap", "-q")
+    if p.returncode or q.returncode or r.returncode:
+        check(False, f"cobrotoxin: track runs: {p.stderr} {q.stderr} {r.stderr}")
+        return
+    want = [f["betti"] for f in json.loads(p.stdout)["frames"]]
+    got = [f["betti"] for f in json.loads(q.stdout)["frames"]]
+    raw = [f["betti"][0] for f in json.loads(r.stdout)["frames"]]
+    check(got == want, f"cobrotoxin: unwrapped Betti {got} == reference {want}")
+    check(all(a > w[0] for a, w in zip(raw, want)), f"cobrotoxin --no-unwrap: broken {raw} vs {want}")
+    check(q.stderr.count("whole across the periodic box in 3 frames") == 1, f"cobrotoxin note: {q.stderr!r}")
+    # Frame 3's spheres sit on MDAnalysis' unwrapped atoms.
+    sp = run("spheres", wrapped_dcd, "--top", top, "--frame", "3", "-q")
+    ours = np.loadtxt(sp.stdout.splitlines(), ndmin=2)[:, :3] if sp.returncode == 0 else np.zeros((0, 3))
+    v.trajectory[2]
+    v.atoms.unwrap(compound="fragments", reference=None)
+    d = cKDTree(v.atoms.positions).query(ours)[0] if len(ours) else np.array([1.0])
+    check(len(ours) > 450 and d.max() < 2e-3,
+          f"cobrotoxin: our {len(ours)} spheres on MDAnalysis' unwrapped atoms (max {d.max():.4f} Å)")
+
+
 def main():
     with tempfile.TemporaryDirectory() as tmp:
         ortho = [64.0, 64.0, 64.0, 90.0, 90.0, 90.0]
@@ -245,6 +292,7 @@ def main():
         case(tmp, "dodecahedron", [80.0, 80.0, 80.0, 60.0, 60.0, 90.0], np.array([2.0, 3.0, 1.0]))
         dcd_case(tmp, broken, ortho)
         morph_case(tmp)
+        gromacs_case(tmp)
         stretched_case(tmp, wrapped, meta)
         # A crystal structure's CRYST1 changes nothing, and says nothing.
         for rel in ("pdb/1ATP.pdb", "chk1/5opb.pdb", "adk/adk_open.pdb"):
