@@ -121,8 +121,10 @@ void mm_pbc_min_image(const mm_pbc_box *box, const double d[3], double out[3], i
         memcpy(shift, best, sizeof best);
 }
 
-/* Bonds as adjacency lists: the neighbours of i are nb[first[i] ..
- * first[i + 1]), in increasing order (the bonds come sorted by (i, j)). */
+/* Bonds as adjacency lists: the neighbours of i are list[first[i] ..
+ * first[i + 1]), in increasing order: the bonds come sorted by (i, j) with
+ * i < j, so the first pass lays down each atom's lower neighbours in order
+ * and the second its higher ones. */
 static int adjacency(size_t n, const mm_bond *b, size_t nb, size_t **first, size_t **list)
 {
     size_t *f = mm_calloc_array(n + 2, sizeof *f), *l = mm_alloc_array(2 * nb + 1, sizeof *l);
@@ -145,12 +147,6 @@ static int adjacency(size_t n, const mm_bond *b, size_t nb, size_t **first, size
     *first = f;
     *list = l;
     return 0;
-}
-
-static int by_index(const void *pa, const void *pb)
-{
-    size_t a = *(const size_t *)pa, b = *(const size_t *)pb;
-    return (a > b) - (a < b);
 }
 
 /* Breadth-first from each unvisited atom in index order; shift[3i..] is the
@@ -203,10 +199,6 @@ int mm_pbc_unwrap(const mm_mol *m, const size_t *idx, size_t n, double *xyz,
     if (!rc && adjacency(n, b, nb, &first, &list))
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc) {
-        /* adjacency() leaves first shifted by one: atom i's list starts at
-         * first[i] and ends at first[i + 1]. */
-        for (size_t i = 0; i < n; i++)
-            qsort(list + first[i], first[i + 1] - first[i], sizeof *list, by_index);
         walk(n, first, list, xyz, box, shift, seen, queue, st);
         for (size_t i = 0; i < n; i++)
             if (shift[3 * i] || shift[3 * i + 1] || shift[3 * i + 2])
