@@ -138,6 +138,9 @@ def case(tmp, name, cell, corner):
     out = os.path.join(tmp, name + "_out.pdb")
     p = run("voids", broken, "--keep-water", "--keep-hydrogens", "--pdb", out, "-q")
     ours = read_pdb_xyz(out)[: len(ref)] if p.returncode == 0 else np.zeros((0, 3))
+    again = os.path.join(tmp, name + "_again.pdb")
+    run("voids", broken, "--keep-water", "--keep-hydrogens", "--pdb", again, "-q")
+    check(open(out, "rb").read() == open(again, "rb").read(), f"{name}: byte-identical run to run")
     check(ours.shape == ref.shape, f"{name}: all atoms written")
     if ours.shape != ref.shape:
         return broken, wrapped, meta
