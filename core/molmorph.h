@@ -45,6 +45,7 @@
 #include "core/morph.h"
 #include "core/particles.h"
 #include "core/quality.h"
+#include "core/pbc.h"
 #include "core/select.h"
 #include "core/seqalign.h"
 #include "core/spheres.h"

@@ -49,6 +49,7 @@ typedef struct mm_cli_input_opts {
     int quiet;
     const char *select;   /* --select EXPR (core/atomsel.h), NULL when not given */
     unsigned given;       /* MM_CLI_GIVEN_* of the options seen, to refuse repeats */
+    int no_unwrap;        /* --no-unwrap: leave molecules broken across the box */
 } mm_cli_input_opts;
 
 /* Long options without a short letter take codes above any character. */
@@ -76,6 +77,7 @@ enum { MM_CLI_GIVEN_MODEL = 1, MM_CLI_GIVEN_FRAME = 2, MM_CLI_GIVEN_CHAIN = 4,
     {"stop", required_argument, NULL, MM_CLI_OPT_STOP},      \
     {"step", required_argument, NULL, MM_CLI_OPT_STEP},      \
     {"quiet", no_argument, NULL, 'q'},                       \
+    {"no-unwrap", no_argument, NULL, 'U'},                   \
     {"help", no_argument, NULL, 'h'}
 
 #define MM_CLI_INPUT_HELP                                                        \
@@ -96,6 +98,8 @@ enum { MM_CLI_GIVEN_MODEL = 1, MM_CLI_GIVEN_FRAME = 2, MM_CLI_GIVEN_CHAIN = 4,
     "  --start A, --stop B, --step S\n"                                   \
     "                     frames A, A+S, ... up to B of a trajectory (1-based,\n" \
     "                     inclusive, as --frame counts; defaults 1, last, 1)\n" \
+    "  --no-unwrap        leave molecules broken across the periodic box as\n" \
+    "                     they are (default: made whole when a box is known)\n" \
     "  -q, --quiet        no warnings or progress on stderr\n"                \
     "  -h, --help         this help\n"
 
@@ -146,6 +150,23 @@ int mm_cli_load(const char *cmd, const char *path, const mm_cli_input_opts *o, m
 /* Opens a frame source (mm_source_open), restricts it to --start/--stop/
  * --step when given, and prints its warning, if any, to stderr unless
  * o->quiet.  On failure fills err and returns the status. */
+/* mm_cli_load that also gives what unwrapping across the periodic box did
+ * (pbc may be NULL).  The note (molecules made whole) or the warning
+ * (stretched bonds without a box) goes to stderr once, unless quiet. */
+int mm_cli_load_pbc(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **mol,
+                    mm_selection **sel, mm_spheres **sph, mm_pbc_stats *pbc);
+
+/* Prints, unless o->quiet, the note on what unwrapping did (when it moved
+ * atoms) and the warning on stretched bonds (when stretched is not NULL). */
+void mm_cli_pbc_note(const char *cmd, const char *path, const mm_pbc_stats *st,
+                     const char *stretched, const mm_cli_input_opts *o);
+
+/* mm_cli_pbc_note for what a source did over the frames read so far. */
+void mm_cli_source_note(const char *cmd, const char *path, const mm_source *src,
+                        const mm_cli_input_opts *o);
+
+/* Opens a frame source (mm_source_open) and prints its warning, if any, to
+ * stderr unless o->quiet; unwrapping follows o->no_unwrap.  On failure fills err and returns the status. */
 int mm_cli_source_open(const char *cmd, const char *const *paths, size_t npaths,
                        const mm_cli_input_opts *o, mm_source **src, mm_err *err);
 

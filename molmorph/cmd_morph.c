@@ -88,7 +88,8 @@ void mm_cli_help_morph(FILE *out)
             "  a name that exists as a file as written is always a file.\n"
             "  --select EXPR, --chain IDS   apply to both inputs (said on stderr)\n"
             "  --model/--frame   refused: write A@K B@K\n"
-            "  --probe P, --keep-water, --keep-hydrogens, --format F, --top TOP, -q\n"
+            "  --probe P, --keep-water, --keep-hydrogens, --format F, --top TOP,\n"
+            "  --no-unwrap, -q\n"
             "                     as for every command (both inputs)\n"
             "\nexamples:\n"
             "  molmorph morph adk_closed.pdb adk_open.pdb --frames 50 -o adk.pdb --report r.json\n"
@@ -231,7 +232,7 @@ static int parse(int argc, char **argv, morph_args *m)
         {"keep-hydrogens", no_argument, NULL, 'H'}, {"format", required_argument, NULL, 'F'},
         {"top", required_argument, NULL, 'Y'}, {"frame", required_argument, NULL, 'X'},
         {"quiet", no_argument, NULL, 'q'}, {"help", no_argument, NULL, 'h'},
-        {NULL, 0, NULL, 0}};
+        {"no-unwrap", no_argument, NULL, 'U'}, {NULL, 0, NULL, 0}};
     int opt, r;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
@@ -257,7 +258,7 @@ static int parse(int argc, char **argv, morph_args *m)
 
 static int load_side(const char *path, const mm_cli_input_opts *in, mm_cli_side *s)
 {
-    return mm_cli_load("morph", path, in, &s->mol, &s->sel, &s->sph);
+    return mm_cli_load_pbc("morph", path, in, &s->mol, &s->sel, &s->sph, &s->pbc);
 }
 
 static int user_pairs(morph_args *m, const mm_match_input *a, const mm_match_input *b,
@@ -506,6 +507,10 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
         json_t *o = mm_report_morph(pa, pb, res, mr, &p, g, m->no_timing ? NULL : &t);
         if (o)
             add_interp_json(o, &m->fo, mr, &p);
+        if (o && (sa->pbc.molecules || sb->pbc.molecules))
+            json_object_set_new(o, "unwrapped", json_pack("{s:o,s:o}", "a",
+                                                          mm_report_pbc_json(&sa->pbc), "b",
+                                                          mm_report_pbc_json(&sb->pbc)));
         rc = o ? write_report(m->report, o, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
         json_decref(o);
     }

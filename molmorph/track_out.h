@@ -8,6 +8,7 @@
 #include <stdio.h>
 
 #include "core/err.h"
+#include "core/pbc.h"
 #include "core/tracking.h"
 
 /* Writes the PDB (when pdbpath) and the report (format 'j', 'c' or 't') to
@@ -29,5 +30,11 @@ int mm_cli_write_pdb_file(const char *path,
                           int (*write_pdb)(const mm_tracking_result *, FILE *, mm_err *),
                           int (*write_cif)(const mm_tracking_result *, FILE *, mm_err *),
                           const mm_tracking_result *rep, mm_err *err);
+
+/* The same, the JSON report carrying "unwrapped" (mm_report_pbc_json) when
+ * pbc says molecules were made whole across the periodic box. */
+int mm_cli_track_write_pbc(const mm_tracking_result *rep, const mm_pbc_stats *pbc,
+                           const char *outpath, const char *pdbpath, const char *plotpath,
+                           int format, mm_err *err);
 
 #endif
