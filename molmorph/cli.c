@@ -383,12 +383,15 @@ static int spec_options(const char *cmd, const char *arg, const mm_cli_input_opt
 int mm_cli_load(const char *cmd, const char *arg, const mm_cli_input_opts *o, mm_mol **mol,
                 mm_selection **sel, mm_spheres **sph)
 {
-    return mm_cli_load_pbc(cmd, path, o, mol, sel, sph, NULL);
+    return mm_cli_load_pbc(cmd, arg, o, mol, sel, sph, NULL);
 }
 
-int mm_cli_load_pbc(const char *cmd, const char *path, const mm_cli_input_opts *o, mm_mol **mol,
+int mm_cli_load_pbc(const char *cmd, const char *arg, const mm_cli_input_opts *o, mm_mol **mol,
                     mm_selection **sel, mm_spheres **sph, mm_pbc_stats *pbc)
 {
+    if (o->start || o->stop || o->step)
+        return mm_cli_usage(cmd, "--start/--stop/--step select frames for track, render and view; "
+                            "here use --frame K");
     mm_pbc_stats st = {0, 0, 0};
     mm_err err;
     mm_mol *m = NULL;
@@ -408,9 +411,6 @@ int mm_cli_load_pbc(const char *cmd, const char *path, const mm_cli_input_opts *
     const char *path = spec->path;
     mm_policy policy = own.policy;
     mm_err_clear(&err);
-    if (o->start || o->stop || o->step)
-        return mm_cli_usage(cmd, "--start/--stop/--step select frames for track, render and view; "
-                            "here use --frame K");
     int rc = load_frame(cmd, path, &own, &m, &policy.model, &st, &err);
     if (!rc)
         rc = mm_select(m, &policy, &s, &err);
