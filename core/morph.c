@@ -16,7 +16,7 @@ void mm_morph_opts_default(mm_morph_opts *o)
     o->domains = 0;
     o->rigid_groups = 1;
     o->restore_bonds = 1;
-    o->iterations = 100;
+    o->iterations = 200;
     o->restore_angles = 1;
     o->relief = 1;
     o->quality = 1;

@@ -64,7 +64,7 @@ typedef struct mm_morph_opts {
     double stagger;           /* corkscrew: domains' start offsets (core/interp.h), default 0.15 */
     int rigid_groups;         /* interpolate groups as bodies (default 1) */
     int restore_bonds;        /* restore bond lengths in each frame (default 1) */
-    int iterations;           /* restoration sweeps per frame (default 100) */
+    int iterations;           /* restoration sweeps per frame (default 200) */
     int restore_angles;       /* with restore_bonds: also 1-3 distances, planarity and
                                  chirality (default 1; 0: bonds only, as before) */
     int relief;               /* steric relief of non-bonded heavy atoms (default 1) */

@@ -769,11 +769,13 @@ static void write_ter(FILE *f, const mm_atom *a, int serial)
 static int check_names(const mm_atom *a, mm_err *err)
 {
     if (strlen(a->chain) > 1)
-        return mm_err_set(err, MM_EINVAL, "chain id '%s' (atom %d) does not fit PDB's one "
-                          "column; write mmCIF (.cif) instead", a->chain, a->serial);
+        return mm_err_set(err, MM_EINVAL, "chain id '%s' (atom %d): a chain id of more than 1 "
+                          "character does not fit PDB's column 22; write mmCIF (.cif) instead",
+                          a->chain, a->serial);
     if (strlen(a->resname) > 4)
-        return mm_err_set(err, MM_EINVAL, "residue name '%s' (atom %d) does not fit PDB's "
-                          "columns 18-21; write mmCIF (.cif) instead", a->resname, a->serial);
+        return mm_err_set(err, MM_EINVAL, "residue name '%s' (atom %d): a residue name of more "
+                          "than 4 characters does not fit PDB's columns 18-21; write mmCIF "
+                          "(.cif) instead", a->resname, a->serial);
     return MM_OK;
 }
 

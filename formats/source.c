@@ -479,7 +479,6 @@ static int trajectory_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
     }
     f->mol = f->owned = m;
     f->model = 1;
-    f->has_cell = mm_dcd_has_cell(s->dcd);
     return MM_OK;
 }
 
@@ -519,6 +518,11 @@ static int list_frame(mm_source *s, size_t k, mm_frame *f, mm_err *err)
             && (one->name = strdup(path)) ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
         if (!rc)
             rc = open_single(one, path, s->top, s->format, err);
+        if (!rc) {
+            one->first = 0;
+            one->step = 1;
+            one->count = one->nframes;
+        }
         if (!rc && (rc = mm_source_frame(one, (size_t)(s->ks[k] ? s->ks[k] - 1 : 0), &sub, err))
                        == MM_OK) {
             if (sub.owned)

@@ -53,7 +53,7 @@ static void test_table(void)
           && f->kind == MM_WRITE_TEXT);
     CHECK(mm_write_format_of("m.dcd", MM_WRITE_STRUCTURES, MM_WRITE_PDB, "voids --pdb", &f, &err)
           == MM_EINVAL);
-    CHECK_MSG(strstr(err.msg, "'.dcd'") && strstr(err.msg, ".pdb, .pdb.gz, .cif, .cif.gz, .xyz"),
+    CHECK_MSG(strstr(err.msg, "'.dcd'") && strstr(err.msg, ".pdb, .pdb.gz, .cif, .cif.gz, .mmcif, .mmcif.gz, .xyz"),
               "%s", err.msg);
     CHECK(mm_write_format_of("m.gz", MM_WRITE_TRAJECTORIES, MM_WRITE_PDB, "x", &f, &err) == MM_EINVAL);
     CHECK(mm_write_format_of("dir.d/m", MM_WRITE_TRAJECTORIES, MM_WRITE_PDB, "x", &f, &err)
