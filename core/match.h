@@ -157,6 +157,8 @@ typedef struct mm_match_result {
                               refinement's refits) */
     mm_xform xf_shape;     /* shape: the matcher's transform after the last
                               refit (xf is the robust fit on the pairs) */
+    size_t shape_domains;  /* shape: moving domains paired by their own
+                              rigid motion (0: one motion for all) */
     int owns_ha, owns_hb;  /* internal */
 } mm_match_result;
 

@@ -7,6 +7,7 @@
  *   core/match_shape.c   shape mode: hierarchies, global alignment
  *   core/match_refine.c  shape mode: progressive refinement
  *   core/match_symm.c    names made arbitrary by side-chain symmetry
+ *   core/match_domains.c shape mode: piecewise-rigid moving domains
  *
  * Ownership: a pair vector owns its array (mm_pairvec_free); everything
  * else is borrowed for the duration of a call.
@@ -125,6 +126,17 @@ double mm_shape_dt(const mm_match_opts *o, const mm_hnode *a,
  * (updated as it refits); fills r->steps / r->nsteps and the final pairs. */
 int mm_shape_refine(mm_shape_ctx *c, mm_match_result *r, mm_pairvec *out,
                     mm_err *err);
+
+/* Sample i of n uniform rotations (deterministic, super-Fibonacci). */
+void mm_shape_rotation_sample(size_t i, size_t n, double R[9]);
+
+/* Piecewise-rigid domains (core/match_domains.c): after the refinement
+ * under c->xf, finds the groups that move against the rest, places each by
+ * its own global search, and when there is at least one replaces out's
+ * pairs by per-domain assignments; *ndomains is the number of moving
+ * domains found (0: out untouched). */
+int mm_shape_domains(const mm_shape_ctx *c, size_t *ndomains, mm_pairvec *out,
+                     mm_err *err);
 
 #ifdef __cplusplus
 }

@@ -225,7 +225,7 @@ double mm_shape_fu(const mm_shape_ctx *c, size_t la, size_t a, size_t lb,
 
 /* Sample i of n of the super-Fibonacci spiral (Alexa, CVPR 2022): uniform
  * unit quaternions, deterministic, no two alike. */
-static void super_fibonacci(size_t i, size_t n, double R[9])
+void mm_shape_rotation_sample(size_t i, size_t n, double R[9])
 {
     const double phi = sqrt(2.0), psi = 1.533751168755204288118041;
     double s = (double)i + 0.5, t = s / (double)n;
@@ -288,7 +288,7 @@ static int sample_rotations(global *g, const mm_occgrid *soft, mm_err *err)
     for (size_t i = 0; i < n; i++) {
         double R[9];
         mm_xform xf;
-        super_fibonacci(i, n, R);
+        mm_shape_rotation_sample(i, n, R);
         about_centres(R, g->s, g->ca, g->cb, &xf);
         sc[i] = (scored){mm_occgrid_overlap(soft, &xf, m, sub), i};
     }
@@ -300,7 +300,7 @@ static int sample_rotations(global *g, const mm_occgrid *soft, mm_err *err)
         want = 48;
     for (size_t k = 0; k < n && g->ncand < want; k++) {
         double R[9];
-        super_fibonacci(sc[k].id, n, R);
+        mm_shape_rotation_sample(sc[k].id, n, R);
         int close = 0;
         for (size_t c = 0; c < g->ncand && !close; c++)
             close = mm_align_rotation_angle(R, g->cand[c].R) < 20.0;
@@ -622,6 +622,8 @@ int mm_match_by_shape(const mm_match_input *a, const mm_match_input *b,
     r->xf_global = c.xf;
     if (rc == MM_OK)
         rc = mm_shape_refine(&c, r, out, err);
+    if (rc == MM_OK)
+        rc = mm_shape_domains(&c, &r->shape_domains, out, err);
     r->xf_shape = c.xf;
     r->t_matching = mm_clock_now() - t1;
 done:

@@ -1,0 +1,503 @@
+/* core/match_domains.c — shape mode: piecewise-rigid matching of domains
+ * that move against the rest (AdK's LID and NMP against its CORE).
+ *
+ * After the global alignment and the refinement, the A atoms that one
+ * rigid motion leaves far from B are the moving domains.  B's atoms left
+ * far from the well-fitted A atoms fall into spatially connected groups
+ * (separate in B: a domain that opened has left its partner), and each such
+ * group gets its own global search: rotations on the super-Fibonacci set,
+ * translations that put its centroid on A's badly fitted atoms, scored by
+ * the share of its atoms inside the union of A's badly fitted spheres, the
+ * best candidates refined by trimmed ICP.  A's atoms are then labelled by
+ * the group whose placed atoms lie on them, and every label pairs its A and
+ * B atoms by an assignment on squared distances under its own motion.
+ * Nothing here reads names. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/alloc.h"
+#include "core/lap.h"
+#include "core/match_impl.h"
+#include "core/unionfind.h"
+
+enum {
+    N_ROT = 2048,       /* rotation samples per group */
+    N_PTS = 48,         /* strided points scored / translation targets */
+    N_KEEP = 24,        /* candidates refined by ICP */
+    MIN_GROUP = 40,     /* smaller leftover groups stay with the core */
+    MAX_DOMAINS = 8
+};
+static const double SMOOTH_R = 6.0;  /* Å: neighbourhood of the median */
+static const double BAD_A = 1.5;     /* Å: smoothed distance of a bad A atom */
+static const double LEFT_B = 2.0;    /* Å: smoothed distance of a leftover B atom */
+static const double LINK = 2.2;      /* Å: leftover B atoms in one group */
+static const double CLAIM = 2.0;     /* Å: A atom on a placed group */
+
+typedef struct dom {
+    const mm_shape_ctx *c;
+    size_t na, nb;
+    const double *xa, *xb;
+    mm_xform core;           /* A onto B for label 0 */
+    mm_xform mv[MAX_DOMAINS + 1];
+    int *la, *lb;            /* labels: 0 core, k > 0 domain k, -1 unset */
+    size_t nd;
+} dom;
+
+static int dcmp(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return (a > b) - (a < b);
+}
+
+/* d[i] := median of d over the points of xyz within SMOOTH_R of point i. */
+static int smooth(size_t n, const double *xyz, double *d, mm_err *err)
+{
+    mm_kdtree *t = NULL;
+    mm_kdtree_hits h = {0};
+    double *out = mm_alloc_array(n + 1, sizeof *out), *w = NULL;
+    int rc = out ? mm_kdtree_create(n, xyz, &t, err)
+                 : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    if (rc == MM_OK && !(w = mm_alloc_array(n + 1, sizeof *w)))
+        rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    for (size_t i = 0; i < n && rc == MM_OK; i++) {
+        rc = mm_kdtree_radius(t, xyz + 3 * i, SMOOTH_R, &h, err);
+        for (size_t q = 0; q < h.n; q++)
+            w[q] = d[h.idx[q]];
+        qsort(w, h.n, sizeof *w, dcmp);
+        out[i] = h.n ? w[h.n / 2] : d[i];
+    }
+    if (rc == MM_OK)
+        memcpy(d, out, n * sizeof *d);
+    mm_kdtree_hits_free(&h);
+    mm_kdtree_free(t);
+    free(out);
+    free(w);
+    return rc;
+}
+
+/* The core motion: trimmed ICP of all of A from the matcher's transform,
+ * keeping the better-fitting half, so the domains do not pull it. */
+static int core_fit(dom *D, mm_err *err)
+{
+    mm_icp_opts io;
+    mm_icp_opts_default(&io);
+    io.keep_fraction = 0.5;
+    mm_icp_result res;
+    int rc = mm_align_icp(D->na, D->xa, D->nb, D->xb, D->c->tree_b, &D->c->xf,
+                          &io, &res, err);
+    if (rc == MM_OK)
+        D->core = res.xf;
+    return rc;
+}
+
+/* la[i] = -1 for the A atoms the core motion leaves far from B (smoothed),
+ * else 0; returns the number of bad atoms in *nbad. */
+static int mark_a(dom *D, size_t *nbad, mm_err *err)
+{
+    double *d = mm_alloc_array(D->na + 1, sizeof *d);
+    if (!d)
+        return mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    for (size_t i = 0; i < D->na; i++) {
+        double p[3], d2 = 0.0;
+        mm_xform_apply(&D->core, D->xa + 3 * i, p);
+        mm_kdtree_nearest(D->c->tree_b, p, &d2);
+        d[i] = sqrt(d2);
+    }
+    int rc = smooth(D->na, D->xa, d, err);
+    *nbad = 0;
+    for (size_t i = 0; i < D->na && rc == MM_OK; i++) {
+        D->la[i] = d[i] > BAD_A ? -1 : 0;
+        *nbad += d[i] > BAD_A;
+    }
+    free(d);
+    return rc;
+}
+
+/* lb[j] = -1 for the B atoms with no well-fitted A atom within LEFT_B. */
+static int mark_b(dom *D, mm_err *err)
+{
+    size_t ng = 0;
+    double *g = mm_alloc_array(D->na + 1, 3 * sizeof *g);
+    mm_kdtree *t = NULL;
+    if (!g)
+        return mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    for (size_t i = 0; i < D->na; i++)
+        if (D->la[i] == 0)
+            mm_xform_apply(&D->core, D->xa + 3 * i, g + 3 * ng++);
+    double *d = mm_alloc_array(D->nb + 1, sizeof *d);
+    int rc = !d ? mm_err_set(err, MM_ENOMEM, "match: out of memory")
+                : ng ? mm_kdtree_create(ng, g, &t, err) : MM_OK;
+    for (size_t j = 0; j < D->nb && rc == MM_OK; j++) {
+        double d2 = 1e6;
+        if (t)
+            mm_kdtree_nearest(t, D->xb + 3 * j, &d2);
+        d[j] = sqrt(d2);
+    }
+    if (rc == MM_OK)
+        rc = smooth(D->nb, D->xb, d, err);
+    for (size_t j = 0; j < D->nb && rc == MM_OK; j++)
+        D->lb[j] = d[j] > LEFT_B ? -1 : 0;
+    free(d);
+    mm_kdtree_free(t);
+    free(g);
+    return rc;
+}
+
+/* Connected groups (links of LINK Å) of the unset B atoms: root[j] is the
+ * group's lowest member, or (size_t)-1 for set atoms. */
+static int group_b(dom *D, size_t *root, mm_err *err)
+{
+    mm_kdtree *t = NULL;
+    mm_kdtree_hits h = {0};
+    int rc = mm_kdtree_create(D->nb, D->xb, &t, err);
+    for (size_t j = 0; j < D->nb; j++)
+        root[j] = j;
+    for (size_t j = 0; j < D->nb && rc == MM_OK; j++) {
+        if (D->lb[j] != -1)
+            continue;
+        rc = mm_kdtree_radius(t, D->xb + 3 * j, LINK, &h, err);
+        for (size_t q = 0; q < h.n && rc == MM_OK; q++)
+            if (D->lb[h.idx[q]] == -1)
+                mm_uf_union(root, j, h.idx[q]);
+    }
+    for (size_t j = 0; j < D->nb; j++)
+        root[j] = D->lb[j] == -1 ? mm_uf_find(root, j) : (size_t)-1;
+    mm_kdtree_hits_free(&h);
+    mm_kdtree_free(t);
+    return rc;
+}
+
+/* The unset A atoms: their coordinates (A's frame) and their spheres. */
+typedef struct target {
+    size_t n, *idx;
+    double *xyz;
+    mm_spheres *sph;
+    mm_occgrid *occ;
+    mm_kdtree *tree;
+} target;
+
+static void target_free(target *T)
+{
+    free(T->idx);
+    free(T->xyz);
+    mm_spheres_free(T->sph);
+    mm_occgrid_free(T->occ);
+    mm_kdtree_free(T->tree);
+    memset(T, 0, sizeof *T);
+}
+
+static int target_build(const dom *D, target *T, mm_err *err)
+{
+    const mm_spheres *sa = D->c->s[0];
+    size_t n = 0;
+    for (size_t i = 0; i < D->na; i++)
+        n += D->la[i] == -1;
+    T->idx = mm_alloc_array(n + 1, sizeof *T->idx);
+    T->xyz = mm_alloc_array(n + 1, 3 * sizeof *T->xyz);
+    if (!T->idx || !T->xyz)
+        return mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    int rc = mm_spheres_create(n, &T->sph, err);
+    for (size_t i = 0; i < D->na && rc == MM_OK; i++)
+        if (D->la[i] == -1) {
+            memcpy(T->xyz + 3 * T->n, sa->xyz + 3 * i, 3 * sizeof *T->xyz);
+            memcpy(T->sph->xyz + 3 * T->n, sa->xyz + 3 * i, 3 * sizeof *T->xyz);
+            T->sph->r[T->n] = sa->r[i];
+            T->idx[T->n++] = i;
+        }
+    if (rc == MM_OK && n > 0)
+        rc = mm_occgrid_create(T->sph, 0.0, 0.5, &T->occ, err);
+    if (rc == MM_OK && n > 0)
+        rc = mm_kdtree_create(n, T->xyz, &T->tree, err);
+    return rc;
+}
+
+typedef struct cand {
+    double score;
+    mm_xform xf;     /* the group (B) onto A */
+} cand;
+
+/* Keeps the N_KEEP best-scoring candidates, best first. */
+static void keep_cand(cand *best, size_t *nbest, double score,
+                      const mm_xform *xf)
+{
+    if (*nbest == N_KEEP && score <= best[N_KEEP - 1].score)
+        return;
+    size_t k = *nbest < N_KEEP ? (*nbest)++ : N_KEEP - 1;
+    while (k > 0 && best[k - 1].score < score) {
+        best[k] = best[k - 1];
+        k--;
+    }
+    best[k] = (cand){score, *xf};
+}
+
+static void centroid(size_t n, const double *xyz, double c[3])
+{
+    c[0] = c[1] = c[2] = 0.0;
+    for (size_t i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++)
+            c[k] += xyz[3 * i + k] / (double)n;
+}
+
+/* Samples rotations about the group's centroid times translations onto
+ * strided target atoms; fills best[] with the top scores. */
+static void sample(const target *T, size_t m, const double *q, cand *best,
+                   size_t *nbest)
+{
+    double qc[3], sub[3 * N_PTS];
+    centroid(m, q, qc);
+    size_t sq = m / N_PTS + 1, nq = (m + sq - 1) / sq;
+    size_t st = T->n / N_PTS + 1;
+    for (size_t i = 0; i < nq; i++)
+        memcpy(sub + 3 * i, q + 3 * i * sq, sizeof sub[0] * 3);
+    for (size_t r = 0; r < N_ROT; r++) {
+        mm_xform xf;
+        mm_shape_rotation_sample(r, N_ROT, xf.R);
+        xf.scale = 1.0;
+        for (size_t p = 0; p < T->n; p += st) {
+            const double *tc = T->xyz + 3 * p;
+            for (int k = 0; k < 3; k++)
+                xf.t[k] = tc[k] - (xf.R[3 * k] * qc[0] + xf.R[3 * k + 1] * qc[1] +
+                                   xf.R[3 * k + 2] * qc[2]);
+            keep_cand(best, nbest, mm_occgrid_overlap(T->occ, &xf, nq, sub), &xf);
+        }
+    }
+}
+
+/* The group's best pose onto the target: the sampled candidates refined by
+ * trimmed ICP (90% kept, so nearly all of the group must land on A atoms),
+ * the lowest trimmed RMSD wins. */
+static int place_group(const target *T, size_t m, const double *q,
+                       mm_xform *out, double *rmsd, mm_err *err)
+{
+    cand best[N_KEEP];
+    size_t nbest = 0;
+    sample(T, m, q, best, &nbest);
+    mm_icp_opts io;
+    mm_icp_opts_default(&io);
+    io.keep_fraction = 0.9;
+    io.max_iter = 40;
+    *rmsd = INFINITY;
+    for (size_t k = 0; k < nbest; k++) {
+        mm_icp_result res;
+        int rc = mm_align_icp(m, q, T->n, T->xyz, T->tree, &best[k].xf, &io,
+                              &res, err);
+        if (rc != MM_OK)
+            return rc;
+        if (res.rmsd < *rmsd) {
+            *rmsd = res.rmsd;
+            *out = res.xf;
+        }
+    }
+    return MM_OK;
+}
+
+/* The inverse of a rigid motion (scale 1). */
+static void invert(const mm_xform *x, mm_xform *y)
+{
+    y->scale = 1.0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            y->R[3 * i + j] = x->R[3 * j + i];
+    for (int i = 0; i < 3; i++)
+        y->t[i] = -(y->R[3 * i] * x->t[0] + y->R[3 * i + 1] * x->t[1] +
+                    y->R[3 * i + 2] * x->t[2]);
+}
+
+/* Labels k the group's B atoms and the unset A atoms within CLAIM of the
+ * placed group; its motion (A onto B) is the placement's inverse. */
+static int claim(dom *D, const target *T, size_t m, const double *q,
+                 const size_t *root, size_t g, const mm_xform *place,
+                 mm_err *err)
+{
+    int k = (int)++D->nd;
+    double *p = mm_alloc_array(m + 1, 3 * sizeof *p);
+    mm_kdtree *t = NULL;
+    if (!p)
+        return mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    mm_xform_apply_n(place, m, q, p);
+    int rc = mm_kdtree_create(m, p, &t, err);
+    for (size_t i = 0; i < T->n && rc == MM_OK; i++) {
+        double d2 = 0.0;
+        mm_kdtree_nearest(t, T->xyz + 3 * i, &d2);
+        if (d2 <= CLAIM * CLAIM)
+            D->la[T->idx[i]] = k;
+    }
+    for (size_t j = 0; j < D->nb; j++)
+        if (root[j] == g)
+            D->lb[j] = k;
+    invert(place, &D->mv[k]);
+    mm_kdtree_free(t);
+    free(p);
+    return rc;
+}
+
+typedef struct grp {
+    size_t root, n;
+} grp;
+
+static int grp_cmp(const void *x, const void *y)
+{
+    const grp *a = x, *b = y;
+    if (a->n != b->n)
+        return a->n > b->n ? -1 : 1;
+    return (a->root > b->root) - (a->root < b->root);
+}
+
+/* The groups of at least MIN_GROUP atoms, largest first, into g. */
+static size_t list_groups(const dom *D, const size_t *root, size_t *cnt,
+                          grp *g)
+{
+    size_t ng = 0;
+    memset(cnt, 0, D->nb * sizeof *cnt);
+    for (size_t j = 0; j < D->nb; j++)
+        if (root[j] != (size_t)-1)
+            cnt[root[j]]++;
+    for (size_t j = 0; j < D->nb; j++)
+        if (cnt[j] >= MIN_GROUP)
+            g[ng++] = (grp){j, cnt[j]};
+    qsort(g, ng, sizeof *g, grp_cmp);
+    return ng < MAX_DOMAINS ? ng : MAX_DOMAINS;
+}
+
+/* Places every group in turn, each against the A atoms still unclaimed. */
+static int place_all(dom *D, const size_t *root, size_t *cnt, grp *g,
+                     double *q, mm_err *err)
+{
+    size_t ng = list_groups(D, root, cnt, g);
+    int rc = MM_OK;
+    for (size_t k = 0; k < ng && rc == MM_OK; k++) {
+        target T = {0};
+        size_t m = 0;
+        for (size_t j = 0; j < D->nb; j++)
+            if (root[j] == g[k].root)
+                memcpy(q + 3 * m++, D->xb + 3 * j, 3 * sizeof *q);
+        rc = target_build(D, &T, err);
+        if (rc == MM_OK && T.n >= MIN_GROUP / 2) {
+            mm_xform place;
+            double rmsd;
+            rc = place_group(&T, m, q, &place, &rmsd, err);
+            if (rc == MM_OK && isfinite(rmsd))
+                rc = claim(D, &T, m, q, root, g[k].root, &place, err);
+        }
+        target_free(&T);
+    }
+    return rc;
+}
+
+/* Pairs label k's A atoms (rows) with its B atoms (cols) by an assignment
+ * on squared distances under the label's motion; rows left over (or all of
+ * them, past 4M cells) go to their nearest label-k B atom. */
+static int pair_label(const dom *D, int k, const size_t *rows, size_t nr,
+                      const size_t *cols, size_t nc, mm_pairvec *out,
+                      mm_err *err)
+{
+    if (nr == 0 || nc == 0)
+        return MM_OK;
+    int dense = (double)nr * (double)nc <= 4.0e6;
+    double *p = mm_alloc_array(nr, 3 * sizeof *p);
+    double *cost = dense ? mm_alloc_array(nr * nc, sizeof *cost) : NULL;
+    long *r2c = mm_alloc_array(nr, sizeof *r2c);
+    int rc = p && r2c && (cost || !dense)
+                 ? MM_OK : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    for (size_t i = 0; i < nr && rc == MM_OK; i++) {
+        mm_xform_apply(&D->mv[k], D->xa + 3 * rows[i], p + 3 * i);
+        r2c[i] = -1;
+        for (size_t j = 0; j < nc && dense; j++) {
+            const double *b = D->xb + 3 * cols[j];
+            double dx = p[3 * i] - b[0], dy = p[3 * i + 1] - b[1], dz = p[3 * i + 2] - b[2];
+            cost[i * nc + j] = dx * dx + dy * dy + dz * dz;
+        }
+    }
+    if (rc == MM_OK && dense)
+        rc = mm_lap_solve(nr, nc, cost, r2c, NULL, err);
+    for (size_t i = 0; i < nr && rc == MM_OK; i++) {
+        double bd = INFINITY;
+        if (r2c[i] < 0)
+            for (size_t j = 0; j < nc; j++) {
+                const double *b = D->xb + 3 * cols[j];
+                double dx = p[3 * i] - b[0], dy = p[3 * i + 1] - b[1],
+                       dz = p[3 * i + 2] - b[2], d2 = dx * dx + dy * dy + dz * dz;
+                if (d2 < bd) {
+                    bd = d2;
+                    r2c[i] = (long)j;
+                }
+            }
+        if (mm_pairvec_push(out, rows[i], cols[r2c[i]]))
+            rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    }
+    free(p);
+    free(cost);
+    free(r2c);
+    return rc;
+}
+
+/* Every label's pairs, in place of the refinement's. */
+static int pair_all(const dom *D, mm_pairvec *out, mm_err *err)
+{
+    size_t *rows = mm_alloc_array(D->na + 1, sizeof *rows);
+    size_t *cols = mm_alloc_array(D->nb + 1, sizeof *cols);
+    int rc = rows && cols ? MM_OK : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    out->n = 0;
+    for (int k = 0; k <= (int)D->nd && rc == MM_OK; k++) {
+        size_t nr = 0, nc = 0;
+        for (size_t i = 0; i < D->na; i++)
+            if (D->la[i] == k)
+                rows[nr++] = i;
+        for (size_t j = 0; j < D->nb; j++)
+            if (D->lb[j] == k)
+                cols[nc++] = j;
+        rc = pair_label(D, k, rows, nr, cols, nc, out, err);
+    }
+    if (rc == MM_OK)
+        mm_pairvec_sort(out);
+    free(rows);
+    free(cols);
+    return rc;
+}
+
+int mm_shape_domains(const mm_shape_ctx *c, size_t *ndomains, mm_pairvec *out,
+                     mm_err *err)
+{
+    dom D = {.c = c, .na = c->s[0]->n, .nb = c->s[1]->n,
+             .xa = c->s[0]->xyz, .xb = c->s[1]->xyz};
+    size_t *root = NULL, *cnt = NULL, nbad = 0;
+    grp *g = NULL;
+    double *q = NULL;
+    *ndomains = 0;
+    if (c->o->scale || D.na < 4 * MIN_GROUP || D.nb < 4 * MIN_GROUP)
+        return MM_OK;
+    D.la = mm_alloc_array(D.na, sizeof *D.la);
+    D.lb = mm_alloc_array(D.nb, sizeof *D.lb);
+    root = mm_alloc_array(D.nb, sizeof *root);
+    cnt = mm_alloc_array(D.nb, sizeof *cnt);
+    g = mm_alloc_array(D.nb, sizeof *g);
+    q = mm_alloc_array(D.nb, 3 * sizeof *q);
+    int rc = D.la && D.lb && root && cnt && g && q
+                 ? core_fit(&D, err) : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    if (rc == MM_OK)
+        rc = mark_a(&D, &nbad, err);
+    if (rc == MM_OK && nbad >= MIN_GROUP)
+        rc = mark_b(&D, err);
+    if (rc == MM_OK && nbad >= MIN_GROUP)
+        rc = group_b(&D, root, err);
+    if (rc == MM_OK && nbad >= MIN_GROUP)
+        rc = place_all(&D, root, cnt, g, q, err);
+    if (rc == MM_OK && D.nd > 0) {
+        D.mv[0] = D.core;
+        for (size_t i = 0; i < D.na; i++)
+            D.la[i] = D.la[i] < 0 ? 0 : D.la[i];
+        for (size_t j = 0; j < D.nb; j++)
+            D.lb[j] = D.lb[j] < 0 ? 0 : D.lb[j];
+        rc = pair_all(&D, out, err);
+        if (rc == MM_OK)
+            *ndomains = D.nd;
+    }
+    free(D.la);
+    free(D.lb);
+    free(root);
+    free(cnt);
+    free(g);
+    free(q);
+    return rc;
+}
