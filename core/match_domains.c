@@ -385,6 +385,40 @@ static int place_all(dom *D, const size_t *root, size_t *cnt, grp *g,
     return rc;
 }
 
+/* Every B atom of the label the assignment left out goes to its nearest
+ * A atom of the label (one A to many B; those A atoms' other partner is
+ * theirs alone, so never many-to-many). */
+static int pair_left_cols(const dom *D, const size_t *rows, size_t nr,
+                          const size_t *cols, size_t nc, const double *p,
+                          const long *r2c, mm_pairvec *out, mm_err *err)
+{
+    unsigned char *used = mm_calloc_array(nc, 1);
+    if (!used)
+        return mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    for (size_t i = 0; i < nr; i++)
+        used[r2c[i]] = 1;
+    int rc = MM_OK;
+    for (size_t j = 0; j < nc && rc == MM_OK; j++) {
+        if (used[j])
+            continue;
+        const double *b = D->xb + 3 * cols[j];
+        double bd = INFINITY;
+        size_t bi = 0;
+        for (size_t i = 0; i < nr; i++) {
+            double dx = p[3 * i] - b[0], dy = p[3 * i + 1] - b[1],
+                   dz = p[3 * i + 2] - b[2], d2 = dx * dx + dy * dy + dz * dz;
+            if (d2 < bd) {
+                bd = d2;
+                bi = i;
+            }
+        }
+        if (mm_pairvec_push(out, rows[bi], cols[j]))
+            rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    }
+    free(used);
+    return rc;
+}
+
 /* Pairs label k's A atoms (rows) with its B atoms (cols) by an assignment
  * on squared distances under the label's motion; rows left over (or all of
  * them, past 4M cells) go to their nearest label-k B atom. */
@@ -426,6 +460,8 @@ static int pair_label(const dom *D, int k, const size_t *rows, size_t nr,
         if (mm_pairvec_push(out, rows[i], cols[r2c[i]]))
             rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
     }
+    if (rc == MM_OK && nc > nr)
+        rc = pair_left_cols(D, rows, nr, cols, nc, p, r2c, out, err);
     free(p);
     free(cost);
     free(r2c);
@@ -433,7 +469,7 @@ static int pair_label(const dom *D, int k, const size_t *rows, size_t nr,
 }
 
 /* Every label's pairs, in place of the refinement's. */
-static int pair_all(const dom *D, mm_pairvec *out, mm_err *err)
+static int pair_all(dom *D, mm_pairvec *out, mm_err *err)
 {
     size_t *rows = mm_alloc_array(D->na + 1, sizeof *rows);
     size_t *cols = mm_alloc_array(D->nb + 1, sizeof *cols);
@@ -447,6 +483,16 @@ static int pair_all(const dom *D, mm_pairvec *out, mm_err *err)
         for (size_t j = 0; j < D->nb; j++)
             if (D->lb[j] == k)
                 cols[nc++] = j;
+        if (k > 0 && (nr == 0 || nc == 0)) {
+            /* a domain with atoms on one side only joins the core */
+            for (size_t i = 0; i < nr; i++)
+                D->la[rows[i]] = 0;
+            for (size_t j = 0; j < nc; j++)
+                D->lb[cols[j]] = 0;
+            k = -1;
+            out->n = 0;
+            continue;
+        }
         rc = pair_label(D, k, rows, nr, cols, nc, out, err);
     }
     if (rc == MM_OK)
