@@ -26,9 +26,13 @@ enum {
     N_PTS = 48,         /* strided points scored / translation targets */
     N_KEEP = 24,        /* candidates refined by ICP */
     MIN_GROUP = 40,     /* smaller leftover groups stay with the core */
-    MAX_DOMAINS = 8
+    MAX_DOMAINS = 8,
+    SEED_STRIDE = 8     /* every so many A atoms seeds a local patch */
 };
 static const double SMOOTH_R = 6.0;  /* Å: neighbourhood of the median */
+static const double RELABEL_R = 6.0; /* Å: neighbourhood when relabelling */
+static const double CORE_BIAS = 0.3; /* Å: a domain must fit this much better */
+static const double PATCH_R = 8.0;   /* Å: local patch of the last fit */
 static const double BAD_A = 1.5;     /* Å: smoothed distance of a bad A atom */
 static const double LEFT_B = 2.0;    /* Å: smoothed distance of a leftover B atom */
 static const double LINK = 2.2;      /* Å: leftover B atoms in one group */
@@ -41,6 +45,7 @@ typedef struct dom {
     mm_xform core;           /* A onto B for label 0 */
     mm_xform mv[MAX_DOMAINS + 1];
     int *la, *lb;            /* labels: 0 core, k > 0 domain k, -1 unset */
+    double *pos;             /* A atoms placed on B's side, for the pairs */
     size_t nd;
 } dom;
 
@@ -51,7 +56,7 @@ static int dcmp(const void *x, const void *y)
 }
 
 /* d[i] := median of d over the points of xyz within SMOOTH_R of point i. */
-static int smooth(size_t n, const double *xyz, double *d, mm_err *err)
+static int smooth(size_t n, const double *xyz, double rad, double *d, mm_err *err)
 {
     mm_kdtree *t = NULL;
     mm_kdtree_hits h = {0};
@@ -61,7 +66,7 @@ static int smooth(size_t n, const double *xyz, double *d, mm_err *err)
     if (rc == MM_OK && !(w = mm_alloc_array(n + 1, sizeof *w)))
         rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
     for (size_t i = 0; i < n && rc == MM_OK; i++) {
-        rc = mm_kdtree_radius(t, xyz + 3 * i, SMOOTH_R, &h, err);
+        rc = mm_kdtree_radius(t, xyz + 3 * i, rad, &h, err);
         for (size_t q = 0; q < h.n; q++)
             w[q] = d[h.idx[q]];
         qsort(w, h.n, sizeof *w, dcmp);
@@ -104,7 +109,7 @@ static int mark_a(dom *D, size_t *nbad, mm_err *err)
         mm_kdtree_nearest(D->c->tree_b, p, &d2);
         d[i] = sqrt(d2);
     }
-    int rc = smooth(D->na, D->xa, d, err);
+    int rc = smooth(D->na, D->xa, SMOOTH_R, d, err);
     *nbad = 0;
     for (size_t i = 0; i < D->na && rc == MM_OK; i++) {
         D->la[i] = d[i] > BAD_A ? -1 : 0;
@@ -135,7 +140,7 @@ static int mark_b(dom *D, mm_err *err)
         d[j] = sqrt(d2);
     }
     if (rc == MM_OK)
-        rc = smooth(D->nb, D->xb, d, err);
+        rc = smooth(D->nb, D->xb, SMOOTH_R, d, err);
     for (size_t j = 0; j < D->nb && rc == MM_OK; j++)
         D->lb[j] = d[j] > LEFT_B ? -1 : 0;
     free(d);
@@ -419,10 +424,11 @@ static int pair_left_cols(const dom *D, const size_t *rows, size_t nr,
     return rc;
 }
 
-/* Pairs label k's A atoms (rows) with its B atoms (cols) by an assignment
- * on squared distances under the label's motion; rows left over (or all of
- * them, past 4M cells) go to their nearest label-k B atom. */
-static int pair_label(const dom *D, int k, const size_t *rows, size_t nr,
+/* Pairs one label's A atoms (rows) with its B atoms (cols) by an
+ * assignment on squared distances from the A atoms' placed positions; rows
+ * left over (or all of them, past 4M cells) go to their nearest B atom of
+ * the label. */
+static int pair_label(const dom *D, const size_t *rows, size_t nr,
                       const size_t *cols, size_t nc, mm_pairvec *out,
                       mm_err *err)
 {
@@ -435,7 +441,7 @@ static int pair_label(const dom *D, int k, const size_t *rows, size_t nr,
     int rc = p && r2c && (cost || !dense)
                  ? MM_OK : mm_err_set(err, MM_ENOMEM, "match: out of memory");
     for (size_t i = 0; i < nr && rc == MM_OK; i++) {
-        mm_xform_apply(&D->mv[k], D->xa + 3 * rows[i], p + 3 * i);
+        memcpy(p + 3 * i, D->pos + 3 * rows[i], 3 * sizeof *p);
         r2c[i] = -1;
         for (size_t j = 0; j < nc && dense; j++) {
             const double *b = D->xb + 3 * cols[j];
@@ -468,6 +474,208 @@ static int pair_label(const dom *D, int k, const size_t *rows, size_t nr,
     return rc;
 }
 
+/* d[i] := smoothed distance from motion mv of the points xyz (n) to the
+ * nearest of the points of tree. */
+static int motion_dist(const mm_xform *mv, size_t n, const double *xyz,
+                       const mm_kdtree *tree, double *d, mm_err *err)
+{
+    for (size_t i = 0; i < n; i++) {
+        double p[3], d2 = 1e6;
+        mm_xform_apply(mv, xyz + 3 * i, p);
+        if (tree)
+            mm_kdtree_nearest(tree, p, &d2);
+        d[i] = sqrt(d2);
+    }
+    return smooth(n, xyz, RELABEL_R, d, err);
+}
+
+/* Labels every A atom by the motion that brings its neighbourhood closest
+ * to B (smoothed); lab[i] = argmin over k of dist[k * na + i]. */
+static int relabel_a(dom *D, double *dist, mm_err *err)
+{
+    int rc = MM_OK;
+    for (size_t k = 0; k <= D->nd && rc == MM_OK; k++)
+        rc = motion_dist(&D->mv[k], D->na, D->xa, D->c->tree_b,
+                         dist + k * D->na, err);
+    for (size_t i = 0; i < D->na && rc == MM_OK; i++) {
+        int best = 0;
+        for (size_t k = 1; k <= D->nd; k++)
+            if (dist[k * D->na + i] + CORE_BIAS * (best == 0) <
+                dist[(size_t)best * D->na + i])
+                best = (int)k;
+        D->la[i] = best;
+    }
+    return rc;
+}
+
+/* Labels every B atom by the label of the nearest A atom placed by its own
+ * motion (smoothed by the median over B's neighbourhood of that distance
+ * per label), then refits each motion by trimmed ICP of its A atoms onto
+ * its B atoms. */
+static int relabel_b(dom *D, double *dist, double *buf, mm_err *err)
+{
+    int rc = MM_OK;
+    for (size_t k = 0; k <= D->nd && rc == MM_OK; k++) {
+        size_t m = 0;
+        mm_kdtree *t = NULL;
+        for (size_t i = 0; i < D->na; i++)
+            if (D->la[i] == (int)k)
+                mm_xform_apply(&D->mv[k], D->xa + 3 * i, buf + 3 * m++);
+        rc = m ? mm_kdtree_create(m, buf, &t, err) : MM_OK;
+        for (size_t j = 0; j < D->nb && rc == MM_OK; j++) {
+            double d2 = 1e6;
+            if (t)
+                mm_kdtree_nearest(t, D->xb + 3 * j, &d2);
+            dist[k * D->nb + j] = sqrt(d2);
+        }
+        mm_kdtree_free(t);
+        if (rc == MM_OK)
+            rc = smooth(D->nb, D->xb, RELABEL_R, dist + k * D->nb, err);
+    }
+    for (size_t j = 0; j < D->nb && rc == MM_OK; j++) {
+        int best = 0;
+        for (size_t k = 1; k <= D->nd; k++)
+            if (dist[k * D->nb + j] < dist[(size_t)best * D->nb + j])
+                best = (int)k;
+        D->lb[j] = best;
+    }
+    return rc;
+}
+
+/* One motion's refit: trimmed ICP of its A atoms onto its B atoms. */
+static int refit_motion(dom *D, int k, double *pa, double *pb, mm_err *err)
+{
+    size_t na = 0, nb = 0;
+    for (size_t i = 0; i < D->na; i++)
+        if (D->la[i] == k)
+            memcpy(pa + 3 * na++, D->xa + 3 * i, 3 * sizeof *pa);
+    for (size_t j = 0; j < D->nb; j++)
+        if (D->lb[j] == k)
+            memcpy(pb + 3 * nb++, D->xb + 3 * j, 3 * sizeof *pb);
+    if (na < 3 || nb < 3)
+        return MM_OK;
+    mm_icp_opts io;
+    mm_icp_opts_default(&io);
+    io.keep_fraction = 0.9;
+    io.max_iter = 30;
+    mm_icp_result res;
+    int rc = mm_align_icp(na, pa, nb, pb, NULL, &D->mv[k], &io, &res, err);
+    if (rc == MM_OK)
+        D->mv[k] = res.xf;
+    return rc;
+}
+
+/* A few rounds of labelling both sides by the motions and refitting the
+ * motions on the labels (k rigid motions by alternation), so the domain
+ * boundaries follow the fits rather than the first guess. */
+static int relabel(dom *D, mm_err *err)
+{
+    size_t n = D->na > D->nb ? D->na : D->nb;
+    double *dist = mm_alloc_array((D->nd + 1) * n + 1, sizeof *dist);
+    double *pa = mm_alloc_array(D->na + 1, 3 * sizeof *pa);
+    double *pb = mm_alloc_array(D->nb + 1, 3 * sizeof *pb);
+    int rc = dist && pa && pb ? MM_OK : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    for (int it = 0; it < 3 && rc == MM_OK; it++) {
+        rc = relabel_a(D, dist, err);
+        if (rc == MM_OK)
+            rc = relabel_b(D, dist, pa, err);
+        for (size_t k = 1; k <= D->nd && rc == MM_OK; k++)
+            rc = refit_motion(D, (int)k, pa, pb, err);
+    }
+    if (rc == MM_OK)
+        rc = relabel_a(D, dist, err);
+    if (rc == MM_OK)
+        rc = relabel_b(D, dist, pa, err);
+    free(dist);
+    free(pa);
+    free(pb);
+    return rc;
+}
+
+/* Each A atom moves by the patch fit of its nearest seed of its label
+ * within PATCH_R (else by the label's motion). */
+static int place_atoms(const dom *D, const mm_kdtree *ta, const mm_xform *sx,
+                       mm_kdtree_hits *h, double *pos, mm_err *err)
+{
+    int rc = MM_OK;
+    for (size_t i = 0; i < D->na && rc == MM_OK; i++) {
+        size_t best = (size_t)-1;
+        double bd = INFINITY;
+        rc = mm_kdtree_radius(ta, D->xa + 3 * i, PATCH_R, h, err);
+        for (size_t q = 0; q < h->n; q++) {
+            size_t j = h->idx[q];
+            if (j % SEED_STRIDE == 0 && D->la[j] == D->la[i] && h->d2[q] < bd) {
+                bd = h->d2[q];
+                best = j / SEED_STRIDE;
+            }
+        }
+        mm_xform_apply(best != (size_t)-1 ? &sx[best] : &D->mv[D->la[i]],
+                       D->xa + 3 * i, pos + 3 * i);
+    }
+    return rc;
+}
+
+/* Per-atom positions on B's side: every SEED_STRIDE-th A atom seeds a patch
+ * (its label's atoms within PATCH_R), refitted by trimmed ICP onto its
+ * label's B atoms from the label's motion; each atom moves by the patch of
+ * its nearest seed of the same label (domains bend a little inside, and
+ * fitting them by pieces keeps neighbouring atoms paired to neighbours). */
+static int local_fits(const dom *D, double *pos, mm_err *err)
+{
+    mm_kdtree *ta = NULL, *tb[MAX_DOMAINS + 1] = {0};
+    mm_kdtree_hits h = {0};
+    size_t ns = (D->na + SEED_STRIDE - 1) / SEED_STRIDE;
+    mm_xform *sx = mm_alloc_array(ns + 1, sizeof *sx);
+    double *pa = mm_alloc_array(D->na + 1, 3 * sizeof *pa);
+    double *pb = mm_alloc_array(D->nb + 1, 3 * sizeof *pb);
+    int rc = sx && pa && pb ? mm_kdtree_create(D->na, D->xa, &ta, err)
+                            : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    size_t nbk[MAX_DOMAINS + 1] = {0};
+    for (size_t k = 0; k <= D->nd && rc == MM_OK; k++) {
+        size_t m = 0;
+        for (size_t j = 0; j < D->nb; j++)
+            if (D->lb[j] == (int)k)
+                m++;
+        nbk[k] = m;
+    }
+    for (size_t s = 0; s < ns && rc == MM_OK; s++) {
+        size_t seed = s * SEED_STRIDE, m = 0;
+        int k = D->la[seed];
+        sx[s] = D->mv[k];
+        rc = mm_kdtree_radius(ta, D->xa + 3 * seed, PATCH_R, &h, err);
+        for (size_t q = 0; q < h.n; q++)
+            if (D->la[h.idx[q]] == k)
+                memcpy(pa + 3 * m++, D->xa + 3 * h.idx[q], 3 * sizeof *pa);
+        if (rc != MM_OK || m < 12 || nbk[k] < 12)
+            continue;
+        size_t nb = 0;
+        for (size_t j = 0; j < D->nb; j++)
+            if (D->lb[j] == k)
+                memcpy(pb + 3 * nb++, D->xb + 3 * j, 3 * sizeof *pb);
+        if (!tb[k])
+            rc = mm_kdtree_create(nb, pb, &tb[k], err);
+        mm_icp_opts io;
+        mm_icp_opts_default(&io);
+        io.keep_fraction = 0.8;
+        io.max_iter = 20;
+        mm_icp_result res;
+        if (rc == MM_OK)
+            rc = mm_align_icp(m, pa, nb, pb, tb[k], &D->mv[k], &io, &res, err);
+        if (rc == MM_OK)
+            sx[s] = res.xf;
+    }
+    if (rc == MM_OK)
+        rc = place_atoms(D, ta, sx, &h, pos, err);
+    for (size_t k = 0; k <= MAX_DOMAINS; k++)
+        mm_kdtree_free(tb[k]);
+    mm_kdtree_hits_free(&h);
+    mm_kdtree_free(ta);
+    free(sx);
+    free(pa);
+    free(pb);
+    return rc;
+}
+
 /* Every label's pairs, in place of the refinement's. */
 static int pair_all(dom *D, mm_pairvec *out, mm_err *err)
 {
@@ -493,7 +701,7 @@ static int pair_all(dom *D, mm_pairvec *out, mm_err *err)
             out->n = 0;
             continue;
         }
-        rc = pair_label(D, k, rows, nr, cols, nc, out, err);
+        rc = pair_label(D, rows, nr, cols, nc, out, err);
     }
     if (rc == MM_OK)
         mm_pairvec_sort(out);
@@ -535,12 +743,19 @@ int mm_shape_domains(const mm_shape_ctx *c, size_t *ndomains, mm_pairvec *out,
             D.la[i] = D.la[i] < 0 ? 0 : D.la[i];
         for (size_t j = 0; j < D.nb; j++)
             D.lb[j] = D.lb[j] < 0 ? 0 : D.lb[j];
-        rc = pair_all(&D, out, err);
+        rc = relabel(&D, err);
+        if (rc == MM_OK && !(D.pos = mm_alloc_array(D.na, 3 * sizeof *D.pos)))
+            rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
+        if (rc == MM_OK)
+            rc = local_fits(&D, D.pos, err);
+        if (rc == MM_OK)
+            rc = pair_all(&D, out, err);
         if (rc == MM_OK)
             *ndomains = D.nd;
     }
     free(D.la);
     free(D.lb);
+    free(D.pos);
     free(root);
     free(cnt);
     free(g);
