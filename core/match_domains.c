@@ -23,16 +23,19 @@
 
 enum {
     N_ROT = 2048,       /* rotation samples per group */
-    N_PTS = 48,         /* strided points scored / translation targets */
+    N_PTS = 64,         /* strided points scored / translation targets */
     N_KEEP = 24,        /* candidates refined by ICP */
     MIN_GROUP = 40,     /* smaller leftover groups stay with the core */
     MAX_DOMAINS = 8,
-    SEED_STRIDE = 8     /* every so many A atoms seeds a local patch */
+    SEED_STRIDE = 8,    /* every so many A atoms seeds a local patch */
+    N_HINGE = 64        /* hinge atoms of a group */
 };
 static const double SMOOTH_R = 6.0;  /* Å: neighbourhood of the median */
-static const double RELABEL_R = 6.0; /* Å: neighbourhood when relabelling */
 static const double CORE_BIAS = 0.3; /* Å: a domain must fit this much better */
 static const double PATCH_R = 8.0;   /* Å: local patch of the last fit */
+static const double HINGE_R = 4.0;   /* Å: group atom next to B's core */
+static const double HINGE_W = 0.25;  /* weight of the hinge gap (Å per Å) */
+static const double HINGE_S = 0.02;  /* the same in the sampling (per Å) */
 static const double BAD_A = 1.5;     /* Å: smoothed distance of a bad A atom */
 static const double LEFT_B = 2.0;    /* Å: smoothed distance of a leftover B atom */
 static const double LINK = 2.2;      /* Å: leftover B atoms in one group */
@@ -46,39 +49,100 @@ typedef struct dom {
     mm_xform mv[MAX_DOMAINS + 1];
     int *la, *lb;            /* labels: 0 core, k > 0 domain k, -1 unset */
     double *pos;             /* A atoms placed on B's side, for the pairs */
+    struct nbrs *nb_;        /* A's and B's neighbour lists */
     size_t nd;
 } dom;
 
-static int dcmp(const void *x, const void *y)
+/* The median of w[0..n) (reordered): quickselect, deterministic. */
+static double median(double *w, size_t n)
 {
-    double a = *(const double *)x, b = *(const double *)y;
-    return (a > b) - (a < b);
+    size_t lo = 0, hi = n - 1, k = n / 2;
+    while (lo < hi) {
+        double piv = w[lo + (hi - lo) / 2];
+        size_t i = lo, j = hi;
+        while (i <= j) {
+            while (w[i] < piv)
+                i++;
+            while (w[j] > piv)
+                j--;
+            if (i <= j) {
+                double t = w[i];
+                w[i] = w[j];
+                w[j] = t;
+                i++;
+                if (j == 0)
+                    break;
+                j--;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            break;
+    }
+    return w[k];
 }
 
-/* d[i] := median of d over the points of xyz within SMOOTH_R of point i. */
-static int smooth(size_t n, const double *xyz, double rad, double *d, mm_err *err)
+/* Every point's neighbours within SMOOTH_R (CSR: idx[off[i]..off[i+1])). */
+typedef struct nbrs {
+    size_t n, *off, *idx;
+    double *w, *out;   /* scratch of the smoothing */
+} nbrs;
+
+static void nbrs_free(nbrs *N)
+{
+    free(N->off);
+    free(N->idx);
+    free(N->w);
+    free(N->out);
+}
+
+static int nbrs_build(size_t n, const double *xyz, nbrs *N, mm_err *err)
 {
     mm_kdtree *t = NULL;
     mm_kdtree_hits h = {0};
-    double *out = mm_alloc_array(n + 1, sizeof *out), *w = NULL;
-    int rc = out ? mm_kdtree_create(n, xyz, &t, err)
+    size_t cap = 64 * n + 1, used = 0;
+    N->n = n;
+    N->off = mm_alloc_array(n + 1, sizeof *N->off);
+    N->idx = mm_alloc_array(cap, sizeof *N->idx);
+    N->w = mm_alloc_array(n + 1, sizeof *N->w);
+    N->out = mm_alloc_array(n + 1, sizeof *N->out);
+    int rc = N->off && N->idx && N->w && N->out
+                 ? mm_kdtree_create(n, xyz, &t, err)
                  : mm_err_set(err, MM_ENOMEM, "match: out of memory");
-    if (rc == MM_OK && !(w = mm_alloc_array(n + 1, sizeof *w)))
-        rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
     for (size_t i = 0; i < n && rc == MM_OK; i++) {
-        rc = mm_kdtree_radius(t, xyz + 3 * i, rad, &h, err);
-        for (size_t q = 0; q < h.n; q++)
-            w[q] = d[h.idx[q]];
-        qsort(w, h.n, sizeof *w, dcmp);
-        out[i] = h.n ? w[h.n / 2] : d[i];
+        rc = mm_kdtree_radius(t, xyz + 3 * i, SMOOTH_R, &h, err);
+        if (rc == MM_OK && used + h.n > cap) {
+            size_t *grown = mm_realloc_array(N->idx, 2 * (used + h.n), sizeof *grown);
+            if (!grown)
+                rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
+            else {
+                N->idx = grown;
+                cap = 2 * (used + h.n);
+            }
+        }
+        N->off[i] = used;
+        for (size_t q = 0; q < h.n && rc == MM_OK; q++)
+            N->idx[used++] = h.idx[q];
     }
-    if (rc == MM_OK)
-        memcpy(d, out, n * sizeof *d);
+    N->off[n] = used;
     mm_kdtree_hits_free(&h);
     mm_kdtree_free(t);
-    free(out);
-    free(w);
     return rc;
+}
+
+/* d[i] := median of d over point i's neighbours. */
+static void smooth(nbrs *N, double *d)
+{
+    for (size_t i = 0; i < N->n; i++) {
+        size_t m = 0;
+        for (size_t q = N->off[i]; q < N->off[i + 1]; q++)
+            N->w[m++] = d[N->idx[q]];
+        N->out[i] = m ? median(N->w, m) : d[i];
+    }
+    memcpy(d, N->out, N->n * sizeof *d);
 }
 
 /* The core motion: trimmed ICP of all of A from the matcher's transform,
@@ -109,7 +173,8 @@ static int mark_a(dom *D, size_t *nbad, mm_err *err)
         mm_kdtree_nearest(D->c->tree_b, p, &d2);
         d[i] = sqrt(d2);
     }
-    int rc = smooth(D->na, D->xa, SMOOTH_R, d, err);
+    smooth(&D->nb_[0], d);
+    int rc = MM_OK;
     *nbad = 0;
     for (size_t i = 0; i < D->na && rc == MM_OK; i++) {
         D->la[i] = d[i] > BAD_A ? -1 : 0;
@@ -140,7 +205,7 @@ static int mark_b(dom *D, mm_err *err)
         d[j] = sqrt(d2);
     }
     if (rc == MM_OK)
-        rc = smooth(D->nb, D->xb, SMOOTH_R, d, err);
+        smooth(&D->nb_[1], d);
     for (size_t j = 0; j < D->nb && rc == MM_OK; j++)
         D->lb[j] = d[j] > LEFT_B ? -1 : 0;
     free(d);
@@ -244,10 +309,86 @@ static void centroid(size_t n, const double *xyz, double c[3])
             c[k] += xyz[3 * i + k] / (double)n;
 }
 
+/* The inverse of a rigid motion (scale 1). */
+static void invert(const mm_xform *x, mm_xform *y)
+{
+    y->scale = 1.0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            y->R[3 * i + j] = x->R[3 * j + i];
+    for (int i = 0; i < 3; i++)
+        y->t[i] = -(y->R[3 * i] * x->t[0] + y->R[3 * i + 1] * x->t[1] +
+                    y->R[3 * i + 2] * x->t[2]);
+}
+
+/* Where a group meets the core in B: up to N_HINGE of its atoms within
+ * HINGE_R of a core atom of B, with that core atom carried back into A's
+ * frame by the core motion.  A domain turns about its hinge, so a right
+ * pose keeps these atoms near their anchors; a pose elsewhere in A's
+ * leftover region (two touching domains there look alike) does not. */
+typedef struct hinge {
+    size_t n, qi[N_HINGE];
+    double anchor[3 * N_HINGE];
+} hinge;
+
+static int hinge_build(const dom *D, size_t m, const double *q, hinge *H,
+                       mm_err *err)
+{
+    size_t nc = 0, *ci = mm_alloc_array(D->nb + 1, sizeof *ci);
+    double *cx = mm_alloc_array(D->nb + 1, 3 * sizeof *cx);
+    mm_kdtree *t = NULL;
+    mm_xform back;
+    int rc = ci && cx ? MM_OK : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    H->n = 0;
+    for (size_t j = 0; j < D->nb && rc == MM_OK; j++)
+        if (D->lb[j] == 0) {
+            memcpy(cx + 3 * nc, D->xb + 3 * j, 3 * sizeof *cx);
+            ci[nc++] = j;
+        }
+    if (rc == MM_OK && nc > 0)
+        rc = mm_kdtree_create(nc, cx, &t, err);
+    invert(&D->core, &back);
+    size_t cnt = 0;
+    for (size_t i = 0; i < m && t && rc == MM_OK; i++) {
+        double d2 = 0.0;
+        mm_kdtree_nearest(t, q + 3 * i, &d2);
+        cnt += d2 <= HINGE_R * HINGE_R;
+    }
+    size_t stride = cnt / N_HINGE + 1, seen = 0;
+    for (size_t i = 0; i < m && t && rc == MM_OK; i++) {
+        double d2 = 0.0;
+        long c = mm_kdtree_nearest(t, q + 3 * i, &d2);
+        if (d2 > HINGE_R * HINGE_R || seen++ % stride || H->n == N_HINGE)
+            continue;
+        mm_xform_apply(&back, cx + 3 * (size_t)c, H->anchor + 3 * H->n);
+        H->qi[H->n++] = i;
+    }
+    mm_kdtree_free(t);
+    free(ci);
+    free(cx);
+    return rc;
+}
+
+/* Median distance of the hinge atoms, placed by xf, to their anchors. */
+static double hinge_gap(const hinge *H, const double *q, const mm_xform *xf)
+{
+    double w[N_HINGE];
+    if (H->n == 0)
+        return 0.0;
+    for (size_t k = 0; k < H->n; k++) {
+        double p[3], d2 = 0.0;
+        mm_xform_apply(xf, q + 3 * H->qi[k], p);
+        for (int c = 0; c < 3; c++)
+            d2 += (p[c] - H->anchor[3 * k + c]) * (p[c] - H->anchor[3 * k + c]);
+        w[k] = sqrt(d2);
+    }
+    return median(w, H->n);
+}
+
 /* Samples rotations about the group's centroid times translations onto
  * strided target atoms; fills best[] with the top scores. */
-static void sample(const target *T, size_t m, const double *q, cand *best,
-                   size_t *nbest)
+static void sample(const target *T, const hinge *H, size_t m,
+                   const double *q, cand *best, size_t *nbest)
 {
     double qc[3], sub[3 * N_PTS];
     centroid(m, q, qc);
@@ -264,20 +405,22 @@ static void sample(const target *T, size_t m, const double *q, cand *best,
             for (int k = 0; k < 3; k++)
                 xf.t[k] = tc[k] - (xf.R[3 * k] * qc[0] + xf.R[3 * k + 1] * qc[1] +
                                    xf.R[3 * k + 2] * qc[2]);
-            keep_cand(best, nbest, mm_occgrid_overlap(T->occ, &xf, nq, sub), &xf);
+            double ov = mm_occgrid_overlap(T->occ, &xf, nq, sub);
+            keep_cand(best, nbest, ov - HINGE_S * hinge_gap(H, q, &xf), &xf);
         }
     }
 }
 
 /* The group's best pose onto the target: the sampled candidates refined by
  * trimmed ICP (90% kept, so nearly all of the group must land on A atoms),
- * the lowest trimmed RMSD wins. */
-static int place_group(const target *T, size_t m, const double *q,
-                       mm_xform *out, double *rmsd, mm_err *err)
+ * the lowest trimmed RMSD plus HINGE_W times the hinge gap wins. */
+static int place_group(const target *T, const hinge *H, size_t m,
+                       const double *q, mm_xform *out, double *rmsd,
+                       mm_err *err)
 {
     cand best[N_KEEP];
     size_t nbest = 0;
-    sample(T, m, q, best, &nbest);
+    sample(T, H, m, q, best, &nbest);
     mm_icp_opts io;
     mm_icp_opts_default(&io);
     io.keep_fraction = 0.9;
@@ -289,24 +432,13 @@ static int place_group(const target *T, size_t m, const double *q,
                               &res, err);
         if (rc != MM_OK)
             return rc;
-        if (res.rmsd < *rmsd) {
-            *rmsd = res.rmsd;
+        double score = res.rmsd + HINGE_W * hinge_gap(H, q, &res.xf);
+        if (score < *rmsd) {
+            *rmsd = score;
             *out = res.xf;
         }
     }
     return MM_OK;
-}
-
-/* The inverse of a rigid motion (scale 1). */
-static void invert(const mm_xform *x, mm_xform *y)
-{
-    y->scale = 1.0;
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            y->R[3 * i + j] = x->R[3 * j + i];
-    for (int i = 0; i < 3; i++)
-        y->t[i] = -(y->R[3 * i] * x->t[0] + y->R[3 * i + 1] * x->t[1] +
-                    y->R[3 * i + 2] * x->t[2]);
 }
 
 /* Labels k the group's B atoms and the unset A atoms within CLAIM of the
@@ -381,7 +513,10 @@ static int place_all(dom *D, const size_t *root, size_t *cnt, grp *g,
         if (rc == MM_OK && T.n >= MIN_GROUP / 2) {
             mm_xform place;
             double rmsd;
-            rc = place_group(&T, m, q, &place, &rmsd, err);
+            hinge H;
+            rc = hinge_build(D, m, q, &H, err);
+            if (rc == MM_OK)
+                rc = place_group(&T, &H, m, q, &place, &rmsd, err);
             if (rc == MM_OK && isfinite(rmsd))
                 rc = claim(D, &T, m, q, root, g[k].root, &place, err);
         }
@@ -474,30 +609,29 @@ static int pair_label(const dom *D, const size_t *rows, size_t nr,
     return rc;
 }
 
-/* d[i] := smoothed distance from motion mv of the points xyz (n) to the
- * nearest of the points of tree. */
-static int motion_dist(const mm_xform *mv, size_t n, const double *xyz,
-                       const mm_kdtree *tree, double *d, mm_err *err)
+/* d[i] := smoothed distance from motion mv of the points xyz (N->n) to
+ * the nearest of the points of tree. */
+static void motion_dist(const mm_xform *mv, nbrs *N, const double *xyz,
+                        const mm_kdtree *tree, double *d)
 {
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = 0; i < N->n; i++) {
         double p[3], d2 = 1e6;
         mm_xform_apply(mv, xyz + 3 * i, p);
         if (tree)
             mm_kdtree_nearest(tree, p, &d2);
         d[i] = sqrt(d2);
     }
-    return smooth(n, xyz, RELABEL_R, d, err);
+    smooth(N, d);
 }
 
 /* Labels every A atom by the motion that brings its neighbourhood closest
  * to B (smoothed); lab[i] = argmin over k of dist[k * na + i]. */
-static int relabel_a(dom *D, double *dist, mm_err *err)
+static void relabel_a(dom *D, double *dist)
 {
-    int rc = MM_OK;
-    for (size_t k = 0; k <= D->nd && rc == MM_OK; k++)
-        rc = motion_dist(&D->mv[k], D->na, D->xa, D->c->tree_b,
-                         dist + k * D->na, err);
-    for (size_t i = 0; i < D->na && rc == MM_OK; i++) {
+    for (size_t k = 0; k <= D->nd; k++)
+        motion_dist(&D->mv[k], &D->nb_[0], D->xa, D->c->tree_b,
+                    dist + k * D->na);
+    for (size_t i = 0; i < D->na; i++) {
         int best = 0;
         for (size_t k = 1; k <= D->nd; k++)
             if (dist[k * D->na + i] + CORE_BIAS * (best == 0) <
@@ -505,7 +639,6 @@ static int relabel_a(dom *D, double *dist, mm_err *err)
                 best = (int)k;
         D->la[i] = best;
     }
-    return rc;
 }
 
 /* Labels every B atom by the label of the nearest A atom placed by its own
@@ -530,7 +663,7 @@ static int relabel_b(dom *D, double *dist, double *buf, mm_err *err)
         }
         mm_kdtree_free(t);
         if (rc == MM_OK)
-            rc = smooth(D->nb, D->xb, RELABEL_R, dist + k * D->nb, err);
+            smooth(&D->nb_[1], dist + k * D->nb);
     }
     for (size_t j = 0; j < D->nb && rc == MM_OK; j++) {
         int best = 0;
@@ -576,16 +709,15 @@ static int relabel(dom *D, mm_err *err)
     double *pb = mm_alloc_array(D->nb + 1, 3 * sizeof *pb);
     int rc = dist && pa && pb ? MM_OK : mm_err_set(err, MM_ENOMEM, "match: out of memory");
     for (int it = 0; it < 3 && rc == MM_OK; it++) {
-        rc = relabel_a(D, dist, err);
-        if (rc == MM_OK)
-            rc = relabel_b(D, dist, pa, err);
+        relabel_a(D, dist);
+        rc = relabel_b(D, dist, pa, err);
         for (size_t k = 1; k <= D->nd && rc == MM_OK; k++)
             rc = refit_motion(D, (int)k, pa, pb, err);
     }
-    if (rc == MM_OK)
-        rc = relabel_a(D, dist, err);
-    if (rc == MM_OK)
+    if (rc == MM_OK) {
+        relabel_a(D, dist);
         rc = relabel_b(D, dist, pa, err);
+    }
     free(dist);
     free(pa);
     free(pb);
@@ -727,8 +859,15 @@ int mm_shape_domains(const mm_shape_ctx *c, size_t *ndomains, mm_pairvec *out,
     cnt = mm_alloc_array(D.nb, sizeof *cnt);
     g = mm_alloc_array(D.nb, sizeof *g);
     q = mm_alloc_array(D.nb, 3 * sizeof *q);
+    nbrs nb[2] = {{0}};
+    D.nb_ = nb;
     int rc = D.la && D.lb && root && cnt && g && q
-                 ? core_fit(&D, err) : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+                 ? nbrs_build(D.na, D.xa, &nb[0], err)
+                 : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    if (rc == MM_OK)
+        rc = nbrs_build(D.nb, D.xb, &nb[1], err);
+    if (rc == MM_OK)
+        rc = core_fit(&D, err);
     if (rc == MM_OK)
         rc = mark_a(&D, &nbad, err);
     if (rc == MM_OK && nbad >= MIN_GROUP)
@@ -753,6 +892,8 @@ int mm_shape_domains(const mm_shape_ctx *c, size_t *ndomains, mm_pairvec *out,
         if (rc == MM_OK)
             *ndomains = D.nd;
     }
+    nbrs_free(&nb[0]);
+    nbrs_free(&nb[1]);
     free(D.la);
     free(D.lb);
     free(D.pos);
