@@ -1,7 +1,12 @@
 #include "formats/traj.h"
 
+#include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
+
+#include "formats/xdr.h"
 
 static double dot3(const double *u, const double *v)
 {
@@ -54,4 +59,20 @@ int mm_traj_box_from_cell(const double cell[6], double box[9])
     double zz = 1.0 - cb * cb - ((ca - cb * cg) / sg) * ((ca - cb * cg) / sg);
     box[8] = cell[2] * sqrt(zz > 0.0 ? zz : 0.0);
     return 1;
+}
+
+int mm_xdr_open(const char *path, FILE **f, off_t *size, mm_err *err)
+{
+    struct stat st;
+    FILE *g = fopen(path, "rb");
+    if (!g)
+        return mm_err_set(err, MM_EIO, "%s: cannot open: %s", path, strerror(errno));
+    if (fstat(fileno(g), &st) != 0 || S_ISDIR(st.st_mode)) {
+        fclose(g);
+        return mm_err_set(err, MM_EIO, "%s: is a directory or cannot be read, not a trajectory",
+                          path);
+    }
+    *f = g;
+    *size = st.st_size;
+    return MM_OK;
 }

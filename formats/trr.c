@@ -10,6 +10,7 @@
 #include <sys/types.h>
 
 #include "core/alloc.h"
+#include "formats/xdr.h"
 
 #define TRR_MAGIC 1993
 #define TRR_MAX_HEADER 160
@@ -42,28 +43,15 @@ typedef struct {
     double time;
 } trr_header;
 
-static uint32_t be32(const unsigned char *p)
-{
-    return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
-}
-
-static int32_t be_i32(const unsigned char *p)
-{
-    uint32_t u = be32(p);
-    int32_t v;
-    memcpy(&v, &u, 4);
-    return v;
-}
-
 static double be_real(const unsigned char *p, int real)
 {
     if (real == 4) {
-        uint32_t u = be32(p);
+        uint32_t u = mm_xdr_u32(p);
         float v;
         memcpy(&v, &u, 4);
         return v;
     }
-    uint64_t u = (uint64_t)be32(p) << 32 | be32(p + 4);
+    uint64_t u = (uint64_t)mm_xdr_u32(p) << 32 | mm_xdr_u32(p + 4);
     double v;
     memcpy(&v, &u, 8);
     return v;
@@ -98,7 +86,7 @@ static int parse_header(const mm_trr *t, size_t k, off_t pos, const unsigned cha
                         trr_header *h, int *cut, mm_err *err)
 {
     *cut = 0;
-    if (got >= 4 && be_i32(b) != TRR_MAGIC)
+    if (got >= 4 && mm_xdr_i32(b) != TRR_MAGIC)
         return k == 0 ? mm_err_set(err, MM_EPARSE, "%s: not a TRR file (no magic number 1993 at "
                                    "the start)", t->path)
                       : bad(t, k, pos, "no TRR magic number (corrupt file)", err);
@@ -106,7 +94,7 @@ static int parse_header(const mm_trr *t, size_t k, off_t pos, const unsigned cha
         *cut = 1;
         return MM_OK;
     }
-    uint32_t len = be32(b + 8);
+    uint32_t len = mm_xdr_u32(b + 8);
     if (len > 64)
         return bad(t, k, pos, "the version string is not plausible", err);
     size_t at = 12 + ((len + 3) & ~3u);
@@ -115,7 +103,7 @@ static int parse_header(const mm_trr *t, size_t k, off_t pos, const unsigned cha
         return *cut ? MM_OK : bad(t, k, pos, "the header is cut short", err);
     }
     for (int i = 0; i < NINTS; i++)
-        h->v[i] = be_i32(b + at + 4 * i);
+        h->v[i] = mm_xdr_i32(b + at + 4 * i);
     if (h->v[NATOMS] <= 0 || h->v[NATOMS] > INT32_MAX / 24)
         return bad(t, k, pos, "the atom count is not valid", err);
     if (h->v[IR] || h->v[E] || h->v[TOP] || h->v[SYM])
@@ -207,24 +195,17 @@ static int build_index(mm_trr *t, off_t size, mm_err *err)
 
 int mm_trr_open(const char *path, mm_trr **out, mm_err *err)
 {
-    struct stat st;
+    off_t size;
     mm_trr *t = calloc(1, sizeof *t);
     int rc;
     if (!t || !(t->path = strdup(path))) {
         free(t);
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     }
-    if (!(t->f = fopen(path, "rb"))) {
-        rc = mm_err_set(err, MM_EIO, "%s: cannot open: %s", path, strerror(errno));
+    if ((rc = mm_xdr_open(path, &t->f, &size, err)))
         goto fail;
-    }
-    if (fstat(fileno(t->f), &st) != 0 || S_ISDIR(st.st_mode)) {
-        rc = mm_err_set(err, MM_EIO, "%s: is a directory or cannot be read, not a trajectory",
-                        path);
-        goto fail;
-    }
-    t->size = st.st_size;
-    if ((rc = build_index(t, st.st_size, err)))
+    t->size = size;
+    if ((rc = build_index(t, size, err)))
         goto fail;
     /* A frame with coordinates exists, so 3 * natoms reals fit in the file:
      * this buffer is bounded by the file's size. */

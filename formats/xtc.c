@@ -11,6 +11,7 @@
 #include <sys/types.h>
 
 #include "core/alloc.h"
+#include "formats/xdr.h"
 
 /* The codec (HACKING.md, "XTC codec"): each frame stores the coordinates
  * as integers (nm x precision), the first atom of a group against the
@@ -42,22 +43,9 @@ struct mm_xtc {
     size_t cap;
 };
 
-static uint32_t be32(const unsigned char *p)
-{
-    return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
-}
-
-static int32_t be_i32(const unsigned char *p)
-{
-    uint32_t u = be32(p);
-    int32_t v;
-    memcpy(&v, &u, 4);
-    return v;
-}
-
 static float be_f32(const unsigned char *p)
 {
-    uint32_t u = be32(p);
+    uint32_t u = mm_xdr_u32(p);
     float v;
     memcpy(&v, &u, 4);
     return v;
@@ -112,7 +100,7 @@ static uint32_t get_bits(bitrd *b, int n)
 {
     if (b->nacc < n) {
         if (b->pos + 4 <= b->n) {
-            b->acc = b->acc << 32 | be32(b->p + b->pos);
+            b->acc = b->acc << 32 | mm_xdr_u32(b->p + b->pos);
             b->pos += 4;
             b->nacc += 32;
         }
@@ -276,7 +264,7 @@ static int parse_coded(const mm_xtc *x, size_t k, const unsigned char *h, coded 
         return frame_error(x, k, "the precision is not a positive number", err);
     int big = 0;
     for (int i = 0; i < 3; i++) {
-        int64_t lo = be_i32(h + 60 + 4 * i), hi = be_i32(h + 72 + 4 * i);
+        int64_t lo = mm_xdr_i32(h + 60 + 4 * i), hi = mm_xdr_i32(h + 72 + 4 * i);
         if (hi < lo || hi - lo >= INT_MAX)
             return frame_error(x, k, "the coordinate range (minint, maxint) is not valid", err);
         c->minint[i] = lo;
@@ -288,10 +276,10 @@ static int parse_coded(const mm_xtc *x, size_t k, const unsigned char *h, coded 
         c->dint[i] = divider_of(c->sizeint[i]);
     }
     c->bitsize = big ? 0 : bits_of_product(c->sizeint);
-    c->smallidx = be_i32(h + 84);
+    c->smallidx = mm_xdr_i32(h + 84);
     if (c->smallidx < FIRSTIDX || c->smallidx >= NMAGIC)
         return frame_error(x, k, "the small-difference index is out of range", err);
-    c->nbytes = be32(h + 88);
+    c->nbytes = mm_xdr_u32(h + 88);
     if ((uint64_t)c->nbytes * 4 < x->natoms)
         return frame_error(x, k, "the compressed data is too short for the atom count", err);
     return MM_OK;
@@ -377,7 +365,7 @@ static int frame_size(mm_xtc *x, size_t k, off_t pos, off_t size, off_t *fsize, 
     unsigned char h[XTC_CODED_HEADER];
     size_t got = read_at(x, pos, h, sizeof h);
     *cut = 0;
-    if (got >= 4 && be_i32(h) != XTC_MAGIC)
+    if (got >= 4 && mm_xdr_i32(h) != XTC_MAGIC)
         return k == 0 ? mm_err_set(err, MM_EPARSE, "%s: not an XTC file (no magic number 1995 "
                                    "at the start)", x->path)
                       : mm_err_set(err, MM_EPARSE, "%s: frame %zu (byte %lld): no XTC magic "
@@ -386,8 +374,8 @@ static int frame_size(mm_xtc *x, size_t k, off_t pos, off_t size, off_t *fsize, 
         *cut = 1;
         return MM_OK;
     }
-    int32_t n = be_i32(h + 4);
-    if (n <= 0 || be_i32(h + 52) != n)
+    int32_t n = mm_xdr_i32(h + 4);
+    if (n <= 0 || mm_xdr_i32(h + 52) != n)
         return mm_err_set(err, MM_EPARSE, "%s: frame %zu (byte %lld): the atom count is not "
                           "valid", x->path, k + 1, (long long)pos);
     if (k == 0)
@@ -400,14 +388,14 @@ static int frame_size(mm_xtc *x, size_t k, off_t pos, off_t size, off_t *fsize, 
     } else if (got < XTC_CODED_HEADER) {
         *cut = 1;
         return MM_OK;
-    } else if ((uint64_t)be32(h + 88) * 4 < (uint64_t)n) {
+    } else if ((uint64_t)mm_xdr_u32(h + 88) * 4 < (uint64_t)n) {
         /* Every atom takes at least 2 bits, so the atom count (and what a
          * caller allocates for it) stays bounded by the file's size. */
         return mm_err_set(err, MM_EPARSE, "%s: frame %zu (byte %lld): %d atoms cannot fit in "
                           "%u bytes of compressed data", x->path, k + 1, (long long)pos, (int)n,
-                          (unsigned)be32(h + 88));
+                          (unsigned)mm_xdr_u32(h + 88));
     } else {
-        *fsize = XTC_CODED_HEADER + (((off_t)be32(h + 88) + 3) & ~(off_t)3);
+        *fsize = XTC_CODED_HEADER + (((off_t)mm_xdr_u32(h + 88) + 3) & ~(off_t)3);
     }
     *cut = pos + *fsize > size;
     return MM_OK;
@@ -458,23 +446,16 @@ static int build_index(mm_xtc *x, off_t size, mm_err *err)
 
 int mm_xtc_open(const char *path, mm_xtc **out, mm_err *err)
 {
-    struct stat st;
+    off_t size;
     mm_xtc *x = calloc(1, sizeof *x);
     int rc;
     if (!x || !(x->path = strdup(path))) {
         free(x);
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     }
-    if (!(x->f = fopen(path, "rb"))) {
-        rc = mm_err_set(err, MM_EIO, "%s: cannot open: %s", path, strerror(errno));
+    if ((rc = mm_xdr_open(path, &x->f, &size, err)))
         goto fail;
-    }
-    if (fstat(fileno(x->f), &st) != 0 || S_ISDIR(st.st_mode)) {
-        rc = mm_err_set(err, MM_EIO, "%s: is a directory or cannot be read, not a trajectory",
-                        path);
-        goto fail;
-    }
-    if ((rc = build_index(x, st.st_size, err)))
+    if ((rc = build_index(x, size, err)))
         goto fail;
     *out = x;
     return MM_OK;
@@ -490,7 +471,7 @@ const char *mm_xtc_warning(const mm_xtc *x) { return x->warning[0] ? x->warning 
 
 static void read_meta(const unsigned char *h, mm_traj_meta *meta)
 {
-    meta->step = be_i32(h + 8);
+    meta->step = mm_xdr_i32(h + 8);
     meta->time_ps = be_f32(h + 12);
     for (int i = 0; i < 9; i++)
         meta->box[i] = 10.0 * be_f32(h + 16 + 4 * i);
