@@ -258,9 +258,15 @@ def test_bfactor_and_memory():
         def peak(frames):
             code = ("import resource,subprocess,sys;subprocess.run(sys.argv[1:],check=True);"
                     "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+            # AddressSanitizer's quarantine holds freed blocks back (256 MB by
+            # default), which would read as growth: no quarantine here.
+            env = dict(os.environ)
+            env["ASAN_OPTIONS"] = ":".join(filter(None, [env.get("ASAN_OPTIONS"),
+                                                         "quarantine_size_mb=0"]))
             q = subprocess.run([sys.executable, "-c", code, MOLMORPH, "morph", data("adk/adk_closed.pdb"),
                                 data("adk/adk_closed.pdb"), "--frames", str(frames), "-q",
-                                "-o", os.path.join(tmp, "s.xyz")], capture_output=True, text=True)
+                                "-o", os.path.join(tmp, "s.xyz")], capture_output=True, text=True,
+                               env=env)
             return int(q.stdout.split()[-1]) if q.returncode == 0 else None
         small, big = peak(20), peak(500)
         check(small and big and big < small + 5000,
