@@ -313,7 +313,11 @@ def main():
                 compare_file(f, tmp, EXPRS)
                 compare_file(f, tmp, EXPRS_KEEP, ("--keep-water", "--keep-hydrogens"))
         icode_file(tmp)
-        check(nonempty[0] >= 150, f"{nonempty[0]} of the comparisons select some atoms")
+        # about 15 of each file's expressions select atoms (150 on the ten files
+        # with ../shared/data; fewer files without it)
+        nfiles = sum(1 for f in files if f)
+        check(nonempty[0] >= 15 * nfiles,
+              f"{nonempty[0]} of the comparisons select some atoms ({nfiles} files)")
         nmr_models(tmp)
         chains(tmp)
         dcd(tmp)
