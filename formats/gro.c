@@ -133,10 +133,7 @@ static int parse_names(mm_lines *r, const char *line, size_t len, mm_atom *a, mm
     snprintf(raw, sizeof raw, "%-4.4s", a->name);
     mm_pdb_infer_element(raw, a->resname, a->element);
     a->element_inferred = 1;
-    if (strlen(a->name) < 4 && a->element[1] == '\0')
-        snprintf(a->name_raw, sizeof a->name_raw, " %-3.3s", a->name);
-    else
-        snprintf(a->name_raw, sizeof a->name_raw, "%-4.4s", a->name);
+    mm_pdb_name_raw(a->name, a->element, a->name_raw);
     return MM_OK;
 }
 

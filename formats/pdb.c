@@ -868,3 +868,11 @@ int mm_pdb_write_b(FILE *f, const mm_atom *atoms, size_t natoms, const double *x
     }
     return mm_pdb_write_end(f, err);
 }
+
+void mm_pdb_name_raw(const char *name, const char *element, char out[5])
+{
+    if (strlen(name) < 4 && element[1] == '\0')
+        snprintf(out, 5, " %-3.3s", name);
+    else
+        snprintf(out, 5, "%-4.4s", name);
+}

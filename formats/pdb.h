@@ -38,6 +38,11 @@ MM_API int mm_pdb_hy36_encode(int v, size_t width, char *out);
  * residue; writes a canonical symbol or "X" into out[3]. */
 MM_API void mm_pdb_infer_element(const char *name_raw, const char *resname, char out[3]);
 
+/* Columns 13-16 for an atom name given without them (GRO, PSF): a name of
+ * fewer than 4 characters with a one-letter element starts in column 14,
+ * as the PDB rules place it. */
+MM_API void mm_pdb_name_raw(const char *name, const char *element, char out[5]);
+
 /* The most models a PDB file holds: MODEL's serial has columns 11-14. */
 #define MM_PDB_MAX_MODELS 9999
 

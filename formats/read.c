@@ -47,7 +47,7 @@ static const format_info formats[] = {
     {"bcif", "BinaryCIF", 'N', ".bcif", NULL,
      "download the entry's text mmCIF (.cif) instead, which molmorph reads"},
     {"dcd", "DCD trajectory (CHARMM/NAMD)", 'J', ".dcd", NULL,
-     "it holds only coordinates: give its atoms with --top (PDB, GRO or PSF), e.g. "
+     "it holds only coordinates: give its atoms with --top (PDB, mmCIF, GRO or PSF), e.g. "
      "'molmorph track traj.dcd --top top.pdb'"},
     {"xtc", "GROMACS XTC trajectory", 'J', ".xtc", NULL,
      "it holds only coordinates: give its atoms with --top (PDB, mmCIF, GRO or PSF), e.g. "

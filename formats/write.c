@@ -92,12 +92,6 @@ int mm_write_format_of(const char *path, unsigned accept, mm_write_kind deflt,
                       what, list);
 }
 
-int mm_write_available(const mm_write_format *fmt)
-{
-    (void)fmt;
-    return 1;
-}
-
 int mm_write_topology_path(const char *path, char *buf, size_t size, mm_err *err)
 {
     const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
@@ -329,9 +323,6 @@ int mm_write_traj_open(const char *path, const mm_write_format *fmt, const mm_at
                        const mm_outfile_hooks *hooks, mm_write_traj **out, mm_err *err)
 {
     int binary = fmt->kind == MM_WRITE_DCD || fmt->kind == MM_WRITE_XTC;
-    if (!mm_write_available(fmt))
-        return mm_err_set(err, MM_EUNSUP, "%s: writing %s is not available in this build",
-                          path ? path : "-", fmt->name);
     if (fmt->kind != MM_WRITE_PDB && fmt->kind != MM_WRITE_XYZ && fmt->kind != MM_WRITE_CIF
         && !binary)
         return mm_err_set(err, MM_EINVAL, "%s: %s is not a trajectory format", path, fmt->name);

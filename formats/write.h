@@ -78,10 +78,6 @@ MM_API int mm_write_format_of(const char *path, unsigned accept, mm_write_kind d
  * size, always NUL-terminated). */
 MM_API void mm_write_extensions(unsigned accept, char *buf, size_t size);
 
-/* 1 when this build writes fmt's trajectories (mmCIF and XTC come from
- * their own modules; until they are linked the writer says so). */
-MM_API int mm_write_available(const mm_write_format *fmt);
-
 /* The path of the topology written beside a DCD/XTC output: path with its
  * extension replaced by ".pdb", into buf (size bytes); MM_EINVAL when it
  * does not fit. */
@@ -110,8 +106,7 @@ typedef struct mm_write_traj mm_write_traj;
 /* Opens path (NULL or "-": stdout, for the text formats) to receive frames
  * of natoms atoms in format fmt (mm_write_format_of).  hooks as for
  * mm_outfile_open (may be NULL).  Errors: MM_EIO, MM_EINVAL (more frames
- * than the format holds, no stdout for a binary format), MM_EUNSUP (not in
- * this build), MM_ENOMEM. */
+ * than the format holds, no stdout for a binary format), MM_ENOMEM. */
 MM_API int mm_write_traj_open(const char *path, const mm_write_format *fmt, const mm_atom *atoms,
                               size_t natoms, const mm_write_traj_opts *opts,
                               const mm_outfile_hooks *hooks, mm_write_traj **out, mm_err *err);

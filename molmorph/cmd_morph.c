@@ -561,11 +561,6 @@ static int check_outputs(morph_args *m)
                                  MM_WRITE_PDB_OR_CIF,
                                  MM_WRITE_PDB, &f)))
         return MM_CLI_EXIT_USAGE;
-    if (!mm_write_available(m->out_fmt)) {
-        fprintf(stderr, "molmorph morph: %s: writing %s is not available in this build\n",
-                m->out, m->out_fmt->name);
-        return MM_CLI_EXIT_INPUT;
-    }
     if (m->out_fmt->kind == MM_WRITE_PDB && m->fo.frames > MM_PDB_MAX_MODELS)
         return mm_cli_usage("morph", "--frames %zu: a PDB file holds at most %d models; write "
                             "-o OUT.dcd or OUT.xtc (with its PDB topology beside it) or OUT.cif",

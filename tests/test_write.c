@@ -197,11 +197,6 @@ static void test_dcd(void)
     CHECK(mm_write_traj_frame(w, NULL, NULL, &err) == MM_OK);
     mm_write_traj_discard(w);
     CHECK_INT(files_in_dir(), before);
-    const mm_write_format *x;
-    CHECK(mm_write_format_of("t.xtc", MM_WRITE_TRAJECTORIES, MM_WRITE_PDB, "x", &x, &err) == 0);
-    if (!mm_write_available(x))
-        CHECK(write_frames(at("t.xtc"), x, a, 6, 1, 1, &err) == MM_EUNSUP);
-    CHECK_INT(files_in_dir(), before);
 }
 
 static void cleanup(void)
