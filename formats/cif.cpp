@@ -30,6 +30,8 @@
 #include <string>
 #include <string_view>
 
+#include <sys/stat.h>
+
 #include <gemmi/cif.hpp>
 #include <gemmi/numb.hpp>
 
@@ -430,12 +432,22 @@ void read_cell_title(cif::Block &b, mm_mol *m)
 }
 
 // The whole input as one buffer: mm_lines already handles gzip, standard
-// input, BOMs and NUL bytes, so gemmi gets plain text.
+// input, BOMs and NUL bytes, so gemmi gets plain text.  The buffer is
+// reserved from the file's size (five times it for gzip, a typical ratio
+// for mmCIF), since growing a string of tens of megabytes line by line
+// copied it over and over and was a third of the read.
 int slurp(mm_lines *r, std::string &buf, mm_err *err)
 {
     const char *line;
     size_t len;
     int rc;
+    struct stat st;
+    const char *name = mm_lines_name(r);
+    if (stat(name, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+        size_t n = strlen(name), size = (size_t)st.st_size;
+        bool gz = n > 3 && strcmp(name + n - 3, ".gz") == 0;
+        buf.reserve(gz && size < SIZE_MAX / 8 ? size * 5 : size + 1);
+    }
     while ((rc = mm_lines_next(r, &line, &len, err)) == MM_OK) {
         buf.append(line, len);
         buf.push_back('\n');

@@ -4,7 +4,7 @@
 # 3 runs of N reads), plus the whole `molmorph info` process.  The input is
 # built here by gemmi: 1UYD tiled into 100 chains (ids C0..C99, each shifted
 # by 60 Å) and 2 models, about 390,000 atom rows.  Prints the ratio (goal:
-# molmorph >= gemmi).
+# molmorph >= gemmi), wall and CPU seconds per read side by side.
 M=${1:-bin/molmorph}; B=${2:-build}
 N=${CIF_BENCH_READS:-1}
 DATA=${MM_SHARED_DATA:-../shared/data}
@@ -59,7 +59,10 @@ print("%.3f" % best)
 PY
 )
 t0=$(date +%s.%N); "$M" info "$F" >/dev/null; t1=$(date +%s.%N)
-echo "cif: tiled 1UYD ($(du -k "$F" | cut -f1) KiB): molmorph $(echo $ours | cut -d' ' -f1) s ($(echo $ours | cut -d' ' -f2) atoms), gemmi $(echo $theirs | cut -d' ' -f1) s ($(echo $theirs | cut -d' ' -f2) atoms)"
-echo "cif: speed ratio gemmi/molmorph = $(echo "$theirs $ours" | awk '{printf "%.2f", $1/$3}') (>= 1 means molmorph is faster)"
-echo "cif: CPU seconds per read: molmorph $cpu_ours, gemmi $cpu_theirs, ratio gemmi/molmorph = $(echo "$cpu_theirs $cpu_ours" | awk '{printf "%.2f", $1/$2}')"
-echo "cif: whole 'molmorph info' process: $(echo "$t0 $t1" | awk '{printf "%.3f", $2-$1}') s"
+atoms_ours=$(echo $ours | cut -d' ' -f2); atoms_theirs=$(echo $theirs | cut -d' ' -f2)
+wall_ours=$(echo $ours | cut -d' ' -f1); wall_theirs=$(echo $theirs | cut -d' ' -f1)
+echo "cif: tiled 1UYD ($(du -k "$F" | cut -f1) KiB, $atoms_ours atoms read by molmorph, $atoms_theirs by gemmi)"
+echo "cif:        molmorph    gemmi   ratio gemmi/molmorph (>= 1: molmorph is faster)"
+echo "$wall_ours $wall_theirs" | awk '{printf "cif: wall  %8.3f %8.3f   %.2f\n", $1, $2, $2/$1}'
+echo "$cpu_ours $cpu_theirs" | awk '{printf "cif: CPU   %8.3f %8.3f   %.2f   (the honest measure on a loaded machine)\n", $1, $2, $2/$1}'
+echo "cif: whole 'molmorph info' process: $(echo "$t0 $t1" | awk '{printf "%.3f", $2-$1}') s wall"
