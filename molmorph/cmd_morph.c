@@ -14,6 +14,7 @@
 #include "core/geomorph.h"
 #include "core/match.h"
 #include "core/morph.h"
+#include "core/morph_chain.h"
 #include "core/particles.h"
 #include "core/tracking.h"
 #include "formats/cif.h"
@@ -570,44 +571,6 @@ static int check_outputs(morph_args *m)
     return 0;
 }
 
-/* Waypoints: segment s morphs the particles' atoms in input s into their
- * partners in input s + 1 (the segment's own match and fit). */
-static int waypoint_segment(const morph_args *m, const mm_particles *p, const size_t *ia,
-                            const size_t *ib, const mm_cli_side *sa, const mm_cli_side *sb,
-                            const mm_match_result *r, size_t frames, mm_morph_result **out,
-                            mm_err *err)
-{
-    size_t n = p->n;
-    double *a = mm_alloc_array(n + 1, 3 * sizeof *a), *b = mm_alloc_array(n + 1, 3 * sizeof *b);
-    if (!a || !b) {
-        free(a);
-        free(b);
-        return mm_err_set(err, MM_ENOMEM, "out of memory");
-    }
-    mm_morph_input in;
-    memset(&in, 0, sizeof in);
-    for (size_t k = 0; k < n; k++) {
-        memcpy(a + 3 * k, sa->sph->xyz + 3 * ia[k], 3 * sizeof *a);
-        memcpy(b + 3 * k, sb->sph->xyz + 3 * ib[k], 3 * sizeof *b);
-        for (int d = 0; d < 3; d++)
-            in.pivot[d] += a[3 * k + d] / (double)n;
-    }
-    in.npairs = n;
-    in.a = a;
-    in.b = b;
-    in.group = p->group;
-    in.bonds = p->bonds;
-    in.nbonds = p->nbonds;
-    in.atoms = p->atoms;
-    in.xf = r->xf;
-    mm_morph_opts o = m->fo;
-    o.frames = frames;
-    int rc = mm_morph_run(&in, &o, out, err);
-    free(a);
-    free(b);
-    return rc;
-}
-
 /* Where each particle's atom is in the next input, through r's pairs;
  * an atom without a partner there is an error. */
 static int chain_next(const mm_match_result *r, const mm_cli_side *from, const mm_cli_side *to,
@@ -629,17 +592,6 @@ static int chain_next(const mm_match_result *r, const mm_cli_side *from, const m
     return rc;
 }
 
-/* Appends segment seg's frames (all but its first after the first segment). */
-static void append_frames(mm_morph_result *all, const mm_morph_result *seg, size_t n, size_t *at)
-{
-    size_t skip = *at ? 1 : 0, f = seg->frames - skip;
-    memcpy(all->xyz + 3 * n * *at, seg->xyz + 3 * n * skip, 3 * n * f * sizeof *all->xyz);
-    *at += f;
-    all->max_bond_dev = fmax(all->max_bond_dev, seg->max_bond_dev);
-    all->max_ca_dev = fmax(all->max_ca_dev, seg->max_ca_dev);
-    all->linear_max_bond_dev = fmax(all->linear_max_bond_dev, seg->linear_max_bond_dev);
-}
-
 static json_t *waypoint_json(const char *a, const char *b, const mm_match_result *r,
                              const mm_morph_result *seg, const mm_particles *p)
 {
@@ -652,36 +604,101 @@ static json_t *waypoint_json(const char *a, const char *b, const mm_match_result
     return o;
 }
 
-/* The segments' morphs, one after another, into all (frames split as
- * evenly as they go, the earlier segments taking the remainder). */
-static int waypoint_morphs(morph_args *m, size_t ns, char **paths, const mm_cli_side *sd,
-                           mm_match_result **res, const mm_particles *p, mm_morph_result *all,
-                           json_t *list, mm_err *err)
+/* Each waypoint's particle positions: the first pair's atoms, followed
+ * through every later match (chain_next).  wp[s] is 3 * n coordinates. */
+static int waypoint_positions(size_t ns, char **paths, const mm_cli_side *sd,
+                              mm_match_result **res, size_t n, double **wp, mm_err *err)
 {
-    size_t n = p->n, F = m->fo.frames, at = 0;
     size_t *cur = mm_alloc_array(n + 1, sizeof *cur), *next = mm_alloc_array(n + 1, sizeof *next);
     int rc = cur && next ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t k = 0; !rc && k < n; k++) {
         cur[k] = res[0]->pairs[k].a;
         next[k] = res[0]->pairs[k].b;
     }
-    for (size_t s = 0; !rc && s < ns; s++) {
-        mm_morph_result *seg = NULL;
-        if (s > 0) {
+    for (size_t s = 0; !rc && s <= ns; s++) {
+        if (s > 1) {
             memcpy(cur, next, n * sizeof *cur);
-            rc = chain_next(res[s], &sd[s], &sd[s + 1], paths[s + 1], n, cur, next, err);
+            rc = chain_next(res[s - 1], &sd[s - 1], &sd[s], paths[s], n, cur, next, err);
         }
-        size_t steps = (F - 1) / ns + (s < (F - 1) % ns);
-        rc = rc ? rc : waypoint_segment(m, p, cur, next, &sd[s], &sd[s + 1], res[s], steps + 1,
-                                        &seg, err);
-        if (!rc) {
-            append_frames(all, seg, n, &at);
-            json_array_append_new(list, waypoint_json(paths[s], paths[s + 1], res[s], seg, p));
-        }
-        mm_morph_result_free(seg);
+        const size_t *idx = s == 0 ? cur : next;
+        if (!rc && !(wp[s] = mm_alloc_array(n + 1, 3 * sizeof *wp[s])))
+            rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+        for (size_t k = 0; !rc && k < n; k++)
+            memcpy(wp[s] + 3 * k, sd[s].sph->xyz + 3 * idx[k], 3 * sizeof *wp[s]);
     }
     free(cur);
     free(next);
+    return rc;
+}
+
+/* The streamed waypoint frames: to the writer as they come, and with
+ * --track also kept in keep (tracking needs the whole path). */
+typedef struct waypoint_out {
+    stream_out s;
+    double *keep;
+    size_t n;
+} waypoint_out;
+
+static int waypoint_frame(void *user, size_t f, const double *xyz, const double *r, mm_err *err)
+{
+    waypoint_out *w = user;
+    if (w->keep)
+        memcpy(w->keep + 3 * w->n * f, xyz, 3 * w->n * sizeof *xyz);
+    return write_frame(&w->s, f, xyz, r, err);
+}
+
+/* The path streamed into the output (core/morph_chain.h): memory does not
+ * grow with --frames, except with --track.  *all gets the frames kept. */
+static int waypoint_stream(const morph_args *m, const mm_morph_chain_input *ci,
+                           const mm_particles *p, mm_morph_result **seg, mm_morph_result **all,
+                           mm_err *err)
+{
+    waypoint_out w = {{NULL, 0, !m->in.quiet && isatty(STDERR_FILENO), NULL, m->fo.frames, 0},
+                      NULL, p->n};
+    if (m->track && !(w.keep = mm_alloc_array(mm_size_mul(m->fo.frames, p->n + 1),
+                                              3 * sizeof *w.keep)))
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    mm_write_traj_opts o = {m->fo.frames, 1, "molmorph morph"};
+    int rc = mm_write_traj_open(m->out, m->out_fmt, p->atoms, p->n, &o, mm_cli_out_hooks(),
+                                &w.s.w, err);
+    if (!rc) {
+        rc = mm_morph_chain_stream(ci, &m->fo, waypoint_frame, &w, seg, all, err);
+        if (rc)
+            mm_write_traj_discard(w.s.w);
+        else
+            rc = mm_write_traj_close(w.s.w, err);
+    }
+    if (!rc)
+        (*all)->xyz = w.keep;
+    else
+        free(w.keep);
+    return rc;
+}
+
+/* The segments' morphs, chained and streamed by the library. */
+static int waypoint_morphs(morph_args *m, size_t ns, char **paths, const mm_cli_side *sd,
+                           mm_match_result **res, const mm_particles *p, mm_morph_result **all,
+                           json_t *list, mm_err *err)
+{
+    double **wp = calloc(ns + 1, sizeof *wp);
+    mm_xform *xf = mm_alloc_array(ns, sizeof *xf);
+    mm_morph_result **seg = calloc(ns, sizeof *seg);
+    int rc = wp && xf && seg ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    rc = rc ? rc : waypoint_positions(ns, paths, sd, res, p->n, wp, err);
+    for (size_t s = 0; !rc && s < ns; s++)
+        xf[s] = res[s]->xf;
+    mm_morph_chain_input ci = {p->n, ns, (const double *const *)wp, xf, p->group, p->bonds,
+                               p->nbonds, p->atoms};
+    rc = rc ? rc : waypoint_stream(m, &ci, p, seg, all, err);
+    for (size_t s = 0; !rc && s < ns; s++)
+        json_array_append_new(list, waypoint_json(paths[s], paths[s + 1], res[s], seg[s], p));
+    for (size_t s = 0; s <= ns && wp; s++)
+        free(wp[s]);
+    for (size_t s = 0; s < ns && seg; s++)
+        mm_morph_result_free(seg[s]);
+    free(wp);
+    free(xf);
+    free(seg);
     return rc;
 }
 
@@ -694,22 +711,18 @@ static int run_waypoints(morph_args *m, size_t nin, char **paths, const mm_cli_s
         return mm_err_set(err, MM_EINVAL, "a morph needs at least 2 inputs");
     size_t ns = nin - 1;
     mm_match_result **res = calloc(ns, sizeof *res);
-    mm_morph_result *all = calloc(1, sizeof *all);
+    mm_morph_result *all = NULL;
     json_t *list = json_array();
     mm_particles p;
     memset(&p, 0, sizeof p);
-    int rc = res && all && list ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    int rc = res && list ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     for (size_t s = 0; !rc && s < ns; s++) {
         mm_match_input ia = mm_cli_side_input(&sd[s]), ib = mm_cli_side_input(&sd[s + 1]);
         rc = mm_match(&ia, &ib, &m->mo, &res[s], err);
         if (!rc && s == 0)
             rc = mm_particles_from_atoms(&ia, &ib, res[0], &p, err);
     }
-    if (!rc && !(all->xyz = mm_alloc_array(mm_size_mul(m->fo.frames, p.n), 3 * sizeof *all->xyz)))
-        rc = mm_err_set(err, MM_ENOMEM, "out of memory");
-    all->frames = m->fo.frames;
-    rc = rc ? rc : waypoint_morphs(m, ns, paths, sd, res, &p, all, list, err);
-    rc = rc ? rc : write_trajectory(m->out, m->out_fmt, &p, all, 0, err);
+    rc = rc ? rc : waypoint_morphs(m, ns, paths, sd, res, &p, &all, list, err);
     if (!rc && m->track)
         rc = track_morph(m, &p, all, err);
     if (!rc && m->report) {
