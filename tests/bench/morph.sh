@@ -9,7 +9,8 @@
 # restoration (bonds, angles, planarity, chirality, steric relief) and the
 # quality of every frame and of the linear baseline; "restore" and
 # "quality" are their seconds summed over frames (frames run in parallel,
-# so the sum may exceed "frames").
+# so the sum may exceed "frames").  Then the peak memory of streamed
+# morphs (below).
 M=${1:-bin/molmorph}; B=${2:-build}
 DATA=${MM_SHARED_DATA:-../shared/data}
 [ -d "$DATA" ] || { echo "$(basename "$0"): needs the larger data set $DATA (set MM_SHARED_DATA); the benchmarks do not run on tests/data" >&2; exit 1; }
@@ -51,3 +52,21 @@ bench() {
 }
 
 bench auto 1 && bench shape 3
+
+# Peak memory (/usr/bin/time %M) of streamed morphs, written as DCD: AdK
+# closed -> open at 10,000 frames (goal < 50 MB, issue #14), and a morph
+# through three inputs (closed -> open -> closed) at 1,000 and 5,000 frames,
+# which should not differ by much more than noise: frames stream to the
+# writer segment by segment (core/morph_chain.h).  MORPH_BENCH_RSS=0 skips
+# this part (it computes 16,000 frames: minutes on a loaded machine).
+rss() {
+    /usr/bin/time -f "%M" -o "$tmp/rss" "$M" morph "$@" -q -o "$tmp/r.dcd" || return 1
+    tail -n 1 "$tmp/rss"
+}
+if [ "${MORPH_BENCH_RSS:-1}" != 0 ]; then
+    two=$(rss "$A" "$O" --frames 10000) || { echo "morph: 10000-frame run failed" >&2; exit 1; }
+    w1=$(rss "$A" "$O" "$A" --frames 1000) || { echo "morph: waypoint run failed" >&2; exit 1; }
+    w5=$(rss "$A" "$O" "$A" --frames 5000) || { echo "morph: waypoint run failed" >&2; exit 1; }
+    echo "$two" | awk '{printf "morph: peak RSS adk closed -> open, 10000 frames: %.1f MB (goal < 50 MB)%s\n", $1 / 1024, ($1 < 50 * 1024 ? "" : " MISSED")}'
+    echo "$w1 $w5" | awk '{printf "morph: peak RSS waypoints closed -> open -> closed: %.1f MB at 1000 frames, %.1f MB at 5000 (%+.1f MB: flat when near 0; kept frames would add %.0f MB)\n", $1 / 1024, $2 / 1024, ($2 - $1) / 1024, 4000 * 1656 * 24 / 1048576}'
+fi
