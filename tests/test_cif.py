@@ -261,8 +261,43 @@ def bad_inputs():
           f"bad coordinate: exit 2 naming the row, got {r.returncode} {r.stderr.strip()}")
 
 
+def loop_and_pairs(fixture):
+    """Both paths of the reader against gemmi: the _atom_site loop read
+    straight from the text, with quoted names ("O5'", 'C A') and a standard
+    uncertainty on a coordinate; and a one-atom file whose _atom_site gemmi
+    writes as pairs, which goes through gemmi's cif::Table."""
+    st = gemmi.read_structure(fixture)
+    res = st[0][0][0]
+    res[0].name, res[1].name = "O5'", "C A"
+    doc = st.make_mmcif_document()
+    doc.sole_block().find_values("_atom_site.Cartn_x")[2] += "(3)"
+    quoted = os.path.join(TMP, "quoted.cif")
+    doc.write_file(quoted)
+    text = open(quoted).read()
+    check("'O5''" not in text and ("\"O5'\"" in text) and "'C A'" in text and "(3)" in text,
+          "quoted fixture: gemmi quoted the names and kept the uncertainty")
+    one = gemmi.Structure()
+    one.cell = st.cell
+    m = gemmi.Model("1")
+    ch = gemmi.Chain("AB")
+    r = res.clone()
+    while len(r) > 1:
+        del r[1]
+    ch.add_residue(r)
+    m.add_chain(ch)
+    one.add_model(m)
+    one.setup_entities()
+    pairs = os.path.join(TMP, "pairs.cif")
+    one.make_mmcif_document().write_file(pairs, gemmi.cif.Style.PreferPairs)
+    check("loop_\n_atom_site." not in open(pairs).read(), "one-atom fixture: _atom_site as pairs")
+    for path in (quoted, pairs):
+        for label in (False, True):
+            same_atoms(path, label)
+
+
 fixture = make_fixture()
 readers(fixture)
+loop_and_pairs(fixture)
 info_options(fixture)
 writers(fixture)
 report_outputs()
