@@ -87,6 +87,7 @@ void mm_match_result_free(mm_match_result *r)
         return;
     free(r->pairs);
     free(r->rigid);
+    free(r->part_of);
     for (size_t s = 0; s < r->nsteps; s++)
         free(r->steps[s].pairs);
     free(r->steps);
@@ -219,6 +220,29 @@ static void name_stats(const mm_match_input *a, const mm_match_input *b,
     }
     r->name_agreement = (double)same_name / (double)r->n;
     r->same_residue = (double)same_res / (double)r->n;
+}
+
+/* Shape: each part's pairs and, with names, its share in the same residue
+ * (after the fact, like name_stats). */
+static void part_stats(const mm_match_input *a, const mm_match_input *b,
+                       mm_match_result *r)
+{
+    size_t same[MM_MATCH_MAX_PARTS] = {0};
+    for (size_t p = 0; p < r->n_parts; p++)
+        r->parts[p].pairs = 0;
+    for (size_t k = 0; k < r->n && r->n_parts > 0; k++) {
+        size_t p = r->part_of ? (size_t)r->part_of[r->pairs[k].a] : 0;
+        r->parts[p].pairs++;
+        if (!r->have_names)
+            continue;
+        const mm_atom *x = &a->mol->atoms[a->sel->atom[r->pairs[k].a]];
+        const mm_atom *y = &b->mol->atoms[b->sel->atom[r->pairs[k].b]];
+        same[p] += strcmp(x->chain, y->chain) == 0 && x->resseq == y->resseq &&
+                   x->icode == y->icode && strcmp(x->resname, y->resname) == 0;
+    }
+    for (size_t p = 0; p < r->n_parts && r->have_names; p++)
+        r->parts[p].same_residue =
+            r->parts[p].pairs ? (double)same[p] / (double)r->parts[p].pairs : 0.0;
 }
 
 /* The robust rigid fit of A onto B over the final pairs. */
@@ -469,6 +493,7 @@ int mm_match(const mm_match_input *a, const mm_match_input *b,
     if (rc != MM_OK)
         goto fail;
     name_stats(a, b, r);
+    part_stats(a, b, r);
     r->t_total = mm_clock_now() - t0;
     *out = r;
     return MM_OK;

@@ -115,6 +115,29 @@ typedef struct mm_match_level {
     mm_match_pair *pairs;  /* sorted by (a, b) */
 } mm_match_level;
 
+/* Shape mode: a global pose that scored within 0.005 of the chosen one
+ * while moving A's centres by more than 2 Å RMS (identical chains
+ * permuted: the shapes cannot tell them apart). */
+enum { MM_MATCH_MAX_ALT = 8, MM_MATCH_MAX_PARTS = 9 };
+typedef struct mm_match_alt {
+    double score;          /* the global search's score (overlap − terms) */
+    double overlap;        /* share of A's centres inside B's union */
+    double angle;          /* its rotation against the chosen pose's, degrees */
+    double move;           /* RMS displacement of A's centres between the two, Å */
+} mm_match_alt;
+
+/* Shape mode: a part of A paired under one rigid motion (part 0 the core,
+ * then the moving domains of match_domains; one part when none moved). */
+typedef struct mm_match_part {
+    size_t atoms;          /* A's spheres in it */
+    size_t pairs;          /* final pairs whose A sphere is in it */
+    mm_xform xf;           /* its motion of A onto B */
+    double angle;          /* rotation of xf, degrees */
+    double angle_core;     /* rotation of xf against part 0's, degrees */
+    double same_residue;   /* share of its pairs in the same residue
+                              (-1 when the inputs have no names) */
+} mm_match_part;
+
 typedef struct mm_match_result {
     int mode;              /* the mode used (never AUTO) */
     char why[512];         /* one line for humans */
@@ -160,6 +183,15 @@ typedef struct mm_match_result {
     size_t shape_domains;  /* shape: moving domains paired by their own
                               rigid motion (0: one motion for all) */
     int owns_ha, owns_hb;  /* internal */
+    /* shape: the winner first, then the poses that score as well; more
+     * than one: the pose is ambiguous (the winner is the highest score,
+     * ties to the lower trimmed RMSD) */
+    size_t n_alternatives;
+    mm_match_alt alternatives[MM_MATCH_MAX_ALT];
+    /* shape: the parts and, per A sphere, its part (NULL: all in part 0) */
+    size_t n_parts;
+    mm_match_part parts[MM_MATCH_MAX_PARTS];
+    int *part_of;          /* owned */
 } mm_match_result;
 
 /* Matches a onto b.  o may be NULL (defaults).  Errors: MM_EINVAL (missing

@@ -842,15 +842,53 @@ static int pair_all(dom *D, mm_pairvec *out, mm_err *err)
     return rc;
 }
 
-int mm_shape_domains(const mm_shape_ctx *c, size_t *ndomains, mm_pairvec *out,
+static void part_set(mm_match_part *p, size_t atoms, const mm_xform *xf,
+                     const mm_xform *core)
+{
+    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    *p = (mm_match_part){.atoms = atoms, .xf = *xf, .same_residue = -1.0,
+                         .angle = mm_align_rotation_angle(xf->R, I),
+                         .angle_core = mm_align_rotation_angle(xf->R, core->R)};
+}
+
+/* The parts of the result: the labels that kept atoms, renumbered in
+ * order, and A's atoms' parts (taken over from D->la). */
+static void report_parts(dom *D, mm_match_result *r)
+{
+    int map[MAX_DOMAINS + 1];
+    size_t cnt[MAX_DOMAINS + 1] = {0};
+    for (size_t i = 0; i < D->na; i++)
+        cnt[D->la[i]]++;
+    r->n_parts = 0;
+    for (size_t k = 0; k <= D->nd; k++) {
+        map[k] = (int)r->n_parts;
+        if (k == 0 || cnt[k] > 0)
+            part_set(&r->parts[r->n_parts++], cnt[k], &D->mv[k], &D->mv[0]);
+    }
+    for (size_t i = 0; i < D->na; i++)
+        D->la[i] = map[D->la[i]];
+    r->part_of = D->la;
+    D->la = NULL;
+}
+
+/* One part: everything under the refinement's motion. */
+static void single_part(const mm_shape_ctx *c, mm_match_result *r)
+{
+    r->n_parts = 1;
+    part_set(&r->parts[0], c->s[0]->n, &c->xf, &c->xf);
+}
+
+int mm_shape_domains(const mm_shape_ctx *c, mm_match_result *r, mm_pairvec *out,
                      mm_err *err)
 {
+    size_t *ndomains = &r->shape_domains;
     dom D = {.c = c, .na = c->s[0]->n, .nb = c->s[1]->n,
              .xa = c->s[0]->xyz, .xb = c->s[1]->xyz};
     size_t *root = NULL, *cnt = NULL, nbad = 0;
     grp *g = NULL;
     double *q = NULL;
     *ndomains = 0;
+    single_part(c, r);
     if (c->o->scale || D.na < 4 * MIN_GROUP || D.nb < 4 * MIN_GROUP)
         return MM_OK;
     D.la = mm_alloc_array(D.na, sizeof *D.la);
@@ -889,8 +927,10 @@ int mm_shape_domains(const mm_shape_ctx *c, size_t *ndomains, mm_pairvec *out,
             rc = local_fits(&D, D.pos, err);
         if (rc == MM_OK)
             rc = pair_all(&D, out, err);
-        if (rc == MM_OK)
+        if (rc == MM_OK) {
             *ndomains = D.nd;
+            report_parts(&D, r);
+        }
     }
     nbrs_free(&nb[0]);
     nbrs_free(&nb[1]);

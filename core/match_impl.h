@@ -133,9 +133,10 @@ void mm_shape_rotation_sample(size_t i, size_t n, double R[9]);
 /* Piecewise-rigid domains (core/match_domains.c): after the refinement
  * under c->xf, finds the groups that move against the rest, places each by
  * its own global search, and when there is at least one replaces out's
- * pairs by per-domain assignments; *ndomains is the number of moving
- * domains found (0: out untouched). */
-int mm_shape_domains(const mm_shape_ctx *c, size_t *ndomains, mm_pairvec *out,
+ * pairs by per-domain assignments; r->shape_domains is the number of
+ * moving domains found (0: out untouched), r->parts / r->part_of the parts
+ * (without moving domains one part, c->xf).  r->part_of is r's. */
+int mm_shape_domains(const mm_shape_ctx *c, mm_match_result *r, mm_pairvec *out,
                      mm_err *err);
 
 #ifdef __cplusplus

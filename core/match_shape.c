@@ -259,14 +259,31 @@ static int scored_desc(const void *x, const void *y)
     return p->id < q->id ? -1 : (p->id > q->id);
 }
 
+enum {
+    MAX_CAND = 64,
+    MAX_RESERVE = 40    /* sampled rotations held back for more seeds */
+};
+/* A global pose whose overlap is below this has room to improve (rigid
+ * copies reach 1): the reserve of sampled rotations is refined too. */
+static const double OV_SEEDS = 0.95;
+/* Poses within this of the best score count as alternatives (a
+ * permutation of identical chains scores the same, up to the jitter). */
+static const double AMBIG_SCORE = 0.005;
+/* Two poses are distinct when A's centres move by more than this (Å RMS)
+ * between them. */
+static const double AMBIG_MOVE = 2.0;
+
 typedef struct global {
     const mm_match_opts *o;
     mm_shape_ctx *ctx;
     const double *ca, *cb;  /* root centres */
     double s;               /* scale */
     const mm_kdtree *tree_b;
-    mm_xform cand[64];
+    mm_xform cand[MAX_CAND];
+    double score[MAX_CAND], ov[MAX_CAND], trim[MAX_CAND];
     size_t ncand;
+    mm_xform reserve[MAX_RESERVE]; /* the next sampled rotations, best first */
+    size_t nreserve;
 } global;
 
 /* Scores every sample on the inflated grid and keeps the best n_refine at
@@ -298,14 +315,20 @@ static int sample_rotations(global *g, const mm_occgrid *soft, mm_err *err)
         want *= 3;
     if (want > 48)
         want = 48;
-    for (size_t k = 0; k < n && g->ncand < want; k++) {
+    for (size_t k = 0; k < n && g->nreserve < MAX_RESERVE; k++) {
         double R[9];
         mm_shape_rotation_sample(sc[k].id, n, R);
         int close = 0;
         for (size_t c = 0; c < g->ncand && !close; c++)
             close = mm_align_rotation_angle(R, g->cand[c].R) < 20.0;
-        if (!close)
+        for (size_t c = 0; c < g->nreserve && !close; c++)
+            close = mm_align_rotation_angle(R, g->reserve[c].R) < 20.0;
+        if (close)
+            continue;
+        if (g->ncand < want)
             about_centres(R, g->s, g->ca, g->cb, &g->cand[g->ncand++]);
+        else
+            about_centres(R, g->s, g->ca, g->cb, &g->reserve[g->nreserve++]);
     }
     free(sc);
     free(sub);
@@ -523,36 +546,110 @@ static int icp_refine(global *g, size_t m, const double *a, mm_xform *xf,
     return MM_OK;
 }
 
+/* Refines candidate k on the m points sub and scores it. */
+static int refine_candidate(global *g, size_t k, size_t m, const double *sub,
+                            double *work, mm_err *err)
+{
+    const mm_spheres *sa = g->ctx->s[0];
+    int rc = icp_refine(g, m, sub, &g->cand[k], err);
+    if (rc == MM_OK)
+        rc = candidate_score(g, &g->cand[k], &g->ov[k], &g->score[k], err);
+    if (rc == MM_OK)
+        g->trim[k] = mm_shape_trimmed_rmsd(g->ctx, &g->cand[k], sa->n, NULL, work);
+    return rc;
+}
+
+/* The best of candidates [0, n): the highest score, equal scores (common:
+ * the overlap counts centres, and symmetric shapes have many perfect
+ * rotations) to the lower trimmed RMSD, then the earlier. */
+static size_t best_candidate(const global *g, size_t n)
+{
+    size_t b = 0;
+    for (size_t k = 1; k < n; k++)
+        if (g->score[k] > g->score[b] ||
+            (g->score[k] == g->score[b] && g->trim[k] < g->trim[b]))
+            b = k;
+    return b;
+}
+
+/* RMS displacement of A's (strided) centres between two poses. */
+static double pose_distance(size_t m, const double *sub, const mm_xform *x,
+                            const mm_xform *y)
+{
+    double sum = 0.0;
+    for (size_t i = 0; i < m; i++) {
+        double p[3], q[3];
+        mm_xform_apply(x, sub + 3 * i, p);
+        mm_xform_apply(y, sub + 3 * i, q);
+        for (int k = 0; k < 3; k++)
+            sum += (p[k] - q[k]) * (p[k] - q[k]);
+    }
+    return m ? sqrt(sum / (double)m) : 0.0;
+}
+
+/* The distinct poses scoring within AMBIG_SCORE of the winner b (b first,
+ * then by score), into the result: more than one means the shapes cannot
+ * tell them apart (identical chains permuted). */
+static void alternatives(const global *g, size_t b, size_t m, const double *sub,
+                         mm_match_result *r)
+{
+    size_t idx[MAX_CAND], n = 0;
+    idx[n++] = b;
+    for (size_t k = 0; k < g->ncand; k++) {
+        if (k == b || g->score[k] < g->score[b] - AMBIG_SCORE)
+            continue;
+        int same = 0;
+        for (size_t q = 0; q < n && !same; q++)
+            same = pose_distance(m, sub, &g->cand[k], &g->cand[idx[q]]) <= AMBIG_MOVE;
+        if (!same)
+            idx[n++] = k;
+    }
+    for (size_t i = 2; i < n; i++)
+        for (size_t j = i; j > 1 && g->score[idx[j]] > g->score[idx[j - 1]]; j--) {
+            size_t t = idx[j];
+            idx[j] = idx[j - 1];
+            idx[j - 1] = t;
+        }
+    r->n_alternatives = n < MM_MATCH_MAX_ALT ? n : MM_MATCH_MAX_ALT;
+    for (size_t i = 0; i < r->n_alternatives; i++) {
+        const mm_xform *x = &g->cand[idx[i]];
+        r->alternatives[i] = (mm_match_alt){
+            .score = g->score[idx[i]], .overlap = g->ov[idx[i]],
+            .angle = mm_align_rotation_angle(x->R, g->cand[b].R),
+            .move = pose_distance(m, sub, x, &g->cand[b])};
+    }
+}
+
 /* Candidates are refined on at most 600 of A's centres (evenly strided),
- * the winner then on all of them. */
-static int pick_best(global *g, mm_err *err)
+ * the winner then on all of them.  When the best overlap is below OV_SEEDS
+ * the reserve of sampled rotations is refined as well (more seeds), so a
+ * partial fit is not kept where the shapes allow a better one. */
+static int pick_best(global *g, mm_match_result *r, mm_err *err)
 {
     const mm_spheres *sa = g->ctx->s[0];
     size_t stride = sa->n / 600 + 1, m = (sa->n + stride - 1) / stride;
-    double *sub = mm_alloc_array(m, 3 * sizeof *sub), best = -INFINITY;
-    if (!sub)
-        return mm_err_set(err, MM_ENOMEM, "match: out of memory");
-    for (size_t i = 0; i < m; i++)
+    double *sub = mm_alloc_array(m, 3 * sizeof *sub);
+    double *work = mm_alloc_array(sa->n + 1, sizeof *work);
+    int rc = sub && work ? MM_OK : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    for (size_t i = 0; i < m && rc == MM_OK; i++)
         memcpy(sub + 3 * i, sa->xyz + 3 * i * stride, 3 * sizeof *sub);
-    /* Equal scores (common: the overlap counts centres, and symmetric
-     * shapes have many perfect rotations) go to the lower trimmed RMSD. */
-    int rc = MM_OK;
-    double best_rmsd = INFINITY, *work = mm_alloc_array(sa->n + 1, sizeof *work);
-    if (!work)
-        rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
-    for (size_t k = 0; k < g->ncand && rc == MM_OK; k++) {
-        double ov, score;
-        rc = icp_refine(g, m, sub, &g->cand[k], err);
-        if (rc == MM_OK)
-            rc = candidate_score(g, &g->cand[k], &ov, &score, err);
-        if (rc != MM_OK)
-            break;
-        double t = mm_shape_trimmed_rmsd(g->ctx, &g->cand[k], sa->n, NULL, work);
-        if (score > best || (score == best && t < best_rmsd)) {
-            best = score;
-            best_rmsd = t;
-            g->ctx->xf = g->cand[k];
+    for (size_t k = 0; k < g->ncand && rc == MM_OK; k++)
+        rc = refine_candidate(g, k, m, sub, work, err);
+    size_t b = 0;
+    if (rc == MM_OK && g->ncand > 0) {
+        b = best_candidate(g, g->ncand);
+        if (g->ov[b] < OV_SEEDS) {
+            for (size_t k = 0; k < g->nreserve && g->ncand < MAX_CAND && rc == MM_OK; k++) {
+                g->cand[g->ncand] = g->reserve[k];
+                rc = refine_candidate(g, g->ncand++, m, sub, work, err);
+            }
+            if (rc == MM_OK)
+                b = best_candidate(g, g->ncand);
         }
+    }
+    if (rc == MM_OK && g->ncand > 0) {
+        g->ctx->xf = g->cand[b];
+        alternatives(g, b, m, sub, r);
     }
     free(work);
     free(sub);
@@ -564,7 +661,7 @@ static int pick_best(global *g, mm_err *err)
     return rc;
 }
 
-static int global_alignment(mm_shape_ctx *c, mm_err *err)
+static int global_alignment(mm_shape_ctx *c, mm_match_result *r, mm_err *err)
 {
     const mm_hierarchy *ha = c->h[0], *hb = c->h[1];
     const mm_hnode *ra = &ha->level[ha->nlevels - 1][0];
@@ -581,7 +678,7 @@ static int global_alignment(mm_shape_ctx *c, mm_err *err)
         goto done;
     exhaustive_candidate(&g);
     user_candidate(&g);
-    rc = pick_best(&g, err);
+    rc = pick_best(&g, r, err);
 done:
     mm_occgrid_free(soft);
     return rc;
@@ -615,7 +712,7 @@ int mm_match_by_shape(const mm_match_input *a, const mm_match_input *b,
         goto done;
     c.occ = occ;
     c.tree_b = tree;
-    rc = global_alignment(&c, err);
+    rc = global_alignment(&c, r, err);
     double t1 = mm_clock_now();
     r->t_alignment = t1 - t0;
     r->overlap = c.overlap;
@@ -623,7 +720,7 @@ int mm_match_by_shape(const mm_match_input *a, const mm_match_input *b,
     if (rc == MM_OK)
         rc = mm_shape_refine(&c, r, out, err);
     if (rc == MM_OK)
-        rc = mm_shape_domains(&c, &r->shape_domains, out, err);
+        rc = mm_shape_domains(&c, r, out, err);
     r->xf_shape = c.xf;
     r->t_matching = mm_clock_now() - t1;
 done:

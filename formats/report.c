@@ -464,6 +464,35 @@ static json_t *matrix_json(const double *R)
                      R[8]);
 }
 
+/* Shape: every part of A paired under one rigid motion (the core first). */
+static json_t *shape_domains_json(const mm_match_result *r)
+{
+    json_t *a = json_array();
+    for (size_t k = 0; k < r->n_parts; k++) {
+        const mm_match_part *p = &r->parts[k];
+        json_t *d = json_pack("{s:I,s:I,s:f,s:f,s:o,s:[f,f,f]}", "atoms", (json_int_t)p->atoms,
+                              "pairs", (json_int_t)p->pairs, "angle", p->angle, "angle_core",
+                              p->angle_core, "rotation", matrix_json(p->xf.R), "translation",
+                              p->xf.t[0], p->xf.t[1], p->xf.t[2]);
+        json_object_set_new(d, "same_residue", p->same_residue < 0 ? json_null()
+                                                                   : json_real(p->same_residue));
+        json_array_append_new(a, d);
+    }
+    return a;
+}
+
+/* Shape: the global poses that scored as well as the chosen one (first). */
+static json_t *ambiguous_json(const mm_match_result *r)
+{
+    json_t *a = json_array();
+    for (size_t k = 0; k < r->n_alternatives; k++) {
+        const mm_match_alt *x = &r->alternatives[k];
+        json_array_append_new(a, json_pack("{s:f,s:f,s:f,s:f}", "score", x->score, "overlap",
+                                           x->overlap, "angle", x->angle, "move", x->move));
+    }
+    return json_pack("{s:I,s:o}", "poses", (json_int_t)r->n_alternatives, "alternatives", a);
+}
+
 static json_t *match_json(const mm_match_result *r)
 {
     json_t *m = json_pack("{s:s,s:o,s:I}", "mode", mm_match_mode_name(r->mode), "why", mm_report_text(r->why),
@@ -472,8 +501,12 @@ static json_t *match_json(const mm_match_result *r)
         json_object_set_new(m, "sequence", json_pack("{s:i,s:f,s:f}", "residues_aligned",
                             (int)r->residues_aligned, "coverage", r->seq_coverage, "identity",
                             r->seq_identity));
-    if (r->mode == MM_MATCH_SHAPE)
+    if (r->mode == MM_MATCH_SHAPE) {
         json_object_set_new(m, "overlap", json_real(r->overlap));
+        json_object_set_new(m, "shape_domains", shape_domains_json(r));
+        if (r->n_alternatives > 1)
+            json_object_set_new(m, "ambiguous", ambiguous_json(r));
+    }
     return m;
 }
 

@@ -436,6 +436,30 @@ static void quality_text(const char *label, const mm_quality_row *q)
             q->angles_off10, q->tau_outliers, 100 * q->rama_disallowed);
 }
 
+/* Shape: one line per moving domain, and one when the global pose is
+ * ambiguous (identical chains permuted score the same). */
+static void shape_text(const mm_match_result *res)
+{
+    if (res->mode != MM_MATCH_SHAPE)
+        return;
+    for (size_t k = 1; k < res->n_parts; k++) {
+        const mm_match_part *p = &res->parts[k];
+        fprintf(stderr, "molmorph morph: shape domain %zu: %zu atoms, %.1f° against the core",
+                k, p->atoms, p->angle_core);
+        if (p->same_residue >= 0)
+            fprintf(stderr, ", %.1f%% of its pairs in the same residue", 100 * p->same_residue);
+        fputc('\n', stderr);
+    }
+    if (res->n_alternatives < 2)
+        return;
+    fprintf(stderr, "molmorph morph: warning: ambiguous pose: %zu poses score alike (",
+            res->n_alternatives);
+    for (size_t k = 0; k < res->n_alternatives; k++)
+        fprintf(stderr, "%s%.3f at %.0f°", k ? ", " : "", res->alternatives[k].score,
+                res->alternatives[k].angle);
+    fprintf(stderr, "); kept the first\n");
+}
+
 /* The summary on stderr: the match, the largest bond deviation, the
  * quality of the morph and of linear interpolation, and a warning when the
  * inputs look unrelated. */
@@ -446,6 +470,7 @@ static void summary_text(const mm_match_result *res, const mm_morph_result *mr)
             "largest bond deviation %.3f Å, CA RMSD %.2f Å\n", res->why, res->n, res->n_rigid,
             res->rmsd_rigid, mr->max_bond_dev > mr->max_ca_dev ? mr->max_bond_dev
             : mr->max_ca_dev, mr->ca_rmsd);
+    shape_text(res);
     if (mr->quality) {
         quality_text("morph", &mr->worst);
         quality_text("linear", &mr->linear_worst);
