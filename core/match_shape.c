@@ -284,7 +284,69 @@ typedef struct global {
     size_t ncand;
     mm_xform reserve[MAX_RESERVE]; /* the next sampled rotations, best first */
     size_t nreserve;
+    const mm_occgrid *soft; /* B's union inflated by 1 Å */
+    double *psub;           /* A's centres for the polish (at most 1000) */
+    size_t npsub;
 } global;
+
+/* x ↦ Δ·(xf(x) − p) + p: xf followed by the rotation Δ about p. */
+static void turn_about(const double D[9], const double p[3], mm_xform *xf)
+{
+    mm_xform y = *xf;
+    for (int i = 0; i < 3; i++) {
+        y.t[i] = p[i];
+        for (int j = 0; j < 3; j++) {
+            y.R[3 * i + j] = D[3 * i] * xf->R[j] + D[3 * i + 1] * xf->R[3 + j] +
+                             D[3 * i + 2] * xf->R[6 + j];
+            y.t[i] += D[3 * i + j] * (xf->t[j] - p[j]);
+        }
+    }
+    *xf = y;
+}
+
+/* The rotation by deg degrees about coordinate axis k. */
+static void axis_turn(int k, double deg, double D[9])
+{
+    double c = cos(deg * PI / 180.0), s = sin(deg * PI / 180.0);
+    int a = (k + 1) % 3, b = (k + 2) % 3;
+    memset(D, 0, 9 * sizeof *D);
+    D[4 * k] = 1.0;
+    D[4 * a] = c;
+    D[4 * b] = c;
+    D[3 * a + b] = -s;
+    D[3 * b + a] = s;
+}
+
+/* Hill-climbs a seed on the inflated grid before ICP: turns of ±step about
+ * the three axes through B's centre and shifts of ±step/6 Å, the step going
+ * 8°, 4°, 2°, 1°.  The samples lie some 15° apart, and from there trimmed
+ * ICP on a few hundred centres stalls on large assemblies (a ring of five
+ * chains sits 10 Å off at its rim); from a few degrees it converges. */
+static void polish(const global *g, mm_xform *xf)
+{
+    double best = mm_occgrid_overlap(g->soft, xf, g->npsub, g->psub);
+    for (double step = 8.0; step >= 1.0; step /= 2.0) {
+        for (int it = 0, moved = 1; moved && it < 16; it++) {
+            moved = 0;
+            for (int k = 0; k < 12; k++) {
+                mm_xform y = *xf;
+                double sign = k % 2 ? -1.0 : 1.0, D[9];
+                if (k < 6) {
+                    axis_turn(k / 2, sign * step, D);
+                    turn_about(D, g->cb, &y);
+                } else {
+                    y.t[(k - 6) / 2] += sign * step / 6.0;
+                }
+                double v = mm_occgrid_overlap(g->soft, &y, g->npsub, g->psub);
+                if (v > best) {
+                    best = v;
+                    *xf = y;
+                    moved = 1;
+                }
+            }
+        }
+    }
+}
 
 /* Scores every sample on the inflated grid and keeps the best n_refine at
  * least 20 degrees apart as candidates. */
@@ -551,6 +613,7 @@ static int refine_candidate(global *g, size_t k, size_t m, const double *sub,
                             double *work, mm_err *err)
 {
     const mm_spheres *sa = g->ctx->s[0];
+    polish(g, &g->cand[k]);
     int rc = icp_refine(g, m, sub, &g->cand[k], err);
     if (rc == MM_OK)
         rc = candidate_score(g, &g->cand[k], &g->ov[k], &g->score[k], err);
@@ -623,7 +686,9 @@ static void alternatives(const global *g, size_t b, size_t m, const double *sub,
 /* Candidates are refined on at most 600 of A's centres (evenly strided),
  * the winner then on all of them.  When the best overlap is below OV_SEEDS
  * the reserve of sampled rotations is refined as well (more seeds), so a
- * partial fit is not kept where the shapes allow a better one. */
+ * partial fit is not kept where the shapes allow a better one; so it is
+ * when another pose scores as well (a symmetric assembly), so that the
+ * report lists its other symmetric poses too. */
 static int pick_best(global *g, mm_match_result *r, mm_err *err)
 {
     const mm_spheres *sa = g->ctx->s[0];
@@ -638,7 +703,8 @@ static int pick_best(global *g, mm_match_result *r, mm_err *err)
     size_t b = 0;
     if (rc == MM_OK && g->ncand > 0) {
         b = best_candidate(g, g->ncand);
-        if (g->ov[b] < OV_SEEDS) {
+        alternatives(g, b, m, sub, r);
+        if (g->ov[b] < OV_SEEDS || r->n_alternatives > 1) {
             for (size_t k = 0; k < g->nreserve && g->ncand < MAX_CAND && rc == MM_OK; k++) {
                 g->cand[g->ncand] = g->reserve[k];
                 rc = refine_candidate(g, g->ncand++, m, sub, work, err);
@@ -669,9 +735,17 @@ static int global_alignment(mm_shape_ctx *c, mm_match_result *r, mm_err *err)
     global g = {.o = c->o, .ctx = c, .ca = ra->c, .cb = rb->c,
                 .s = c->o->scale && ra->r > 0 ? rb->r / ra->r : 1.0};
     mm_occgrid *soft = NULL;
-    int rc = mm_occgrid_create(c->s[1], 1.0, 0.5, &soft, err);
+    const mm_spheres *sa = c->s[0];
+    size_t pstride = sa->n / 1000 + 1;
+    g.npsub = (sa->n + pstride - 1) / pstride;
+    g.psub = mm_alloc_array(g.npsub, 3 * sizeof *g.psub);
+    int rc = g.psub ? mm_occgrid_create(c->s[1], 1.0, 0.5, &soft, err)
+                    : mm_err_set(err, MM_ENOMEM, "match: out of memory");
     if (rc != MM_OK)
         goto done;
+    for (size_t i = 0; i < g.npsub; i++)
+        memcpy(g.psub + 3 * i, sa->xyz + 3 * i * pstride, 3 * sizeof *g.psub);
+    g.soft = soft;
     g.tree_b = c->tree_b;
     rc = sample_rotations(&g, soft, err);
     if (rc != MM_OK)
@@ -681,6 +755,7 @@ static int global_alignment(mm_shape_ctx *c, mm_match_result *r, mm_err *err)
     rc = pick_best(&g, r, err);
 done:
     mm_occgrid_free(soft);
+    free(g.psub);
     return rc;
 }
 
