@@ -18,6 +18,7 @@ import sys
 import tempfile
 
 import gemmi
+import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from oracle import check, report, data, MOLMORPH  # noqa: E402
 
@@ -54,7 +55,8 @@ def one(a, b, tmp):
                        capture_output=True)
     if not check(p.returncode == 0, "morph %s %s: %s" % (a, b, p.stderr.decode()[-300:])):
         return
-    pairs = json.load(open(rep))["pairs"]
+    r = json.load(open(rep))
+    pairs = r["pairs"]
     tot, ok = {}, {}
     for i, j in pairs:
         d = domain(ra[i])
@@ -69,6 +71,29 @@ def one(a, b, tmp):
     check(share >= 0.90, "%s: %.1f%% of the pairs in the same residue, want >= 90%%" % (name, 100 * share))
     for d in ("CORE", "NMP", "LID"):
         check(per.get(d, 0) >= 0.75, "%s: %s %.1f%% in the same residue, want >= 75%%" % (name, d, 100 * per.get(d, 0)))
+    parts(name, r, len(ra), share)
+
+
+def parts(name, r, na, share):
+    """The report's per-domain shares: the parts cover A's spheres and the
+    pairs, their same-residue shares add up to ours (gemmi's residues), each
+    angle is its rotation's (numpy), and AdK's LID and NMP move against the
+    core."""
+    sd = r["match"].get("shape_domains")
+    if not check(isinstance(sd, list) and len(sd) >= 1, "%s: match.shape_domains listed" % name):
+        return
+    for k, p in enumerate(sd):
+        rot = np.array(p["rotation"])
+        ang = np.degrees(np.arccos(np.clip((np.trace(rot) - 1) / 2, -1, 1)))
+        print("  shape domain %d: %d atoms, %d pairs, %.1f deg (%.1f against the core), %.1f%% same residue"
+              % (k, p["atoms"], p["pairs"], p["angle"], p["angle_core"], 100 * p["same_residue"]))
+        check(abs(ang - p["angle"]) < 0.01, "%s: domain %d angle %.3f is its rotation's %.3f" % (name, k, p["angle"], ang))
+    check(sum(p["atoms"] for p in sd) == na, "%s: the domains hold all %d of A's spheres" % (name, na))
+    check(sum(p["pairs"] for p in sd) == len(r["pairs"]), "%s: the domains hold every pair" % name)
+    mixed = sum(p["pairs"] * p["same_residue"] for p in sd) / len(r["pairs"])
+    check(abs(mixed - share) < 1e-6, "%s: the domains' same-residue shares add up to %.4f, ours %.4f" % (name, mixed, share))
+    check(sd[0]["angle_core"] == 0 and sum(1 for p in sd[1:] if p["angle_core"] > 20) >= 2,
+          "%s: two domains move by more than 20 deg against the core" % name)
 
 
 def main():
