@@ -40,6 +40,7 @@ static const double BAD_A = 1.5;     /* Å: smoothed distance of a bad A atom */
 static const double LEFT_B = 2.0;    /* Å: smoothed distance of a leftover B atom */
 static const double LINK = 2.2;      /* Å: leftover B atoms in one group */
 static const double CLAIM = 2.0;     /* Å: A atom on a placed group */
+static const double OV_FLEX = 0.95;  /* global overlap below: not rigid copies */
 
 typedef struct dom {
     const mm_shape_ctx *c;
@@ -914,13 +915,17 @@ int mm_shape_domains(const mm_shape_ctx *c, mm_match_result *r, mm_pairvec *out,
         rc = group_b(&D, root, err);
     if (rc == MM_OK && nbad >= MIN_GROUP)
         rc = place_all(&D, root, cnt, g, q, err);
-    if (rc == MM_OK && D.nd > 0) {
+    /* No domain, but no rigid copy either (a floppy NMR model): the
+     * patches still pair each neighbourhood under its own fit. */
+    int flex = rc == MM_OK && D.nd == 0 && c->overlap < OV_FLEX;
+    if (rc == MM_OK && (D.nd > 0 || flex)) {
         D.mv[0] = D.core;
         for (size_t i = 0; i < D.na; i++)
-            D.la[i] = D.la[i] < 0 ? 0 : D.la[i];
+            D.la[i] = D.la[i] < 0 || flex ? 0 : D.la[i];
         for (size_t j = 0; j < D.nb; j++)
-            D.lb[j] = D.lb[j] < 0 ? 0 : D.lb[j];
-        rc = relabel(&D, err);
+            D.lb[j] = D.lb[j] < 0 || flex ? 0 : D.lb[j];
+        if (!flex)
+            rc = relabel(&D, err);
         if (rc == MM_OK && !(D.pos = mm_alloc_array(D.na, 3 * sizeof *D.pos)))
             rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
         if (rc == MM_OK)
