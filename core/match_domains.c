@@ -872,6 +872,30 @@ static void report_parts(dom *D, mm_match_result *r)
     D->la = NULL;
 }
 
+/* Labels, motions and pairs of the domains found (flex: none, all under
+ * the core's patches), and the parts into r. */
+static int pair_domains(dom *D, int flex, mm_match_result *r, mm_pairvec *out,
+                        mm_err *err)
+{
+    D->mv[0] = D->core;
+    for (size_t i = 0; i < D->na; i++)
+        D->la[i] = D->la[i] < 0 || flex ? 0 : D->la[i];
+    for (size_t j = 0; j < D->nb; j++)
+        D->lb[j] = D->lb[j] < 0 || flex ? 0 : D->lb[j];
+    int rc = flex ? MM_OK : relabel(D, err);
+    if (rc == MM_OK && !(D->pos = mm_alloc_array(D->na, 3 * sizeof *D->pos)))
+        rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    if (rc == MM_OK)
+        rc = local_fits(D, D->pos, err);
+    if (rc == MM_OK)
+        rc = pair_all(D, out, err);
+    if (rc == MM_OK) {
+        r->shape_domains = D->nd;
+        report_parts(D, r);
+    }
+    return rc;
+}
+
 /* One part: everything under the refinement's motion. */
 static void single_part(const mm_shape_ctx *c, mm_match_result *r)
 {
@@ -882,13 +906,12 @@ static void single_part(const mm_shape_ctx *c, mm_match_result *r)
 int mm_shape_domains(const mm_shape_ctx *c, mm_match_result *r, mm_pairvec *out,
                      mm_err *err)
 {
-    size_t *ndomains = &r->shape_domains;
     dom D = {.c = c, .na = c->s[0]->n, .nb = c->s[1]->n,
              .xa = c->s[0]->xyz, .xb = c->s[1]->xyz};
     size_t *root = NULL, *cnt = NULL, nbad = 0;
     grp *g = NULL;
     double *q = NULL;
-    *ndomains = 0;
+    r->shape_domains = 0;
     single_part(c, r);
     if (c->o->scale || D.na < 4 * MIN_GROUP || D.nb < 4 * MIN_GROUP)
         return MM_OK;
@@ -918,25 +941,8 @@ int mm_shape_domains(const mm_shape_ctx *c, mm_match_result *r, mm_pairvec *out,
     /* No domain, but no rigid copy either (a floppy NMR model): the
      * patches still pair each neighbourhood under its own fit. */
     int flex = rc == MM_OK && D.nd == 0 && c->overlap < OV_FLEX;
-    if (rc == MM_OK && (D.nd > 0 || flex)) {
-        D.mv[0] = D.core;
-        for (size_t i = 0; i < D.na; i++)
-            D.la[i] = D.la[i] < 0 || flex ? 0 : D.la[i];
-        for (size_t j = 0; j < D.nb; j++)
-            D.lb[j] = D.lb[j] < 0 || flex ? 0 : D.lb[j];
-        if (!flex)
-            rc = relabel(&D, err);
-        if (rc == MM_OK && !(D.pos = mm_alloc_array(D.na, 3 * sizeof *D.pos)))
-            rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
-        if (rc == MM_OK)
-            rc = local_fits(&D, D.pos, err);
-        if (rc == MM_OK)
-            rc = pair_all(&D, out, err);
-        if (rc == MM_OK) {
-            *ndomains = D.nd;
-            report_parts(&D, r);
-        }
-    }
+    if (rc == MM_OK && (D.nd > 0 || flex))
+        rc = pair_domains(&D, flex, r, out, err);
     nbrs_free(&nb[0]);
     nbrs_free(&nb[1]);
     free(D.la);

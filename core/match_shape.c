@@ -285,7 +285,7 @@ typedef struct global {
     mm_xform reserve[MAX_RESERVE]; /* the next sampled rotations, best first */
     size_t nreserve;
     const mm_occgrid *soft; /* B's union inflated by 1 Å */
-    double *psub;           /* A's centres for the polish (at most 600) */
+    double *psub;           /* A's centres for the polish (at most 1000) */
     size_t npsub;
 } global;
 
@@ -326,7 +326,7 @@ static void polish(const global *g, mm_xform *xf)
 {
     double best = mm_occgrid_overlap(g->soft, xf, g->npsub, g->psub);
     for (double step = 8.0; step >= 1.0; step /= 2.0) {
-        for (int it = 0, moved = 1; moved && it < 8; it++) {
+        for (int it = 0, moved = 1; moved && it < 16; it++) {
             moved = 0;
             for (int k = 0; k < 12; k++) {
                 mm_xform y = *xf;
@@ -736,7 +736,7 @@ static int global_alignment(mm_shape_ctx *c, mm_match_result *r, mm_err *err)
                 .s = c->o->scale && ra->r > 0 ? rb->r / ra->r : 1.0};
     mm_occgrid *soft = NULL;
     const mm_spheres *sa = c->s[0];
-    size_t pstride = sa->n / 600 + 1;
+    size_t pstride = sa->n / 1000 + 1;
     g.npsub = (sa->n + pstride - 1) / pstride;
     g.psub = mm_alloc_array(g.npsub, 3 * sizeof *g.psub);
     int rc = g.psub ? mm_occgrid_create(c->s[1], 1.0, 0.5, &soft, err)
