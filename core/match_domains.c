@@ -40,6 +40,7 @@ static const double BAD_A = 1.5;     /* Å: smoothed distance of a bad A atom */
 static const double LEFT_B = 2.0;    /* Å: smoothed distance of a leftover B atom */
 static const double LINK = 2.2;      /* Å: leftover B atoms in one group */
 static const double CLAIM = 2.0;     /* Å: A atom on a placed group */
+static const double OV_FLEX = 0.95;  /* global overlap below: not rigid copies */
 
 typedef struct dom {
     const mm_shape_ctx *c;
@@ -842,7 +843,67 @@ static int pair_all(dom *D, mm_pairvec *out, mm_err *err)
     return rc;
 }
 
-int mm_shape_domains(const mm_shape_ctx *c, size_t *ndomains, mm_pairvec *out,
+static void part_set(mm_match_part *p, size_t atoms, const mm_xform *xf,
+                     const mm_xform *core)
+{
+    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    *p = (mm_match_part){.atoms = atoms, .xf = *xf, .same_residue = -1.0,
+                         .angle = mm_align_rotation_angle(xf->R, I),
+                         .angle_core = mm_align_rotation_angle(xf->R, core->R)};
+}
+
+/* The parts of the result: the labels that kept atoms, renumbered in
+ * order, and A's atoms' parts (taken over from D->la). */
+static void report_parts(dom *D, mm_match_result *r)
+{
+    int map[MAX_DOMAINS + 1];
+    size_t cnt[MAX_DOMAINS + 1] = {0};
+    for (size_t i = 0; i < D->na; i++)
+        cnt[D->la[i]]++;
+    r->n_parts = 0;
+    for (size_t k = 0; k <= D->nd; k++) {
+        map[k] = (int)r->n_parts;
+        if (k == 0 || cnt[k] > 0)
+            part_set(&r->parts[r->n_parts++], cnt[k], &D->mv[k], &D->mv[0]);
+    }
+    for (size_t i = 0; i < D->na; i++)
+        D->la[i] = map[D->la[i]];
+    r->part_of = D->la;
+    D->la = NULL;
+}
+
+/* Labels, motions and pairs of the domains found (flex: none, all under
+ * the core's patches), and the parts into r. */
+static int pair_domains(dom *D, int flex, mm_match_result *r, mm_pairvec *out,
+                        mm_err *err)
+{
+    D->mv[0] = D->core;
+    for (size_t i = 0; i < D->na; i++)
+        D->la[i] = D->la[i] < 0 || flex ? 0 : D->la[i];
+    for (size_t j = 0; j < D->nb; j++)
+        D->lb[j] = D->lb[j] < 0 || flex ? 0 : D->lb[j];
+    int rc = flex ? MM_OK : relabel(D, err);
+    if (rc == MM_OK && !(D->pos = mm_alloc_array(D->na, 3 * sizeof *D->pos)))
+        rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    if (rc == MM_OK)
+        rc = local_fits(D, D->pos, err);
+    if (rc == MM_OK)
+        rc = pair_all(D, out, err);
+    if (rc == MM_OK) {
+        r->shape_domains = D->nd;
+        report_parts(D, r);
+    }
+    return rc;
+}
+
+/* One part: everything under the refinement's motion. */
+static void single_part(const mm_shape_ctx *c, mm_match_result *r)
+{
+    r->n_parts = 1;
+    part_set(&r->parts[0], c->s[0]->n, &c->xf, &c->xf);
+}
+
+int mm_shape_domains(const mm_shape_ctx *c, mm_match_result *r, mm_pairvec *out,
                      mm_err *err)
 {
     dom D = {.c = c, .na = c->s[0]->n, .nb = c->s[1]->n,
@@ -850,7 +911,8 @@ int mm_shape_domains(const mm_shape_ctx *c, size_t *ndomains, mm_pairvec *out,
     size_t *root = NULL, *cnt = NULL, nbad = 0;
     grp *g = NULL;
     double *q = NULL;
-    *ndomains = 0;
+    r->shape_domains = 0;
+    single_part(c, r);
     if (c->o->scale || D.na < 4 * MIN_GROUP || D.nb < 4 * MIN_GROUP)
         return MM_OK;
     D.la = mm_alloc_array(D.na, sizeof *D.la);
@@ -876,22 +938,11 @@ int mm_shape_domains(const mm_shape_ctx *c, size_t *ndomains, mm_pairvec *out,
         rc = group_b(&D, root, err);
     if (rc == MM_OK && nbad >= MIN_GROUP)
         rc = place_all(&D, root, cnt, g, q, err);
-    if (rc == MM_OK && D.nd > 0) {
-        D.mv[0] = D.core;
-        for (size_t i = 0; i < D.na; i++)
-            D.la[i] = D.la[i] < 0 ? 0 : D.la[i];
-        for (size_t j = 0; j < D.nb; j++)
-            D.lb[j] = D.lb[j] < 0 ? 0 : D.lb[j];
-        rc = relabel(&D, err);
-        if (rc == MM_OK && !(D.pos = mm_alloc_array(D.na, 3 * sizeof *D.pos)))
-            rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
-        if (rc == MM_OK)
-            rc = local_fits(&D, D.pos, err);
-        if (rc == MM_OK)
-            rc = pair_all(&D, out, err);
-        if (rc == MM_OK)
-            *ndomains = D.nd;
-    }
+    /* No domain, but no rigid copy either (a floppy NMR model): the
+     * patches still pair each neighbourhood under its own fit. */
+    int flex = rc == MM_OK && D.nd == 0 && c->overlap < OV_FLEX;
+    if (rc == MM_OK && (D.nd > 0 || flex))
+        rc = pair_domains(&D, flex, r, out, err);
     nbrs_free(&nb[0]);
     nbrs_free(&nb[1]);
     free(D.la);
