@@ -200,22 +200,29 @@ const char *mm_track_event_name(int type)
     return type >= 0 && type <= MM_EVENT_REAPPEARS ? names[type] : "unknown";
 }
 
-/* A track while linking: its record plus where it was last seen. */
+/* A track while linking: its record plus a copy of the void it was last
+ * seen as (its identity keys and centre), so that old frames can go. */
 typedef struct tstate {
     mm_track t;
     size_t cap_events;
-    const mm_void_summary *last;
+    uint64_t *keys;      /* the last void's keys, ascending */
+    size_t n_keys, cap_keys;
+    double centre[3];    /* the last void's centre */
     size_t last_frame;
     int open;            /* ended by opening to the exterior: may close again */
     int vanished;        /* ended by filling up: may reappear */
     int ended;
 } tstate;
 
-typedef struct linker {
+struct mm_track_linker {
+    mm_track_opts o;
     tstate *v;
     size_t n, cap;
     int nomem;
-} linker;
+    size_t nframes;      /* frames linked so far */
+    mm_frame_topo *prev; /* the last frame linked (borrowed) */
+};
+typedef mm_track_linker linker;
 
 static void add_event(linker *L, size_t id, size_t frame, int type, size_t other)
 {
@@ -237,7 +244,19 @@ static void see(linker *L, size_t id, size_t frame, mm_void_summary *v)
 {
     tstate *s = &L->v[id];
     v->track = id;
-    s->last = v;
+    if (v->n_keys > s->cap_keys) {
+        uint64_t *nk = mm_realloc_array(s->keys, v->n_keys, sizeof *nk);
+        if (!nk) {
+            L->nomem = 1;
+            return;
+        }
+        s->keys = nk;
+        s->cap_keys = v->n_keys;
+    }
+    if (v->n_keys)
+        memcpy(s->keys, v->keys, v->n_keys * sizeof *s->keys);
+    s->n_keys = v->n_keys;
+    memcpy(s->centre, v->centre, sizeof s->centre);
     s->last_frame = frame;
     s->t.last = frame;
     s->t.n_present++;
@@ -267,22 +286,28 @@ static size_t new_track(linker *L, size_t frame, mm_void_summary *v, int type, s
     return id;
 }
 
-static double overlap(const mm_void_summary *a, const mm_void_summary *b)
+/* |A ∩ B| / min(|A|, |B|) of two ascending key sets. */
+static double overlap_keys(const uint64_t *a, size_t na, const uint64_t *b, size_t nb)
 {
     size_t i = 0, j = 0, common = 0;
-    while (i < a->n_keys && j < b->n_keys) {
-        if (a->keys[i] == b->keys[j]) {
+    while (i < na && j < nb) {
+        if (a[i] == b[j]) {
             common++;
             i++;
             j++;
-        } else if (a->keys[i] < b->keys[j]) {
+        } else if (a[i] < b[j]) {
             i++;
         } else {
             j++;
         }
     }
-    size_t m = a->n_keys < b->n_keys ? a->n_keys : b->n_keys;
+    size_t m = na < nb ? na : nb;
     return m ? (double)common / (double)m : 0;
+}
+
+static double overlap(const mm_void_summary *a, const mm_void_summary *b)
+{
+    return overlap_keys(a->keys, a->n_keys, b->keys, b->n_keys);
 }
 
 typedef struct opair {
@@ -313,23 +338,24 @@ static int by_key(const void *pa, const void *pb)
     return (a->idx > b->idx) - (a->idx < b->idx);
 }
 
-/* Where the atoms that lined v now are: the centroid of their positions in
- * frame cur (found by identity key), or v's old centre when none is left. */
-static void lining_centroid(const mm_void_summary *v, const mm_frame_topo *cur, const keyidx *ki,
+/* Where the atoms that lined track s's last void now are: the centroid of
+ * their positions in frame cur (found by identity key), or the void's old
+ * centre when none is left. */
+static void lining_centroid(const tstate *s, const mm_frame_topo *cur, const keyidx *ki,
                             double *p)
 {
     size_t found = 0;
     p[0] = p[1] = p[2] = 0;
-    for (size_t i = 0; i < v->n_keys; i++) {
+    for (size_t i = 0; i < s->n_keys; i++) {
         size_t lo = 0, hi = cur->n_spheres;
         while (lo < hi) {
             size_t mid = (lo + hi) / 2;
-            if (ki[mid].key < v->keys[i])
+            if (ki[mid].key < s->keys[i])
                 lo = mid + 1;
             else
                 hi = mid;
         }
-        if (lo < cur->n_spheres && ki[lo].key == v->keys[i]) {
+        if (lo < cur->n_spheres && ki[lo].key == s->keys[i]) {
             for (int d = 0; d < 3; d++)
                 p[d] += cur->xyz[3 * ki[lo].idx + d];
             found++;
@@ -339,7 +365,7 @@ static void lining_centroid(const mm_void_summary *v, const mm_frame_topo *cur, 
         for (int d = 0; d < 3; d++)
             p[d] /= (double)found;
     else
-        memcpy(p, v->centre, 3 * sizeof *p);
+        memcpy(p, s->centre, 3 * sizeof *p);
 }
 
 /* A void of the previous frame that nothing continued: ask where its place
@@ -348,7 +374,7 @@ static void ended(linker *L, mm_frame_topo *cur, const keyidx *ki, size_t f, siz
                   long *cont_cur)
 {
     double p[3];
-    lining_centroid(L->v[id].last, cur, ki, p);
+    lining_centroid(&L->v[id], cur, ki, p);
     long where = mm_frame_topo_locate(cur, p);
     if (where >= 0 && cont_cur[where] < 0) {
         cont_cur[where] = (long)id;
@@ -369,16 +395,17 @@ static void ended(linker *L, mm_frame_topo *cur, const keyidx *ki, size_t f, siz
 /* A void of this frame that no track continues: a track that opened
  * closing again, or one that vanished reappearing (a small cavity flickers
  * with thermal motion or coordinate rounding), or a new track. */
-static void unclaimed(linker *L, mm_void_summary *v, size_t f, const mm_track_opts *o)
+static void unclaimed(linker *L, mm_void_summary *v, size_t f)
 {
     size_t best = (size_t)-1;
     double best_ov = 0;
     for (size_t id = 0; id < L->n; id++) {
         const tstate *s = &L->v[id];
-        if (!(s->open || s->vanished) || s->last_frame >= f || f - s->last_frame > o->reopen_gap)
+        if (!(s->open || s->vanished) || s->last_frame >= f
+            || f - s->last_frame > L->o.reopen_gap)
             continue;
-        double ov = overlap(s->last, v);
-        if (ov >= o->overlap && ov > best_ov) {
+        double ov = overlap_keys(s->keys, s->n_keys, v->keys, v->n_keys);
+        if (ov >= L->o.overlap && ov > best_ov) {
             best_ov = ov;
             best = id;
         }
@@ -391,28 +418,12 @@ static void unclaimed(linker *L, mm_void_summary *v, size_t f, const mm_track_op
     }
 }
 
-static int link_frame(linker *L, mm_frame_topo *prev, mm_frame_topo *cur, size_t f,
-                      const mm_track_opts *o)
+/* Pairs (u, v) of prev's and cur's voids whose overlap reaches the
+ * threshold, best first; the previous voids' continuations are claimed in
+ * that order. */
+static void continue_pairs(linker *L, mm_frame_topo *prev, mm_frame_topo *cur, size_t f,
+                           opair *pairs, size_t k, long *cont_prev, long *cont_cur)
 {
-    size_t np = prev->n_voids, nc = cur->n_voids, k = 0;
-    opair *pairs = mm_alloc_array(mm_size_mul(np, nc), sizeof *pairs);
-    long *cont_prev = mm_alloc_array(np, sizeof *cont_prev);
-    long *cont_cur = mm_alloc_array(nc, sizeof *cont_cur);
-    keyidx *ki = mm_alloc_array(cur->n_spheres, sizeof *ki);
-    int rc = pairs && cont_prev && cont_cur && ki ? 0 : -1;
-    for (size_t u = 0; !rc && u < np; u++)
-        for (size_t v = 0; v < nc; v++) {
-            double ov = overlap(&prev->voids[u], &cur->voids[v]);
-            if (ov >= o->overlap)
-                pairs[k++] = (opair){ov, u, v};
-        }
-    if (rc)
-        goto done;
-    qsort(pairs, k, sizeof *pairs, by_overlap);
-    for (size_t u = 0; u < np; u++)
-        cont_prev[u] = -1;
-    for (size_t v = 0; v < nc; v++)
-        cont_cur[v] = -1;
     for (size_t i = 0; i < k; i++)
         if (cont_prev[pairs[i].u] < 0 && cont_cur[pairs[i].v] < 0) {
             size_t id = prev->voids[pairs[i].u].track;
@@ -433,6 +444,30 @@ static int link_frame(linker *L, mm_frame_topo *prev, mm_frame_topo *cur, size_t
             cont_prev[u] = (long)v;
         }
     }
+}
+
+static int link_frame(linker *L, mm_frame_topo *prev, mm_frame_topo *cur, size_t f)
+{
+    size_t np = prev->n_voids, nc = cur->n_voids, k = 0;
+    opair *pairs = mm_alloc_array(mm_size_mul(np, nc), sizeof *pairs);
+    long *cont_prev = mm_alloc_array(np, sizeof *cont_prev);
+    long *cont_cur = mm_alloc_array(nc, sizeof *cont_cur);
+    keyidx *ki = mm_alloc_array(cur->n_spheres, sizeof *ki);
+    int rc = pairs && cont_prev && cont_cur && ki ? 0 : -1;
+    for (size_t u = 0; !rc && u < np; u++)
+        for (size_t v = 0; v < nc; v++) {
+            double ov = overlap(&prev->voids[u], &cur->voids[v]);
+            if (ov >= L->o.overlap)
+                pairs[k++] = (opair){ov, u, v};
+        }
+    if (rc)
+        goto done;
+    qsort(pairs, k, sizeof *pairs, by_overlap);
+    for (size_t u = 0; u < np; u++)
+        cont_prev[u] = -1;
+    for (size_t v = 0; v < nc; v++)
+        cont_cur[v] = -1;
+    continue_pairs(L, prev, cur, f, pairs, k, cont_prev, cont_cur);
     for (size_t i = 0; i < cur->n_spheres; i++)
         ki[i] = (keyidx){cur->keys[i], i};
     qsort(ki, cur->n_spheres, sizeof *ki, by_key);
@@ -441,7 +476,7 @@ static int link_frame(linker *L, mm_frame_topo *prev, mm_frame_topo *cur, size_t
             ended(L, cur, ki, f, prev->voids[u].track, cont_cur);
     for (size_t v = 0; v < nc; v++)
         if (cont_cur[v] < 0)
-            unclaimed(L, &cur->voids[v], f, o);
+            unclaimed(L, &cur->voids[v], f);
 done:
     free(pairs);
     free(cont_prev);
@@ -450,38 +485,90 @@ done:
     return rc;
 }
 
-int mm_track_link(mm_frame_topo **frames, size_t nframes, const mm_track_opts *o,
-                  mm_tracks **out, mm_err *err)
+int mm_track_linker_create(const mm_track_opts *o, mm_track_linker **out, mm_err *err)
 {
-    mm_track_opts def;
-    if (!o) {
-        mm_track_opts_default(&def);
-        o = &def;
-    }
-    linker L = {NULL, 0, 0, 0};
+    linker *L = calloc(1, sizeof *L);
+    if (!L)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (o)
+        L->o = *o;
+    else
+        mm_track_opts_default(&L->o);
+    *out = L;
+    return MM_OK;
+}
+
+int mm_track_linker_add(mm_track_linker *L, mm_frame_topo *f, mm_err *err)
+{
+    size_t k = L->nframes;
     int rc = 0;
-    for (size_t f = 0; f < nframes && !rc && !L.nomem; f++) {
-        if (f == 0) {
-            for (size_t v = 0; v < frames[0]->n_voids; v++)
-                new_track(&L, 0, &frames[0]->voids[v], MM_EVENT_APPEARS, (size_t)-1);
-        } else {
-            rc = link_frame(&L, frames[f - 1], frames[f], f, o);
-        }
+    if (L->nomem)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (k == 0)
+        for (size_t v = 0; v < f->n_voids; v++)
+            new_track(L, 0, &f->voids[v], MM_EVENT_APPEARS, (size_t)-1);
+    else
+        rc = link_frame(L, L->prev, f, k);
+    if (rc || L->nomem) {
+        L->nomem = 1;
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
     }
+    L->prev = f;
+    L->nframes++;
+    return MM_OK;
+}
+
+size_t mm_track_linker_count(const mm_track_linker *L)
+{
+    return L->n;
+}
+
+const mm_track *mm_track_linker_track(const mm_track_linker *L, size_t id)
+{
+    return id < L->n ? &L->v[id].t : NULL;
+}
+
+int mm_track_linker_finish(mm_track_linker *L, mm_tracks **out, mm_err *err)
+{
     mm_tracks *t = calloc(1, sizeof *t);
-    if (rc || L.nomem || !t || (L.n && !(t->tracks = mm_alloc_array(L.n, sizeof *t->tracks)))) {
-        for (size_t i = 0; i < L.n; i++)
-            free(L.v[i].t.events);
-        free(L.v);
+    if (L->nomem || !t || (L->n && !(t->tracks = mm_alloc_array(L->n, sizeof *t->tracks)))) {
         free(t);
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     }
-    for (size_t i = 0; i < L.n; i++)
-        t->tracks[i] = L.v[i].t;
-    t->n = L.n;
-    free(L.v);
+    for (size_t i = 0; i < L->n; i++) {
+        t->tracks[i] = L->v[i].t;
+        L->v[i].t.events = NULL;
+        L->v[i].t.n_events = 0;
+    }
+    t->n = L->n;
+    L->prev = NULL;
     *out = t;
     return MM_OK;
+}
+
+void mm_track_linker_free(mm_track_linker *L)
+{
+    if (!L)
+        return;
+    for (size_t i = 0; i < L->n; i++) {
+        free(L->v[i].t.events);
+        free(L->v[i].keys);
+    }
+    free(L->v);
+    free(L);
+}
+
+int mm_track_link(mm_frame_topo **frames, size_t nframes, const mm_track_opts *o,
+                  mm_tracks **out, mm_err *err)
+{
+    mm_track_linker *L = NULL;
+    int rc = mm_track_linker_create(o, &L, err);
+    for (size_t f = 0; f < nframes && !rc; f++)
+        rc = mm_track_linker_add(L, frames[f], err);
+    if (!rc)
+        rc = mm_track_linker_finish(L, out, err);
+    mm_track_linker_free(L);
+    return rc;
 }
 
 void mm_tracks_free(mm_tracks *t)

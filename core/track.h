@@ -120,6 +120,27 @@ typedef struct mm_tracks {
 MM_API int mm_track_link(mm_frame_topo **frames, size_t nframes, const mm_track_opts *o,
                   mm_tracks **out, mm_err *err);
 
+/* The same, one frame at a time, so that a trajectory of any length is
+ * linked in memory O(atoms + tracks): the linker keeps of each track a copy
+ * of its last void's keys and centre, and of the frames only the last one
+ * added, which is borrowed: frame f passed to mm_track_linker_add must stay
+ * valid until the next add or mm_track_linker_finish.  Every void of f has
+ * its `track` set when add returns.  Linking all frames one by one gives
+ * exactly mm_track_link's tracks.  o may be NULL (defaults); it is copied.
+ * Errors: MM_ENOMEM (the linker is then unusable; free it). */
+typedef struct mm_track_linker mm_track_linker;
+MM_API int mm_track_linker_create(const mm_track_opts *o, mm_track_linker **out, mm_err *err);
+MM_API int mm_track_linker_add(mm_track_linker *L, mm_frame_topo *f, mm_err *err);
+/* Track id so far (borrowed, valid until the next add), NULL past the end. */
+MM_API const mm_track *mm_track_linker_track(const mm_track_linker *L, size_t id);
+/* The number of tracks so far. */
+MM_API size_t mm_track_linker_count(const mm_track_linker *L);
+/* Moves the tracks into *out (the caller's, mm_tracks_free); L is then
+ * empty of events but must still be freed. */
+MM_API int mm_track_linker_finish(mm_track_linker *L, mm_tracks **out, mm_err *err);
+/* Releases L (never the frames it saw); accepts NULL. */
+MM_API void mm_track_linker_free(mm_track_linker *L);
+
 /* Releases t, its tracks and their events; accepts NULL. */
 MM_API void mm_tracks_free(mm_tracks *t);
 

@@ -23,8 +23,10 @@ int mm_tracking_keys(const mm_mol *m, const mm_selection *sel, uint64_t **out, m
     return MM_OK;
 }
 
-int mm_tracking_frame_keep(mm_tracking_frame *f, const mm_mol *m, const mm_selection *sel,
-                           const char *label, mm_err *err)
+/* Labels f and copies the lining atoms of every void, lining sphere i
+ * being at(ctx, i). */
+static int keep_lining(mm_tracking_frame *f, const mm_atom *(*at)(const void *, size_t),
+                       const void *ctx, const char *label, mm_err *err)
 {
     snprintf(f->label, sizeof f->label, "%s", label);
     f->lining = mm_calloc_array(f->topo->n_voids, sizeof *f->lining);
@@ -35,9 +37,38 @@ int mm_tracking_frame_keep(mm_tracking_frame *f, const mm_mol *m, const mm_selec
         if (!(f->lining[v] = mm_alloc_array(s->n_lining, sizeof **f->lining)))
             return mm_err_set(err, MM_ENOMEM, "out of memory");
         for (size_t i = 0; i < s->n_lining; i++)
-            f->lining[v][i] = m->atoms[sel->atom[s->lining[i]]];
+            f->lining[v][i] = *at(ctx, s->lining[i]);
     }
     return MM_OK;
+}
+
+typedef struct molsel {
+    const mm_mol *m;
+    const mm_selection *sel;
+} molsel;
+
+static const mm_atom *molsel_at(const void *ctx, size_t i)
+{
+    const molsel *ms = ctx;
+    return &ms->m->atoms[ms->sel->atom[i]];
+}
+
+static const mm_atom *array_at(const void *ctx, size_t i)
+{
+    return (const mm_atom *)ctx + i;
+}
+
+int mm_tracking_frame_keep(mm_tracking_frame *f, const mm_mol *m, const mm_selection *sel,
+                           const char *label, mm_err *err)
+{
+    molsel ms = {m, sel};
+    return keep_lining(f, molsel_at, &ms, label, err);
+}
+
+int mm_tracking_frame_keep_atoms(mm_tracking_frame *f, const mm_atom *atoms, const char *label,
+                                 mm_err *err)
+{
+    return keep_lining(f, array_at, atoms, label, err);
 }
 
 void mm_tracking_frame_free(mm_tracking_frame *f)
@@ -112,39 +143,190 @@ void mm_tracking_result_free(mm_tracking_result *r)
     for (size_t k = 0; r->frames && k < r->nframes; k++)
         mm_tracking_frame_free(&r->frames[k]);
     free(r->frames);
+    for (size_t i = 0; r->info && r->tracks && i < r->tracks->n; i++)
+        free(r->info[i].residues);
+    free(r->info);
     mm_tracks_free(r->tracks);
     free(r->source);
     free(r);
 }
 
+struct mm_tracking_stream {
+    mm_track_linker *L;
+    mm_tracking_result *r;  /* tracks NULL until the finish */
+    size_t n_info, cap_info;
+    mm_tracking_sink sink;
+    void *ctx;
+};
+
+int mm_tracking_stream_create(const char *source, double probe, const mm_track_opts *to,
+                              mm_tracking_sink sink, void *ctx, mm_tracking_stream **out,
+                              mm_err *err)
+{
+    mm_tracking_stream *s = calloc(1, sizeof *s);
+    if (!s || !(s->r = calloc(1, sizeof *s->r))
+        || !(s->r->source = strdup(source ? source : ""))) {
+        mm_tracking_stream_free(s);
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    int rc = mm_track_linker_create(to, &s->L, err);
+    if (rc) {
+        mm_tracking_stream_free(s);
+        return rc;
+    }
+    s->r->probe = probe;
+    s->r->overlap = to ? to->overlap : 0.5;
+    s->sink = sink;
+    s->ctx = ctx;
+    *out = s;
+    return MM_OK;
+}
+
+static int by_residue(const mm_atom *a, const mm_atom *b)
+{
+    int c = strcmp(a->chain, b->chain);
+    if (!c)
+        c = (a->resseq > b->resseq) - (a->resseq < b->resseq);
+    if (!c)
+        c = (a->icode > b->icode) - (a->icode < b->icode);
+    return c;
+}
+
+/* Adds a's residue to the ordered set of info unless it is there. */
+static int add_residue(mm_tracking_track_info *info, const mm_atom *a)
+{
+    size_t lo = 0, hi = info->n_residues;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        int c = by_residue(&info->residues[mid], a);
+        if (c == 0)
+            return 0;
+        if (c < 0)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    if (info->n_residues == info->cap_residues) {
+        size_t nc = info->cap_residues ? 2 * info->cap_residues : 8;
+        mm_atom *na = mm_realloc_array(info->residues, nc, sizeof *na);
+        if (!na)
+            return -1;
+        info->residues = na;
+        info->cap_residues = nc;
+    }
+    memmove(info->residues + lo + 1, info->residues + lo,
+            (info->n_residues - lo) * sizeof *info->residues);
+    info->residues[lo] = *a;
+    info->n_residues++;
+    return 0;
+}
+
+/* Grows the info array to the linker's track count (new entries zeroed). */
+static int grow_info(mm_tracking_stream *s)
+{
+    size_t n = mm_track_linker_count(s->L);
+    if (n > s->cap_info) {
+        size_t nc = s->cap_info ? 2 * s->cap_info : 16;
+        while (nc < n)
+            nc *= 2;
+        mm_tracking_track_info *ni = mm_realloc_array(s->r->info, nc, sizeof *ni);
+        if (!ni)
+            return -1;
+        s->r->info = ni;
+        s->cap_info = nc;
+    }
+    if (n > s->n_info)
+        memset(s->r->info + s->n_info, 0, (n - s->n_info) * sizeof *s->r->info);
+    s->n_info = n;
+    return 0;
+}
+
+/* Betti ranges, times and each track's info from frame f (index k). */
+static int gather(mm_tracking_stream *s, const mm_tracking_frame *f, size_t k)
+{
+    mm_tracking_result *r = s->r;
+    for (int b = 0; b < 3; b++) {
+        long x = f->topo->betti[b];
+        r->betti_min[b] = k == 0 || x < r->betti_min[b] ? x : r->betti_min[b];
+        r->betti_max[b] = k == 0 || x > r->betti_max[b] ? x : r->betti_max[b];
+    }
+    r->timed |= f->has_time;
+    if (grow_info(s))
+        return -1;
+    for (size_t v = 0; v < f->topo->n_voids; v++) {
+        const mm_void_summary *vs = &f->topo->voids[v];
+        mm_tracking_track_info *in = &r->info[vs->track];
+        if (!in->seen) {
+            memcpy(in->first_centre, vs->centre, sizeof in->first_centre);
+            in->min_volume = vs->volume;
+            in->seen = 1;
+        }
+        in->volume_sum += vs->volume;
+        in->min_volume = vs->volume < in->min_volume ? vs->volume : in->min_volume;
+        for (size_t i = 0; i < vs->n_lining; i++)
+            if (add_residue(in, &f->lining[v][i]))
+                return -1;
+    }
+    return 0;
+}
+
+int mm_tracking_stream_add(mm_tracking_stream *s, mm_tracking_frame *f, mm_err *err)
+{
+    size_t k = s->r->nframes;
+    int rc = mm_track_linker_add(s->L, f->topo, err);
+    if (!rc && gather(s, f, k))
+        rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (rc)
+        return rc;
+    s->r->nframes++;
+    return s->sink ? s->sink(s->ctx, s->r, f, k, err) : MM_OK;
+}
+
+int mm_tracking_stream_finish(mm_tracking_stream *s, mm_tracking_result **out, mm_err *err)
+{
+    int rc = grow_info(s) ? mm_err_set(err, MM_ENOMEM, "out of memory") : MM_OK;
+    if (!rc)
+        rc = mm_track_linker_finish(s->L, &s->r->tracks, err);
+    if (rc)
+        return rc;
+    *out = s->r;
+    s->r = NULL;
+    return MM_OK;
+}
+
+void mm_tracking_stream_free(mm_tracking_stream *s)
+{
+    if (!s)
+        return;
+    if (s->r) {
+        for (size_t i = 0; s->r->info && i < s->n_info; i++)
+            free(s->r->info[i].residues);
+        free(s->r->info);
+        s->r->info = NULL;
+        mm_tracking_result_free(s->r);
+    }
+    mm_track_linker_free(s->L);
+    free(s);
+}
+
 int mm_tracking_link(mm_tracking_frame *frames, size_t nf, const char *source, double probe,
                      const mm_track_opts *to, mm_tracking_result **out, mm_err *err)
 {
-    mm_tracking_result *r = calloc(1, sizeof *r);
-    mm_frame_topo **topo = mm_alloc_array(nf, sizeof *topo);
-    int rc = r && topo ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
-    if (r) {
-        r->frames = frames;
-        r->nframes = nf;
-        r->probe = probe;
-        r->overlap = to->overlap;
-        r->source = strdup(source ? source : "");
-        if (!rc && !r->source)
-            rc = mm_err_set(err, MM_ENOMEM, "out of memory");
-    } else {
+    mm_tracking_stream *s = NULL;
+    mm_tracking_result *r = NULL;
+    int rc = mm_tracking_stream_create(source, probe, to, NULL, NULL, &s, err);
+    for (size_t k = 0; k < nf && !rc; k++)
+        rc = mm_tracking_stream_add(s, &frames[k], err);
+    if (!rc)
+        rc = mm_tracking_stream_finish(s, &r, err);
+    mm_tracking_stream_free(s);
+    if (rc) {
         for (size_t k = 0; frames && k < nf; k++)
             mm_tracking_frame_free(&frames[k]);
         free(frames);
-    }
-    for (size_t k = 0; k < nf && !rc; k++)
-        topo[k] = frames[k].topo;
-    if (!rc)
-        rc = mm_track_link(topo, nf, to, &r->tracks, err);
-    free(topo);
-    if (rc) {
-        mm_tracking_result_free(r);
         return rc;
     }
+    r->frames = frames;
     *out = r;
     return MM_OK;
 }

@@ -44,7 +44,21 @@ typedef struct mm_tracking_frame {
     mm_atom **lining;      /* lining[v]: topo->voids[v].n_lining atoms, in lining order */
 } mm_tracking_frame;
 
-/* A tracking result: owns its frames, its tracks and its source name. */
+/* What the reports need of a track beyond mm_track, gathered as the frames
+ * pass (so that they need not be kept). */
+typedef struct mm_tracking_track_info {
+    mm_atom *residues;     /* one atom per residue that lined it in any frame,
+                              ordered by chain, number and insertion code */
+    size_t n_residues, cap_residues;
+    double first_centre[3]; /* where its first void was (Å) */
+    double volume_sum;     /* its voids' volumes summed over the frames */
+    double min_volume;     /* its smallest void's volume */
+    int seen;              /* 1 once a void of it has been gathered */
+} mm_tracking_track_info;
+
+/* A tracking result: owns its frames (none when streamed: frames is NULL
+ * and nframes counts what passed), its tracks, their info and its source
+ * name. */
 typedef struct mm_tracking_result {
     char *source;          /* the name reports give the input */
     double probe;          /* Å added to every radius */
@@ -52,7 +66,29 @@ typedef struct mm_tracking_result {
     size_t nframes;
     mm_tracking_frame *frames;
     mm_tracks *tracks;
+    mm_tracking_track_info *info; /* tracks->n entries */
+    long betti_min[3], betti_max[3]; /* over the frames (0 when none) */
+    int timed;             /* some frame has a time */
 } mm_tracking_result;
+
+/* Tracking one frame at a time in memory O(atoms + tracks): each frame,
+ * analysed and kept (mm_tracking_frame_analyze or _keep), is linked
+ * (mm_track_linker), its track info gathered, and handed to sink(ctx, r,
+ * f, k) with r the result so far (tracks not yet filled in) and k its
+ * 0-based index; a non-zero return from the sink stops the run with that
+ * status.  The frame is borrowed: it must stay valid until the next add or
+ * the finish, then the caller may free it.  sink may be NULL. */
+typedef int (*mm_tracking_sink)(void *ctx, const mm_tracking_result *r, const mm_tracking_frame *f,
+                                size_t k, mm_err *err);
+typedef struct mm_tracking_stream mm_tracking_stream;
+MM_API int mm_tracking_stream_create(const char *source, double probe, const mm_track_opts *to,
+                                     mm_tracking_sink sink, void *ctx, mm_tracking_stream **out,
+                                     mm_err *err);
+MM_API int mm_tracking_stream_add(mm_tracking_stream *s, mm_tracking_frame *f, mm_err *err);
+/* The result (frames NULL; the caller's, mm_tracking_result_free) into
+ * *out; s must still be freed. */
+MM_API int mm_tracking_stream_finish(mm_tracking_stream *s, mm_tracking_result **out, mm_err *err);
+MM_API void mm_tracking_stream_free(mm_tracking_stream *s);
 
 /* One identity key (mm_track_atom_key) per selected atom into *out (caller
  * frees). */
@@ -71,6 +107,10 @@ MM_API int mm_tracking_analyze(mm_spheres *const *sph, const uint64_t *const *ke
  * (m, sel): lining sphere i is selected atom i. */
 MM_API int mm_tracking_frame_keep(mm_tracking_frame *f, const mm_mol *m, const mm_selection *sel,
                            const char *label, mm_err *err);
+
+/* The same from the selected atoms alone: lining sphere i is atoms[i]. */
+MM_API int mm_tracking_frame_keep_atoms(mm_tracking_frame *f, const mm_atom *atoms,
+                                        const char *label, mm_err *err);
 
 /* The voids of one structure: identity keys, analysis and lining atoms of
  * the spheres sph of (m, sel) into *out (labelled label; zeroed first).  On

@@ -208,55 +208,17 @@ int mm_report_voids_write_cif(FILE *f, const mm_mol *m, const mm_selection *sel,
     return write_voids(f, 1, m, sel, t, err);
 }
 
-static int same_residue(const mm_atom *a, const mm_atom *b)
-{
-    return !strcmp(a->chain, b->chain) && a->resseq == b->resseq && a->icode == b->icode;
-}
-
-static int by_residue(const void *pa, const void *pb)
-{
-    const mm_atom *a = *(const mm_atom *const *)pa, *b = *(const mm_atom *const *)pb;
-    int c = strcmp(a->chain, b->chain);
-    if (!c)
-        c = (a->resseq > b->resseq) - (a->resseq < b->resseq);
-    if (!c)
-        c = (a->icode > b->icode) - (a->icode < b->icode);
-    return c;
-}
-
-/* The residues that line track t in any frame, ordered by chain and number. */
+/* The residues that lined track t in any frame, ordered by chain and
+ * number (gathered by core/tracking as the frames passed). */
 static json_t *track_residues(const mm_tracking_result *r, size_t t)
 {
-    size_t n = 0, cap = 64;
-    const mm_atom **all = mm_alloc_array(cap, sizeof *all);
-    for (size_t f = 0; all && f < r->nframes; f++)
-        for (size_t v = 0; v < r->frames[f].topo->n_voids; v++) {
-            const mm_void_summary *s = &r->frames[f].topo->voids[v];
-            if (s->track != t)
-                continue;
-            for (size_t i = 0; i < s->n_lining; i++) {
-                if (n == cap) {
-                    const mm_atom **na = mm_realloc_array(all, 2 * cap, sizeof *na);
-                    if (!na)
-                        break;
-                    all = na;
-                    cap *= 2;
-                }
-                all[n++] = &r->frames[f].lining[v][i];
-            }
-        }
     json_t *res = json_array();
-    if (!all)
-        return res;
-    qsort(all, n, sizeof *all, by_residue);
-    for (size_t i = 0; i < n; i++) {
-        if (i && same_residue(all[i - 1], all[i]))
-            continue;
+    const mm_tracking_track_info *in = r->info ? &r->info[t] : NULL;
+    for (size_t i = 0; in && i < in->n_residues; i++) {
         char s[48];
-        residue_label(s, sizeof s, "", all[i]);
+        residue_label(s, sizeof s, "", &in->residues[i]);
         json_array_append_new(res, mm_report_text(s));
     }
-    free(all);
     return res;
 }
 
@@ -274,43 +236,111 @@ static json_t *events_json(const mm_track *t)
     return ev;
 }
 
-json_t *mm_report_tracking_json(const mm_tracking_result *r)
+json_t *mm_report_tracking_frame_json(const mm_tracking_frame *fr, size_t k)
 {
-    json_t *frames = json_array(), *tracks = json_array();
-    for (size_t k = 0; k < r->nframes; k++) {
-        const mm_frame_topo *t = r->frames[k].topo;
-        json_t *voids = json_array();
-        for (size_t v = 0; v < t->n_voids; v++)
-            json_array_append_new(voids, mm_report_void_json(r->frames[k].lining[v], &t->voids[v],
-                                                             (int)v + 1, (long)t->voids[v].track + 1));
-        json_t *fr = json_pack("{s:i,s:o}", "frame", (int)k + 1, "label",
-                               mm_report_text(r->frames[k].label));
-        if (r->frames[k].has_time)
-            json_object_set_new(fr, "time_ps", json_real(r->frames[k].time_ps));
-        json_object_set_new(fr, "betti", json_pack("[i,i,i]", (int)t->betti[0], (int)t->betti[1],
-                                                   (int)t->betti[2]));
-        json_object_set_new(fr, "voids", voids);
-        json_array_append_new(frames, fr);
-    }
-    for (size_t i = 0; i < r->tracks->n; i++) {
-        const mm_track *t = &r->tracks->tracks[i];
-        json_array_append_new(tracks, json_pack("{s:i,s:i,s:i,s:i,s:f,s:o,s:o}", "id", (int)i + 1,
-            "first", (int)t->first + 1, "last", (int)t->last + 1, "frames_present",
-            (int)t->n_present, "max_volume", t->max_volume, "events", events_json(t),
-            "lining_residues", track_residues(r, i)));
-    }
-    json_t *o = json_pack("{s:o,s:f,s:f,s:i,s:o,s:o}", "source", mm_report_text(r->source), "probe", r->probe,
-                          "overlap", r->overlap, "frames_count", (int)r->nframes, "frames", frames,
-                          "tracks", tracks);
+    const mm_frame_topo *t = fr->topo;
+    json_t *voids = json_array();
+    for (size_t v = 0; v < t->n_voids; v++)
+        json_array_append_new(voids, mm_report_void_json(fr->lining[v], &t->voids[v], (int)v + 1,
+                                                         (long)t->voids[v].track + 1));
+    json_t *o = json_pack("{s:i,s:o}", "frame", (int)k + 1, "label", mm_report_text(fr->label));
+    if (fr->has_time)
+        json_object_set_new(o, "time_ps", json_real(fr->time_ps));
+    json_object_set_new(o, "betti", json_pack("[i,i,i]", (int)t->betti[0], (int)t->betti[1],
+                                              (int)t->betti[2]));
+    json_object_set_new(o, "voids", voids);
     return o;
 }
 
-int mm_report_tracking_write_json(const mm_tracking_result *r, FILE *f)
+static json_t *track_json(const mm_tracking_result *r, size_t i)
 {
-    json_t *o = mm_report_tracking_json(r);
-    int rc = o ? mm_report_dump(o, f) : -1;
-    json_decref(o);
-    return rc;
+    const mm_track *t = &r->tracks->tracks[i];
+    return json_pack("{s:i,s:i,s:i,s:i,s:f,s:o,s:o}", "id", (int)i + 1, "first",
+                     (int)t->first + 1, "last", (int)t->last + 1, "frames_present",
+                     (int)t->n_present, "max_volume", t->max_volume, "events", events_json(t),
+                     "lining_residues", track_residues(r, i));
+}
+
+static json_t *head_json(const char *source, double probe, double overlap, size_t nframes)
+{
+    return json_pack("{s:o,s:f,s:f,s:i}", "source", mm_report_text(source), "probe", probe,
+                     "overlap", overlap, "frames_count", (int)nframes);
+}
+
+json_t *mm_report_tracking_json(const mm_tracking_result *r)
+{
+    json_t *frames = json_array(), *tracks = json_array();
+    for (size_t k = 0; r->frames && k < r->nframes; k++)
+        json_array_append_new(frames, mm_report_tracking_frame_json(&r->frames[k], k));
+    for (size_t i = 0; i < r->tracks->n; i++)
+        json_array_append_new(tracks, track_json(r, i));
+    json_t *o = head_json(r->source, r->probe, r->overlap, r->nframes);
+    if (o) {
+        json_object_set_new(o, "frames", frames);
+        json_object_set_new(o, "tracks", tracks);
+    }
+    return o;
+}
+
+/* The report while frames come: JSON frames are written at once; CSV rows
+ * go to a spool (the header's time column depends on every frame) and the
+ * pseudo-atoms of the PDB to another (each model holds every track, whose
+ * number is known at the end). */
+struct mm_report_track_writer {
+    FILE *out, *pdb;
+    int format, cif;
+    FILE *csv_spool, *pdb_spool;
+    size_t frames;       /* frames written */
+    int bad;             /* a write failed */
+};
+
+/* o dumped as mm_report_dump does, each line after the first indented by
+ * pad, so that it reads as part of an enclosing object. */
+static int dump_nested(FILE *f, json_t *o, const char *pad)
+{
+    char *s = o ? json_dumps(o, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(8))
+                : NULL;
+    if (!s)
+        return -1;
+    for (const char *c = s; *c; c++) {
+        fputc(*c, f);
+        if (*c == '\n')
+            fputs(pad, f);
+    }
+    free(s);
+    return ferror(f) ? -1 : 0;
+}
+
+int mm_report_track_begin(FILE *out, int format, FILE *pdb, int cif, const char *source,
+                          double probe, double overlap, size_t nframes,
+                          mm_report_track_writer **w, mm_err *err)
+{
+    mm_report_track_writer *t = calloc(1, sizeof *t);
+    if (!t)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    t->out = out;
+    t->pdb = pdb;
+    t->format = out ? format : 0;
+    t->cif = cif;
+    if ((t->format == 'c' && !(t->csv_spool = tmpfile())) || (pdb && !(t->pdb_spool = tmpfile()))) {
+        mm_report_track_free(t);
+        return mm_err_set(err, MM_EIO, "cannot create a temporary file");
+    }
+    if (t->format == 'j') {
+        json_t *h = head_json(source, probe, overlap, nframes);
+        char *s = h ? json_dumps(h, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(8))
+                    : NULL;
+        size_t len = s ? strlen(s) : 0;
+        /* The head without its closing "\n}", continued by the frames. */
+        if (len >= 2)
+            fwrite(s, 1, len - 2, out);
+        fputs(",\n  \"frames\": [", out);
+        t->bad |= !s;
+        free(s);
+        json_decref(h);
+    }
+    *w = t;
+    return MM_OK;
 }
 
 /* One CSV field in double quotes, an embedded quote doubled (RFC 4180). */
@@ -325,48 +355,136 @@ static void csv_field(FILE *f, const char *s)
     fputc('"', f);
 }
 
-int mm_report_tracking_write_csv(const mm_tracking_result *r, FILE *f)
+/* Frame k's rows, each spooled as a flag (1 when it has a time), its
+ * length and its text without the newline. */
+static int spool_csv(FILE *spool, const mm_tracking_frame *fr, size_t k)
 {
     char res[8192];
-    int timed = 0;
-    for (size_t k = 0; k < r->nframes; k++)
-        timed |= r->frames[k].has_time;
-    /* time_ps, the last column, only for inputs that record times. */
-    fprintf(f, "frame,label,beta0,beta1,beta2,void,track,volume,area,clearance,x,y,z,atoms,"
-               "lining_residues%s\n", timed ? ",time_ps" : "");
-    for (size_t k = 0; k < r->nframes; k++) {
-        const mm_frame_topo *t = r->frames[k].topo;
-        for (size_t v = 0; v < t->n_voids; v++) {
-            const mm_void_summary *s = &t->voids[v];
-            mm_report_lining_residues(r->frames[k].lining[v], s, res, sizeof res);
-            for (char *c = res; *c; c++)
-                if (*c == ',')
-                    *c = ';';
-            fprintf(f, "%zu,", k + 1);
-            csv_field(f, r->frames[k].label);
-            fprintf(f, ",%ld,%ld,%ld,%zu,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%zu,", t->betti[0],
-                    t->betti[1], t->betti[2], v + 1, s->track + 1, s->volume, s->area,
-                    s->clearance, s->centre[0], s->centre[1], s->centre[2], s->n_lining);
-            csv_field(f, res);
-            if (timed && r->frames[k].has_time)
-                fprintf(f, ",%.10g", r->frames[k].time_ps);
-            else if (timed)
-                fputc(',', f);
-            fputc('\n', f);
-        }
+    const mm_frame_topo *t = fr->topo;
+    for (size_t v = 0; v < t->n_voids; v++) {
+        const mm_void_summary *s = &t->voids[v];
+        char *row = NULL;
+        size_t len = 0;
+        FILE *m = open_memstream(&row, &len);
+        if (!m)
+            return -1;
+        mm_report_lining_residues(fr->lining[v], s, res, sizeof res);
+        for (char *c = res; *c; c++)
+            if (*c == ',')
+                *c = ';';
+        fprintf(m, "%zu,", k + 1);
+        csv_field(m, fr->label);
+        fprintf(m, ",%ld,%ld,%ld,%zu,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%zu,", t->betti[0],
+                t->betti[1], t->betti[2], v + 1, s->track + 1, s->volume, s->area, s->clearance,
+                s->centre[0], s->centre[1], s->centre[2], s->n_lining);
+        csv_field(m, res);
+        if (fr->has_time)
+            fprintf(m, ",%.10g", fr->time_ps);
+        int bad = fclose(m) != 0;
+        unsigned char flag = (unsigned char)fr->has_time;
+        bad |= fwrite(&flag, 1, 1, spool) != 1 || fwrite(&len, sizeof len, 1, spool) != 1
+            || fwrite(row, 1, len, spool) != len;
+        free(row);
+        if (bad)
+            return -1;
     }
-    return ferror(f) ? -1 : 0;
+    return 0;
 }
 
-int mm_report_tracking_write_text(const mm_tracking_result *r, FILE *f)
+/* The volume a void's pseudo-atom shows as a sphere of equal volume: the
+ * one place to swap in the molecular-surface volume once core/voids has
+ * it. */
+static double pseudo_atom_volume(const mm_void_summary *s)
 {
-    long bmin[3] = {0, 0, 0}, bmax[3] = {0, 0, 0};
-    for (size_t k = 0; k < r->nframes; k++)
-        for (int b = 0; b < 3; b++) {
-            long x = r->frames[k].topo->betti[b];
-            bmin[b] = k == 0 || x < bmin[b] ? x : bmin[b];
-            bmax[b] = k == 0 || x > bmax[b] ? x : bmax[b];
+    return s->volume;
+}
+
+typedef struct pdb_rec {
+    size_t track;
+    double xyz[3], volume;
+} pdb_rec;
+
+static int spool_pdb(FILE *spool, const mm_tracking_frame *fr)
+{
+    const mm_frame_topo *t = fr->topo;
+    int bad = fwrite(&t->n_voids, sizeof t->n_voids, 1, spool) != 1;
+    for (size_t v = 0; v < t->n_voids && !bad; v++) {
+        pdb_rec p = {t->voids[v].track, {0, 0, 0}, pseudo_atom_volume(&t->voids[v])};
+        memcpy(p.xyz, t->voids[v].centre, sizeof p.xyz);
+        bad = fwrite(&p, sizeof p, 1, spool) != 1;
+    }
+    return bad ? -1 : 0;
+}
+
+int mm_report_track_frame(mm_report_track_writer *w, const mm_tracking_frame *fr, size_t k,
+                          mm_err *err)
+{
+    if (w->format == 'j') {
+        fputs(w->frames ? ",\n    " : "\n    ", w->out);
+        json_t *o = mm_report_tracking_frame_json(fr, k);
+        w->bad |= dump_nested(w->out, o, "    ") != 0;
+        json_decref(o);
+    } else if (w->format == 'c') {
+        w->bad |= spool_csv(w->csv_spool, fr, k) != 0;
+    }
+    if (w->pdb_spool)
+        w->bad |= spool_pdb(w->pdb_spool, fr) != 0;
+    w->frames++;
+    return w->bad ? mm_err_set(err, MM_EIO, "write error") : MM_OK;
+}
+
+static int end_json(mm_report_track_writer *w, const mm_tracking_result *r,
+                    const mm_pbc_stats *pbc)
+{
+    FILE *f = w->out;
+    fputs(w->frames ? "\n  ],\n  \"tracks\": [" : "],\n  \"tracks\": [", f);
+    for (size_t i = 0; i < r->tracks->n; i++) {
+        fputs(i ? ",\n    " : "\n    ", f);
+        json_t *o = track_json(r, i);
+        w->bad |= dump_nested(f, o, "    ") != 0;
+        json_decref(o);
+    }
+    fputs(r->tracks->n ? "\n  ]" : "]", f);
+    if (pbc && pbc->molecules) {
+        json_t *o = mm_report_pbc_json(pbc);
+        fputs(",\n  \"unwrapped\": ", f);
+        w->bad |= dump_nested(f, o, "  ") != 0;
+        json_decref(o);
+    }
+    fputs("\n}\n", f);
+    return w->bad || ferror(f) ? -1 : 0;
+}
+
+/* The header, then the spooled rows (a row without a time gets an empty
+ * time column when some frame has one). */
+static int end_csv(mm_report_track_writer *w, const mm_tracking_result *r)
+{
+    FILE *f = w->out, *s = w->csv_spool;
+    char *row = NULL;
+    unsigned char flag;
+    size_t len;
+    fprintf(f, "frame,label,beta0,beta1,beta2,void,track,volume,area,clearance,x,y,z,atoms,"
+               "lining_residues%s\n", r->timed ? ",time_ps" : "");
+    rewind(s);
+    while (!w->bad && fread(&flag, 1, 1, s) == 1) {
+        char *nr = fread(&len, sizeof len, 1, s) == 1 ? realloc(row, len ? len : 1) : NULL;
+        if (!nr || fread(nr, 1, len, s) != len) {
+            free(nr ? nr : row);
+            return -1;
         }
+        row = nr;
+        fwrite(row, 1, len, f);
+        if (r->timed && !flag)
+            fputc(',', f);
+        fputc('\n', f);
+    }
+    free(row);
+    return w->bad || ferror(s) || ferror(f) ? -1 : 0;
+}
+
+static int end_text(const mm_tracking_result *r, FILE *f)
+{
+    const long *bmin = r->betti_min, *bmax = r->betti_max;
     fprintf(f, "%s: %zu frames, probe %.2f Å, %zu void tracks\n", r->source, r->nframes,
             r->probe, r->tracks->n);
     fprintf(f, "beta0 %ld-%ld, beta1 %ld-%ld, beta2 %ld-%ld over the frames\n", bmin[0], bmax[0],
@@ -402,12 +520,38 @@ int mm_report_tracking_write_text(const mm_tracking_result *r, FILE *f)
     return ferror(f) ? -1 : 0;
 }
 
+/* One frame's spooled pseudo-atoms into atoms: a track's largest void, or
+ * the track parked where it was last seen with occupancy 0. */
+static int replay_frame(FILE *s, mm_atom *atoms, double *best, size_t nt)
+{
+    size_t n;
+    if (fread(&n, sizeof n, 1, s) != 1)
+        return -1;
+    for (size_t i = 0; i < nt; i++) {
+        atoms[i].occupancy = 0;
+        best[i] = -1;
+    }
+    for (size_t v = 0; v < n; v++) {
+        pdb_rec p;
+        if (fread(&p, sizeof p, 1, s) != 1 || p.track >= nt)
+            return -1;
+        if (p.volume <= best[p.track])
+            continue;
+        best[p.track] = p.volume;
+        memcpy(atoms[p.track].xyz, p.xyz, sizeof p.xyz);
+        atoms[p.track].bfactor = equal_volume_radius(p.volume);
+        atoms[p.track].occupancy = 1;
+    }
+    return 0;
+}
+
 /* One model per frame, as PDB or (cif) as mmCIF. */
-static int write_tracks(const mm_tracking_result *r, FILE *f, int cif, mm_err *err)
+static int end_pdb(mm_report_track_writer *w, const mm_tracking_result *r, mm_err *err)
 {
     size_t nt = r->tracks->n;
-    mm_atom *atoms = mm_calloc_array(nt, sizeof *atoms);
-    double *best = mm_alloc_array(nt, sizeof *best);
+    FILE *f = w->pdb;
+    mm_atom *atoms = mm_calloc_array(nt ? nt : 1, sizeof *atoms);
+    double *best = mm_alloc_array(nt ? nt : 1, sizeof *best);
     if (!atoms || !best) {
         free(atoms);
         free(best);
@@ -416,29 +560,20 @@ static int write_tracks(const mm_tracking_result *r, FILE *f, int cif, mm_err *e
     double zero[3] = {0, 0, 0};
     for (size_t i = 0; i < nt; i++)
         mm_report_void_atom(&atoms[i], (int)i + 1, zero, 0, 0);
-    mm_cif_writer *w = NULL;
-    int rc = cif ? mm_cif_write_begin(f, r->source, atoms, nt, &w, err) : MM_OK;
-    for (size_t k = 0; k < r->nframes && !rc; k++) {
-        const mm_frame_topo *t = r->frames[k].topo;
-        for (size_t i = 0; i < nt; i++) {
-            atoms[i].occupancy = 0;
-            best[i] = -1;
+    mm_cif_writer *cw = NULL;
+    int rc = w->cif ? mm_cif_write_begin(f, r->source, atoms, nt, &cw, err) : MM_OK;
+    rewind(w->pdb_spool);
+    for (size_t k = 0; k < w->frames && !rc; k++) {
+        if (replay_frame(w->pdb_spool, atoms, best, nt)) {
+            rc = mm_err_set(err, MM_EIO, "temporary file: read error");
+            break;
         }
-        for (size_t v = 0; v < t->n_voids; v++) {
-            const mm_void_summary *s = &t->voids[v];
-            if (s->volume <= best[s->track])
-                continue;
-            best[s->track] = s->volume;
-            memcpy(atoms[s->track].xyz, s->centre, sizeof s->centre);
-            atoms[s->track].bfactor = cbrt(3 * s->volume / (4 * M_PI));
-            atoms[s->track].occupancy = 1;
-        }
-        rc = cif ? mm_cif_write_model(w, NULL, NULL, err)
-                 : mm_pdb_write_frame(f, atoms, nt, NULL, NULL, k + 1, err);
+        rc = w->cif ? mm_cif_write_model(cw, NULL, NULL, err)
+                    : mm_pdb_write_frame(f, atoms, nt, NULL, NULL, k + 1, err);
     }
-    if (cif && w) {
+    if (w->cif && cw) {
         mm_err scratch;
-        int end = mm_cif_write_end(w, rc ? &scratch : err);
+        int end = mm_cif_write_end(cw, rc ? &scratch : err);
         rc = rc ? rc : end;
     } else if (!rc) {
         rc = mm_pdb_write_end(f, err);
@@ -448,14 +583,73 @@ static int write_tracks(const mm_tracking_result *r, FILE *f, int cif, mm_err *e
     return rc;
 }
 
+int mm_report_track_end(mm_report_track_writer *w, const mm_tracking_result *r,
+                        const mm_pbc_stats *pbc, mm_err *err)
+{
+    int rc = MM_OK;
+    if (w->pdb)
+        rc = end_pdb(w, r, err);
+    if (rc)
+        return rc;
+    int bad = w->format == 'j' ? end_json(w, r, pbc)
+            : w->format == 'c' ? end_csv(w, r)
+            : w->format == 't' ? end_text(r, w->out)
+                               : 0;
+    return bad ? mm_err_set(err, MM_EIO, "write error") : MM_OK;
+}
+
+void mm_report_track_free(mm_report_track_writer *w)
+{
+    if (!w)
+        return;
+    if (w->csv_spool)
+        fclose(w->csv_spool);
+    if (w->pdb_spool)
+        fclose(w->pdb_spool);
+    free(w);
+}
+
+/* The whole report of r (its frames kept) through the writer. */
+static int write_all(const mm_tracking_result *r, FILE *out, int format, FILE *pdb, int cif,
+                     mm_err *err)
+{
+    mm_report_track_writer *w = NULL;
+    int rc = mm_report_track_begin(out, format, pdb, cif, r->source, r->probe, r->overlap,
+                                   r->nframes, &w, err);
+    for (size_t k = 0; !rc && r->frames && k < r->nframes; k++)
+        rc = mm_report_track_frame(w, &r->frames[k], k, err);
+    if (!rc)
+        rc = mm_report_track_end(w, r, NULL, err);
+    mm_report_track_free(w);
+    return rc;
+}
+
+int mm_report_tracking_write_json(const mm_tracking_result *r, FILE *f)
+{
+    mm_err e;
+    return write_all(r, f, 'j', NULL, 0, &e) ? -1 : 0;
+}
+
+int mm_report_tracking_write_csv(const mm_tracking_result *r, FILE *f)
+{
+    mm_err e;
+    return write_all(r, f, 'c', NULL, 0, &e) ? -1 : 0;
+}
+
+int mm_report_tracking_write_text(const mm_tracking_result *r, FILE *f)
+{
+    mm_err e;
+    return write_all(r, f, 't', NULL, 0, &e) ? -1 : 0;
+}
+
 int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm_err *err)
 {
-    return write_tracks(r, f, 0, err);
+    return write_all(r, NULL, 0, f, 0, err);
 }
 
 int mm_report_tracking_write_cif(const mm_tracking_result *r, FILE *f, mm_err *err)
 {
-    return write_tracks(r, f, 1, err);
+    return write_all(r, NULL, 0, f, 1, err);
 }
 
 static json_t *matrix_json(const double *R)

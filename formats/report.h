@@ -101,6 +101,32 @@ MM_API int mm_report_tracking_write_pdb(const mm_tracking_result *r, FILE *f, mm
 /* The same as mmCIF, one model per frame in one atom_site loop. */
 MM_API int mm_report_tracking_write_cif(const mm_tracking_result *r, FILE *f, mm_err *err);
 
+/* One frame's object of the tracking JSON ({"frame", "label", ["time_ps",]
+ * "betti", "voids"}; k 0-based); NULL when out of memory. */
+MM_API json_t *mm_report_tracking_frame_json(const mm_tracking_frame *fr, size_t k);
+
+/* The tracking report written as the frames come, in memory independent of
+ * their number: begin with the report's stream out (format 'j', 'c' or
+ * 't'; NULL: no report) and the pseudo-atoms' pdb (NULL: none; cif 1 for
+ * mmCIF), and the head's source, probe, overlap and frame count; then
+ * mm_report_track_frame for every linked frame in order (k 0-based); then
+ * mm_report_track_end with the finished result (frames not needed; pbc may
+ * be NULL: the JSON gets "unwrapped" when it made molecules whole).  JSON
+ * frames are written at once; CSV rows and PDB models go through temporary
+ * files (the CSV header depends on every frame's times, a model holds every
+ * track).  The output is byte for byte that of mm_report_tracking_write_*.
+ * Errors: MM_EIO, MM_ENOMEM, the PDB writer's.  The streams stay the
+ * caller's; mm_report_track_free accepts NULL. */
+typedef struct mm_report_track_writer mm_report_track_writer;
+MM_API int mm_report_track_begin(FILE *out, int format, FILE *pdb, int cif, const char *source,
+                                 double probe, double overlap, size_t nframes,
+                                 mm_report_track_writer **w, mm_err *err);
+MM_API int mm_report_track_frame(mm_report_track_writer *w, const mm_tracking_frame *fr, size_t k,
+                                 mm_err *err);
+MM_API int mm_report_track_end(mm_report_track_writer *w, const mm_tracking_result *r,
+                               const mm_pbc_stats *pbc, mm_err *err);
+MM_API void mm_report_track_free(mm_report_track_writer *w);
+
 /* Seconds per stage of a morph beyond the match's own: hierarchies built
  * for the progressive morph (added to the match's), frames, writing, total. */
 typedef struct mm_morph_times {

@@ -34,6 +34,16 @@ MM_API int mm_source_track(mm_source *src, const char *source, const mm_policy *
                     const mm_track_opts *to, mm_source_progress_fn progress, void *ctx,
                     mm_tracking_result **out, mm_err *err);
 
+/* The same in memory O(atoms + tracks), whatever the number of frames:
+ * frames are loaded and analysed in windows of 32 (of each only the
+ * selected atoms are copied), linked one by one (mm_tracking_stream) and
+ * handed to sink (may be NULL) as they are linked, then freed.  *out holds
+ * the tracks and their info but no frames (frames NULL). */
+MM_API int mm_source_track_stream(mm_source *src, const char *source, const mm_policy *policy,
+                                  const mm_track_opts *to, mm_source_progress_fn progress,
+                                  void *ctx, mm_tracking_sink sink, void *sink_ctx,
+                                  mm_tracking_result **out, mm_err *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -67,16 +67,11 @@ static int track_source(mm_source *src, const char *name, const mm_cli_input_opt
                         const mm_track_opts *to, const char *outpath, const char *pdbpath,
                         const char *plotpath, int format, mm_err *err)
 {
-    mm_tracking_result *res = NULL;
     int show = !in->quiet && isatty(STDERR_FILENO);
-    int rc = mm_source_track(src, name, &in->policy, to, show ? progress : NULL, NULL, &res, err);
-    mm_pbc_stats pbc;
-    mm_source_pbc_stats(src, &pbc);
+    int rc = mm_cli_track_stream(src, name, &in->policy, to, show ? progress : NULL, outpath,
+                                 pdbpath, plotpath, format, err);
     if (!rc)
         mm_cli_source_note("track", name, src, in);
-    if (!rc)
-        rc = mm_cli_track_write_pbc(res, &pbc, outpath, pdbpath, plotpath, format, err);
-    mm_tracking_result_free(res);
     return rc;
 }
 

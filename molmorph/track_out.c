@@ -98,3 +98,82 @@ int mm_cli_track_format(const char *cmd, const char *what, const char *path, int
     }
     return got;
 }
+
+/* What the sink of a streamed run writes to: the report writer and, for
+ * --plot, the frames' JSON (the chart needs every frame). */
+typedef struct stream_out {
+    mm_report_track_writer *w;
+    json_t *plot_frames;
+} stream_out;
+
+static int stream_sink(void *ctx, const mm_tracking_result *r, const mm_tracking_frame *f,
+                       size_t k, mm_err *err)
+{
+    stream_out *so = ctx;
+    (void)r;
+    if (so->plot_frames
+        && json_array_append_new(so->plot_frames, mm_report_tracking_frame_json(f, k)))
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    return mm_report_track_frame(so->w, f, k, err);
+}
+
+/* Opens the PDB output (when pdbpath) as mm_cli_write_pdb_file does. */
+static int open_pdb(const char *pdbpath, mm_write_file **pw, FILE **pf, int *cif, mm_err *err)
+{
+    const mm_write_format *fmt;
+    int rc = mm_write_format_of(pdbpath, MM_WRITE_PDB_OR_CIF, MM_WRITE_PDB, "--pdb", &fmt, err);
+    if (!rc)
+        rc = mm_write_file_open(pdbpath, fmt, mm_cli_out_hooks(), pw, pf, err);
+    if (!rc)
+        *cif = fmt->kind == MM_WRITE_CIF;
+    return rc;
+}
+
+/* The chart from the result and the frames' JSON kept for it. */
+static int plot_streamed(const mm_tracking_result *res, json_t *frames, const char *png,
+                         mm_err *err)
+{
+    json_t *o = mm_report_tracking_json(res);
+    if (o)
+        json_object_set(o, "frames", frames);
+    int rc = o ? mm_cli_plot_report(o, res->source, png, NULL, err)
+               : mm_err_set(err, MM_ENOMEM, "out of memory");
+    json_decref(o);
+    return rc;
+}
+
+int mm_cli_track_stream(mm_source *src, const char *name, const mm_policy *policy,
+                        const mm_track_opts *to, mm_source_progress_fn progress,
+                        const char *outpath, const char *pdbpath, const char *plotpath,
+                        int format, mm_err *err)
+{
+    stream_out so = {NULL, plotpath ? json_array() : NULL};
+    mm_tracking_result *res = NULL;
+    mm_write_file *pw = NULL;
+    FILE *pf = NULL;
+    mm_cli_out out;
+    int cif = 0, have_out = 0;
+    int rc = pdbpath ? open_pdb(pdbpath, &pw, &pf, &cif, err) : MM_OK;
+    if (!rc && !(rc = mm_cli_out_open(outpath, &out, err)))
+        have_out = 1;
+    if (!rc)
+        rc = mm_report_track_begin(out.f, format, pf, cif, name, policy->probe, to->overlap,
+                                   mm_source_nframes(src), &so.w, err);
+    if (!rc)
+        rc = mm_source_track_stream(src, name, policy, to, progress, NULL, stream_sink, &so,
+                                    &res, err);
+    mm_pbc_stats pbc;
+    mm_source_pbc_stats(src, &pbc);
+    if (!rc)
+        rc = mm_report_track_end(so.w, res, &pbc, err);
+    if (pw)
+        rc = mm_write_file_close(pw, rc, err);
+    if (have_out)
+        rc = mm_cli_out_done(&out, rc, err);
+    if (!rc && plotpath)
+        rc = plot_streamed(res, so.plot_frames, plotpath, err);
+    mm_report_track_free(so.w);
+    json_decref(so.plot_frames);
+    mm_tracking_result_free(res);
+    return rc;
+}

@@ -10,6 +10,8 @@
 #include "core/err.h"
 #include "core/pbc.h"
 #include "core/tracking.h"
+#include "formats/source.h"
+#include "formats/source_track.h"
 
 /* Writes the PDB (when pdbpath) and the report (format 'j', 'c' or 't') to
  * outpath ('-' or NULL: stdout), each through a temporary file, and when
@@ -36,5 +38,15 @@ int mm_cli_write_pdb_file(const char *path,
 int mm_cli_track_write_pbc(const mm_tracking_result *rep, const mm_pbc_stats *pbc,
                            const char *outpath, const char *pdbpath, const char *plotpath,
                            int format, mm_err *err);
+
+/* Tracks every frame of src (named name) streaming: the report (format 'j',
+ * 'c' or 't') to outpath and the pseudo-atoms to pdbpath are written as the
+ * frames are linked, in memory independent of the number of frames (the
+ * chart of plotpath keeps every frame's JSON).  The same bytes as
+ * mm_source_track followed by mm_cli_track_write_pbc. */
+int mm_cli_track_stream(mm_source *src, const char *name, const mm_policy *policy,
+                        const mm_track_opts *to, mm_source_progress_fn progress,
+                        const char *outpath, const char *pdbpath, const char *plotpath,
+                        int format, mm_err *err);
 
 #endif
