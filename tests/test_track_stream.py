@@ -1,0 +1,72 @@
+"""`molmorph track` streams: its peak memory does not grow with the number
+of frames (frames are read, analysed, linked and written in a bounded
+window; issue 14).  The trajectory is made with MDAnalysis' DCD writer by
+repeating the frames of tests/data's AdK excerpt; the peak RSS of a long
+run is compared with that of a short one."""
+import os
+import subprocess
+import sys
+import tempfile
+import warnings
+
+from oracle import MOLMORPH, check, data, report
+
+warnings.filterwarnings("ignore")
+
+
+def make_dcd(top, dcd, out_pdb, out_dcd, n):
+    import MDAnalysis as mda
+    u = mda.Universe(top, dcd)
+    heavy = u.select_atoms("not name H*")
+    heavy.write(out_pdb)
+    with mda.Writer(out_dcd, heavy.n_atoms) as w:
+        k = 0
+        while k < n:
+            for _ in u.trajectory:
+                if k == n:
+                    break
+                w.write(heavy)
+                k += 1
+
+
+def peak_kb(args):
+    """The peak resident set (kB) of molmorph run with args, or None.  A
+    fresh small Python runs it: the peak of a forked child counts what its
+    parent held before the exec."""
+    code = ("import os,resource,subprocess,sys;"
+            "r=subprocess.run(sys.argv[1:],stdout=subprocess.DEVNULL).returncode;"
+            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss if r == 0 else -1)")
+    env = dict(os.environ)
+    # AddressSanitizer's quarantine holds freed blocks back (256 MB by
+    # default), which would read as growth: no quarantine here.
+    env["ASAN_OPTIONS"] = ":".join(filter(None, [env.get("ASAN_OPTIONS"), "quarantine_size_mb=0"]))
+    q = subprocess.run([sys.executable, "-c", code, MOLMORPH] + args, capture_output=True,
+                       text=True, env=env)
+    kb = int(q.stdout.split()[-1]) if q.returncode == 0 and q.stdout.split() else -1
+    if kb < 0:
+        print("  molmorph failed:", q.stderr.strip()[:300])
+    return kb if kb >= 0 else None
+
+
+def test_memory_flat():
+    with tempfile.TemporaryDirectory() as tmp:
+        pdb, dcd = os.path.join(tmp, "t.pdb"), os.path.join(tmp, "t.dcd")
+        make_dcd(data("adk/adk_closed.pdb"), data("adk/adk_dims_excerpt.dcd"), pdb, dcd, 320)
+        rss = {}
+        for n in (40, 320):
+            for fmt in ("json", "csv"):
+                out = os.path.join(tmp, "o." + fmt)
+                rss[n, fmt] = peak_kb(["track", dcd, "--top", pdb, "--stop", str(n), "-q",
+                                       "-o", out, "--pdb", os.path.join(tmp, "o.pdb")])
+        for fmt in ("json", "csv"):
+            small, big = rss[40, fmt], rss[320, fmt]
+            # The old code kept every frame (spheres, void tetrahedra, lining
+            # atoms and the JSON tree): about 0.3 MB per frame here.
+            print(f"  {fmt}: 40 frames {small} kB, 320 frames {big} kB")
+            check(small and big and big < small + 4000,
+                  f"{fmt}: peak RSS of 320 frames {big} kB vs 40 frames {small} kB (< +4 MB)")
+
+
+if __name__ == "__main__":
+    test_memory_flat()
+    sys.exit(report())
