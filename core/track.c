@@ -13,6 +13,8 @@ void mm_track_opts_default(mm_track_opts *o)
 {
     o->overlap = 0.5;
     o->reopen_gap = (size_t)-1;
+    o->gap = 3;
+    o->jaccard = 0.5;
 }
 
 uint64_t mm_track_atom_key(const char *chain, int resseq, char icode, const char *name)
@@ -325,57 +327,14 @@ static int by_overlap(const void *pa, const void *pb)
     return (a->v > b->v) - (a->v < b->v);
 }
 
-typedef struct keyidx {
-    uint64_t key;
-    size_t idx;
-} keyidx;
-
-static int by_key(const void *pa, const void *pb)
+/* A void of the previous frame that nothing continued: ask what its own
+ * space is now, at its last centre (its deepest point, core/voids.h): a
+ * void there continues it (or absorbed it, when another track already
+ * continues that void); inside a ball it vanished (filled); else it has
+ * joined the exterior (opens: the cavity became a pocket). */
+static void ended(linker *L, mm_frame_topo *cur, size_t f, size_t id, long *cont_cur)
 {
-    const keyidx *a = pa, *b = pb;
-    if (a->key != b->key)
-        return a->key < b->key ? -1 : 1;
-    return (a->idx > b->idx) - (a->idx < b->idx);
-}
-
-/* Where the atoms that lined track s's last void now are: the centroid of
- * their positions in frame cur (found by identity key), or the void's old
- * centre when none is left. */
-static void lining_centroid(const tstate *s, const mm_frame_topo *cur, const keyidx *ki,
-                            double *p)
-{
-    size_t found = 0;
-    p[0] = p[1] = p[2] = 0;
-    for (size_t i = 0; i < s->n_keys; i++) {
-        size_t lo = 0, hi = cur->n_spheres;
-        while (lo < hi) {
-            size_t mid = (lo + hi) / 2;
-            if (ki[mid].key < s->keys[i])
-                lo = mid + 1;
-            else
-                hi = mid;
-        }
-        if (lo < cur->n_spheres && ki[lo].key == s->keys[i]) {
-            for (int d = 0; d < 3; d++)
-                p[d] += cur->xyz[3 * ki[lo].idx + d];
-            found++;
-        }
-    }
-    if (found)
-        for (int d = 0; d < 3; d++)
-            p[d] /= (double)found;
-    else
-        memcpy(p, s->centre, 3 * sizeof *p);
-}
-
-/* A void of the previous frame that nothing continued: ask where its place
- * is now. */
-static void ended(linker *L, mm_frame_topo *cur, const keyidx *ki, size_t f, size_t id,
-                  long *cont_cur)
-{
-    double p[3];
-    lining_centroid(&L->v[id], cur, ki, p);
-    long where = mm_frame_topo_locate(cur, p);
+    long where = mm_frame_topo_locate(cur, L->v[id].centre);
     if (where >= 0 && cont_cur[where] < 0) {
         cont_cur[where] = (long)id;
         see(L, id, f, &cur->voids[where]);
@@ -392,20 +351,43 @@ static void ended(linker *L, mm_frame_topo *cur, const keyidx *ki, size_t f, siz
     }
 }
 
-/* A void of this frame that no track continues: a track that opened
- * closing again, or one that vanished reappearing (a small cavity flickers
- * with thermal motion or coordinate rounding), or a new track. */
+/* |A ∩ B| / |A ∪ B| of two ascending key sets. */
+static double jaccard_keys(const uint64_t *a, size_t na, const uint64_t *b, size_t nb)
+{
+    double ov = overlap_keys(a, na, b, nb), m = (double)(na < nb ? na : nb);
+    double common = ov * m, uni = (double)na + (double)nb - common;
+    return uni > 0 ? common / uni : 0;
+}
+
+/* How well ended track s accounts for void v of frame f (0: not at all).
+ * A track that opened or vanished comes back (closes, reappears) when most
+ * of the smaller lining is shared (overlap), within reopen_gap frames; any
+ * ended track (also one that merged) comes back within `gap` frames when
+ * the linings are nearly the same set (Jaccard >= jaccard): hysteresis, so
+ * that a cavity flickering for a few frames stays one track. */
+static double comeback(const linker *L, const tstate *s, const mm_void_summary *v, size_t f)
+{
+    if (!s->ended || s->last_frame >= f)
+        return 0;
+    size_t away = f - s->last_frame;
+    double ov = overlap_keys(s->keys, s->n_keys, v->keys, v->n_keys);
+    if ((s->open || s->vanished) && away <= L->o.reopen_gap && ov >= L->o.overlap)
+        return ov;
+    if (away <= L->o.gap + 1
+        && jaccard_keys(s->keys, s->n_keys, v->keys, v->n_keys) >= L->o.jaccard)
+        return ov;
+    return 0;
+}
+
+/* A void of this frame that no track continues: an ended track coming back
+ * (comeback), or a new track. */
 static void unclaimed(linker *L, mm_void_summary *v, size_t f)
 {
     size_t best = (size_t)-1;
     double best_ov = 0;
     for (size_t id = 0; id < L->n; id++) {
-        const tstate *s = &L->v[id];
-        if (!(s->open || s->vanished) || s->last_frame >= f
-            || f - s->last_frame > L->o.reopen_gap)
-            continue;
-        double ov = overlap_keys(s->keys, s->n_keys, v->keys, v->n_keys);
-        if (ov >= L->o.overlap && ov > best_ov) {
+        double ov = comeback(L, &L->v[id], v, f);
+        if (ov > best_ov) {
             best_ov = ov;
             best = id;
         }
@@ -452,8 +434,7 @@ static int link_frame(linker *L, mm_frame_topo *prev, mm_frame_topo *cur, size_t
     opair *pairs = mm_alloc_array(mm_size_mul(np, nc), sizeof *pairs);
     long *cont_prev = mm_alloc_array(np, sizeof *cont_prev);
     long *cont_cur = mm_alloc_array(nc, sizeof *cont_cur);
-    keyidx *ki = mm_alloc_array(cur->n_spheres, sizeof *ki);
-    int rc = pairs && cont_prev && cont_cur && ki ? 0 : -1;
+    int rc = pairs && cont_prev && cont_cur ? 0 : -1;
     for (size_t u = 0; !rc && u < np; u++)
         for (size_t v = 0; v < nc; v++) {
             double ov = overlap(&prev->voids[u], &cur->voids[v]);
@@ -468,12 +449,9 @@ static int link_frame(linker *L, mm_frame_topo *prev, mm_frame_topo *cur, size_t
     for (size_t v = 0; v < nc; v++)
         cont_cur[v] = -1;
     continue_pairs(L, prev, cur, f, pairs, k, cont_prev, cont_cur);
-    for (size_t i = 0; i < cur->n_spheres; i++)
-        ki[i] = (keyidx){cur->keys[i], i};
-    qsort(ki, cur->n_spheres, sizeof *ki, by_key);
     for (size_t u = 0; u < np; u++)
         if (cont_prev[u] < 0)
-            ended(L, cur, ki, f, prev->voids[u].track, cont_cur);
+            ended(L, cur, f, prev->voids[u].track, cont_cur);
     for (size_t v = 0; v < nc; v++)
         if (cont_cur[v] < 0)
             unclaimed(L, &cur->voids[v], f);
@@ -481,7 +459,6 @@ done:
     free(pairs);
     free(cont_prev);
     free(cont_cur);
-    free(ki);
     return rc;
 }
 

@@ -40,9 +40,15 @@ typedef struct mm_track_opts {
     double overlap;      /* lining overlap to continue a track, default 0.5 */
     size_t reopen_gap;   /* frames a track may stay away (opened or vanished)
                             and still come back (default: any) */
+    size_t gap;          /* hysteresis: frames any ended track (also one
+                            that merged) may be missing and still continue
+                            when a void has nearly its lining (default 3) */
+    double jaccard;      /* |L ∩ L'| / |L ∪ L'| that counts as nearly the
+                            same lining for `gap` (default 0.5) */
 } mm_track_opts;
 
-/* Fills *o with the defaults (overlap 0.5, any reopen gap). */
+/* Fills *o with the defaults (overlap 0.5, any reopen gap, gap 3 frames at
+ * Jaccard 0.5). */
 MM_API void mm_track_opts_default(mm_track_opts *o);
 
 typedef struct mm_void_summary {

@@ -175,7 +175,11 @@ int mm_tracking_stream_create(const char *source, double probe, const mm_track_o
         return rc;
     }
     s->r->probe = probe;
-    s->r->overlap = to ? to->overlap : 0.5;
+    mm_track_opts def;
+    mm_track_opts_default(&def);
+    s->r->overlap = to ? to->overlap : def.overlap;
+    s->r->gap = to ? to->gap : def.gap;
+    s->r->jaccard = to ? to->jaccard : def.jaccard;
     s->sink = sink;
     s->ctx = ctx;
     *out = s;
@@ -282,11 +286,75 @@ int mm_tracking_stream_add(mm_tracking_stream *s, mm_tracking_frame *f, mm_err *
     return s->sink ? s->sink(s->ctx, s->r, f, k, err) : MM_OK;
 }
 
+static size_t uf_find(size_t *parent, size_t i)
+{
+    while (parent[i] != i)
+        i = parent[i] = parent[parent[i]];
+    return i;
+}
+
+typedef struct sig_id {
+    double sig;
+    size_t id;
+} sig_id;
+
+static int by_significance(const void *pa, const void *pb)
+{
+    const sig_id *a = pa, *b = pb;
+    if (a->sig != b->sig)
+        return a->sig > b->sig ? -1 : 1;
+    return (a->id > b->id) - (a->id < b->id);
+}
+
+/* Significance and rank of every track, and the families that splits and
+ * merges join (union-find), numbered in rank order. */
+static int rank_tracks(mm_tracking_result *r)
+{
+    size_t n = r->tracks->n;
+    sig_id *order = mm_alloc_array(n ? n : 1, sizeof *order);
+    size_t *parent = mm_alloc_array(n ? n : 1, sizeof *parent);
+    size_t *fam = mm_alloc_array(n ? n : 1, sizeof *fam);
+    if (!order || !parent || !fam) {
+        free(order);
+        free(parent);
+        free(fam);
+        return -1;
+    }
+    for (size_t i = 0; i < n; i++)
+        parent[i] = i;
+    for (size_t i = 0; i < n; i++) {
+        const mm_track *t = &r->tracks->tracks[i];
+        double presence = r->nframes ? (double)t->n_present / (double)r->nframes : 0;
+        double mean = t->n_present ? r->info[i].volume_sum / (double)t->n_present : 0;
+        r->info[i].significance = presence * mean * 1.0;
+        order[i] = (sig_id){r->info[i].significance, i};
+        fam[i] = (size_t)-1;
+        for (size_t e = 0; e < t->n_events; e++)
+            if (t->events[e].other != (size_t)-1 && t->events[e].other < n)
+                parent[uf_find(parent, i)] = uf_find(parent, t->events[e].other);
+    }
+    qsort(order, n, sizeof *order, by_significance);
+    r->n_families = 0;
+    for (size_t k = 0; k < n; k++) {
+        size_t i = order[k].id, root = uf_find(parent, i);
+        r->info[i].rank = k + 1;
+        if (fam[root] == (size_t)-1)
+            fam[root] = r->n_families++;
+        r->info[i].family = fam[root];
+    }
+    free(order);
+    free(parent);
+    free(fam);
+    return 0;
+}
+
 int mm_tracking_stream_finish(mm_tracking_stream *s, mm_tracking_result **out, mm_err *err)
 {
     int rc = grow_info(s) ? mm_err_set(err, MM_ENOMEM, "out of memory") : MM_OK;
     if (!rc)
         rc = mm_track_linker_finish(s->L, &s->r->tracks, err);
+    if (!rc && rank_tracks(s->r))
+        rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     if (rc)
         return rc;
     *out = s->r;

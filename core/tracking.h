@@ -54,6 +54,14 @@ typedef struct mm_tracking_track_info {
     double volume_sum;     /* its voids' volumes summed over the frames */
     double min_volume;     /* its smallest void's volume */
     int seen;              /* 1 once a void of it has been gathered */
+    /* Filled when the run finishes: significance = presence (fraction of
+     * frames with a void of it) x mean volume (Å³) x persistence (1 until
+     * the voids carry one); rank 1 is the most significant (ties: lower
+     * id); family: the 0-based cavity family, the tracks joined by splits
+     * and merges, numbered by their best rank. */
+    double significance;
+    size_t rank;
+    size_t family;
 } mm_tracking_track_info;
 
 /* A tracking result: owns its frames (none when streamed: frames is NULL
@@ -69,6 +77,9 @@ typedef struct mm_tracking_result {
     mm_tracking_track_info *info; /* tracks->n entries */
     long betti_min[3], betti_max[3]; /* over the frames (0 when none) */
     int timed;             /* some frame has a time */
+    size_t n_families;     /* cavity families (see mm_tracking_track_info) */
+    size_t gap;            /* the mm_track_opts.gap and .jaccard used */
+    double jaccard;
 } mm_tracking_result;
 
 /* Tracking one frame at a time in memory O(atoms + tracks): each frame,

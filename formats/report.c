@@ -255,10 +255,70 @@ json_t *mm_report_tracking_frame_json(const mm_tracking_frame *fr, size_t k)
 static json_t *track_json(const mm_tracking_result *r, size_t i)
 {
     const mm_track *t = &r->tracks->tracks[i];
-    return json_pack("{s:i,s:i,s:i,s:i,s:f,s:o,s:o}", "id", (int)i + 1, "first",
-                     (int)t->first + 1, "last", (int)t->last + 1, "frames_present",
-                     (int)t->n_present, "max_volume", t->max_volume, "events", events_json(t),
-                     "lining_residues", track_residues(r, i));
+    const mm_tracking_track_info *in = &r->info[i];
+    json_t *o = json_pack("{s:i,s:i,s:i,s:i,s:f,s:o,s:o}", "id", (int)i + 1, "first",
+                          (int)t->first + 1, "last", (int)t->last + 1, "frames_present",
+                          (int)t->n_present, "max_volume", t->max_volume, "events",
+                          events_json(t), "lining_residues", track_residues(r, i));
+    if (o) {
+        json_object_set_new(o, "rank", json_integer((json_int_t)in->rank));
+        json_object_set_new(o, "significance", json_real(in->significance));
+        json_object_set_new(o, "mean_volume",
+                            json_real(t->n_present ? in->volume_sum / (double)t->n_present : 0));
+        json_object_set_new(o, "min_volume", json_real(in->min_volume));
+        json_object_set_new(o, "family", json_integer((json_int_t)in->family + 1));
+    }
+    return o;
+}
+
+/* Family f's lineage: its tracks (ascending) and the splits and merges
+ * between them, {"from", "to", "type", "frame"}. */
+static json_t *family_json(const mm_tracking_result *r, size_t f)
+{
+    json_t *tracks = json_array(), *edges = json_array();
+    for (size_t i = 0; i < r->tracks->n; i++) {
+        if (r->info[i].family != f)
+            continue;
+        json_array_append_new(tracks, json_integer((json_int_t)i + 1));
+        const mm_track *t = &r->tracks->tracks[i];
+        for (size_t e = 0; e < t->n_events; e++) {
+            const mm_track_event *x = &t->events[e];
+            if (x->type != MM_EVENT_SPLITS && x->type != MM_EVENT_MERGES)
+                continue;
+            json_array_append_new(edges, json_pack("{s:i,s:i,s:s,s:i}", "from", (int)i + 1, "to",
+                                                   (int)x->other + 1, "type",
+                                                   x->type == MM_EVENT_SPLITS ? "split" : "merge",
+                                                   "frame", (int)x->frame + 1));
+        }
+    }
+    return json_pack("{s:i,s:o,s:o}", "id", (int)f + 1, "tracks", tracks, "edges", edges);
+}
+
+int mm_report_track_write_dot(const mm_tracking_result *r, FILE *f)
+{
+    fprintf(f, "digraph lineage {\n  rankdir=LR;\n  node [shape=box];\n");
+    size_t *size = mm_calloc_array(r->n_families ? r->n_families : 1, sizeof *size);
+    if (!size)
+        return -1;
+    for (size_t i = 0; i < r->tracks->n; i++)
+        size[r->info[i].family]++;
+    for (size_t i = 0; i < r->tracks->n; i++) {
+        const mm_track *t = &r->tracks->tracks[i];
+        if (size[r->info[i].family] < 2)
+            continue;
+        fprintf(f, "  t%zu [label=\"track %zu\\nrank %zu, family %zu\\nframes %zu-%zu (%zu)\"];\n",
+                i + 1, i + 1, r->info[i].rank, r->info[i].family + 1, t->first + 1, t->last + 1,
+                t->n_present);
+        for (size_t e = 0; e < t->n_events; e++) {
+            const mm_track_event *x = &t->events[e];
+            if (x->type == MM_EVENT_SPLITS || x->type == MM_EVENT_MERGES)
+                fprintf(f, "  t%zu -> t%zu [label=\"%s at %zu\"];\n", i + 1, x->other + 1,
+                        x->type == MM_EVENT_SPLITS ? "split" : "merge", x->frame + 1);
+        }
+    }
+    free(size);
+    fprintf(f, "}\n");
+    return ferror(f) ? -1 : 0;
 }
 
 static json_t *head_json(const char *source, double probe, double overlap, size_t nframes)
@@ -282,14 +342,23 @@ json_t *mm_report_tracking_json(const mm_tracking_result *r)
     return o;
 }
 
+void mm_report_track_opts_default(mm_report_track_opts *o)
+{
+    o->top = 5;
+    o->min_volume = 0;
+    o->min_frames = 1;
+}
+
 /* The report while frames come: JSON frames are written at once; CSV rows
- * go to a spool (the header's time column depends on every frame) and the
- * pseudo-atoms of the PDB to another (each model holds every track, whose
- * number is known at the end). */
+ * go to a spool (the header's time column depends on every frame) and each
+ * frame's voids (track, centre, volume) to another, for the PDB (each model
+ * holds every track, whose number is known at the end) and the families'
+ * presence (known once every split and merge is). */
 struct mm_report_track_writer {
     FILE *out, *pdb;
     int format, cif;
     FILE *csv_spool, *pdb_spool;
+    mm_report_track_opts ro;
     size_t frames;       /* frames written */
     int bad;             /* a write failed */
 };
@@ -313,16 +382,21 @@ static int dump_nested(FILE *f, json_t *o, const char *pad)
 
 int mm_report_track_begin(FILE *out, int format, FILE *pdb, int cif, const char *source,
                           double probe, double overlap, size_t nframes,
-                          mm_report_track_writer **w, mm_err *err)
+                          const mm_report_track_opts *ro, mm_report_track_writer **w,
+                          mm_err *err)
 {
     mm_report_track_writer *t = calloc(1, sizeof *t);
     if (!t)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (ro)
+        t->ro = *ro;
+    else
+        mm_report_track_opts_default(&t->ro);
     t->out = out;
     t->pdb = pdb;
     t->format = out ? format : 0;
     t->cif = cif;
-    if ((t->format == 'c' && !(t->csv_spool = tmpfile())) || (pdb && !(t->pdb_spool = tmpfile()))) {
+    if ((t->format == 'c' && !(t->csv_spool = tmpfile())) || !(t->pdb_spool = tmpfile())) {
         mm_report_track_free(t);
         return mm_err_set(err, MM_EIO, "cannot create a temporary file");
     }
@@ -356,7 +430,8 @@ static void csv_field(FILE *f, const char *s)
 }
 
 /* Frame k's rows, each spooled as a flag (1 when it has a time), its
- * length and its text without the newline. */
+ * track, its time, its length and its text up to the lining residues (the
+ * track's rank, known at the end, and the time follow). */
 static int spool_csv(FILE *spool, const mm_tracking_frame *fr, size_t k)
 {
     char res[8192];
@@ -378,12 +453,11 @@ static int spool_csv(FILE *spool, const mm_tracking_frame *fr, size_t k)
                 t->betti[1], t->betti[2], v + 1, s->track + 1, s->volume, s->area, s->clearance,
                 s->centre[0], s->centre[1], s->centre[2], s->n_lining);
         csv_field(m, res);
-        if (fr->has_time)
-            fprintf(m, ",%.10g", fr->time_ps);
         int bad = fclose(m) != 0;
         unsigned char flag = (unsigned char)fr->has_time;
-        bad |= fwrite(&flag, 1, 1, spool) != 1 || fwrite(&len, sizeof len, 1, spool) != 1
-            || fwrite(row, 1, len, spool) != len;
+        bad |= fwrite(&flag, 1, 1, spool) != 1 || fwrite(&s->track, sizeof s->track, 1, spool) != 1
+            || fwrite(&fr->time_ps, sizeof fr->time_ps, 1, spool) != 1
+            || fwrite(&len, sizeof len, 1, spool) != 1 || fwrite(row, 1, len, spool) != len;
         free(row);
         if (bad)
             return -1;
@@ -445,6 +519,20 @@ static int end_json(mm_report_track_writer *w, const mm_tracking_result *r,
         json_decref(o);
     }
     fputs(r->tracks->n ? "\n  ]" : "]", f);
+    fputs(",\n  \"families\": [", f);
+    for (size_t i = 0; i < r->n_families; i++) {
+        fputs(i ? ",\n    " : "\n    ", f);
+        json_t *o = family_json(r, i);
+        w->bad |= dump_nested(f, o, "    ") != 0;
+        json_decref(o);
+    }
+    fputs(r->n_families ? "\n  ]" : "]", f);
+    json_t *rule = json_pack("{s:s,s:i,s:f}", "significance",
+                             "presence x mean volume x persistence (1: not yet measured)", "gap",
+                             (int)r->gap, "jaccard", r->jaccard);
+    fputs(",\n  \"ranking\": ", f);
+    w->bad |= dump_nested(f, rule, "  ") != 0;
+    json_decref(rule);
     if (pbc && pbc->molecules) {
         json_t *o = mm_report_pbc_json(pbc);
         fputs(",\n  \"unwrapped\": ", f);
@@ -463,18 +551,25 @@ static int end_csv(mm_report_track_writer *w, const mm_tracking_result *r)
     char *row = NULL;
     unsigned char flag;
     size_t len;
+    size_t track;
+    double time_ps;
     fprintf(f, "frame,label,beta0,beta1,beta2,void,track,volume,area,clearance,x,y,z,atoms,"
-               "lining_residues%s\n", r->timed ? ",time_ps" : "");
+               "lining_residues,track_rank%s\n", r->timed ? ",time_ps" : "");
     rewind(s);
     while (!w->bad && fread(&flag, 1, 1, s) == 1) {
-        char *nr = fread(&len, sizeof len, 1, s) == 1 ? realloc(row, len ? len : 1) : NULL;
+        int ok = fread(&track, sizeof track, 1, s) == 1 && track < r->tracks->n
+              && fread(&time_ps, sizeof time_ps, 1, s) == 1 && fread(&len, sizeof len, 1, s) == 1;
+        char *nr = ok ? realloc(row, len ? len : 1) : NULL;
         if (!nr || fread(nr, 1, len, s) != len) {
             free(nr ? nr : row);
             return -1;
         }
         row = nr;
         fwrite(row, 1, len, f);
-        if (r->timed && !flag)
+        fprintf(f, ",%zu", r->info[track].rank);
+        if (r->timed && flag)
+            fprintf(f, ",%.10g", time_ps);
+        else if (r->timed)
             fputc(',', f);
         fputc('\n', f);
     }
@@ -482,41 +577,189 @@ static int end_csv(mm_report_track_writer *w, const mm_tracking_result *r)
     return w->bad || ferror(s) || ferror(f) ? -1 : 0;
 }
 
-static int end_text(const mm_tracking_result *r, FILE *f)
+/* Text s written wrapped at 78 columns, continuation lines indented by two
+ * spaces; returns the lines written. */
+static size_t wrap(FILE *f, const char *s)
+{
+    size_t lines = 1, col = 0;
+    while (*s) {
+        const char *e = s;
+        while (*e && *e != ' ')
+            e++;
+        size_t len = (size_t)(e - s), chars = 0;
+        for (const char *c = s; c < e; c++)
+            chars += ((unsigned char)*c & 0xc0) != 0x80;
+        if (col && col + 1 + chars > 78) {
+            fputs("\n  ", f);
+            col = 2;
+            lines++;
+        } else if (col) {
+            fputc(' ', f);
+            col++;
+        }
+        fwrite(s, 1, len, f);
+        col += chars;
+        s = *e ? e + 1 : e;
+    }
+    fputc('\n', f);
+    return lines;
+}
+
+/* A cavity family over the frames: in how many it has a void, its volume
+ * per frame (its voids' sum), the frames where it leaves and comes back,
+ * its significance (presence x mean volume) and rank. */
+typedef struct fam_stat {
+    size_t present, last, size, best;  /* best: its most significant track */
+    double vsum, vmin, vmax, sig;
+    size_t rank;
+    size_t gaps[4][2];                 /* first gaps: [left, back] frames */
+    size_t n_gaps;
+} fam_stat;
+
+static int by_fam_sig(const void *pa, const void *pb)
+{
+    const fam_stat *a = *(const fam_stat *const *)pa, *b = *(const fam_stat *const *)pb;
+    if (a->sig != b->sig)
+        return a->sig > b->sig ? -1 : 1;
+    return (a->best > b->best) - (a->best < b->best);
+}
+
+/* One frame k of the voids spool into the family stats. */
+static int fam_frame(FILE *s, const mm_tracking_result *r, fam_stat *fs, double *fv, size_t k)
+{
+    size_t n;
+    if (fread(&n, sizeof n, 1, s) != 1)
+        return -1;
+    for (size_t f = 0; f < r->n_families; f++)
+        fv[f] = -1;
+    for (size_t v = 0; v < n; v++) {
+        pdb_rec p;
+        if (fread(&p, sizeof p, 1, s) != 1 || p.track >= r->tracks->n)
+            return -1;
+        size_t f = r->info[p.track].family;
+        fv[f] = (fv[f] < 0 ? 0 : fv[f]) + p.volume;
+    }
+    for (size_t f = 0; f < r->n_families; f++) {
+        fam_stat *x = &fs[f];
+        if (fv[f] < 0)
+            continue;
+        if (x->present && x->last + 1 < k && x->n_gaps < 4) {
+            x->gaps[x->n_gaps][0] = x->last + 1;
+            x->gaps[x->n_gaps++][1] = k;
+        }
+        x->vmin = x->present == 0 || fv[f] < x->vmin ? fv[f] : x->vmin;
+        x->vmax = x->present == 0 || fv[f] > x->vmax ? fv[f] : x->vmax;
+        x->present++;
+        x->last = k;
+        x->vsum += fv[f];
+    }
+    return 0;
+}
+
+/* Every family's stats from the voids spool; *order: the families by rank.
+ * NULL when out of memory or the spool cannot be read. */
+static fam_stat *family_stats(mm_report_track_writer *w, const mm_tracking_result *r,
+                              fam_stat ***order)
+{
+    size_t nf = r->n_families;
+    fam_stat *fs = mm_calloc_array(nf ? nf : 1, sizeof *fs);
+    double *fv = mm_alloc_array(nf ? nf : 1, sizeof *fv);
+    fam_stat **ord = mm_alloc_array(nf ? nf : 1, sizeof *ord);
+    int bad = !fs || !fv || !ord;
+    for (size_t i = 0; !bad && i < r->tracks->n; i++) {
+        fam_stat *x = &fs[r->info[i].family];
+        if (x->size++ == 0 || r->info[i].rank < r->info[x->best].rank)
+            x->best = i;
+    }
+    if (!bad)
+        rewind(w->pdb_spool);
+    for (size_t k = 0; !bad && k < w->frames; k++)
+        bad = fam_frame(w->pdb_spool, r, fs, fv, k);
+    for (size_t f = 0; !bad && f < nf; f++) {
+        fam_stat *x = &fs[f];
+        double presence = r->nframes ? (double)x->present / (double)r->nframes : 0;
+        x->sig = presence * (x->present ? x->vsum / (double)x->present : 0);
+        ord[f] = x;
+    }
+    if (!bad)
+        qsort(ord, nf, sizeof *ord, by_fam_sig);
+    for (size_t f = 0; !bad && f < nf; f++)
+        ord[f]->rank = f + 1;
+    free(fv);
+    if (bad) {
+        free(fs);
+        free(ord);
+        return NULL;
+    }
+    *order = ord;
+    return fs;
+}
+
+/* One paragraph for family x (shown-th in rank order): presence, volume
+ * per frame, the lining of its most significant track, its absences. */
+static size_t cavity_paragraph(FILE *f, const mm_tracking_result *r, const fam_stat *x,
+                               size_t shown)
+{
+    const mm_tracking_track_info *in = &r->info[x->best];
+    char buf[4096];
+    size_t cap = sizeof buf - 8, used;
+    int n = snprintf(buf, cap, "void %zu (family of %zu track%s), present in %.0f%% of frames "
+                     "(%zu of %zu), volume %.1f–%.1f Å³ (mean %.1f), lined by ", shown, x->size,
+                     x->size == 1 ? "" : "s",
+                     r->nframes ? 100.0 * (double)x->present / (double)r->nframes : 0.0,
+                     x->present, r->nframes, x->vmin, x->vmax,
+                     x->present ? x->vsum / (double)x->present : 0.0);
+    used = n > 0 ? (size_t)n : 0;
+    for (size_t j = 0; j < in->n_residues && j < 8 && used < cap; j++) {
+        n = residue_label(buf + used, cap - used, j ? ", " : "", &in->residues[j]);
+        used += n > 0 ? (size_t)n : 0;
+    }
+    if (in->n_residues > 8 && used < cap) {
+        n = snprintf(buf + used, cap - used, ", … (%zu residues)", in->n_residues);
+        used += n > 0 ? (size_t)n : 0;
+    }
+    for (size_t g = 0; g < x->n_gaps && used < cap; g++) {
+        n = snprintf(buf + used, cap - used, "%s closes at frame %zu, reopens at %zu",
+                     g ? "," : ";", x->gaps[g][0] + 1, x->gaps[g][1] + 1);
+        used += n > 0 ? (size_t)n : 0;
+    }
+    if (x->last + 1 < r->nframes && used < cap) {
+        n = snprintf(buf + used, cap - used, "%s gone from frame %zu", x->n_gaps ? "," : ";",
+                     x->last + 2);
+        used += n > 0 ? (size_t)n : 0;
+    }
+    if (used < cap)
+        snprintf(buf + used, cap - used, "; main track %zu (rank %zu)", x->best + 1, in->rank);
+    return wrap(f, buf);
+}
+
+/* The summary: what was counted, the Betti ranges, then the top cavity
+ * families (by significance, past the filters) one paragraph each. */
+static int end_text(mm_report_track_writer *w, const mm_tracking_result *r, FILE *f,
+                    const mm_report_track_opts *ro)
 {
     const long *bmin = r->betti_min, *bmax = r->betti_max;
-    fprintf(f, "%s: %zu frames, probe %.2f Å, %zu void tracks\n", r->source, r->nframes,
-            r->probe, r->tracks->n);
+    size_t nf = r->n_families, shown = 0, passing = 0;
+    fam_stat **ord = NULL, *fs = family_stats(w, r, &ord);
+    if (!fs)
+        return -1;
+    for (size_t k = 0; k < nf; k++)
+        passing += ord[k]->vmax >= ro->min_volume && ord[k]->present >= ro->min_frames;
+    fprintf(f, "cavities that hold a %.2g Å probe: %zu (%zu void tracks) over %zu frames of %s\n",
+            r->probe, nf, r->tracks->n, r->nframes, r->source);
     fprintf(f, "beta0 %ld-%ld, beta1 %ld-%ld, beta2 %ld-%ld over the frames\n", bmin[0], bmax[0],
             bmin[1], bmax[1], bmin[2], bmax[2]);
-    for (size_t i = 0; i < r->tracks->n; i++) {
-        const mm_track *t = &r->tracks->tracks[i];
-        json_t *res = track_residues(r, i);
-        fprintf(f, "void %zu: frames %zu-%zu (present in %zu), max volume %.2f Å³, lined by ", i + 1,
-                t->first + 1, t->last + 1, t->n_present, t->max_volume);
-        size_t j;
-        json_t *x;
-        json_array_foreach(res, j, x)
-        {
-            if (j == 8) {
-                fprintf(f, ", … (%zu residues)", json_array_size(res));
-                break;
-            }
-            fprintf(f, "%s%s", j ? ", " : "", json_string_value(x));
-        }
-        json_decref(res);
-        for (size_t e = 0; e < t->n_events; e++) {
-            const mm_track_event *x2 = &t->events[e];
-            if (x2->type == MM_EVENT_APPEARS && x2->frame == 0)
-                continue;
-            fprintf(f, "; %s", mm_track_event_name(x2->type));
-            if (x2->other != (size_t)-1)
-                fprintf(f, " %s void %zu", x2->type == MM_EVENT_SPLITS ? "into" :
-                        x2->type == MM_EVENT_MERGES ? "into" : "from", x2->other + 1);
-            fprintf(f, " at frame %zu", x2->frame + 1);
-        }
-        fprintf(f, "\n");
-    }
+    fprintf(f, "a cavity is a family of tracks joined by splits and merges, ranked by presence "
+               "× mean volume;\n%zu pass --min-volume %.2g Å³ and --min-frames %zu, the top %zu:\n",
+            passing, ro->min_volume, ro->min_frames, ro->top < passing ? ro->top : passing);
+    for (size_t k = 0; k < nf && shown < ro->top; k++)
+        if (ord[k]->vmax >= ro->min_volume && ord[k]->present >= ro->min_frames)
+            cavity_paragraph(f, r, ord[k], ++shown);
+    if (nf > shown)
+        fprintf(f, "%zu more not shown (--top; the JSON and CSV reports hold every track and "
+                   "family with its rank)\n", nf - shown);
+    free(fs);
+    free(ord);
     return ferror(f) ? -1 : 0;
 }
 
@@ -557,9 +800,9 @@ static int end_pdb(mm_report_track_writer *w, const mm_tracking_result *r, mm_er
         free(best);
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     }
-    double zero[3] = {0, 0, 0};
+    /* A track not yet seen waits where it will first appear. */
     for (size_t i = 0; i < nt; i++)
-        mm_report_void_atom(&atoms[i], (int)i + 1, zero, 0, 0);
+        mm_report_void_atom(&atoms[i], (int)i + 1, r->info[i].first_centre, 0, 0);
     mm_cif_writer *cw = NULL;
     int rc = w->cif ? mm_cif_write_begin(f, r->source, atoms, nt, &cw, err) : MM_OK;
     rewind(w->pdb_spool);
@@ -593,7 +836,7 @@ int mm_report_track_end(mm_report_track_writer *w, const mm_tracking_result *r,
         return rc;
     int bad = w->format == 'j' ? end_json(w, r, pbc)
             : w->format == 'c' ? end_csv(w, r)
-            : w->format == 't' ? end_text(r, w->out)
+            : w->format == 't' ? end_text(w, r, w->out, &w->ro)
                                : 0;
     return bad ? mm_err_set(err, MM_EIO, "write error") : MM_OK;
 }
@@ -615,7 +858,7 @@ static int write_all(const mm_tracking_result *r, FILE *out, int format, FILE *p
 {
     mm_report_track_writer *w = NULL;
     int rc = mm_report_track_begin(out, format, pdb, cif, r->source, r->probe, r->overlap,
-                                   r->nframes, &w, err);
+                                   r->nframes, NULL, &w, err);
     for (size_t k = 0; !rc && r->frames && k < r->nframes; k++)
         rc = mm_report_track_frame(w, &r->frames[k], k, err);
     if (!rc)

@@ -118,14 +118,32 @@ MM_API json_t *mm_report_tracking_frame_json(const mm_tracking_frame *fr, size_t
  * Errors: MM_EIO, MM_ENOMEM, the PDB writer's.  The streams stay the
  * caller's; mm_report_track_free accepts NULL. */
 typedef struct mm_report_track_writer mm_report_track_writer;
+/* What the text summary shows: the `top` most significant tracks (default
+ * 5) whose largest void reaches min_volume Å³ (default 0) and that are
+ * present in at least min_frames frames (default 1).  JSON and CSV keep
+ * every track. */
+typedef struct mm_report_track_opts {
+    size_t top;
+    double min_volume;
+    size_t min_frames;
+} mm_report_track_opts;
+MM_API void mm_report_track_opts_default(mm_report_track_opts *o);
+/* ro may be NULL (defaults). */
 MM_API int mm_report_track_begin(FILE *out, int format, FILE *pdb, int cif, const char *source,
                                  double probe, double overlap, size_t nframes,
-                                 mm_report_track_writer **w, mm_err *err);
+                                 const mm_report_track_opts *ro, mm_report_track_writer **w,
+                                 mm_err *err);
 MM_API int mm_report_track_frame(mm_report_track_writer *w, const mm_tracking_frame *fr, size_t k,
                                  mm_err *err);
 MM_API int mm_report_track_end(mm_report_track_writer *w, const mm_tracking_result *r,
                                const mm_pbc_stats *pbc, mm_err *err);
 MM_API void mm_report_track_free(mm_report_track_writer *w);
+
+/* The lineage of the cavity families of r as Graphviz DOT: one node per
+ * track of a family of two or more, one edge per split (from the track
+ * that split to the new one) and per merge (from the track that merged
+ * into the one that absorbed it), labelled with the frame.  0 or -1. */
+MM_API int mm_report_track_write_dot(const mm_tracking_result *r, FILE *f);
 
 /* Seconds per stage of a morph beyond the match's own: hierarchies built
  * for the progressive morph (added to the match's), frames, writing, total. */

@@ -64,15 +64,28 @@ static void progress(size_t done, size_t total, void *ctx)
 /* Tracks every frame of src (with a progress bar on a terminal) and writes
  * the outputs. */
 static int track_source(mm_source *src, const char *name, const mm_cli_input_opts *in,
-                        const mm_track_opts *to, const char *outpath, const char *pdbpath,
-                        const char *plotpath, int format, mm_err *err)
+                        const mm_track_opts *to, const mm_report_track_opts *ro,
+                        const char *outpath, const char *pdbpath, const char *plotpath,
+                        const char *lineage, int format, mm_err *err)
 {
     int show = !in->quiet && isatty(STDERR_FILENO);
-    int rc = mm_cli_track_stream(src, name, &in->policy, to, show ? progress : NULL, outpath,
-                                 pdbpath, plotpath, format, err);
+    mm_cli_track_paths paths = {outpath, pdbpath, plotpath, lineage};
+    int rc = mm_cli_track_stream(src, name, &in->policy, to, ro, show ? progress : NULL, &paths,
+                                 format, err);
     if (!rc)
         mm_cli_source_note("track", name, src, in);
     return rc;
+}
+
+/* A whole number written in digits only (--top 5; a topology file is not). */
+static int is_count(const char *s)
+{
+    if (!*s || access(s, F_OK) == 0)
+        return 0;
+    for (; *s; s++)
+        if (*s < '0' || *s > '9')
+            return 0;
+    return 1;
 }
 
 int mm_cli_cmd_track(int argc, char **argv)
@@ -81,14 +94,24 @@ int mm_cli_cmd_track(int argc, char **argv)
         {"json", no_argument, NULL, 'j'}, {"csv", no_argument, NULL, 'c'},
         {"output", required_argument, NULL, 'o'}, {"pdb", required_argument, NULL, 'p'},
         {"overlap", required_argument, NULL, 'v'},
-        {"plot", required_argument, NULL, 'g'},
+        {"plot", required_argument, NULL, 'g'}, {"gap", required_argument, NULL, 'G'},
+        {"min-volume", required_argument, NULL, 'V'}, {"min-frames", required_argument, NULL, 'F'},
+        {"lineage", required_argument, NULL, 'L'},
+        /* before the input options' --top: a count here, a topology file otherwise */
+        {"top", required_argument, NULL, 'N'},
         MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
     mm_cli_input_opts in;
     mm_track_opts to;
     int opt, r, format = 't';
     const char *outpath = NULL, *pdbpath = NULL, *plotpath = NULL;
+    mm_report_track_opts ro;
+    const char *lineage = NULL;
     mm_cli_input_opts_default(&in);
     mm_track_opts_default(&to);
+    mm_report_track_opts_default(&ro);
+    /* What holds a water molecule, as CASTp counts cavities; --probe 0 for
+     * every empty space between the balls. */
+    in.policy.probe = 1.4;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
         if (opt == 'h')
@@ -104,7 +127,19 @@ int mm_cli_cmd_track(int argc, char **argv)
         else if (opt == 'v') {
             if (mm_cli_double(optarg, &to.overlap) || to.overlap <= 0 || to.overlap > 1)
                 return mm_cli_usage("track", "--overlap needs a fraction in (0, 1]");
-        } else if ((r = mm_cli_input_option("track", opt, optarg, &in)) <= 0)
+        } else if (opt == 'N' && is_count(optarg)) {
+            ro.top = (size_t)strtoul(optarg, NULL, 10);
+        } else if (opt == 'G' || opt == 'F') {
+            if (!is_count(optarg))
+                return mm_cli_usage("track", "--%s needs a whole number of frames, not '%s'",
+                                    opt == 'G' ? "gap" : "min-frames", optarg);
+            *(opt == 'G' ? &to.gap : &ro.min_frames) = (size_t)strtoul(optarg, NULL, 10);
+        } else if (opt == 'V') {
+            if (mm_cli_double(optarg, &ro.min_volume) || ro.min_volume < 0)
+                return mm_cli_usage("track", "--min-volume needs a volume in Å³ >= 0");
+        } else if (opt == 'L') {
+            lineage = optarg;
+        } else if ((r = mm_cli_input_option("track", opt == 'N' ? 'T' : opt, optarg, &in)) <= 0)
             return r < 0 ? MM_CLI_EXIT_USAGE : mm_cli_usage("track", "unknown option");
     }
     if (optind >= argc)
@@ -127,7 +162,8 @@ int mm_cli_cmd_track(int argc, char **argv)
     int rc = mm_cli_source_open("track", (const char *const *)argv + optind,
                                 (size_t)(argc - optind), &in, &src, &err);
     if (!rc)
-        rc = track_source(src, argv[optind], &in, &to, outpath, pdbpath, plotpath, format, &err);
+        rc = track_source(src, argv[optind], &in, &to, &ro, outpath, pdbpath, plotpath, lineage,
+                          format, &err);
     mm_source_free(src);
     mm_atomsel_free(sel);
     return rc ? mm_cli_fail("track", &err) : MM_CLI_EXIT_OK;

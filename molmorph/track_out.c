@@ -142,23 +142,35 @@ static int plot_streamed(const mm_tracking_result *res, json_t *frames, const ch
     return rc;
 }
 
+/* The lineage DOT of res to path, through a temporary file. */
+static int write_lineage(const mm_tracking_result *res, const char *path, mm_err *err)
+{
+    mm_cli_out out;
+    int rc = mm_cli_out_open(path, &out, err);
+    if (rc)
+        return rc;
+    rc = mm_report_track_write_dot(res, out.f) ? mm_err_set(err, MM_EIO, "%s: write error", path)
+                                                : MM_OK;
+    return mm_cli_out_done(&out, rc, err);
+}
+
 int mm_cli_track_stream(mm_source *src, const char *name, const mm_policy *policy,
-                        const mm_track_opts *to, mm_source_progress_fn progress,
-                        const char *outpath, const char *pdbpath, const char *plotpath,
+                        const mm_track_opts *to, const mm_report_track_opts *ro,
+                        mm_source_progress_fn progress, const mm_cli_track_paths *paths,
                         int format, mm_err *err)
 {
-    stream_out so = {NULL, plotpath ? json_array() : NULL};
+    stream_out so = {NULL, paths->plot ? json_array() : NULL};
     mm_tracking_result *res = NULL;
     mm_write_file *pw = NULL;
     FILE *pf = NULL;
     mm_cli_out out;
     int cif = 0, have_out = 0;
-    int rc = pdbpath ? open_pdb(pdbpath, &pw, &pf, &cif, err) : MM_OK;
-    if (!rc && !(rc = mm_cli_out_open(outpath, &out, err)))
+    int rc = paths->pdb ? open_pdb(paths->pdb, &pw, &pf, &cif, err) : MM_OK;
+    if (!rc && !(rc = mm_cli_out_open(paths->out, &out, err)))
         have_out = 1;
     if (!rc)
         rc = mm_report_track_begin(out.f, format, pf, cif, name, policy->probe, to->overlap,
-                                   mm_source_nframes(src), &so.w, err);
+                                   mm_source_nframes(src), ro, &so.w, err);
     if (!rc)
         rc = mm_source_track_stream(src, name, policy, to, progress, NULL, stream_sink, &so,
                                     &res, err);
@@ -170,8 +182,10 @@ int mm_cli_track_stream(mm_source *src, const char *name, const mm_policy *polic
         rc = mm_write_file_close(pw, rc, err);
     if (have_out)
         rc = mm_cli_out_done(&out, rc, err);
-    if (!rc && plotpath)
-        rc = plot_streamed(res, so.plot_frames, plotpath, err);
+    if (!rc && paths->lineage)
+        rc = write_lineage(res, paths->lineage, err);
+    if (!rc && paths->plot)
+        rc = plot_streamed(res, so.plot_frames, paths->plot, err);
     mm_report_track_free(so.w);
     json_decref(so.plot_frames);
     mm_tracking_result_free(res);

@@ -11,6 +11,7 @@
 #include "core/pbc.h"
 #include "core/tracking.h"
 #include "formats/source.h"
+#include "formats/report.h"
 #include "formats/source_track.h"
 
 /* Writes the PDB (when pdbpath) and the report (format 'j', 'c' or 't') to
@@ -39,14 +40,19 @@ int mm_cli_track_write_pbc(const mm_tracking_result *rep, const mm_pbc_stats *pb
                            const char *outpath, const char *pdbpath, const char *plotpath,
                            int format, mm_err *err);
 
+/* Where a streamed run writes: the report (NULL or '-': stdout), the
+ * pseudo-atoms, the chart and the lineage DOT (each NULL: none). */
+typedef struct mm_cli_track_paths {
+    const char *out, *pdb, *plot, *lineage;
+} mm_cli_track_paths;
+
 /* Tracks every frame of src (named name) streaming: the report (format 'j',
- * 'c' or 't') to outpath and the pseudo-atoms to pdbpath are written as the
- * frames are linked, in memory independent of the number of frames (the
- * chart of plotpath keeps every frame's JSON).  The same bytes as
- * mm_source_track followed by mm_cli_track_write_pbc. */
+ * 'c' or 't'; ro: what the text shows) and the pseudo-atoms are written as
+ * the frames are linked, in memory independent of the number of frames
+ * (the chart keeps every frame's JSON); the lineage at the end. */
 int mm_cli_track_stream(mm_source *src, const char *name, const mm_policy *policy,
-                        const mm_track_opts *to, mm_source_progress_fn progress,
-                        const char *outpath, const char *pdbpath, const char *plotpath,
+                        const mm_track_opts *to, const mm_report_track_opts *ro,
+                        mm_source_progress_fn progress, const mm_cli_track_paths *paths,
                         int format, mm_err *err);
 
 #endif
