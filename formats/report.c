@@ -273,7 +273,12 @@ static json_t *track_json(const mm_tracking_result *r, size_t i)
 
 /* Family f's lineage: its tracks (ascending) and the splits and merges
  * between them, {"from", "to", "type", "frame"}. */
-static json_t *family_json(const mm_tracking_result *r, size_t f)
+typedef struct fam_stat fam_stat;
+static json_t *family_json(const mm_tracking_result *r, size_t f, const fam_stat *x);
+static fam_stat *family_stats(mm_report_track_writer *w, const mm_tracking_result *r,
+                              fam_stat ***order);
+
+static json_t *family_json_base(const mm_tracking_result *r, size_t f)
 {
     json_t *tracks = json_array(), *edges = json_array();
     for (size_t i = 0; i < r->tracks->n; i++) {
@@ -507,42 +512,6 @@ int mm_report_track_frame(mm_report_track_writer *w, const mm_tracking_frame *fr
     return w->bad ? mm_err_set(err, MM_EIO, "write error") : MM_OK;
 }
 
-static int end_json(mm_report_track_writer *w, const mm_tracking_result *r,
-                    const mm_pbc_stats *pbc)
-{
-    FILE *f = w->out;
-    fputs(w->frames ? "\n  ],\n  \"tracks\": [" : "],\n  \"tracks\": [", f);
-    for (size_t i = 0; i < r->tracks->n; i++) {
-        fputs(i ? ",\n    " : "\n    ", f);
-        json_t *o = track_json(r, i);
-        w->bad |= dump_nested(f, o, "    ") != 0;
-        json_decref(o);
-    }
-    fputs(r->tracks->n ? "\n  ]" : "]", f);
-    fputs(",\n  \"families\": [", f);
-    for (size_t i = 0; i < r->n_families; i++) {
-        fputs(i ? ",\n    " : "\n    ", f);
-        json_t *o = family_json(r, i);
-        w->bad |= dump_nested(f, o, "    ") != 0;
-        json_decref(o);
-    }
-    fputs(r->n_families ? "\n  ]" : "]", f);
-    json_t *rule = json_pack("{s:s,s:i,s:f}", "significance",
-                             "presence x mean volume x persistence (1: not yet measured)", "gap",
-                             (int)r->gap, "jaccard", r->jaccard);
-    fputs(",\n  \"ranking\": ", f);
-    w->bad |= dump_nested(f, rule, "  ") != 0;
-    json_decref(rule);
-    if (pbc && pbc->molecules) {
-        json_t *o = mm_report_pbc_json(pbc);
-        fputs(",\n  \"unwrapped\": ", f);
-        w->bad |= dump_nested(f, o, "  ") != 0;
-        json_decref(o);
-    }
-    fputs("\n}\n", f);
-    return w->bad || ferror(f) ? -1 : 0;
-}
-
 /* The header, then the spooled rows (a row without a time gets an empty
  * time column when some frame has one). */
 static int end_csv(mm_report_track_writer *w, const mm_tracking_result *r)
@@ -608,13 +577,29 @@ static size_t wrap(FILE *f, const char *s)
 /* A cavity family over the frames: in how many it has a void, its volume
  * per frame (its voids' sum), the frames where it leaves and comes back,
  * its significance (presence x mean volume) and rank. */
-typedef struct fam_stat {
+struct fam_stat {
     size_t present, last, size, best;  /* best: its most significant track */
     double vsum, vmin, vmax, sig;
     size_t rank;
     size_t gaps[4][2];                 /* first gaps: [left, back] frames */
     size_t n_gaps;
-} fam_stat;
+};
+
+/* Family f's lineage (family_json_base) with its rank and figures. */
+static json_t *family_json(const mm_tracking_result *r, size_t f, const fam_stat *x)
+{
+    json_t *o = family_json_base(r, f);
+    if (!o)
+        return NULL;
+    json_object_set_new(o, "rank", json_integer((json_int_t)x->rank));
+    json_object_set_new(o, "frames_present", json_integer((json_int_t)x->present));
+    json_object_set_new(o, "min_volume", json_real(x->vmin));
+    json_object_set_new(o, "max_volume", json_real(x->vmax));
+    json_object_set_new(o, "mean_volume", json_real(x->present ? x->vsum / (double)x->present : 0));
+    json_object_set_new(o, "significance", json_real(x->sig));
+    json_object_set_new(o, "main_track", json_integer((json_int_t)x->best + 1));
+    return o;
+}
 
 static int by_fam_sig(const void *pa, const void *pb)
 {
@@ -761,6 +746,47 @@ static int end_text(mm_report_track_writer *w, const mm_tracking_result *r, FILE
     free(fs);
     free(ord);
     return ferror(f) ? -1 : 0;
+}
+
+static int end_json(mm_report_track_writer *w, const mm_tracking_result *r,
+                    const mm_pbc_stats *pbc)
+{
+    FILE *f = w->out;
+    fputs(w->frames ? "\n  ],\n  \"tracks\": [" : "],\n  \"tracks\": [", f);
+    for (size_t i = 0; i < r->tracks->n; i++) {
+        fputs(i ? ",\n    " : "\n    ", f);
+        json_t *o = track_json(r, i);
+        w->bad |= dump_nested(f, o, "    ") != 0;
+        json_decref(o);
+    }
+    fputs(r->tracks->n ? "\n  ]" : "]", f);
+    fam_stat **ord = NULL, *fs = family_stats(w, r, &ord);
+    if (!fs)
+        return -1;
+    free(ord);
+    fputs(",\n  \"families\": [", f);
+    for (size_t i = 0; i < r->n_families; i++) {
+        fputs(i ? ",\n    " : "\n    ", f);
+        json_t *o = family_json(r, i, &fs[i]);
+        w->bad |= dump_nested(f, o, "    ") != 0;
+        json_decref(o);
+    }
+    fputs(r->n_families ? "\n  ]" : "]", f);
+    free(fs);
+    json_t *rule = json_pack("{s:s,s:i,s:f}", "significance",
+                             "presence x mean volume x persistence (1: not yet measured)", "gap",
+                             (int)r->gap, "jaccard", r->jaccard);
+    fputs(",\n  \"ranking\": ", f);
+    w->bad |= dump_nested(f, rule, "  ") != 0;
+    json_decref(rule);
+    if (pbc && pbc->molecules) {
+        json_t *o = mm_report_pbc_json(pbc);
+        fputs(",\n  \"unwrapped\": ", f);
+        w->bad |= dump_nested(f, o, "  ") != 0;
+        json_decref(o);
+    }
+    fputs("\n}\n", f);
+    return w->bad || ferror(f) ? -1 : 0;
 }
 
 /* One frame's spooled pseudo-atoms into atoms: a track's largest void, or

@@ -1,0 +1,60 @@
+"""What `molmorph track` tells a reader (issue 12): on adk_dims.dcd at the
+default probe (1.4 Å) the text with --top 5 fits one screen and opens with
+cavities present in at least half of the frames, each figure recomputed
+from the JSON report's frames; the lineage DOT has the JSON families'
+edges; the --pdb pseudo-atoms (read with gemmi) have one model per frame
+and no track parked at (0, 0, 0)."""
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+from oracle import MOLMORPH, check, data, report, shared, skipped
+
+
+def test_report():
+    dcd = shared("adk/adk_dims.dcd")
+    if not dcd:
+        return skipped("adk_dims.dcd (../shared/data) absent")
+    import gemmi
+    args = [dcd, "--top", data("adk/adk_closed.pdb"), "-q"]
+    with tempfile.TemporaryDirectory() as tmp:
+        txt = subprocess.run([MOLMORPH, "track"] + args + ["--top", "5"], capture_output=True,
+                             text=True, check=True).stdout.splitlines()
+        j, dot, pdb = (os.path.join(tmp, n) for n in ("t.json", "t.dot", "t.pdb"))
+        subprocess.run([MOLMORPH, "track"] + args + ["-o", j, "--lineage", dot, "--pdb", pdb],
+                       check=True)
+        rep = json.load(open(j))
+        check(len(txt) <= 40, f"--top 5 text fits one screen: {len(txt)} lines")
+        check(txt[0].startswith("cavities that hold a 1.4 Å probe"), f"says what: {txt[0][:50]}")
+        pct = [int(m) for m in re.findall(r"present in (\d+)% of frames", "\n".join(txt))]
+        check(len(pct) == 5 and pct[0] >= 50 and pct[1] >= 50,
+              f"the first cavities are present in >= half the frames: {pct}")
+        # The first paragraph's presence from the JSON: frames with a void
+        # of a track of its family.
+        fam = {t["id"]: t["family"] for t in rep["tracks"]}
+        first = next(l for l in txt if l.startswith("void 1 "))
+        n_tracks = int(re.search(r"family of (\d+) track", first).group(1))
+        sizes = {}
+        for f in fam.values():
+            sizes[f] = sizes.get(f, 0) + 1
+        cands = [f for f, s in sizes.items() if s == n_tracks]
+        present = {f: sum(any(fam[v["track"]] == f for v in fr["voids"]) for fr in rep["frames"])
+                   for f in cands}
+        m = int(re.search(r"\((\d+) of \d+\)", first).group(1))
+        check(m in present.values(), f"void 1's {m} frames recomputed from the JSON: {present}")
+        edges = sum(len(f["edges"]) for f in rep["families"])
+        dot_edges = sum(" -> " in l for l in open(dot))
+        check(edges == dot_edges and edges > 0, f"DOT edges {dot_edges} = JSON family edges {edges}")
+        st = gemmi.read_structure(pdb)
+        check(len(st) == rep["frames_count"], f"one model per frame: {len(st)}")
+        at0 = sum(1 for mdl in st for ch in mdl for r in ch for a in r
+                  if a.pos.x == 0 and a.pos.y == 0 and a.pos.z == 0)
+        check(at0 == 0, f"no pseudo-atom at (0, 0, 0): {at0}")
+
+
+if __name__ == "__main__":
+    test_report()
+    sys.exit(report())
