@@ -154,10 +154,56 @@ static void test_reappears(void)
     mm_mol_free(m);
 }
 
+/* The linker fed one frame at a time, each frame freed once the next is
+ * linked (under AddressSanitizer a read of an old frame fails), gives the
+ * tracks and events of mm_track_link on all frames kept. */
+static void test_streamed(void)
+{
+    const double walls[5] = {0.75, 0.05, 0.75, 0.75, 0.75};
+    const double faces[5] = {0.75, 0.75, 0.75, 0.05, 0.75};
+    mm_frame_topo *f[5], *prev = NULL;
+    mm_tracks *all, *one;
+    mm_track_linker *L;
+    mm_err err;
+    for (int k = 0; k < 5; k++) {
+        mm_spheres *s = box(walls[k], faces[k]);
+        CHECK(mm_track_analyze(s, NULL, &f[k], &err) == MM_OK);
+        mm_spheres_free(s);
+    }
+    CHECK(mm_track_link(f, 5, NULL, &all, &err) == MM_OK);
+    for (int k = 0; k < 5; k++)
+        mm_frame_topo_free(f[k]);
+    CHECK(mm_track_linker_create(NULL, &L, &err) == MM_OK);
+    for (int k = 0; k < 5; k++) {
+        mm_frame_topo *cur;
+        mm_spheres *s = box(walls[k], faces[k]);
+        CHECK(mm_track_analyze(s, NULL, &cur, &err) == MM_OK);
+        mm_spheres_free(s);
+        CHECK(mm_track_linker_add(L, cur, &err) == MM_OK);
+        mm_frame_topo_free(prev);
+        prev = cur;
+    }
+    CHECK(mm_track_linker_finish(L, &one, &err) == MM_OK);
+    mm_frame_topo_free(prev);
+    mm_track_linker_free(L);
+    CHECK_INT(one->n, all->n);
+    for (size_t i = 0; i < one->n && i < all->n; i++) {
+        CHECK_INT(one->tracks[i].n_events, all->tracks[i].n_events);
+        CHECK_INT(one->tracks[i].n_present, all->tracks[i].n_present);
+        for (size_t e = 0; e < one->tracks[i].n_events && e < all->tracks[i].n_events; e++) {
+            CHECK_INT(one->tracks[i].events[e].type, all->tracks[i].events[e].type);
+            CHECK_INT(one->tracks[i].events[e].frame, all->tracks[i].events[e].frame);
+        }
+    }
+    mm_tracks_free(one);
+    mm_tracks_free(all);
+}
+
 int main(void)
 {
     RUN(test_events);
     RUN(test_rigid);
     RUN(test_reappears);
+    RUN(test_streamed);
     return check_report();
 }
