@@ -155,7 +155,8 @@ def test_extensions(d):
             t[ext] = f.read()
     check(t["csv"].startswith("frame,label,beta0"), "track -o t.csv writes CSV without --csv")
     check(isinstance(json.loads(t["json"]).get("frames"), list), "track -o t.json writes JSON")
-    check(t["txt"].startswith(CLOSED), "track -o t.txt writes the text summary")
+    check(t["txt"].startswith("cavities that hold a 1.4 Å probe") and CLOSED in t["txt"].splitlines()[0],
+          "track -o t.txt writes the text summary")
     p = run("track", CLOSED, OPEN, "--json", "-o", os.path.join(d, "x.csv"), "-q")
     check(p.returncode == 1 and "--json" in p.stderr, "track --json -o x.csv: exit 1")
     p = run("voids", CLOSED, "-o", os.path.join(d, "v.json"), "-q")
