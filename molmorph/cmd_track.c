@@ -22,10 +22,16 @@ void mm_cli_help_track(FILE *out)
             "from frame to frame.  SOURCE is a multi-model PDB, a multi-frame XYZ, a DCD,\n"
             "XTC or TRR (with --top), several structure files, or a .txt list of them.  A\n"
             "continues a track when it shares most lining atoms with the track's void in the\n"
-            "previous frame (overlap |A∩B|/min(|A|,|B|) >= --overlap); events: appears,\n"
-            "vanishes (filled), opens (joins the exterior), closes (back after opening),\n"
-            "splits / split_from, merges / absorbs.  Frames run on all cores; the output\n"
-            "does not depend on their number.\n\n"
+            "previous frame (overlap |A∩B|/min(|A|,|B|) >= --overlap).  A void nothing\n"
+            "continues is judged at its own last centre: filled (vanishes), empty and\n"
+            "outside (opens: now a pocket), or inside a void (continues / merges).  Events:\n"
+            "appears, vanishes, opens, closes, reappears, splits / split_from, merges /\n"
+            "absorbs.  Hysteresis: a track missing for up to --gap frames comes back when a\n"
+            "void has nearly its lining (Jaccard >= 0.5).  Tracks joined by splits and\n"
+            "merges form a cavity family; families and tracks are ranked by presence x mean\n"
+            "volume.  The text opens with the top families, one paragraph each; JSON and\n"
+            "CSV keep every track.  Frames stream through in windows of 32 (memory does not\n"
+            "grow with their number) on all cores; the output does not depend on either.\n\n"
             "options:\n"
             "  --json | --csv     JSON (frames and tracks) or CSV (one row per void per\n"
             "                     frame) instead of the text summary\n"
@@ -34,11 +40,19 @@ void mm_cli_help_track(FILE *out)
             "  --pdb OUT.pdb      (or .pdb.gz, .cif, .cif.gz) one model per frame with one\n"
             "                     pseudo-atom per track (residue VOI, residue number =\n"
             "                     track id, radius of equal volume in the B-factor\n"
-            "                     column; absent: occupancy 0)\n"
+            "                     column; absent: occupancy 0, where last seen or, before\n"
+            "                     it appears, where it first appears)\n"
             "  --plot OUT.png     chart beta1, beta2 and void volumes against frame (as\n"
             "                     `molmorph plot` draws them)\n"
             "  --overlap F        lining overlap that continues a track (default 0.5)\n"
-            "  --top TOP          topology of a DCD, XTC or TRR (PDB, mmCIF, GRO or PSF)\n"
+            "  --gap N            frames a track may be missing and still continue (default 3)\n"
+            "  --top N            (a number) cavities the text shows (default 5)\n"
+            "  --min-volume V, --min-frames N\n"
+            "                     the text shows only cavities whose largest volume reaches V\n"
+            "                     Å³ and that are present in N frames or more\n"
+            "  --lineage OUT.dot  the families' splits and merges as a Graphviz graph\n"
+            "  --top TOP          topology of a DCD, XTC or TRR (PDB, mmCIF, GRO or PSF; a\n"
+            "                     name of digits alone is the count above)\n"
             "  --start A, --stop B, --step S\n"
             "                     track frames A, A+S, ... up to B (1-based, inclusive,\n"
             "                     as --frame counts: MDAnalysis' u.trajectory[A-1:B:S])\n"
@@ -46,9 +60,11 @@ void mm_cli_help_track(FILE *out)
             "                     per input: 'FILE{EXPR}', and in a list FILE@K for model\n"
             "                     or frame K of FILE\n"
             "  --no-unwrap        leave molecules broken across the periodic box\n"
-            "  --probe P, --keep-water, --keep-hydrogens, --chain IDS, --format F, -q\n"
+            "  --probe P          Å added to every radius (default 1.4: cavities that hold a\n"
+            "                     water; 0: every empty space between the atoms)\n"
+            "  --keep-water, --keep-hydrogens, --chain IDS, --format F, -q\n"
             "\nexample:\n"
-            "  molmorph track adk_dims.dcd --top adk_closed.pdb --probe 1.4 --json -o t.json\n");
+            "  molmorph track adk_dims.dcd --top adk_closed.pdb --top 5 --lineage t.dot\n");
 }
 
 static void progress(size_t done, size_t total, void *ctx)
@@ -64,20 +80,28 @@ static void progress(size_t done, size_t total, void *ctx)
 /* Tracks every frame of src (with a progress bar on a terminal) and writes
  * the outputs. */
 static int track_source(mm_source *src, const char *name, const mm_cli_input_opts *in,
-                        const mm_track_opts *to, const char *outpath, const char *pdbpath,
-                        const char *plotpath, int format, mm_err *err)
+                        const mm_track_opts *to, const mm_report_track_opts *ro,
+                        const char *outpath, const char *pdbpath, const char *plotpath,
+                        const char *lineage, int format, mm_err *err)
 {
-    mm_tracking_result *res = NULL;
     int show = !in->quiet && isatty(STDERR_FILENO);
-    int rc = mm_source_track(src, name, &in->policy, to, show ? progress : NULL, NULL, &res, err);
-    mm_pbc_stats pbc;
-    mm_source_pbc_stats(src, &pbc);
+    mm_cli_track_paths paths = {outpath, pdbpath, plotpath, lineage};
+    int rc = mm_cli_track_stream(src, name, &in->policy, to, ro, show ? progress : NULL, &paths,
+                                 format, err);
     if (!rc)
         mm_cli_source_note("track", name, src, in);
-    if (!rc)
-        rc = mm_cli_track_write_pbc(res, &pbc, outpath, pdbpath, plotpath, format, err);
-    mm_tracking_result_free(res);
     return rc;
+}
+
+/* A whole number written in digits only (--top 5; a topology file is not). */
+static int is_count(const char *s)
+{
+    if (!*s || access(s, F_OK) == 0)
+        return 0;
+    for (; *s; s++)
+        if (*s < '0' || *s > '9')
+            return 0;
+    return 1;
 }
 
 int mm_cli_cmd_track(int argc, char **argv)
@@ -86,14 +110,24 @@ int mm_cli_cmd_track(int argc, char **argv)
         {"json", no_argument, NULL, 'j'}, {"csv", no_argument, NULL, 'c'},
         {"output", required_argument, NULL, 'o'}, {"pdb", required_argument, NULL, 'p'},
         {"overlap", required_argument, NULL, 'v'},
-        {"plot", required_argument, NULL, 'g'},
+        {"plot", required_argument, NULL, 'g'}, {"gap", required_argument, NULL, 'G'},
+        {"min-volume", required_argument, NULL, 'V'}, {"min-frames", required_argument, NULL, 'F'},
+        {"lineage", required_argument, NULL, 'L'},
+        /* before the input options' --top: a count here, a topology file otherwise */
+        {"top", required_argument, NULL, 'N'},
         MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
     mm_cli_input_opts in;
     mm_track_opts to;
     int opt, r, format = 't';
     const char *outpath = NULL, *pdbpath = NULL, *plotpath = NULL;
+    mm_report_track_opts ro;
+    const char *lineage = NULL;
     mm_cli_input_opts_default(&in);
     mm_track_opts_default(&to);
+    mm_report_track_opts_default(&ro);
+    /* What holds a water molecule, as CASTp counts cavities; --probe 0 for
+     * every empty space between the balls. */
+    in.policy.probe = 1.4;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
         if (opt == 'h')
@@ -109,7 +143,19 @@ int mm_cli_cmd_track(int argc, char **argv)
         else if (opt == 'v') {
             if (mm_cli_double(optarg, &to.overlap) || to.overlap <= 0 || to.overlap > 1)
                 return mm_cli_usage("track", "--overlap needs a fraction in (0, 1]");
-        } else if ((r = mm_cli_input_option("track", opt, optarg, &in)) <= 0)
+        } else if (opt == 'N' && is_count(optarg)) {
+            ro.top = (size_t)strtoul(optarg, NULL, 10);
+        } else if (opt == 'G' || opt == 'F') {
+            if (!is_count(optarg))
+                return mm_cli_usage("track", "--%s needs a whole number of frames, not '%s'",
+                                    opt == 'G' ? "gap" : "min-frames", optarg);
+            *(opt == 'G' ? &to.gap : &ro.min_frames) = (size_t)strtoul(optarg, NULL, 10);
+        } else if (opt == 'V') {
+            if (mm_cli_double(optarg, &ro.min_volume) || ro.min_volume < 0)
+                return mm_cli_usage("track", "--min-volume needs a volume in Å³ >= 0");
+        } else if (opt == 'L') {
+            lineage = optarg;
+        } else if ((r = mm_cli_input_option("track", opt == 'N' ? 'T' : opt, optarg, &in)) <= 0)
             return r < 0 ? MM_CLI_EXIT_USAGE : mm_cli_usage("track", "unknown option");
     }
     if (optind >= argc)
@@ -132,7 +178,8 @@ int mm_cli_cmd_track(int argc, char **argv)
     int rc = mm_cli_source_open("track", (const char *const *)argv + optind,
                                 (size_t)(argc - optind), &in, &src, &err);
     if (!rc)
-        rc = track_source(src, argv[optind], &in, &to, outpath, pdbpath, plotpath, format, &err);
+        rc = track_source(src, argv[optind], &in, &to, &ro, outpath, pdbpath, plotpath, lineage,
+                          format, &err);
     mm_source_free(src);
     mm_atomsel_free(sel);
     return rc ? mm_cli_fail("track", &err) : MM_CLI_EXIT_OK;
