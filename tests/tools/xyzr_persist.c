@@ -3,7 +3,8 @@
  * filtration (core/persist.h), one per line, "DIM BIRTH DEATH" with 17
  * significant digits, then "essential N0 N1 N2".  Used by
  * tests/test_persist_gudhi.py.
- *   xyzr_persist FILE
+ * With --simplices it prints instead every simplex, "V0 [V1 ..] VALUE".
+ *   xyzr_persist FILE [--simplices]
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -51,8 +52,9 @@ int main(int argc, char **argv)
     mm_alpha *a = NULL;
     mm_persist *p = NULL;
     mm_err err;
-    if (argc != 2 || read_xyzr(argv[1], &n, &xyz, &r)) {
-        fprintf(stderr, "usage: xyzr_persist FILE (a readable xyzr file)\n");
+    int simplices = argc == 3 && strcmp(argv[2], "--simplices") == 0;
+    if (argc != 2 + simplices || read_xyzr(argv[1], &n, &xyz, &r)) {
+        fprintf(stderr, "usage: xyzr_persist FILE [--simplices] (a readable xyzr file)\n");
         return 2;
     }
     int rc = mm_alpha_create(n, xyz, r, &a, &err);
@@ -60,6 +62,14 @@ int main(int argc, char **argv)
         rc = mm_persist_compute(a, &p, &err);
     if (rc) {
         fprintf(stderr, "xyzr_persist: %s\n", err.msg);
+    } else if (simplices) {
+        for (size_t i = 0; i < p->n_simplices; i++) {
+            size_t v[4];
+            int d = mm_persist_simplex(p, a, i, v);
+            for (int j = 0; j <= d; j++)
+                printf("%zu ", v[j]);
+            printf("%.17g\n", p->value[i]);
+        }
     } else {
         for (size_t i = 0; i < p->n_pairs; i++)
             printf("%d %.17g %.17g\n", p->pairs[i].dim, p->pairs[i].birth, p->pairs[i].death);
