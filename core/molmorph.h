@@ -46,6 +46,8 @@
 #include "core/particles.h"
 #include "core/quality.h"
 #include "core/pbc.h"
+#include "core/persist.h"
+#include "core/pockets.h"
 #include "core/select.h"
 #include "core/seqalign.h"
 #include "core/spheres.h"

@@ -1,0 +1,482 @@
+/* core/pockets.c — pockets from the dimension-2 persistence (see
+ * core/pockets.h; the rule in HACKING.md, "Persistence and pockets"). */
+#include "core/pockets.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/alloc.h"
+#include "core/ballvol.h"
+
+void mm_pocket_opts_default(mm_pocket_opts *o)
+{
+    o->probe = 1.4;
+    o->min_persistence = 0.2;
+}
+
+/* Union-find over the empty cells and the outside (node nc) that keeps
+ * each piece's members as a linked list, and its latest cell (the root). */
+typedef struct pieces {
+    size_t nc;
+    size_t *parent, *next, *tail, *size;
+} pieces;
+
+/* A piece recorded when its mouth closed: a pocket candidate. */
+typedef struct cand {
+    size_t pair, root, n;
+    size_t *cells;
+} cand;
+
+typedef struct work {
+    const mm_persist *p;
+    mm_alpha_view v;
+    const mm_pocket_opts *o;
+    pieces u;
+    cand *c;
+    size_t n_cand, cap;
+} work;
+
+static size_t find(size_t *parent, size_t x)
+{
+    while (parent[x] != x) {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    return x;
+}
+
+static int pieces_init(pieces *u, size_t nc)
+{
+    u->nc = nc;
+    u->parent = mm_alloc_array(nc + 1, sizeof *u->parent);
+    u->next = mm_alloc_array(nc + 1, sizeof *u->next);
+    u->tail = mm_alloc_array(nc + 1, sizeof *u->tail);
+    u->size = mm_alloc_array(nc + 1, sizeof *u->size);
+    if (!u->parent || !u->next || !u->tail || !u->size)
+        return MM_ENOMEM;
+    for (size_t i = 0; i <= nc; i++) {
+        u->parent[i] = u->tail[i] = i;
+        u->next[i] = MM_PERSIST_NONE;
+        u->size[i] = 1;
+    }
+    return MM_OK;
+}
+
+static void pieces_free(pieces *u)
+{
+    free(u->parent);
+    free(u->next);
+    free(u->tail);
+    free(u->size);
+}
+
+/* The probe radius equivalent to the class's mouth and fill values; 1 if
+ * the inside is wider than the mouth by min_persistence. */
+static int significant(const work *w, const mm_persist_pair *pr, double *mouth, double *fill,
+                       double *spread, const mm_alpha *a)
+{
+    double s1, s2;
+    mm_persist_probe(w->p, a, pr->birth_simplex, pr->birth, w->o->probe, mouth, &s1);
+    mm_persist_probe(w->p, a, pr->death_simplex, pr->death, w->o->probe, fill, &s2);
+    *spread = s1 > s2 ? s1 : s2;
+    return *fill - *mouth >= w->o->min_persistence;
+}
+
+/* Copies the members of piece root y as a candidate for pair k. */
+static int record(work *w, size_t y, size_t k)
+{
+    if (w->n_cand == w->cap) {
+        size_t nc = w->cap ? 2 * w->cap : 64;
+        cand *c = mm_realloc_array(w->c, nc, sizeof *c);
+        if (!c)
+            return MM_ENOMEM;
+        w->c = c;
+        w->cap = nc;
+    }
+    cand *c = &w->c[w->n_cand];
+    c->cells = mm_alloc_array(w->u.size[y], sizeof *c->cells);
+    if (!c->cells)
+        return MM_ENOMEM;
+    c->n = 0;
+    for (size_t x = y; x != MM_PERSIST_NONE; x = w->u.next[x])
+        c->cells[c->n++] = x;
+    c->pair = k;
+    c->root = y;
+    w->n_cand++;
+    return MM_OK;
+}
+
+typedef struct ranked {
+    size_t rank, id;
+} ranked;
+
+static int cmp_rank_desc(const void *x, const void *y)
+{
+    size_t a = ((const ranked *)x)->rank, b = ((const ranked *)y)->rank;
+    return a > b ? -1 : a < b;
+}
+
+/* Open triangles (value > 0) in decreasing filtration order. */
+static size_t *open_triangles(const mm_persist *p, size_t *n)
+{
+    size_t t0 = p->n_vertices + p->n_edges, m = 0;
+    ranked *r = mm_alloc_array(p->n_triangles + 1, sizeof *r);
+    size_t *t = mm_alloc_array(p->n_triangles + 1, sizeof *t);
+    if (!r || !t) {
+        free(r);
+        free(t);
+        return NULL;
+    }
+    for (size_t i = 0; i < p->n_triangles; i++)
+        if (p->value[t0 + i] > 0)
+            r[m++] = (ranked){p->rank[t0 + i], t0 + i};
+    qsort(r, m, sizeof *r, cmp_rank_desc);
+    for (size_t i = 0; i < m; i++)
+        t[i] = r[i].id;
+    free(r);
+    *n = m;
+    return t;
+}
+
+/* The merges of the empty space above α = 0, recording every significant
+ * class as a candidate. */
+static int sweep(work *w, const mm_alpha *a)
+{
+    const mm_persist *p = w->p;
+    size_t nt, nc = p->n_cells, c0 = p->n_simplices - nc, t0 = p->n_vertices + p->n_edges;
+    size_t *t = open_triangles(p, &nt);
+    int rc = t ? MM_OK : MM_ENOMEM;
+    for (size_t i = 0; i < nt && !rc; i++) {
+        size_t k = t[i] - t0, ca = p->tri_cells[2 * k], cb = p->tri_cells[2 * k + 1];
+        size_t x = find(w->u.parent, ca == MM_ALPHA_INFINITE ? nc : ca);
+        size_t y = find(w->u.parent, cb == MM_ALPHA_INFINITE ? nc : cb);
+        if (x == y)
+            continue;
+        if (y == nc || (x != nc && p->rank[c0 + y] > p->rank[c0 + x])) {
+            size_t s = x;
+            x = y;
+            y = s;
+        }
+        /* y is the younger piece: its mouth t[i] closes first. */
+        size_t pair = p->cell_pair[y];
+        double m, f, s;
+        if (pair != MM_PERSIST_NONE && p->pairs[pair].birth_simplex == t[i]
+            && significant(w, &p->pairs[pair], &m, &f, &s, a))
+            rc = record(w, y, pair);
+        w->u.parent[y] = x;
+        w->u.next[w->u.tail[x]] = y;
+        w->u.tail[x] = w->u.tail[y];
+        w->u.size[x] += w->u.size[y];
+    }
+    free(t);
+    return rc;
+}
+
+static int cmp_size_t(const void *x, const void *y)
+{
+    size_t a = *(const size_t *)x, b = *(const size_t *)y;
+    return a < b ? -1 : a > b;
+}
+
+static double tri_area(const double *xyz, const size_t *t, double centroid[3])
+{
+    const double *a = xyz + 3 * t[0], *b = xyz + 3 * t[1], *c = xyz + 3 * t[2];
+    double u[3], v[3];
+    for (int k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        v[k] = c[k] - a[k];
+        centroid[k] = (a[k] + b[k] + c[k]) / 3;
+    }
+    double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2],
+           z = u[0] * v[1] - u[1] * v[0];
+    return sqrt(x * x + y * y + z * z) / 2;
+}
+
+/* Edge key of a mouth triangle, to join the triangles of one mouth. */
+typedef struct ekey {
+    size_t a, b, tri;
+} ekey;
+
+static int cmp_ekey(const void *x, const void *y)
+{
+    const ekey *s = x, *t = y;
+    if (s->a != t->a)
+        return s->a < t->a ? -1 : 1;
+    if (s->b != t->b)
+        return s->b < t->b ? -1 : 1;
+    return s->tri < t->tri ? -1 : s->tri > t->tri;
+}
+
+/* The open triangles on the boundary of the cells marked `stamp`. */
+static size_t *mouth_triangles(const work *w, const size_t *cells, size_t nc, const size_t *mark,
+                               size_t stamp, size_t *n)
+{
+    const mm_persist *p = w->p;
+    size_t m = 0, t0 = p->n_vertices + p->n_edges;
+    size_t *t = mm_alloc_array(4 * nc + 1, sizeof *t);
+    if (!t)
+        return NULL;
+    for (size_t i = 0; i < nc; i++)
+        for (int k = 0; k < 4; k++) {
+            size_t nb = w->v.cell_neighbors[4 * cells[i] + k];
+            size_t tri = p->facet_tri[4 * cells[i] + k];
+            if ((nb == MM_ALPHA_INFINITE || mark[nb] != stamp) && p->value[t0 + tri] > 0)
+                t[m++] = tri;
+        }
+    *n = m;
+    return t;
+}
+
+/* Groups the mouth triangles mt[0..m) by shared edges into pk->mouths. */
+static int group_mouths(const work *w, const mm_alpha *a, const size_t *mt, size_t m,
+                        mm_pocket *pk)
+{
+    const mm_persist *p = w->p;
+    size_t t0 = p->n_vertices + p->n_edges;
+    ekey *e = mm_alloc_array(3 * m + 1, sizeof *e);
+    size_t *parent = mm_alloc_array(m + 1, sizeof *parent), *top = NULL;
+    pk->mouths = mm_calloc_array(m + 1, sizeof *pk->mouths);
+    top = mm_alloc_array(m + 1, sizeof *top);
+    if (!e || !parent || !pk->mouths || !top) {
+        free(e);
+        free(parent);
+        free(top);
+        return MM_ENOMEM;
+    }
+    static const int pr[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+    for (size_t i = 0; i < m; i++) {
+        parent[i] = i;
+        for (int j = 0; j < 3; j++)
+            e[3 * i + j] = (ekey){p->tri[3 * mt[i] + pr[j][0]], p->tri[3 * mt[i] + pr[j][1]], i};
+    }
+    qsort(e, 3 * m, sizeof *e, cmp_ekey);
+    for (size_t i = 1; i < 3 * m; i++)
+        if (e[i].a == e[i - 1].a && e[i].b == e[i - 1].b)
+            parent[find(parent, e[i].tri)] = find(parent, e[i - 1].tri);
+    for (size_t i = 0; i < m; i++)
+        top[i] = MM_PERSIST_NONE;
+    for (size_t i = 0; i < m; i++) {
+        size_t r = find(parent, i);
+        if (top[r] == MM_PERSIST_NONE) {
+            top[r] = pk->n_mouths++;
+            pk->mouths[top[r]].alpha = -INFINITY;
+        }
+        mm_pocket_mouth *mo = &pk->mouths[top[r]];
+        double cen[3], val = p->value[t0 + mt[i]];
+        mo->n_triangles++;
+        mo->area += tri_area(w->v.xyz, p->tri + 3 * mt[i], cen);
+        if (val > mo->alpha) {
+            double sp;
+            mo->alpha = val;
+            mm_persist_probe(p, a, t0 + mt[i], val, w->o->probe, &mo->radius, &sp);
+        }
+    }
+    free(e);
+    free(parent);
+    free(top);
+    return MM_OK;
+}
+
+static int cmp_mouth(const void *x, const void *y)
+{
+    const mm_pocket_mouth *a = x, *b = y;
+    if (a->radius != b->radius)
+        return a->radius > b->radius ? -1 : 1;
+    return a->area > b->area ? -1 : a->area < b->area;
+}
+
+/* Exact empty volume and bounding area of the cells (mm_ballvol_cell). */
+static void sa_measure(const mm_alpha_view *av, mm_pocket *pk)
+{
+    double vol = 0, area = 0;
+    for (size_t i = 0; i < pk->n_cells; i++) {
+        const size_t *cv = av->cells + 4 * pk->cells[i];
+        double q[12], r[4], e, s;
+        unsigned in_v = 0, in_f = 0;
+        for (int m = 0; m < 4; m++) {
+            memcpy(q + 3 * m, av->xyz + 3 * cv[m], 3 * sizeof *q);
+            r[m] = av->r[cv[m]];
+            if (av->status[cv[m]] == MM_ALPHA_VERTEX)
+                in_v |= 1u << m;
+            if (av->facet_in_shape[4 * pk->cells[i] + (size_t)m])
+                in_f |= 1u << m;
+        }
+        mm_ballvol_cell(q, r, in_v, av->cell_edge_in[pk->cells[i]], in_f, &e, &s);
+        vol += e;
+        area += s;
+    }
+    pk->sa_volume = vol > 0 ? vol : 0;
+    pk->sa_area = area > 0 ? area : 0;
+}
+
+/* Lining spheres, mouth centroid and depth. */
+static int lining_depth(const work *w, const size_t *mt, size_t m, mm_pocket *pk)
+{
+    const mm_alpha_view *av = &w->v;
+    size_t n = 0, *l = mm_alloc_array(4 * pk->n_cells + 1, sizeof *l);
+    if (!l)
+        return MM_ENOMEM;
+    for (size_t i = 0; i < pk->n_cells; i++)
+        for (int k = 0; k < 4; k++)
+            if (av->status[av->cells[4 * pk->cells[i] + k]] == MM_ALPHA_VERTEX)
+                l[n++] = av->cells[4 * pk->cells[i] + k];
+    qsort(l, n, sizeof *l, cmp_size_t);
+    pk->n_lining = 0;
+    for (size_t i = 0; i < n; i++)
+        if (i == 0 || l[i] != l[i - 1])
+            l[pk->n_lining++] = l[i];
+    pk->lining = l;
+    double sum = 0, c[3] = {0, 0, 0};
+    for (size_t i = 0; i < m; i++) {
+        double cen[3], ar = tri_area(av->xyz, w->p->tri + 3 * mt[i], cen);
+        for (int k = 0; k < 3; k++)
+            c[k] += ar * cen[k];
+        sum += ar;
+    }
+    for (int k = 0; k < 3; k++)
+        pk->mouth_centre[k] = sum > 0 ? c[k] / sum : c[k];
+    for (size_t i = 0; i < pk->n_cells; i++) {
+        double g[3] = {0, 0, 0}, d2 = 0;
+        for (int j = 0; j < 4; j++)
+            for (int k = 0; k < 3; k++)
+                g[k] += av->xyz[3 * av->cells[4 * pk->cells[i] + j] + k] / 4;
+        for (int k = 0; k < 3; k++)
+            d2 += (g[k] - pk->mouth_centre[k]) * (g[k] - pk->mouth_centre[k]);
+        if (i == 0 || sqrt(d2) > pk->depth) {
+            pk->depth = sqrt(d2);
+            memcpy(pk->deepest, g, sizeof g);
+        }
+    }
+    return MM_OK;
+}
+
+/* Fills pk from candidate c (its cells are taken over). */
+static int make_pocket(const work *w, const mm_alpha *a, cand *c, size_t *mark, size_t stamp,
+                       mm_pocket *pk)
+{
+    const mm_persist_pair *pr = &w->p->pairs[c->pair];
+    size_t m;
+    memset(pk, 0, sizeof *pk);
+    pk->pair = c->pair;
+    pk->parent = MM_PERSIST_NONE;
+    pk->birth = pr->birth;
+    pk->death = pr->death;
+    significant(w, pr, &pk->mouth_radius, &pk->fill_radius, &pk->spread, a);
+    pk->persistence = pk->fill_radius - pk->mouth_radius;
+    qsort(c->cells, c->n, sizeof *c->cells, cmp_size_t);
+    pk->cells = c->cells;
+    pk->n_cells = c->n;
+    c->cells = NULL;
+    pk->ms_volume = pk->ms_area = NAN;
+    for (size_t i = 0; i < pk->n_cells; i++)
+        mark[pk->cells[i]] = stamp;
+    size_t *mt = mouth_triangles(w, pk->cells, pk->n_cells, mark, stamp, &m);
+    int rc = mt ? group_mouths(w, a, mt, m, pk) : MM_ENOMEM;
+    if (!rc)
+        rc = lining_depth(w, mt, m, pk);
+    free(mt);
+    if (rc)
+        return rc;
+    qsort(pk->mouths, pk->n_mouths, sizeof *pk->mouths, cmp_mouth);
+    sa_measure(&w->v, pk);
+    return MM_OK;
+}
+
+static int cmp_pocket(const void *x, const void *y)
+{
+    const mm_pocket *a = x, *b = y;
+    if (a->persistence != b->persistence)
+        return a->persistence > b->persistence ? -1 : 1;
+    if (a->sa_volume != b->sa_volume)
+        return a->sa_volume > b->sa_volume ? -1 : 1;
+    return a->pair < b->pair ? -1 : a->pair > b->pair;
+}
+
+/* Parent links, after ranking: the smallest other pocket holding one of a
+ * pocket's cells (pockets are nested or disjoint). */
+static void link_parents(mm_pockets *ps)
+{
+    for (size_t i = 0; i < ps->n; i++) {
+        mm_pocket *pk = &ps->pockets[i];
+        size_t cell = pk->cells[0], best = MM_PERSIST_NONE;
+        for (size_t j = 0; j < ps->n; j++) {
+            const mm_pocket *q = &ps->pockets[j];
+            if (j == i || q->n_cells <= pk->n_cells
+                || !bsearch(&cell, q->cells, q->n_cells, sizeof cell, cmp_size_t))
+                continue;
+            if (best == MM_PERSIST_NONE || q->n_cells < ps->pockets[best].n_cells)
+                best = j;
+        }
+        pk->parent = best;
+    }
+}
+
+/* The accepted candidates (open at α = 0: their piece ends in the
+ * outside's) as pockets. */
+static int build_pockets(work *w, const mm_alpha *a, mm_pockets *ps)
+{
+    size_t nc = w->p->n_cells, out = find(w->u.parent, nc);
+    size_t *mark = mm_alloc_array(nc + 1, sizeof *mark);
+    ps->pockets = mm_calloc_array(w->n_cand + 1, sizeof *ps->pockets);
+    if (!mark || !ps->pockets) {
+        free(mark);
+        return MM_ENOMEM;
+    }
+    for (size_t i = 0; i < nc; i++)
+        mark[i] = MM_PERSIST_NONE;
+    int rc = MM_OK;
+    for (size_t i = 0; i < w->n_cand && !rc; i++) {
+        if (find(w->u.parent, w->c[i].root) != out)
+            continue;
+        rc = make_pocket(w, a, &w->c[i], mark, i, &ps->pockets[ps->n]);
+        ps->n++;
+    }
+    free(mark);
+    return rc;
+}
+
+int mm_pockets_compute(const mm_alpha *a, const mm_persist *p, const mm_pocket_opts *o,
+                       mm_pockets **out, mm_err *err)
+{
+    work w;
+    memset(&w, 0, sizeof w);
+    w.p = p;
+    w.o = o;
+    mm_alpha_get_view(a, &w.v);
+    if (p->n_cells != (w.v.dim == 3 ? w.v.n_cells : 0))
+        return mm_err_set(err, MM_EINVAL, "pockets: the diagram is not of this alpha-shape");
+    mm_pockets *ps = calloc(1, sizeof *ps);
+    int rc = ps ? pieces_init(&w.u, p->n_cells) : MM_ENOMEM;
+    if (!rc)
+        rc = sweep(&w, a);
+    if (!rc)
+        rc = build_pockets(&w, a, ps);
+    if (!rc) {
+        qsort(ps->pockets, ps->n, sizeof *ps->pockets, cmp_pocket);
+        link_parents(ps);
+        *out = ps;
+        ps = NULL;
+    } else {
+        rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    for (size_t i = 0; i < w.n_cand; i++)
+        free(w.c[i].cells);
+    free(w.c);
+    pieces_free(&w.u);
+    mm_pockets_free(ps);
+    return rc;
+}
+
+void mm_pockets_free(mm_pockets *ps)
+{
+    if (!ps)
+        return;
+    for (size_t i = 0; i < ps->n; i++) {
+        free(ps->pockets[i].cells);
+        free(ps->pockets[i].mouths);
+        free(ps->pockets[i].lining);
+    }
+    free(ps->pockets);
+    free(ps);
+}
