@@ -336,16 +336,19 @@ static int lining_depth(const work *w, const size_t *mt, size_t m, mm_pocket *pk
     }
     for (int k = 0; k < 3; k++)
         pk->mouth_centre[k] = sum > 0 ? c[k] / sum : c[k];
-    for (size_t i = 0; i < pk->n_cells; i++) {
-        double g[3] = {0, 0, 0}, d2 = 0;
-        for (int j = 0; j < 4; j++)
-            for (int k = 0; k < 3; k++)
-                g[k] += av->xyz[3 * av->cells[4 * pk->cells[i] + j] + k] / 4;
+    /* How far below the mouths a probe centre reaches: the lining ball
+     * farthest from the mouths' centroid, less its (inflated) radius. */
+    for (size_t i = 0; i < pk->n_lining; i++) {
+        const double *x = av->xyz + 3 * pk->lining[i];
+        double d2 = 0;
         for (int k = 0; k < 3; k++)
-            d2 += (g[k] - pk->mouth_centre[k]) * (g[k] - pk->mouth_centre[k]);
-        if (i == 0 || sqrt(d2) > pk->depth) {
-            pk->depth = sqrt(d2);
-            memcpy(pk->deepest, g, sizeof g);
+            d2 += (x[k] - pk->mouth_centre[k]) * (x[k] - pk->mouth_centre[k]);
+        double d = sqrt(d2), depth = d - av->r[pk->lining[i]];
+        if (i == 0 || depth > pk->depth) {
+            pk->depth = depth;
+            for (int k = 0; k < 3; k++)
+                pk->deepest[k] = pk->mouth_centre[k]
+                                 + (d > 0 ? (x[k] - pk->mouth_centre[k]) * depth / d : 0);
         }
     }
     return MM_OK;

@@ -71,10 +71,13 @@ typedef struct mm_pocket {
     double ms_volume;        /* Å³ molecular-surface model: NAN (not
                                 computed here yet) */
     double ms_area;          /* Å²: NAN likewise */
-    double depth;            /* Å from the mouths' centroid to the farthest
-                                cell centroid */
-    double mouth_centre[3];  /* area-weighted centroid of the mouths */
-    double deepest[3];       /* that farthest cell centroid */
+    double depth;            /* Å: how far from the mouths' centroid a probe
+                                centre reaches: the largest distance from
+                                it to a lining centre less that sphere's
+                                (inflated) radius */
+    double mouth_centre[3];  /* area-weighted centroid of the mouths'
+                                triangles */
+    double deepest[3];       /* that deepest probe-centre position */
     size_t n_lining;
     size_t *lining;          /* ascending sphere indices of the shape that
                                 are corners of its cells */

@@ -1,0 +1,160 @@
+#!/usr/bin/python3
+"""molmorph cavities on shapes with known answers, built here.
+
+1. A bottle: a spherical shell of balls (centres on a sphere of radius RB,
+   radius R) with a round hole whose rim is a circle of balls of radius RN.
+   With equal radii the weighted alpha values are analytic: the mouth (the
+   rim's flat triangles, unattached) closes at alpha = RN^2 - (R+p)^2, the
+   probe radius RN - R; the inside (cells with all corners on the sphere)
+   fills at RB - R.  Below RN - R it is one pocket, open; between RN - R
+   and RB - R it is one void, a pocket no longer; above, nothing.  The
+   pocket's depth is the distance from the rim's centre to the deepest
+   probe centre on the axis, RB cos(theta) + RB - (R + p).
+2. Voids of real structures (unequal radii): the probe radius at which a
+   void fills (alpha converted per atom, mean over the killing cell's four
+   atoms) is within 0.01 Å of probe + the void's clearance, the largest
+   free ball core/voids finds by its own search (measured: -0.003 .. +0.009
+   Å on 1ATP, AdK, 2P0R).
+3. The command's contract: --help, the first line, JSON fields, bad input
+   (exit 2), bad option values (exit 1).
+
+Environment: MOLMORPH, MM_TEST_DATA.  Prints "N passed, N failed".
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+from oracle import check, report, data, MOLMORPH  # noqa: E402
+
+R, RB, RN = 1.6, 8.0, 4.5
+
+
+def bottle():
+    theta0 = math.asin(RN / RB)
+    zc = RB * math.cos(theta0)
+    pts = []
+    n_ring = int(2 * math.pi * RN / 1.0)
+    for k in range(n_ring):
+        a = 2 * math.pi * k / n_ring
+        pts.append((RN * math.cos(a), RN * math.sin(a), zc))
+    n = 900
+    golden = math.pi * (3 - math.sqrt(5))
+    for i in range(n):
+        z = 1 - 2 * (i + 0.5) / n
+        if math.acos(z) < theta0 + 0.9 / RB:
+            continue
+        rho = math.sqrt(1 - z * z)
+        pts.append((RB * rho * math.cos(golden * i), RB * rho * math.sin(golden * i), RB * z))
+    pts.append((0.0, 0.0, -RB))
+    return np.array(pts), zc
+
+
+def run(args):
+    return subprocess.run([MOLMORPH] + args, capture_output=True, text=True)
+
+
+def cavities(path, probe, extra=()):
+    p = run(["cavities", path, "--probe", "%g" % probe, "--json"] + list(extra))
+    if p.returncode != 0:
+        raise RuntimeError("cavities %s: %s" % (path, p.stderr.strip()))
+    return json.loads(p.stdout)
+
+
+def test_bottle(tmp):
+    pts, zc = bottle()
+    path = os.path.join(tmp, "bottle.xyzr")
+    with open(path, "w") as f:
+        for x, y, z in pts:
+            f.write("%.9f %.9f %.9f %.3f\n" % (x, y, z, R))
+    mouth, fill = RN - R, RB - R
+    for probe in (0.0, 1.4, 2.5):
+        r = cavities(path, probe)
+        name = "bottle probe %g" % probe
+        big = [q for q in r["pockets"] if q["persistence"] > 1.0]
+        check(len(big) == 1 and r["counts"]["voids"] == 0,
+              "%s: %d large pockets, %d voids, expected 1 and 0" % (name, len(big), r["counts"]["voids"]))
+        if len(big) != 1:
+            continue
+        q = big[0]
+        check(abs(q["mouth_radius"] - mouth) < 1e-6, "%s: mouth radius %.6f, analytic %.6f" % (name, q["mouth_radius"], mouth))
+        check(abs(q["fill_radius"] - fill) < 1e-6, "%s: fill radius %.6f, analytic %.6f" % (name, q["fill_radius"], fill))
+        check(q["mouths"][0]["radius"] == q["mouth_radius"], "%s: widest mouth is the pocket's" % name)
+        depth = zc + RB - (R + probe)
+        check(abs(q["depth"] - depth) < 1e-6, "%s: depth %.6f, analytic %.6f" % (name, q["depth"], depth))
+        check(q["sa_volume"] > 0 and q["ms_volume"] is None, "%s: SA volume, no MS volume yet" % name)
+        print("%-20s mouth %.4f fill %.4f depth %.3f SA volume %.1f" % (name, q["mouth_radius"], q["fill_radius"], q["depth"], q["sa_volume"]))
+    for probe in (3.0, 6.0):
+        r = cavities(path, probe)
+        name = "bottle probe %g" % probe
+        big = [q for q in r["pockets"] if q["persistence"] > 1.0]
+        check(len(big) == 0 and r["counts"]["voids"] == 1, "%s: %d large pockets, %d voids, expected 0 and 1" % (name, len(big), r["counts"]["voids"]))
+        if r["counts"]["voids"] == 1:
+            v = r["voids"][0]["persistence"]
+            check(abs(v["closes_at_probe"] - mouth) < 1e-6 and abs(v["fills_at_probe"] - fill) < 1e-6,
+                  "%s: void closes at %.6f fills at %.6f, analytic %.6f %.6f" % (name, v["closes_at_probe"], v["fills_at_probe"], mouth, fill))
+    r = cavities(path, 6.5)
+    check(r["counts"]["voids"] == 0 and not [q for q in r["pockets"] if q["persistence"] > 1.0],
+          "bottle probe 6.5: filled")
+
+
+def test_voids():
+    for rel in ("pdb/1ATP.pdb", "adk/adk_closed.pdb", "pdb/2P0R.pdb"):
+        path = data(rel)
+        if not path:
+            continue
+        r = cavities(path, 1.4)
+        for v in r["voids"]:
+            pers = v.get("persistence")
+            if not check(pers is not None, "%s void %d: no persistence" % (rel, v["id"])):
+                continue
+            gap = pers["fills_at_probe"] - 1.4 - v["clearance"]
+            check(abs(gap) <= 0.01, "%s void %d: fills at %.4f, probe + clearance %.4f"
+                  % (rel, v["id"], pers["fills_at_probe"], 1.4 + v["clearance"]))
+            check(pers["closes_at_probe"] <= 1.4 + 1e-9, "%s void %d: closed only at %.4f" % (rel, v["id"], pers["closes_at_probe"]))
+        for q in r["pockets"]:
+            check(q["mouth_radius"] > 1.4 and q["fill_radius"] - q["mouth_radius"] >= 0.2,
+                  "%s pocket %d: mouth %.3f fill %.3f" % (rel, q["rank"], q["mouth_radius"], q["fill_radius"]))
+        print("%-20s %d voids, %d pockets" % (rel, len(r["voids"]), len(r["pockets"])))
+
+
+def test_cli(tmp):
+    p = run(["cavities", "--help"])
+    check(p.returncode == 0 and "usage: molmorph cavities" in p.stdout, "cavities --help")
+    path = data("pdb/1ATP.pdb")
+    p = run(["cavities", path])
+    first = p.stdout.splitlines()[0] if p.stdout else ""
+    check(p.returncode == 0 and first.startswith("cavities that hold a 1.4 Å probe: ")
+          and first.endswith(" tunnels"), "first line: %r" % first)
+    r = cavities(path, 1.4)
+    check(first == "cavities that hold a 1.4 Å probe: %d voids, %d pockets, 0 tunnels"
+          % (r["counts"]["voids"], r["counts"]["pockets"]), "first line matches the JSON counts")
+    out = os.path.join(tmp, "c.json")
+    p = run(["cavities", path, "-o", out])
+    check(p.returncode == 0 and json.load(open(out))["counts"] == r["counts"], "-o OUT.json")
+    p2 = run(["cavities", path, "--json"])
+    check(p2.stdout == run(["cavities", path, "--json"]).stdout, "same input, same bytes")
+    bad = os.path.join(tmp, "bad.pdb")
+    with open(bad, "w") as f:
+        f.write("ATOM      1  CA  ALA A   1      1.0x0   2.000   3.000  1.00  0.00           C\n")
+    p = run(["cavities", bad])
+    check(p.returncode == 2 and "bad.pdb:1" in p.stderr, "bad input exits 2 with file:line (%d %s)" % (p.returncode, p.stderr.strip()))
+    p = run(["cavities", path, "--min-persistence", "x"])
+    check(p.returncode == 1, "bad --min-persistence exits 1")
+    p = run(["cavities"])
+    check(p.returncode == 1, "no FILE exits 1")
+
+
+def main():
+    with tempfile.TemporaryDirectory() as tmp:
+        test_bottle(tmp)
+        test_voids()
+        test_cli(tmp)
+    return report()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
