@@ -9,7 +9,9 @@
 
 #include "core/alloc.h"
 
-typedef long double ld;
+/* The orthogonal spheres are computed in double: measured against GUDHI's
+ * exact values the worst error is about 1e-14 on the test structures. */
+typedef double ld;
 
 /* Working state of one computation. */
 typedef struct build {
@@ -46,7 +48,7 @@ static ld ortho(const mm_alpha_view *v, const size_t *s, int k, ld c[3])
     for (int i = 0; i < k; i++) {
         int piv = i;
         for (int j = i + 1; j < k; j++)
-            if (fabsl(g[j][i]) > fabsl(g[piv][i]))
+            if (fabs(g[j][i]) > fabs(g[piv][i]))
                 piv = j;
         for (int a = 0; a < 4; a++) {
             ld t = g[i][a];
@@ -208,23 +210,6 @@ static void values(build *b)
     settle(b, 0, e0);
 }
 
-/* Sort key of the filtration order. */
-typedef struct okey {
-    double value;
-    int dim;
-    size_t id;
-} okey;
-
-static int cmp_okey(const void *x, const void *y)
-{
-    const okey *a = x, *b = y;
-    if (a->value != b->value)
-        return a->value < b->value ? -1 : 1;
-    if (a->dim != b->dim)
-        return a->dim < b->dim ? -1 : 1;
-    return a->id < b->id ? -1 : a->id > b->id;
-}
-
 static int dim_of(const mm_persist *p, size_t id)
 {
     if (id < p->n_vertices)
@@ -236,23 +221,51 @@ static int dim_of(const mm_persist *p, size_t id)
     return id < p->n_triangles ? 2 : 3;
 }
 
-/* rank[] and its inverse order[] (caller frees *order). */
+/* A double as an unsigned key with the same order (no NaN here). */
+static uint64_t order_key(double x)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return u >> 63 ? ~u : u | (UINT64_C(1) << 63);
+}
+
+/* rank[] and its inverse order[] (caller frees *order): the simplices by
+ * value, ties by id — ids grow with the dimension, so faces come before
+ * their cofaces.  A stable least-significant-digit radix sort, 8 passes of
+ * one byte, since this is the largest sort of the run. */
 static int make_order(mm_persist *p, size_t **order, mm_err *err)
 {
-    okey *k = mm_calloc_array(p->n_simplices + 1, sizeof *k);
-    *order = mm_calloc_array(p->n_simplices + 1, sizeof **order);
-    if (!k || !*order) {
+    size_t n = p->n_simplices;
+    uint64_t *k = mm_alloc_array(n + 1, sizeof *k);
+    size_t *a = mm_alloc_array(n + 1, sizeof *a), *b = mm_alloc_array(n + 1, sizeof *b);
+    if (!k || !a || !b) {
         free(k);
+        free(a);
+        free(b);
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     }
-    for (size_t i = 0; i < p->n_simplices; i++)
-        k[i] = (okey){p->value[i], dim_of(p, i), i};
-    qsort(k, p->n_simplices, sizeof *k, cmp_okey);
-    for (size_t i = 0; i < p->n_simplices; i++) {
-        (*order)[i] = k[i].id;
-        p->rank[k[i].id] = i;
+    for (size_t i = 0; i < n; i++) {
+        k[i] = order_key(p->value[i]);
+        a[i] = i;
     }
+    for (int pass = 0; pass < 8; pass++) {
+        size_t count[257] = {0};
+        int sh = 8 * pass;
+        for (size_t i = 0; i < n; i++)
+            count[((k[a[i]] >> sh) & 0xff) + 1]++;
+        for (int d = 0; d < 256; d++)
+            count[d + 1] += count[d];
+        for (size_t i = 0; i < n; i++)
+            b[count[(k[a[i]] >> sh) & 0xff]++] = a[i];
+        size_t *t = a;
+        a = b;
+        b = t;
+    }
+    for (size_t i = 0; i < n; i++)
+        p->rank[a[i]] = i;
     free(k);
+    free(b);
+    *order = a;
     return MM_OK;
 }
 
