@@ -9,9 +9,8 @@
 
 #include "core/alloc.h"
 
-/* The orthogonal spheres are computed in double: measured against GUDHI's
- * exact values the worst error is about 1e-14 on the test structures. */
-typedef double ld;
+/* Ill-conditioned orthogonal spheres are computed in long double (ortho). */
+typedef long double ld;
 
 /* Working state of one computation. */
 typedef struct build {
@@ -19,15 +18,15 @@ typedef struct build {
     mm_persist *p;
     size_t *vid;          /* n_spheres: vertex id of a sphere, or NONE */
     size_t *tri_edge;     /* 3 * n_triangles edge indices */
-    ld *centre;           /* 3 per simplex below cells: orthocentre */
-    ld *rho;              /* own squared orthoradius per simplex */
+    double *centre;       /* 3 per simplex below cells: orthocentre */
+    double *rho;          /* own squared orthoradius per simplex */
     unsigned char *attached;
     double *comin;        /* lowest coface value */
 } build;
 
 /* The smallest sphere orthogonal to k+1 weighted points (sphere indices s):
  * centre c in their affine hull, returns its squared radius. */
-static ld ortho(const mm_alpha_view *v, const size_t *s, int k, ld c[3])
+static ld ortho_ld(const mm_alpha_view *v, const size_t *s, int k, ld c[3])
 {
     const double *p0 = v->xyz + 3 * s[0];
     ld w0 = (ld)v->r[s[0]] * v->r[s[0]];
@@ -48,7 +47,7 @@ static ld ortho(const mm_alpha_view *v, const size_t *s, int k, ld c[3])
     for (int i = 0; i < k; i++) {
         int piv = i;
         for (int j = i + 1; j < k; j++)
-            if (fabs(g[j][i]) > fabs(g[piv][i]))
+            if (fabsl(g[j][i]) > fabsl(g[piv][i]))
                 piv = j;
         for (int a = 0; a < 4; a++) {
             ld t = g[i][a];
@@ -78,15 +77,105 @@ static ld ortho(const mm_alpha_view *v, const size_t *s, int k, ld c[3])
     return u2 - w0;
 }
 
+/* ortho_ld in double. */
+static double ortho_d(const mm_alpha_view *v, const size_t *s, int k, double c[3])
+{
+    const double *p0 = v->xyz + 3 * s[0];
+    double w0 = (double)v->r[s[0]] * v->r[s[0]];
+    double d[3][3], g[3][4], lam[3] = {0, 0, 0};
+    for (int j = 0; j < k; j++) {
+        const double *pj = v->xyz + 3 * s[j + 1];
+        double wj = (double)v->r[s[j + 1]] * v->r[s[j + 1]], n2 = 0;
+        for (int a = 0; a < 3; a++) {
+            d[j][a] = (double)pj[a] - p0[a];
+            n2 += d[j][a] * d[j][a];
+        }
+        g[j][3] = (n2 - wj + w0) / 2;
+    }
+    for (int i = 0; i < k; i++)
+        for (int j = 0; j < k; j++)
+            g[i][j] = d[i][0] * d[j][0] + d[i][1] * d[j][1] + d[i][2] * d[j][2];
+    /* Gaussian elimination with partial pivoting on the k×k Gram system. */
+    for (int i = 0; i < k; i++) {
+        int piv = i;
+        for (int j = i + 1; j < k; j++)
+            if (fabs(g[j][i]) > fabs(g[piv][i]))
+                piv = j;
+        for (int a = 0; a < 4; a++) {
+            double t = g[i][a];
+            g[i][a] = g[piv][a];
+            g[piv][a] = t;
+        }
+        for (int j = i + 1; j < k; j++) {
+            double f = g[j][i] / g[i][i];
+            for (int a = i; a < 4; a++)
+                g[j][a] -= f * g[i][a];
+        }
+    }
+    for (int i = k - 1; i >= 0; i--) {
+        double s2 = g[i][3];
+        for (int j = i + 1; j < k; j++)
+            s2 -= g[i][j] * lam[j];
+        lam[i] = s2 / g[i][i];
+    }
+    double u2 = 0;
+    for (int a = 0; a < 3; a++) {
+        double u = 0;
+        for (int j = 0; j < k; j++)
+            u += lam[j] * d[j][a];
+        c[a] = p0[a] + u;
+        u2 += u * u;
+    }
+    return u2 - w0;
+}
+
+/* det G / Π G_jj of the Gram matrix of the edges from s[0] (Hadamard's
+ * ratio, 1 for orthogonal edges, near 0 for a flat simplex). */
+static double flatness(const mm_alpha_view *v, const size_t *s, int k)
+{
+    double d[3][3], g[3][3];
+    for (int j = 0; j < k; j++)
+        for (int a = 0; a < 3; a++)
+            d[j][a] = v->xyz[3 * s[j + 1] + a] - v->xyz[3 * s[0] + a];
+    for (int i = 0; i < k; i++)
+        for (int j = 0; j < k; j++)
+            g[i][j] = d[i][0] * d[j][0] + d[i][1] * d[j][1] + d[i][2] * d[j][2];
+    if (k == 1)
+        return 1;
+    double det = k == 2 ? g[0][0] * g[1][1] - g[0][1] * g[1][0]
+                        : g[0][0] * (g[1][1] * g[2][2] - g[1][2] * g[2][1])
+                              - g[0][1] * (g[1][0] * g[2][2] - g[1][2] * g[2][0])
+                              + g[0][2] * (g[1][0] * g[2][1] - g[1][1] * g[2][0]);
+    double diag = g[0][0] * g[1][1] * (k == 3 ? g[2][2] : 1);
+    return diag > 0 ? det / diag : 0;
+}
+
+/* The orthogonal sphere in double, redone in long double for a flat
+ * simplex (Hadamard ratio below 1e-3) or a large sphere (|ρ| > 1e3 Å²),
+ * whose Gram systems are ill conditioned: in double alone a sliver of
+ * 1ATP was 8e-9 off GUDHI's exact value and a flat hull cell of 3tki 2e-7
+ * (relative). */
+static double ortho(const mm_alpha_view *v, const size_t *s, int k, double c[3])
+{
+    double r = ortho_d(v, s, k, c);
+    if (fabs(r) > 1e3 || flatness(v, s, k) < 1e-3) {
+        ld cl[3];
+        r = (double)ortho_ld(v, s, k, cl);
+        for (int a = 0; a < 3; a++)
+            c[a] = (double)cl[a];
+    }
+    return r;
+}
+
 /* 1 if sphere q lies strictly inside the orthogonal sphere (c, rho): its
  * power distance to it is negative (GUDHI's "not Gabriel"). */
-static int inside(const mm_alpha_view *v, size_t q, const ld c[3], ld rho)
+static int inside(const mm_alpha_view *v, size_t q, const double c[3], double rho)
 {
     const double *x = v->xyz + 3 * q;
-    ld d2 = 0;
+    double d2 = 0;
     for (int a = 0; a < 3; a++)
-        d2 += ((ld)x[a] - c[a]) * ((ld)x[a] - c[a]);
-    return d2 - (ld)v->r[q] * v->r[q] < rho;
+        d2 += (x[a] - c[a]) * (x[a] - c[a]);
+    return d2 - v->r[q] * v->r[q] < rho;
 }
 
 /* Edge index of spheres (a, b), a < b, by binary search in the sorted
@@ -177,9 +266,9 @@ static void values(build *b)
     const mm_alpha_view *v = &b->v;
     mm_persist *p = b->p;
     size_t e0 = p->n_vertices, t0 = e0 + p->n_edges, c0 = t0 + p->n_triangles;
-    ld c[3];
+    double c[3];
     for (size_t i = 0; i < p->n_vertices; i++) {
-        b->rho[i] = -(ld)v->r[p->vert[i]] * v->r[p->vert[i]];
+        b->rho[i] = -v->r[p->vert[i]] * v->r[p->vert[i]];
         for (int a = 0; a < 3; a++)
             b->centre[3 * i + a] = v->xyz[3 * p->vert[i] + a];
     }
@@ -188,7 +277,7 @@ static void values(build *b)
     for (size_t i = 0; i < p->n_triangles; i++)
         b->rho[t0 + i] = ortho(v, p->tri + 3 * i, 2, b->centre + 3 * (t0 + i));
     for (size_t i = 0; i < p->n_cells; i++)
-        p->value[c0 + i] = (double)ortho(v, v->cells + 4 * i, 3, c);
+        p->value[c0 + i] = ortho(v, v->cells + 4 * i, 3, c);
     for (size_t i = 0; i < c0; i++)
         b->comin[i] = INFINITY;
     for (size_t i = 0; i < p->n_cells; i++)

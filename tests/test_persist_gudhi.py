@@ -60,6 +60,30 @@ def mine(path):
     return {d: sorted(v) for d, v in out.items()}, ess
 
 
+def close(x, y):
+    return abs(x - y) <= TOL * max(1.0, abs(x))
+
+
+def matched(A, B):
+    """Every pair of B matches a distinct pair of A within TOL (both sorted
+    by birth; births that differ in the last bits may swap places, so the
+    match looks among the pairs of nearly the same birth)."""
+    used = [False] * len(A)
+    lo = 0
+    for b, d in B:
+        while lo < len(A) and A[lo][0] < b and not close(A[lo][0], b):
+            lo += 1
+        k = lo
+        while k < len(A) and (A[k][0] <= b or close(A[k][0], b)):
+            if not used[k] and close(A[k][0], b) and close(A[k][1], d):
+                used[k] = True
+                break
+            k += 1
+        else:
+            return False
+    return True
+
+
 def compare(name, sph, tmp):
     path = os.path.join(tmp, "s.xyzr")
     with open(path, "w") as f:
@@ -73,10 +97,7 @@ def compare(name, sph, tmp):
         A, B = g[d], m[d]
         if not check(len(A) == len(B), "%s dim %d: %d pairs, GUDHI %d" % (name, d, len(B), len(A))):
             continue
-        worst = 0.0
-        for (b1, e1), (b2, e2) in zip(A, B):
-            worst = max(worst, abs(b1 - b2) / max(1.0, abs(b1)), abs(e1 - e2) / max(1.0, abs(e1)))
-        check(worst <= TOL, "%s dim %d: worst difference %.3g > %g" % (name, d, worst, TOL))
+        check(matched(A, B), "%s dim %d: pairs differ from GUDHI's beyond %g" % (name, d, TOL))
     print("%-34s %6d spheres  pairs %5d %5d %5d" % (name, len(sph), len(m[0]), len(m[1]), len(m[2])))
 
 
