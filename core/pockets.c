@@ -35,6 +35,8 @@ typedef struct work {
     pieces u;
     cand *c;
     size_t n_cand, cap;
+    size_t *label;           /* per cell: the innermost candidate holding
+                                it, or MM_PERSIST_NONE */
 } work;
 
 static size_t find(size_t *parent, size_t x)
@@ -99,8 +101,11 @@ static int record(work *w, size_t y, size_t k)
     if (!c->cells)
         return MM_ENOMEM;
     c->n = 0;
-    for (size_t x = y; x != MM_PERSIST_NONE; x = w->u.next[x])
+    for (size_t x = y; x != MM_PERSIST_NONE; x = w->u.next[x]) {
         c->cells[c->n++] = x;
+        if (w->label[x] == MM_PERSIST_NONE)
+            w->label[x] = w->n_cand;
+    }
     c->pair = k;
     c->root = y;
     w->n_cand++;
@@ -139,6 +144,24 @@ static size_t *open_triangles(const mm_persist *p, size_t *n)
     return t;
 }
 
+/* Appends the members of piece root y to candidate k: a crevice narrower
+ * than the pocket's mouth that joins the pocket's space only after the
+ * mouth closed (so after the candidate was recorded), through a triangle
+ * of a cell of the pocket. */
+static int append(work *w, size_t k, size_t y)
+{
+    cand *c = &w->c[k];
+    size_t *cells = mm_realloc_array(c->cells, c->n + w->u.size[y], sizeof *cells);
+    if (!cells)
+        return MM_ENOMEM;
+    c->cells = cells;
+    for (size_t x = y; x != MM_PERSIST_NONE; x = w->u.next[x]) {
+        c->cells[c->n++] = x;
+        w->label[x] = k;
+    }
+    return MM_OK;
+}
+
 /* The merges of the empty space above α = 0, recording every significant
  * class as a candidate. */
 static int sweep(work *w, const mm_alpha *a)
@@ -153,10 +176,12 @@ static int sweep(work *w, const mm_alpha *a)
         size_t y = find(w->u.parent, cb == MM_ALPHA_INFINITE ? nc : cb);
         if (x == y)
             continue;
+        size_t cx = ca;
         if (y == nc || (x != nc && p->rank[c0 + y] > p->rank[c0 + x])) {
             size_t s = x;
             x = y;
             y = s;
+            cx = cb;
         }
         /* y is the younger piece: its mouth t[i] closes first. */
         size_t pair = p->cell_pair[y];
@@ -164,6 +189,8 @@ static int sweep(work *w, const mm_alpha *a)
         if (pair != MM_PERSIST_NONE && p->pairs[pair].birth_simplex == t[i]
             && significant(w, &p->pairs[pair], &m, &f, &s, a))
             rc = record(w, y, pair);
+        else if (cx != MM_ALPHA_INFINITE && w->label[cx] != MM_PERSIST_NONE)
+            rc = append(w, w->label[cx], y);
         w->u.parent[y] = x;
         w->u.next[w->u.tail[x]] = y;
         w->u.tail[x] = w->u.tail[y];
@@ -450,7 +477,10 @@ int mm_pockets_compute(const mm_alpha *a, const mm_persist *p, const mm_pocket_o
     if (p->n_cells != (w.v.dim == 3 ? w.v.n_cells : 0))
         return mm_err_set(err, MM_EINVAL, "pockets: the diagram is not of this alpha-shape");
     mm_pockets *ps = calloc(1, sizeof *ps);
-    int rc = ps ? pieces_init(&w.u, p->n_cells) : MM_ENOMEM;
+    w.label = mm_alloc_array(p->n_cells + 1, sizeof *w.label);
+    int rc = ps && w.label ? pieces_init(&w.u, p->n_cells) : MM_ENOMEM;
+    for (size_t i = 0; !rc && i < p->n_cells; i++)
+        w.label[i] = MM_PERSIST_NONE;
     if (!rc)
         rc = sweep(&w, a);
     if (!rc)
@@ -466,6 +496,7 @@ int mm_pockets_compute(const mm_alpha *a, const mm_persist *p, const mm_pocket_o
     for (size_t i = 0; i < w.n_cand; i++)
         free(w.c[i].cells);
     free(w.c);
+    free(w.label);
     pieces_free(&w.u);
     mm_pockets_free(ps);
     return rc;

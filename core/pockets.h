@@ -13,7 +13,8 @@
  * outside, and whose inside is wider than its mouth by at least
  * min_persistence Å of probe radius.  Its cells are the empty cells of the
  * class at its birth, which may contain smaller pockets (parent links the
- * smallest pocket that contains another).  Rule and conversion to probe
+ * smallest pocket that contains another), plus the crevices (narrower than
+ * the mouth) that join those cells afterwards.  Rule and conversion to probe
  * radii: HACKING.md, "Persistence and pockets".
  *
  * Ownership: an mm_pockets owns its pockets and every array they point
@@ -66,7 +67,10 @@ typedef struct mm_pocket {
     size_t n_mouths;
     mm_pocket_mouth *mouths; /* widest first */
     double sa_volume;        /* Å³, empty space of the probe-centre
-                                (solvent-accessible) model, exact */
+                                (solvent-accessible) model: the sum of the
+                                cells' shares (mm_ballvol_cell), exact for a
+                                whole component of the complement, here up
+                                to the shares cut off at the mouths */
     double sa_area;          /* Å² of the ball surfaces bounding it */
     double ms_volume;        /* Å³ molecular-surface model: NAN (not
                                 computed here yet) */

@@ -10,12 +10,20 @@
    and RB - R it is one void, a pocket no longer; above, nothing.  The
    pocket's depth is the distance from the rim's centre to the deepest
    probe centre on the axis, RB cos(theta) + RB - (R + p).
-2. Voids of real structures (unequal radii): the probe radius at which a
+2. A conical pit: a cup of balls shaped as a cone frustum that widens
+   inward, from a rim circle of radius A at the top to a circle of radius B
+   at depth H, closed by a flat bottom.  The rim's triangles are cocircular
+   and unattached, so the mouth closes at the probe radius A - R exactly,
+   and the pocket is the only large one.  Its depth lies between that of
+   the bottom's centre, H - (R + p) (the probe sits on the axis there), and
+   that of the bottom's corner ring, sqrt(B^2 + H^2) - (R + p) (which a
+   probe in the corner does not touch).
+3. Voids of real structures (unequal radii): the probe radius at which a
    void fills (alpha converted per atom, mean over the killing cell's four
    atoms) is within 0.01 Å of probe + the void's clearance, the largest
    free ball core/voids finds by its own search (measured: -0.003 .. +0.009
    Å on 1ATP, AdK, 2P0R).
-3. The command's contract: --help, the first line, JSON fields, bad input
+4. The command's contract: --help, the first line, JSON fields, bad input
    (exit 2), bad option values (exit 1).
 
 Environment: MOLMORPH, MM_TEST_DATA.  Prints "N passed, N failed".
@@ -101,6 +109,47 @@ def test_bottle(tmp):
           "bottle probe 6.5: filled")
 
 
+CA, CB, CH = 4.0, 8.0, 10.0
+
+
+def cone_cup():
+    pts = []
+    def ring(rad, z):
+        n = max(1, int(round(2 * math.pi * rad / 1.0)))
+        phase = 0.37 * z
+        for k in range(n):
+            a = 2 * math.pi * k / n + phase
+            pts.append((rad * math.cos(a), rad * math.sin(a), z))
+    steps = int(math.ceil(math.hypot(CB - CA, CH) / 1.0))
+    for i in range(steps + 1):
+        t = i / steps
+        ring(CA + (CB - CA) * t, -CH * t)
+    k = int(CB / 1.0)
+    for j in range(1, k):
+        ring(CB * (k - j) / k, -CH)
+    pts.append((0.0, 0.0, -CH))
+    return np.array(pts)
+
+
+def test_cone(tmp):
+    path = os.path.join(tmp, "cone.xyzr")
+    with open(path, "w") as f:
+        for x, y, z in cone_cup():
+            f.write("%.9f %.9f %.9f %.3f\n" % (x, y, z, R))
+    for probe in (0.0, 1.4):
+        r = cavities(path, probe)
+        name = "conical pit probe %g" % probe
+        big = [q for q in r["pockets"] if q["persistence"] > 1.0]
+        if not check(len(big) == 1, "%s: %d large pockets, expected 1" % (name, len(big))):
+            continue
+        q = big[0]
+        check(abs(q["mouth_radius"] - (CA - R)) < 1e-6, "%s: mouth radius %.6f, analytic %.6f" % (name, q["mouth_radius"], CA - R))
+        lo, hi = CH - (R + probe), math.hypot(CB, CH) - (R + probe)
+        check(lo - 1e-6 <= q["depth"] <= hi + 1e-6, "%s: depth %.6f, not in [%.6f, %.6f]" % (name, q["depth"], lo, hi))
+        check(q["fill_radius"] > q["mouth_radius"] + 1.0, "%s: fills at %.3f" % (name, q["fill_radius"]))
+        print("%-20s mouth %.4f fill %.4f depth %.3f SA volume %.1f" % (name, q["mouth_radius"], q["fill_radius"], q["depth"], q["sa_volume"]))
+
+
 def test_voids():
     for rel in ("pdb/1ATP.pdb", "adk/adk_closed.pdb", "pdb/2P0R.pdb"):
         path = data(rel)
@@ -151,6 +200,7 @@ def test_cli(tmp):
 def main():
     with tempfile.TemporaryDirectory() as tmp:
         test_bottle(tmp)
+        test_cone(tmp)
         test_voids()
         test_cli(tmp)
     return report()
