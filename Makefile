@@ -8,7 +8,8 @@
 #   make bench      run the benchmarks under tests/bench/
 #   make fuzz       build the libFuzzer targets (FUZZ_SECONDS=N to run them)
 #   make install    PREFIX=/usr/local DESTDIR= : binary, plugin, library, headers,
-#                   molmorph.pc, man page (make uninstall removes them)
+#                   molmorph.pc, man page, Python package (make uninstall removes them)
+#   make python     the Python package in build/python (PYTHONPATH=build/python)
 
 SAN ?=
 BUILD := build$(if $(SAN),-san)
@@ -96,12 +97,12 @@ TEST_BIN := $(TEST_C:tests/%.c=$(BUILD)/tests/%)
 TOOL_C := $(wildcard tests/tools/*.c)
 TOOL_BIN := $(TOOL_C:tests/tools/%.c=$(BUILD)/tools/%)
 
-DEB_BUILD := gcc g++ make libcgal-dev libgmp-dev libmpfr-dev libvtk9-dev \
+DEB_BUILD := gcc g++ make python3-dev python3-numpy libcgal-dev libgmp-dev libmpfr-dev libvtk9-dev \
   libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth gemmi-dev tao-pegtl-dev
 DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel
 DEB_FUZZ := clang libclang-rt-14-dev
 
-.PHONY: all deps test demo data bench fuzz clean install uninstall
+.PHONY: all deps test demo data bench fuzz clean install uninstall python
 all: $(MOLMORPH) $(PLUGIN) $(LIB) $(MANPAGE)
 
 # The link lines of the executable and the plugin; make install relinks
@@ -182,10 +183,42 @@ $(BUILD)/tools/%: tests/tools/%.c $(LIB)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@.o $<
 	$(CXX) $(LDFLAGS) -o $@ $@.o $(LIB) $(CORE_LIBS)
 
+# The Python package (molmorph/python/): the pure-Python modules copied and
+# the C extension molmorph/_core linked against libmolmorph.so by a relative
+# rpath, so that PYTHONPATH=$(BUILD)/python imports it from the build tree;
+# make install relinks it for $(pythondir).  Debian's /usr/bin/python3 and
+# its numpy (python3-dev, python3-numpy).
+PYTHON := /usr/bin/python3
+PY_CONFIG := /usr/bin/python3-config
+PY_SUFFIX = $(shell $(PY_CONFIG) --extension-suffix)
+PY_CFLAGS = $(shell $(PY_CONFIG) --includes) \
+  -I$(shell $(PYTHON) -c 'import numpy; print(numpy.get_include())')
+pythondir ?= $(libdir)/python3/dist-packages
+PY_DIR := $(BUILD)/python/molmorph
+PY_SRC := $(wildcard molmorph/python/molmorph/*.py)
+PY_OUT := $(PY_SRC:molmorph/python/molmorph/%=$(PY_DIR)/%)
+PY_EXT := $(PY_DIR)/_core$(PY_SUFFIX)
+PY_OBJ := $(BUILD)/python/_core.o
+LINK_PY = $(CC) $(LDFLAGS) -shared -o $(1) $(PY_OBJ) $(SHLIB) $(2) -ljansson
+python: $(PY_EXT) $(PY_OUT)
+
+$(PY_OBJ): molmorph/python/_core.c $(PUBLIC_H)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(PY_CFLAGS) $(filter-out -Wstrict-prototypes,$(CFLAGS)) -fvisibility=default \
+	  -Wno-missing-field-initializers -c -o $@ $<
+
+$(PY_EXT): $(PY_OBJ) $(SHLIB_LINKS)
+	@mkdir -p $(@D)
+	$(call LINK_PY,$@,-Wl$(comma)-rpath$(comma)'$$ORIGIN/$(call relpath,$(PY_DIR),$(BUILD))')
+
+$(PY_DIR)/%.py: molmorph/python/molmorph/%.py
+	@mkdir -p $(@D)
+	cp $< $@
+
 deps:
 	@sh tests/deps.sh $(DEB_BUILD) $(DEB_TEST)
 
-test: deps $(MOLMORPH) $(PLUGIN) $(TEST_BIN) $(TOOL_BIN)
+test: deps $(MOLMORPH) $(PLUGIN) $(TEST_BIN) $(TOOL_BIN) python
 	@sh tests/run.sh $(BUILD) $(MOLMORPH)
 
 data: deps $(MOLMORPH)
@@ -204,7 +237,7 @@ fuzz: $(LIB_C)
 
 # Relinks the binary and the plugin with the installed tree's rpath (the
 # build tree's copies keep theirs), then copies everything.
-install: all
+install: all python
 	@mkdir -p $(BUILD)/install
 	$(CC) $(CPPFLAGS) $(CFLAGS) -DMM_VIZ_PLUGIN_REL='"$(call relpath,$(bindir),$(pkglibdir))"' \
 	  -c -o $(BUILD)/install/viz_plugin.o molmorph/viz_plugin.c
@@ -225,12 +258,16 @@ install: all
 	  install -D -m 644 $$h $(DESTDIR)$(includedir)/molmorph/$$h || exit 1; done
 	install -m 644 $(BUILD)/install/molmorph.pc $(DESTDIR)$(pkgconfigdir)/molmorph.pc
 	install -m 644 $(MANPAGE) $(DESTDIR)$(mandir)/man1/molmorph.1
+	$(call LINK_PY,$(BUILD)/install/_core$(PY_SUFFIX),-Wl$(comma)-rpath$(comma)'$$ORIGIN/$(call relpath,$(pythondir)/molmorph,$(libdir))')
+	install -d $(DESTDIR)$(pythondir)/molmorph
+	install -m 755 $(BUILD)/install/_core$(PY_SUFFIX) $(DESTDIR)$(pythondir)/molmorph/
+	install -m 644 $(PY_SRC) $(DESTDIR)$(pythondir)/molmorph/
 
 uninstall:
 	rm -f $(DESTDIR)$(bindir)/molmorph $(DESTDIR)$(pkglibdir)/molmorph-viz.so \
 	  $(DESTDIR)$(libdir)/libmolmorph.so* $(DESTDIR)$(libdir)/libmolmorph.a \
 	  $(DESTDIR)$(pkgconfigdir)/molmorph.pc $(DESTDIR)$(mandir)/man1/molmorph.1
-	rm -rf $(DESTDIR)$(includedir)/molmorph
+	rm -rf $(DESTDIR)$(includedir)/molmorph $(DESTDIR)$(pythondir)/molmorph
 	-rmdir $(DESTDIR)$(pkglibdir) 2>/dev/null
 
 clean:

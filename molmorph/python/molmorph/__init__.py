@@ -1,0 +1,360 @@
+"""molmorph: exact topology, voids, tracking and morphing of molecular conformations.
+
+A Python front end over libmolmorph (the C extension ``molmorph._core``); it
+computes exactly what the ``molmorph`` command computes, with the library's
+defaults::
+
+    import molmorph
+    s = molmorph.read("1ATP.pdb")                  # Structure: xyz (n×3), radii, atoms
+    v = molmorph.voids(s, probe=1.4)               # v.betti, v.voids, v.report
+    t = molmorph.track("adk_dims.dcd", top="adk_closed.pdb")
+    t = molmorph.track(frames, structure=s)        # any iterable of n×3 arrays
+    m = molmorph.morph("adk_closed.pdb", "adk_open.pdb", frames=50)
+    m.xyz.shape, m.report["rmsd_after"]
+
+Errors raise OSError (I/O), ValueError (parse and argument errors),
+MemoryError, RuntimeError (internal), with the library's message.  Nothing
+prints.
+"""
+import json as _json
+
+import numpy as _np
+
+from . import _core
+
+__all__ = ["Structure", "Voids", "Tracking", "Morph", "read", "structure", "voids", "track",
+           "morph", "defaults", "__version__"]
+
+__version__ = _core.defaults()["version"]
+
+
+def defaults():
+    """The library's defaults: probe, overlap, frames, method, rate, stagger."""
+    return _core.defaults()
+
+
+def _probe(probe):
+    return _core.defaults()["probe"] if probe is None else float(probe)
+
+
+def _html_table(head, rows):
+    cells = "".join("<th>%s</th>" % h for h in head)
+    body = "".join("<tr>%s</tr>" % "".join("<td>%s</td>" % c for c in r) for r in rows)
+    return "<table><thead><tr>%s</tr></thead><tbody>%s</tbody></table>" % (cells, body)
+
+
+def _png(fig):
+    import io
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=80)
+    import matplotlib.pyplot as plt
+    plt.close(fig)
+    return buf.getvalue()
+
+
+class Structure:
+    """Atoms kept by the atom policy (model, water, hydrogens, chains, selection).
+
+    xyz: n×3 float64 coordinates (Å) and radii: n van der Waals radii (Å), both
+    views of the library's memory (no copy); atoms: the atom table (names,
+    resnames, resseq, chains, icodes, elements, segids, serial, index = the
+    atom's position in the file)."""
+
+    def __init__(self, core):
+        self._core = core
+        self._atoms = None
+
+    @property
+    def xyz(self):
+        return self._core.xyz
+
+    @property
+    def radii(self):
+        return self._core.radii
+
+    @property
+    def source(self):
+        return self._core.source
+
+    @property
+    def atoms(self):
+        if self._atoms is None:
+            self._atoms = self._core.atoms()
+        return self._atoms
+
+    def __len__(self):
+        return len(self._core.radii)
+
+    def __repr__(self):
+        return "<molmorph.Structure %s: %d atoms>" % (self.source, len(self))
+
+    def _repr_html_(self):
+        a = self.atoms
+        chains = sorted(set(a["chains"]))
+        return "<b>%s</b>: %d atoms, %d residues, chains %s" % (
+            self.source, len(self), len(set(zip(a["chains"], a["resseq"].tolist(), a["icodes"]))),
+            " ".join(c or "-" for c in chains))
+
+
+def read(path, model=1, select=None, chains=None, keep_water=False, keep_hydrogens=False,
+         format=None):
+    """Reads a structure file (PDB, mmCIF, XYZ, xyzr, GRO; .gz too) as the CLI does.
+
+    model is 1-based; select an atom selection (README, Selections); water and
+    hydrogens are dropped unless kept or named by the selection."""
+    return Structure(_core.read(str(path), format=format, model=int(model), select=select,
+                                chains=chains, keep_water=bool(keep_water),
+                                keep_hydrogens=bool(keep_hydrogens)))
+
+
+def structure(xyz, radii=None, names=None, resnames=None, resseq=None, chains=None, icodes=None,
+              elements=None, segids=None, source="atoms", select=None, keep_water=False,
+              keep_hydrogens=False):
+    """A Structure from arrays: coordinates and either radii (plain spheres) or an
+    atom table (names, resnames, resseq, chains, elements; radii from the
+    elements, inferred from the names when empty, as the PDB reader does)."""
+    xyz = _np.asarray(xyz, dtype=float)
+    if names is None and radii is not None:
+        n = len(xyz)
+        names, resnames, resseq = ["S"] * n, ["SPH"] * n, list(range(1, n + 1))
+        elements = ["X"] * n
+    return Structure(_core.from_atoms(xyz, names, resnames, chains, icodes, elements, segids,
+                                      resseq, radii, source, select, bool(keep_water),
+                                      bool(keep_hydrogens)))
+
+
+def _as_structure(s):
+    if isinstance(s, Structure):
+        return s
+    if isinstance(s, (str, bytes)) or hasattr(s, "__fspath__"):
+        return read(s)
+    if isinstance(s, tuple) and len(s) == 2:
+        return structure(s[0], radii=s[1])
+    raise TypeError("expected a Structure, a path or (xyz, radii), not %s" % type(s).__name__)
+
+
+class Void:
+    """One void: volume (Å³), area (Å²), clearance (Å), centre (Å), lining (sphere
+    indices into the structure's atoms)."""
+    __slots__ = ("id", "volume", "area", "clearance", "centre", "lining", "atoms")
+
+    def __init__(self, vid, raw, atoms):
+        self.id = vid
+        self.volume, self.area, self.clearance, c, self.lining = raw
+        self.centre = _np.array(c)
+        self.atoms = atoms
+
+    def __repr__(self):
+        return "<Void %d: %.2f Å³, %d lining atoms>" % (self.id, self.volume, len(self.lining))
+
+
+class Voids:
+    """Betti numbers and voids of the union of the atom spheres.
+
+    betti: (b0, b1, b2); voids: a list of Void; report: the dict `molmorph voids
+    --json` writes (same keys, same digits)."""
+
+    def __init__(self, structure_, probe, raw):
+        betti, vl, text = raw
+        self.structure = structure_
+        self.probe = probe
+        self.betti = betti
+        self.report = _json.loads(text)
+        self.voids = [Void(k + 1, r, self.report["voids"][k]["atoms"]) for k, r in enumerate(vl)]
+
+    @property
+    def volumes(self):
+        return _np.array([v.volume for v in self.voids])
+
+    def table(self):
+        """One row per void: a pandas DataFrame when pandas is present, else a
+        numpy structured array."""
+        rows = [(v.id, v.volume, v.area, v.clearance, v.centre[0], v.centre[1], v.centre[2],
+                 len(v.lining)) for v in self.voids]
+        names = ["id", "volume", "area", "clearance", "x", "y", "z", "n_lining"]
+        return _table(rows, names, ["i8", "f8", "f8", "f8", "f8", "f8", "f8", "i8"])
+
+    def __repr__(self):
+        return "<molmorph.Voids betti=%s, %d voids>" % (self.betti, len(self.voids))
+
+    def _repr_html_(self):
+        head = "<b>betti</b> b0 %d, b1 %d, b2 %d (probe %.2f Å)" % (self.betti + (self.probe,))
+        rows = [(v.id, "%.2f" % v.volume, "%.2f" % v.area, "%.2f" % v.clearance,
+                 "(%.2f, %.2f, %.2f)" % tuple(v.centre),
+                 self.report["voids"][v.id - 1].get("lining_residues", ""))
+                for v in self.voids]
+        return head + _html_table(["void", "volume Å³", "area Å²", "clearance Å", "centre",
+                                   "lining residues"], rows)
+
+    def plot(self, ax=None):
+        """A bar chart of the void volumes (matplotlib)."""
+        import matplotlib.pyplot as plt
+        if ax is None:
+            _, ax = plt.subplots()
+        ax.bar([v.id for v in self.voids], self.volumes)
+        ax.set_xlabel("void")
+        ax.set_ylabel("volume (Å³)")
+        return ax
+
+
+def _table(rows, names, types):
+    try:
+        import pandas
+        return pandas.DataFrame.from_records(rows, columns=names)
+    except ImportError:
+        return _np.array(rows, dtype=list(zip(names, types)))
+
+
+def voids(s, probe=None):
+    """Betti numbers and voids of s: a Structure, a path, or (xyz, radii).
+
+    probe (Å) is added to every radius; default: the library's (as `molmorph
+    voids`)."""
+    s = _as_structure(s)
+    p = _probe(probe)
+    return Voids(s, p, _core.voids(s._core, probe=p))
+
+
+class Tracking:
+    """Voids followed from frame to frame.
+
+    report: the dict `molmorph track --json` writes; betti: frames×3 int array;
+    volumes: per frame, the list of void volumes; total_volume: per frame."""
+
+    def __init__(self, text):
+        self.report = _json.loads(text)
+        fr = self.report["frames"]
+        self.betti = _np.array([f["betti"] for f in fr], dtype=_np.int64).reshape(-1, 3)
+        self.volumes = [_np.array([v["volume"] for v in f["voids"]]) for f in fr]
+        self.total_volume = _np.array([v.sum() for v in self.volumes])
+        self.tracks = self.report["tracks"]
+
+    def table(self):
+        """One row per void per frame (frame, track, volume, area, clearance, x, y, z)."""
+        rows = []
+        for f in self.report["frames"]:
+            for v in f["voids"]:
+                c = v["center"]
+                rows.append((f["frame"], v["track"], v["volume"], v["area"], v["clearance"],
+                             c[0], c[1], c[2]))
+        return _table(rows, ["frame", "track", "volume", "area", "clearance", "x", "y", "z"],
+                      ["i8", "i8", "f8", "f8", "f8", "f8", "f8", "f8"])
+
+    def __repr__(self):
+        return "<molmorph.Tracking %d frames, %d tracks>" % (len(self.betti), len(self.tracks))
+
+    def _repr_html_(self):
+        rows = [(t["id"], "%d-%d" % (t["first"], t["last"]), t["frames_present"],
+                 "%.2f" % t["max_volume"], t.get("lining_residues", "")) for t in self.tracks]
+        return ("<b>%d frames</b>, %d tracks" % (len(self.betti), len(self.tracks))
+                + _html_table(["track", "frames", "present", "max volume Å³", "lining"], rows))
+
+    def plot(self, ax=None):
+        """β1, β2 and the total void volume against frame (matplotlib)."""
+        import matplotlib.pyplot as plt
+        if ax is None:
+            _, ax = plt.subplots()
+        f = _np.arange(1, len(self.betti) + 1)
+        ax.plot(f, self.betti[:, 1], label="β1")
+        ax.plot(f, self.betti[:, 2], label="β2")
+        ax.set_xlabel("frame")
+        ax2 = ax.twinx()
+        ax2.plot(f, self.total_volume, "k:", label="void volume")
+        ax2.set_ylabel("void volume (Å³)")
+        ax.legend(loc="upper left")
+        return ax
+
+    def _repr_png_(self):
+        try:
+            import matplotlib
+            matplotlib.use("Agg")
+            ax = self.plot()
+        except ImportError:
+            return None
+        return _png(ax.figure)
+
+
+def track(frames, structure=None, top=None, probe=None, overlap=None, start=1, stop=0, step=1,
+          select=None, keep_water=False, keep_hydrogens=False, format=None):
+    """Tracks voids along frames.
+
+    frames: a trajectory or multi-model file (a path; with top= for DCD, XTC,
+    TRR), a list of structure files, or any iterable of n×3 coordinate arrays
+    of structure's atoms (structure: a Structure or a path).  As `molmorph
+    track`; probe and overlap default to the library's."""
+    p = _probe(probe)
+    ov = _core.defaults()["overlap"] if overlap is None else float(overlap)
+    paths = [frames] if isinstance(frames, (str, bytes)) or hasattr(frames, "__fspath__") \
+        else frames if isinstance(frames, (list, tuple)) and frames and all(
+            isinstance(f, str) for f in frames) else None
+    if paths is not None:
+        return Tracking(_core.track_source([str(f) for f in paths], top=top and str(top),
+                                           format=format, select=select, keep_water=keep_water,
+                                           keep_hydrogens=keep_hydrogens, probe=p, overlap=ov,
+                                           start=start, stop=stop, step=step))
+    if structure is None:
+        raise ValueError("track: coordinate frames need structure= (a Structure or a path)")
+    s = _as_structure(structure)
+    return Tracking(_core.track(s._core, list(frames), probe=p, overlap=ov))
+
+
+class Morph:
+    """A morph: xyz (frames×n×3, Å), atoms (the particles' table, A's names), and
+    report (the dict `molmorph morph --report` writes)."""
+
+    def __init__(self, raw):
+        text, self.atoms, self.xyz = raw
+        self.report = _json.loads(text)
+
+    def __len__(self):
+        return len(self.xyz)
+
+    def __repr__(self):
+        return "<molmorph.Morph %d frames of %d atoms, match %s>" % (
+            self.xyz.shape[0], self.xyz.shape[1], self.report["match"]["mode"])
+
+    def _repr_html_(self):
+        r = self.report
+        rows = [(k, r[k]) for k in ("rmsd_before", "rmsd_after", "rmsd_rigid", "rigid_atoms",
+                                    "max_bond_deviation", "ca_rmsd") if k in r]
+        return ("<b>morph</b> %d frames of %d atoms; match %s (%s)" % (
+            self.xyz.shape[0], self.xyz.shape[1], r["match"]["mode"], r["match"].get("why", ""))
+            + _html_table(["", "value"], rows))
+
+    def plot(self, ax=None):
+        """Each frame's RMSD from the first and from the last frame (matplotlib)."""
+        import matplotlib.pyplot as plt
+        if ax is None:
+            _, ax = plt.subplots()
+        d0 = _np.sqrt(((self.xyz - self.xyz[0]) ** 2).sum(-1).mean(-1))
+        d1 = _np.sqrt(((self.xyz - self.xyz[-1]) ** 2).sum(-1).mean(-1))
+        f = _np.arange(1, len(self.xyz) + 1)
+        ax.plot(f, d0, label="RMSD from A")
+        ax.plot(f, d1, label="RMSD from B")
+        ax.set_xlabel("frame")
+        ax.set_ylabel("Å")
+        ax.legend()
+        return ax
+
+    def _repr_png_(self):
+        try:
+            import matplotlib
+            matplotlib.use("Agg")
+            ax = self.plot()
+        except ImportError:
+            return None
+        return _png(ax.figure)
+
+
+def morph(a, b, frames=None, match="auto", method=None, rate=None, stagger=None, domains=False,
+          timing=True):
+    """Matches a with b and morphs a into b (Structures or paths), as `molmorph
+    morph A B`: frames (default the library's, 50), match auto|names|sequence|
+    shape, method corkscrew|residue|linear, rate linear|ramp|sinusoidal."""
+    a, b = _as_structure(a), _as_structure(b)
+    d = _core.defaults()
+    return Morph(_core.morph(a._core, b._core, frames=int(d["frames"] if frames is None
+                                                           else frames),
+                             match=match, method=method, rate=rate,
+                             stagger=-1.0 if stagger is None else float(stagger),
+                             domains=bool(domains), timing=bool(timing)))
