@@ -40,6 +40,15 @@ static PyObject *fail(const mm_err *err)
     return NULL;
 }
 
+/* Raises ValueError "what, not VALUE" (PyErr_Format has no %g). */
+static PyObject *bad_value(const char *what, double v)
+{
+    char msg[160];
+    snprintf(msg, sizeof msg, "%s, not %g", what, v);
+    PyErr_SetString(PyExc_ValueError, msg);
+    return NULL;
+}
+
 /* ------------------------------------------------------------------ Structure */
 
 typedef struct {
@@ -461,8 +470,7 @@ static PyObject *py_voids(PyObject *self, PyObject *args, PyObject *kw)
                                      &xyzobj, &label))
         return NULL;
     if (!(probe >= 0 && probe <= 10))
-        return PyErr_Format(PyExc_ValueError, "probe needs a radius in Å from 0 to 10, not %g",
-                            probe);
+        return bad_value("probe needs a radius in Å from 0 to 10", probe);
     PyArrayObject *xa = NULL;
     if (xyzobj != Py_None && !(xa = coords(xyzobj, (npy_intp)s->sph->n, "voids")))
         return NULL;
@@ -533,10 +541,9 @@ static PyObject *py_track(PyObject *self, PyObject *args, PyObject *kw)
                                      &probe, &overlap, &source))
         return NULL;
     if (!(overlap > 0 && overlap <= 1))
-        return PyErr_Format(PyExc_ValueError, "overlap needs a fraction in (0, 1], not %g", overlap);
+        return bad_value("overlap needs a fraction in (0, 1]", overlap);
     if (!(probe >= 0 && probe <= 10))
-        return PyErr_Format(PyExc_ValueError, "probe needs a radius in Å from 0 to 10, not %g",
-                            probe);
+        return bad_value("probe needs a radius in Å from 0 to 10", probe);
     PyObject *seq = PySequence_Fast(frames, "frames must be an iterable of n×3 arrays");
     if (!seq)
         return NULL;

@@ -40,18 +40,20 @@ except ImportError:  # pragma: no cover
 
 def structure_of(ag, keep_water=False, keep_hydrogens=False, select=None):
     """The Structure of an AtomGroup at its current frame (atom policy applied)."""
+    # Without elements, the names decide as in molmorph's PDB reader (types
+    # are force-field types in PSF and TPR topologies, not elements).
     elements = _attr(ag, "elements")
-    if elements is None or not any(elements):
-        elements = _attr(ag, "types")
-        # CHARMM/AMBER types are not elements: let the names decide then
-        if elements is not None and not all(len(e) <= 2 and e[:1].isalpha() for e in elements):
-            elements = None
+    if elements is not None and not any(elements):
+        elements = None
     chains = _attr(ag, "chainIDs") or None
     icodes = _attr(ag, "icodes")
+    segids = _attr(ag, "segids")
+    if segids is not None:      # columns 73-76 of a PDB record, as the reader keeps them
+        segids = [x[:4] for x in segids]
     src = getattr(ag.universe, "filename", None) or "atoms"
     return Structure(_core.from_atoms(
         np.asarray(ag.positions, dtype=np.float64), _attr(ag, "names"), _attr(ag, "resnames"),
-        chains, icodes, elements, _attr(ag, "segids"), [int(r) for r in ag.resids], None,
+        chains, icodes, elements, segids, [int(r) for r in ag.resids], None,
         str(src), select, bool(keep_water), bool(keep_hydrogens)))
 
 
