@@ -16,6 +16,7 @@ $MM_BUILD/python) against the CLI and against MDAnalysis and gemmi:
   serial; morph_universe is a Universe of the morph;
 - errors: the exception type by status and the library's message, equal to
   the CLI's; a loop of 10,000 calls keeps RSS flat (no reference leaks);
+- render gives the CLI's image (the plugin run as a process) as an array;
 - make install puts an importable package under PREFIX."""
 import json
 import os
@@ -273,6 +274,24 @@ def test_leaks():
           "10,000 calls of read, voids and xyz: RSS grew %d kB (< 1 MB), refcount flat" % grew)
 
 
+def test_render():
+    import matplotlib.image
+    c60 = os.path.join(ROOT, "data", "c60.pdb")
+    img = molmorph.render(c60, size=(160, 120))
+    with tempfile.TemporaryDirectory() as d:
+        r = cli("render", c60, "--size", "160x120", "-q", "-o", d + "/c.png")
+        ref = (matplotlib.image.imread(d + "/c.png") * 255 + 0.5).astype(np.uint8)
+        out = molmorph.render(c60, out=d + "/p.png", size=(160, 120))
+        same = open(out, "rb").read() == open(d + "/c.png", "rb").read()
+    check(r.returncode == 0 and img.shape[:2] == (120, 160) and img.dtype == np.uint8
+          and np.array_equal(img, ref) and same,
+          "render: an H×W×C uint8 array and a PNG file, the CLI's image pixel for pixel")
+    check(len(np.unique(img.reshape(-1, img.shape[2]), axis=0)) > 10,
+          "render: the image is not blank")
+    expect(lambda: molmorph.render(os.path.join(ROOT, "missing.pdb")), ValueError, "missing.pdb",
+           "render of a missing file: the CLI's message")
+
+
 def test_install():
     env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
     with tempfile.TemporaryDirectory() as d:
@@ -289,6 +308,6 @@ def test_install():
 
 if __name__ == "__main__":
     for t in (test_read, test_voids, test_track, test_morph, test_mda, test_errors, test_leaks,
-              test_install):
+              test_render, test_install):
         t()
     sys.exit(report())

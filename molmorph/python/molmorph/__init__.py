@@ -23,7 +23,7 @@ import numpy as _np
 from . import _core
 
 __all__ = ["Structure", "Voids", "Tracking", "Morph", "read", "structure", "voids", "track",
-           "morph", "defaults", "__version__"]
+           "morph", "render", "defaults", "__version__"]
 
 __version__ = _core.defaults()["version"]
 
@@ -358,3 +358,53 @@ def morph(a, b, frames=None, match="auto", method=None, rate=None, stagger=None,
                              match=match, method=method, rate=rate,
                              stagger=-1.0 if stagger is None else float(stagger),
                              domains=bool(domains), timing=bool(timing)))
+
+
+def _binary():
+    """The molmorph executable beside this package (build tree: build/python/
+    molmorph -> bin/; installed: lib/python3/dist-packages/molmorph -> bin/),
+    else $MOLMORPH, else PATH."""
+    import os
+    import shutil
+    here = os.path.dirname(os.path.abspath(__file__))
+    for rel in ("../../../bin/molmorph", "../../../../bin/molmorph"):
+        p = os.path.normpath(os.path.join(here, rel))
+        if os.access(p, os.X_OK):
+            return p
+    return os.environ.get("MOLMORPH") or shutil.which("molmorph")
+
+
+def render(source, out=None, size=(800, 600), color=None, style=None, view=None, frame=None,
+           probe=None, select=None):
+    """Draws the atoms off screen (VTK under a private Xvfb) as `molmorph render`.
+
+    source: a path (a trajectory or multi-model file: frame= picks one) or a
+    Structure read from a file.  With out (.png, .tif, .jpg, .gif, ...) the
+    image is written there and out is returned; without, the image comes back
+    as an H×W×C uint8 array.  The renderer is the CLI's plugin, run as a
+    process (its rendering is not in libmolmorph); its error message is raised
+    as ValueError (bad input) or RuntimeError."""
+    import os
+    import subprocess
+    import tempfile
+    path = source.source if isinstance(source, Structure) else str(source)
+    exe = _binary()
+    if not exe:
+        raise RuntimeError("render: the molmorph executable was not found (set MOLMORPH)")
+    with tempfile.TemporaryDirectory() as d:
+        target = str(out) if out is not None else os.path.join(d, "image.png")
+        args = [exe, "render", path, "-o", target, "--size", "%dx%d" % tuple(size), "-q"]
+        for opt, val in (("--color", color), ("--style", style), ("--view", view),
+                         ("--frame", frame), ("--probe", probe), ("--select", select)):
+            if val is not None:
+                args += [opt, str(val)]
+        r = subprocess.run(args, capture_output=True, text=True)
+        if r.returncode:
+            msg = r.stderr.strip().splitlines()[0] if r.stderr.strip() else "render failed"
+            msg = msg.split(": ", 1)[1] if msg.startswith("molmorph render: ") else msg
+            raise (ValueError if r.returncode in (1, 2) else RuntimeError)(msg)
+        if out is not None:
+            return out
+        import matplotlib.image
+        img = matplotlib.image.imread(target)
+        return (img * 255 + 0.5).astype(_np.uint8) if img.dtype != _np.uint8 else img
