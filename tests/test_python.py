@@ -306,6 +306,10 @@ def test_install():
               "installed package imports from PREFIX: %s %s" % (r.stdout, r.stderr[-300:]))
 
 
+if __name__ == "__main__" and BUILD.rstrip("/").endswith("-san"):
+    # the extension built with AddressSanitizer cannot load into Debian's python3
+    print("skipped: the Python package under SAN=1 (python3 has no AddressSanitizer runtime)")
+    sys.exit(report())
 if __name__ == "__main__":
     for t in (test_read, test_voids, test_track, test_morph, test_mda, test_errors, test_leaks,
               test_render, test_install):

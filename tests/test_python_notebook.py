@@ -70,6 +70,10 @@ def main():
           "notebook: the tracking result has a PNG representation")
 
 
+if __name__ == "__main__" and BUILD.rstrip("/").endswith("-san"):
+    # the extension built with AddressSanitizer cannot load into Debian's python3
+    print("skipped: the Python package under SAN=1 (python3 has no AddressSanitizer runtime)")
+    sys.exit(report())
 if __name__ == "__main__":
     main()
     sys.exit(report())

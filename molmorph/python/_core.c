@@ -283,8 +283,14 @@ static int field(PyObject *seq, Py_ssize_t i, char *out, size_t n, const char *w
     PyObject *item = PySequence_GetItem(seq, i);
     if (!item)
         return -1;
-    PyObject *b = item == Py_None ? NULL : PyUnicode_Check(item)
-        ? PyUnicode_AsUTF8String(item) : PyObject_Bytes(item);
+    PyObject *b = NULL;
+    if (PyBytes_Check(item))
+        b = (Py_INCREF(item), item);
+    else if (item != Py_None) {
+        PyObject *str = PyObject_Str(item);     /* numpy strings, numbers: their text */
+        b = str ? PyUnicode_AsUTF8String(str) : NULL;
+        Py_XDECREF(str);
+    }
     Py_DECREF(item);
     if (item != Py_None && !b)
         return -1;
