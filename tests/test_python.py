@@ -300,7 +300,8 @@ def test_install():
         check(r.returncode == 0, "make install: " + r.stderr[-500:])
         pyd = os.path.join(d, "lib", "python3", "dist-packages")
         r = subprocess.run([sys.executable, "-c", "import molmorph, molmorph.mda; "
-                            "print(molmorph.__file__, molmorph.voids(%r).betti)" % data("pdb/1ATP.pdb")],
+                            "print(molmorph.__file__, molmorph.voids(%r).betti)"
+                            % os.path.abspath(data("pdb/1ATP.pdb"))],
                            env=dict(env, PYTHONPATH=pyd), capture_output=True, text=True, cwd="/")
         check(r.returncode == 0 and r.stdout.startswith(pyd),
               "installed package imports from PREFIX: %s %s" % (r.stdout, r.stderr[-300:]))
