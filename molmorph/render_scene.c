@@ -15,6 +15,7 @@
 #include "core/hierarchy.h"
 #include "core/track.h"
 #include "formats/source.h"
+#include "viz/cartoon.h"
 #include "viz/palette.h"
 
 #define NO_PAIR ((size_t)-1)
@@ -29,6 +30,13 @@ static const double kLiningScale = 0.5;
 /* Skeleton vertices are drawn as balls of a quarter of the sphere radius:
  * big enough to carry the colour, small enough to leave the edges visible. */
 static const double kVertexScale = 0.25;
+/* Cartoon colours by secondary structure (with --color element): helices
+ * red, strands yellow, coil pale green, as PyMOL's util.cbss. */
+static const unsigned char kHelix[3] = {230, 60, 60}, kStrand[3] = {240, 200, 40},
+                           kCoil[3] = {150, 200, 150};
+/* Trace atoms farther apart than this start a new segment (a chain break):
+ * Cα-Cα is 3.8 Å, P-P at most about 7.5 Å. */
+static const double kCaGap = 4.3, kPGap = 8.0;
 
 /* A sphere layer whose count may change from frame to frame (void lining,
  * voids, the atoms of a list of files): one scene layer per count seen,
@@ -63,6 +71,10 @@ struct mm_cli_rscene {
     mm_scene *scene;
     pool main, lining, voids;
     int skel_layer;
+    int cartoon_layer;
+    double *res_t;         /* per shown atom: position along its chain, 0..1 */
+    size_t *res_run;       /* per shown atom: first atom of its residue */
+    size_t n_pairs;        /* pairs of the report (rainbow of --color match) */
     double *fit_xyz, *fit_r;  /* every sphere of the fitted frames */
     size_t n_fit;
     int framed, warned, pbc_noted;
@@ -104,20 +116,22 @@ static int parse_size(const char *arg, int *w, int *h)
 
 int mm_cli_rscene_option(const char *cmd, int opt, const char *arg, mm_cli_rscene_opts *o)
 {
-    static const char *const colors[] = {"element", "chain", "match", "level", "void", NULL};
-    static const char *const styles[] = {"spheres", "skeleton", "both", NULL};
+    static const char *const colors[] = {"element", "chain", "match", "level", "void",
+                                         "rainbow", NULL};
+    static const char *const styles[] = {"spheres", "skeleton", "both", "cartoon", NULL};
     static const char *const views[] = {"x", "y", "z", "best", NULL};
     int v;
     switch (opt) {
     case 'c':
         if ((v = word_index(arg, colors)) < 0)
-            return mm_cli_usage(cmd, "--color is element, chain, match, level or void, not '%s'",
-                                arg), -1;
+            return mm_cli_usage(cmd, "--color is element, chain, rainbow, match, level or void, "
+                                "not '%s'", arg), -1;
         o->color = v;
         return 0;
     case 's':
         if ((v = word_index(arg, styles)) < 0)
-            return mm_cli_usage(cmd, "--style is spheres, skeleton or both, not '%s'", arg), -1;
+            return mm_cli_usage(cmd, "--style is spheres, skeleton, both or cartoon, not '%s'",
+                                arg), -1;
         o->style = v;
         return 0;
     case 'v':
@@ -152,6 +166,11 @@ int mm_cli_rscene_check(const char *cmd, const mm_cli_rscene_opts *o)
         return mm_cli_usage(cmd, "--report goes with --color match"), -1;
     if (o->side == 'b' && !o->report)
         return mm_cli_usage(cmd, "--side needs --report"), -1;
+    if (o->style == MM_CLI_RSTYLE_CARTOON && (o->lod > 0 || o->need_levels ||
+                                              o->color == MM_CLI_RCOLOR_LEVEL ||
+                                              o->color == MM_CLI_RCOLOR_VOID))
+        return mm_cli_usage(cmd, "--style cartoon draws the atoms: not with --lod or "
+                            "--color level or void"), -1;
     return 0;
 }
 
@@ -182,6 +201,10 @@ static void drop_frame(mm_cli_rscene *r)
     mm_spheres_free(r->level);
     mm_spheres_free(r->atoms);
     mm_selection_free(r->sel);
+    free(r->res_t);
+    free(r->res_run);
+    r->res_t = NULL;
+    r->res_run = NULL;
     if (r->have_frame)
         mm_frame_release(&r->fr);
     r->level = r->atoms = NULL;
@@ -268,6 +291,56 @@ static const mm_spheres *shown_spheres(mm_cli_rscene *r, int lod, mm_err *err, i
 
 /* ---------------------------------------------------------------- colours */
 
+/* Pair k's place in the rainbow of --color match: the pairs are sorted by
+ * A's index, so the rainbow runs along A (and along B where the pairs keep
+ * its order); without a report particle k of n is pair k. */
+static double match_t(const mm_cli_rscene *r, size_t k)
+{
+    size_t n = r->pair_of ? r->n_pairs : r->atoms->n;
+    return n > 1 ? (double)k / (double)(n - 1) : 0.0;
+}
+
+static int same_residue(const mm_atom *a, const mm_atom *b)
+{
+    return a->resseq == b->resseq && a->icode == b->icode && !strcmp(a->chain, b->chain) &&
+           !strcmp(a->resname, b->resname);
+}
+
+/* Residues of the shown atoms (runs of one chain, number, insertion code and
+ * name) and each atom's position along its chain (first residue 0, last 1):
+ * the key of --color rainbow, the same in A, B and every frame of a morph. */
+static int residue_positions(mm_cli_rscene *r, mm_err *err)
+{
+    size_t n = r->sel->n, first = 0, chain_first = 0, nres = 0;
+    const mm_atom *at = r->fr.mol->atoms;
+    if (r->res_t)
+        return MM_OK;
+    r->res_t = mm_alloc_array(n + 1, sizeof *r->res_t);
+    r->res_run = mm_alloc_array(n + 1, sizeof *r->res_run);
+    if (!r->res_t || !r->res_run)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t i = 0; i <= n; i++) {
+        const mm_atom *a = i < n ? &at[r->sel->atom[i]] : NULL;
+        int new_chain = !a || (i > 0 && strcmp(a->chain, at[r->sel->atom[i - 1]].chain));
+        if (new_chain) {
+            /* res_t holds residue ordinals until the chain's count is known */
+            for (size_t j = chain_first; j < i; j++)
+                r->res_t[j] = nres > 1 ? r->res_t[j] / (double)(nres - 1) : 0.0;
+            chain_first = i;
+            nres = 0;
+        }
+        if (!a)
+            break;
+        if (i == 0 || new_chain || !same_residue(a, &at[r->sel->atom[first]])) {
+            first = i;
+            nres++;
+        }
+        r->res_run[i] = first;
+        r->res_t[i] = (double)(nres - 1);
+    }
+    return MM_OK;
+}
+
 static void atom_colour(const mm_cli_rscene *r, size_t i, unsigned char rgb[3])
 {
     const mm_atom *a = &r->fr.mol->atoms[r->sel->atom[i]];
@@ -282,7 +355,10 @@ static void atom_colour(const mm_cli_rscene *r, size_t i, unsigned char rgb[3])
         if (k == NO_PAIR)
             memcpy(rgb, kUnmatched, 3);
         else
-            mm_palette_category(k, rgb);
+            mm_palette_rainbow(match_t(r, k), rgb);
+        break;
+    case MM_CLI_RCOLOR_RAINBOW:
+        mm_palette_rainbow(r->res_t ? r->res_t[i] : 0.0, rgb);
         break;
     case MM_CLI_RCOLOR_LEVEL:
         mm_palette_level(0, (int)r->h->nlevels, rgb);
@@ -322,7 +398,7 @@ static void majority(const uint32_t *atom_rgb, const size_t *leaves, size_t n, u
 }
 
 /* Colours of the shown spheres (3 bytes each), caller frees. */
-static unsigned char *shown_colours(const mm_cli_rscene *r, const mm_spheres *sp, mm_err *err)
+static unsigned char *shown_colours(mm_cli_rscene *r, const mm_spheres *sp, mm_err *err)
 {
     size_t na = r->atoms->n;
     unsigned char *rgb = mm_alloc_array(sp->n, 3), c[3];
@@ -331,6 +407,12 @@ static unsigned char *shown_colours(const mm_cli_rscene *r, const mm_spheres *sp
         free(rgb);
         free(packed);
         return mm_err_set(err, MM_ENOMEM, "out of memory"), NULL;
+    }
+    if ((r->o.color == MM_CLI_RCOLOR_RAINBOW || r->o.style == MM_CLI_RSTYLE_CARTOON) &&
+        residue_positions(r, err)) {
+        free(rgb);
+        free(packed);
+        return NULL;
     }
     for (size_t i = 0; i < na && r->lod == 0; i++)
         atom_colour(r, i, rgb + 3 * i);
@@ -506,6 +588,110 @@ static int show_voids(mm_cli_rscene *r, const mm_spheres *sp, double scale, mm_e
     return rc;
 }
 
+/* ---------------------------------------------------------------- cartoon */
+
+static int is_water(const mm_atom *a)
+{
+    return !strcmp(a->resname, "HOH") || !strcmp(a->resname, "WAT") ||
+           !strcmp(a->resname, "DOD") || !strcmp(a->resname, "SOL");
+}
+
+/* The trace residue of the residue starting at shown atom `first` (its Cα,
+ * or P of a nucleotide, and its O), or 0 when it has none. */
+static int trace_residue(const mm_cli_rscene *r, size_t first, size_t end,
+                         mm_cartoon_residue *res)
+{
+    const mm_atom *at = r->fr.mol->atoms;
+    int found = 0;
+    memset(res, 0, sizeof *res);
+    for (size_t i = first; i < end; i++) {
+        const mm_atom *a = &at[r->sel->atom[i]];
+        if (!strcmp(a->name, "CA") && !strcmp(a->element, "C") && !found) {
+            memcpy(res->ca, a->xyz, sizeof res->ca);
+            found = 1;
+        } else if (!strcmp(a->name, "P") && !found) {
+            memcpy(res->ca, a->xyz, sizeof res->ca);
+            res->nucleic = found = 1;
+        } else if (!strcmp(a->name, "O") && !res->has_o) {
+            memcpy(res->o, a->xyz, sizeof res->o);
+            res->has_o = 1;
+        }
+    }
+    return found;
+}
+
+/* The trace of the shown atoms and, in keep[], the atoms that are drawn as
+ * spheres beside the ribbon: those of residues without a trace atom (ligands,
+ * ions, other hetero groups), never water. */
+static size_t cartoon_trace(const mm_cli_rscene *r, const unsigned char *rgb,
+                            mm_cartoon_residue *res, size_t *keep, size_t *nkeep)
+{
+    size_t n = r->sel->n, nres = 0;
+    const mm_atom *at = r->fr.mol->atoms;
+    *nkeep = 0;
+    for (size_t i = 0, end; i < n; i = end) {
+        for (end = i + 1; end < n && r->res_run[end] == i; end++)
+            ;
+        mm_cartoon_residue *q = &res[nres];
+        if (!trace_residue(r, i, end, q)) {
+            for (size_t j = i; j < end; j++)
+                if (!is_water(&at[r->sel->atom[j]]))
+                    keep[(*nkeep)++] = j;
+            continue;
+        }
+        const mm_cartoon_residue *p = nres ? &res[nres - 1] : NULL;
+        double d2 = 0;
+        for (int k = 0; p && k < 3; k++)
+            d2 += (q->ca[k] - p->ca[k]) * (q->ca[k] - p->ca[k]);
+        double gap = q->nucleic ? kPGap : kCaGap;
+        q->breaks = !p || p->nucleic != q->nucleic || d2 > gap * gap ||
+                    strcmp(at[r->sel->atom[i]].chain, at[r->sel->atom[r->res_run[i - 1]]].chain);
+        memcpy(q->rgb, rgb + 3 * i, 3);
+        for (size_t j = i; j < end; j++)
+            if (!strcmp(at[r->sel->atom[j]].name, "CA") || !strcmp(at[r->sel->atom[j]].name, "P"))
+                memcpy(q->rgb, rgb + 3 * j, 3);
+        nres++;
+    }
+    return nres;
+}
+
+/* The ribbon as the cartoon mesh layer, and the hetero atoms as spheres. */
+static int show_cartoon(mm_cli_rscene *r, const mm_spheres *sp, const unsigned char *rgb,
+                        mm_err *err)
+{
+    size_t n = r->sel->n, nkeep = 0;
+    mm_cartoon_residue *res = mm_alloc_array(n + 1, sizeof *res);
+    size_t *keep = mm_alloc_array(n + 1, sizeof *keep);
+    char *ss = mm_alloc_array(n + 1, 1);
+    mm_cartoon_mesh m = {0};
+    int rc = res && keep && ss ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    size_t nres = rc ? 0 : cartoon_trace(r, rgb, res, keep, &nkeep);
+    if (!rc)
+        mm_cartoon_assign(nres, res, ss);
+    for (size_t i = 0; i < nres && !rc && r->o.color == MM_CLI_RCOLOR_ELEMENT; i++)
+        memcpy(res[i].rgb, ss[i] == MM_CARTOON_HELIX ? kHelix
+                           : ss[i] == MM_CARTOON_STRAND ? kStrand : kCoil, 3);
+    if (!rc)
+        rc = mm_cartoon_build(nres, res, ss, NULL, &m, err);
+    if (!rc && r->cartoon_layer < 0)
+        rc = mm_scene_add_mesh(r->scene, m.np, m.xyz, m.normal, m.rgb, m.nt, m.tris, 1.0,
+                               &r->cartoon_layer, err);
+    else if (!rc)
+        rc = mm_scene_set_mesh(r->scene, r->cartoon_layer, m.np, m.xyz, m.normal, m.rgb, m.nt,
+                               m.tris, err);
+    if (!rc && nkeep == 0)
+        rc = pool_put(r->scene, &r->main, 0, NULL, NULL, NULL, NULL, err);
+    else if (!rc) {
+        rc = pool_put_subset(r->scene, &r->main, sp, rgb, keep, nkeep, 1.0, err);
+        keep = NULL;
+    }
+    mm_cartoon_mesh_free(&m);
+    free(res);
+    free(keep);
+    free(ss);
+    return rc;
+}
+
 /* Frames the camera once: on the spheres of every fitted frame (a
  * temporary layer, hidden afterwards), else on what shows. */
 static int frame_camera(mm_cli_rscene *r, mm_err *err)
@@ -545,9 +731,11 @@ int mm_cli_rscene_show(mm_cli_rscene *r, size_t k, int lod, mm_err *err)
         rc = err->code ? err->code : MM_ENOMEM;
     if (!rc && r->o.color == MM_CLI_RCOLOR_VOID)
         rc = show_voids(r, sp, scale, err);
+    else if (!rc && r->o.style == MM_CLI_RSTYLE_CARTOON)
+        rc = show_cartoon(r, sp, rgb, err);
     else if (!rc)
         rc = pool_put_subset(r->scene, &r->main, sp, rgb, NULL, sp->n, scale, err);
-    if (!rc && r->o.style != MM_CLI_RSTYLE_SPHERES)
+    if (!rc && (r->o.style == MM_CLI_RSTYLE_SKELETON || r->o.style == MM_CLI_RSTYLE_BOTH))
         rc = show_skeleton(r, sp, err);
     if (!rc)
         rc = frame_camera(r, err);
@@ -658,8 +846,10 @@ static int load_report(mm_cli_rscene *r, mm_err *err)
         if (r->pair_of[s] == NO_PAIR)
             r->pair_of[s] = i;
     }
-    if (!rc)
+    if (!rc) {
         r->n_pair_of = top;
+        r->n_pairs = n;
+    }
     if (!rc && top > r->atoms->n)
         rc = mm_err_set(err, MM_EINVAL, "%s: the pairs name sphere %zu of side %c but %s has "
                         "%zu spheres (was the report made from this file, with these options?)",
@@ -682,6 +872,7 @@ static int open_scene(mm_cli_rscene *r, mm_err *err)
     pool_init(&r->lining, 1.0, 1);
     pool_init(&r->voids, 1.0, 0);
     r->skel_layer = -1;
+    r->cartoon_layer = -1;
     return mm_scene_create(&so, &r->scene, err);
 }
 

@@ -31,8 +31,9 @@
 #include "viz/scene.h"
 #include "viz/xvfb.h"
 
-enum { MM_CLI_RCOLOR_ELEMENT = 0, MM_CLI_RCOLOR_CHAIN, MM_CLI_RCOLOR_MATCH, MM_CLI_RCOLOR_LEVEL, MM_CLI_RCOLOR_VOID };
-enum { MM_CLI_RSTYLE_SPHERES = 0, MM_CLI_RSTYLE_SKELETON, MM_CLI_RSTYLE_BOTH };
+enum { MM_CLI_RCOLOR_ELEMENT = 0, MM_CLI_RCOLOR_CHAIN, MM_CLI_RCOLOR_MATCH, MM_CLI_RCOLOR_LEVEL, MM_CLI_RCOLOR_VOID,
+       MM_CLI_RCOLOR_RAINBOW };
+enum { MM_CLI_RSTYLE_SPHERES = 0, MM_CLI_RSTYLE_SKELETON, MM_CLI_RSTYLE_BOTH, MM_CLI_RSTYLE_CARTOON };
 
 typedef struct mm_cli_rscene_opts {
     int color;              /* MM_RCOLOR_* */
@@ -65,13 +66,16 @@ int mm_cli_rscene_option(const char *cmd, int opt, const char *arg, mm_cli_rscen
     {"side", required_argument, NULL, 'A'}
 
 #define MM_CLI_RSCENE_HELP                                                              \
-    "  --color C          element (CPK, default), chain, match (matched pairs share a\n" \
-    "                     colour: with --report R.json --side a|b for an input of the\n" \
-    "                     morph, without --report particle k of a morph = pair k),\n"   \
-    "                     level (hierarchy level, with --lod), void (lining atoms\n"    \
-    "                     gold, other atoms faint, void pseudo-spheres magenta)\n"      \
+    "  --color C          element (CPK, default), chain, rainbow (blue to red along\n"  \
+    "                     each chain), match (matched pairs share a colour, a\n"      \
+    "                     rainbow along the pairs: with --report R.json --side a|b\n"  \
+    "                     for an input of the morph, without --report particle k\n"   \
+    "                     of a morph = pair k), level (hierarchy level, with --lod),\n" \
+    "                     void (lining atoms gold, other atoms faint, void\n"          \
+    "                     pseudo-spheres magenta)\n"                                   \
     "  --style S          spheres (default), skeleton (zero alpha-shape edges and\n"    \
-    "                     triangles) or both\n"                                         \
+    "                     triangles), both, or cartoon (backbone ribbon: helices,\n"   \
+    "                     strands, coil; ligands and other hetero atoms as spheres)\n" \
     "  --lod K            show hierarchy level K's spheres instead of the atoms\n"      \
     "  --report R.json    a `molmorph morph --report` for --color match\n"              \
     "  --side a|b         which input of the morph FILE is (default a)\n"               \

@@ -11,7 +11,7 @@ import sys
 
 from oracle import check, report, BUILD  # noqa: E402
 
-VIZ_MODULES = ("scene", "interact", "plot", "image", "anim", "gif", "palette", "skeleton",
+VIZ_MODULES = ("scene", "interact", "plot", "image", "anim", "gif", "palette", "skeleton", "cartoon",
                "sphere", "xvfb")
 
 

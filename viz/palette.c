@@ -162,3 +162,26 @@ void mm_palette_void(unsigned char rgb[3])
 {
     unpack(void_highlight, rgb);
 }
+
+void mm_palette_rainbow(double t, unsigned char rgb[3])
+{
+    /* Hue from 240° (blue) down to 0° (red) at full saturation, value 0.9
+     * (pure primaries are harsh under the headlight). */
+    if (!(t >= 0.0))
+        t = 0.0;
+    if (t > 1.0)
+        t = 1.0;
+    double h = (1.0 - t) * 4.0, v = 0.9;
+    int k = (int)h;
+    if (k > 3)
+        k = 3;
+    double f = h - k, c[3];
+    switch (k) {
+    case 0: c[0] = 1, c[1] = f, c[2] = 0; break;         /* red -> yellow */
+    case 1: c[0] = 1 - f, c[1] = 1, c[2] = 0; break;     /* yellow -> green */
+    case 2: c[0] = 0, c[1] = 1, c[2] = f; break;         /* green -> cyan */
+    default: c[0] = 0, c[1] = 1 - f, c[2] = 1; break;    /* cyan -> blue */
+    }
+    for (int i = 0; i < 3; i++)
+        rgb[i] = (unsigned char)(c[i] * v * 255.0 + 0.5);
+}

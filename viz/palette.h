@@ -46,6 +46,10 @@ void mm_palette_category(size_t i, unsigned char rgb[3]);
  * n_levels-1 = root, yellow).  Out-of-range levels are clamped. */
 void mm_palette_level(int level, int n_levels, unsigned char rgb[3]);
 
+/* Rainbow colour at t in [0, 1] (clamped): blue at 0 (a chain's first
+ * residue), through cyan, green and yellow, to red at 1 (its last). */
+void mm_palette_rainbow(double t, unsigned char rgb[3]);
+
 /* The void highlight colour. */
 void mm_palette_void(unsigned char rgb[3]);
 

@@ -120,7 +120,7 @@ const char kSphereGS[] =
     "    return;\n"
     "  }\n";
 
-enum { LAYER_SPHERES, LAYER_SKELETON };
+enum { LAYER_SPHERES, LAYER_SKELETON, LAYER_MESH };
 
 // Atoms and bonds share one molecule but draw through two mappers and
 // actors, so the sphere shader replacement touches only the spheres.
@@ -143,11 +143,19 @@ struct SkeletonLayer {
     std::vector<double> xyz;
 };
 
+struct MeshLayer {
+    vtkNew<vtkPolyData> poly;
+    vtkNew<vtkPolyDataMapper> mapper;
+    vtkNew<vtkActor> actor;
+    std::vector<double> xyz;
+};
+
 struct Layer {
     int kind = LAYER_SPHERES;
     bool visible = true;
     std::unique_ptr<SphereLayer> sph;
     std::unique_ptr<SkeletonLayer> skel;
+    std::unique_ptr<MeshLayer> mesh;
 };
 
 // A sphere (or a point, r = 0) that framing and clipping must contain.
@@ -197,7 +205,7 @@ void collect_balls(const mm_scene *s, std::vector<Ball> &balls)
                 balls.push_back(b);
             }
         } else {
-            const std::vector<double> &p = l.skel->xyz;
+            const std::vector<double> &p = l.kind == LAYER_MESH ? l.mesh->xyz : l.skel->xyz;
             for (size_t i = 0; i + 2 < p.size(); i += 3)
                 balls.push_back(Ball{{p[i], p[i + 1], p[i + 2]}, 0.0});
         }
@@ -754,11 +762,117 @@ int mm_scene_show(mm_scene *s, int layer, int visible, mm_err *err)
         if (l.kind == LAYER_SPHERES) {
             l.sph->actor->SetVisibility(l.visible);
             l.sph->bond_actor->SetVisibility(l.visible && l.sph->has_bonds);
+        } else if (l.kind == LAYER_MESH) {
+            l.mesh->actor->SetVisibility(l.visible);
         } else {
             l.skel->line_actor->SetVisibility(l.visible);
             bool faces = l.skel->face_actor->GetProperty()->GetOpacity() > 0.0;
             l.skel->face_actor->SetVisibility(l.visible && faces);
         }
+        return MM_OK;
+    });
+}
+
+} // extern "C"
+
+// ---------------------------------------------------------------- mesh
+
+namespace {
+
+int check_mesh(size_t np, const double *xyz, const unsigned char *rgb8, size_t nt,
+               const size_t *tris, mm_err *err)
+{
+    if ((np && (!xyz || !rgb8)) || (nt && !tris))
+        return mm_err_set(err, MM_EINVAL, "scene: mesh: missing array");
+    for (size_t i = 0; i < np; i++)
+        if (!finite3(xyz + 3 * i))
+            return mm_err_set(err, MM_EINVAL, "scene: mesh: point %zu is not finite", i);
+    for (size_t i = 0; i < 3 * nt; i++)
+        if (tris[i] >= np)
+            return mm_err_set(err, MM_EINVAL, "scene: mesh: triangle %zu names point %zu "
+                              "of %zu", i / 3, tris[i], np);
+    return MM_OK;
+}
+
+void fill_mesh(MeshLayer &l, size_t np, const double *xyz, const double *normals,
+               const unsigned char *rgb8, size_t nt, const size_t *tris)
+{
+    vtkNew<vtkPoints> pts;
+    pts->SetDataTypeToDouble();
+    pts->SetNumberOfPoints((vtkIdType)np);
+    vtkNew<vtkUnsignedCharArray> rgb;
+    rgb->SetNumberOfComponents(3);
+    rgb->SetNumberOfTuples((vtkIdType)np);
+    vtkNew<vtkFloatArray> nrm;
+    nrm->SetNumberOfComponents(3);
+    nrm->SetNumberOfTuples(normals ? (vtkIdType)np : 0);
+    for (size_t i = 0; i < np; i++) {
+        pts->SetPoint((vtkIdType)i, xyz + 3 * i);
+        for (int k = 0; k < 3; k++) {
+            rgb->SetValue((vtkIdType)(3 * i + k), rgb8[3 * i + k]);
+            if (normals)
+                nrm->SetValue((vtkIdType)(3 * i + k), (float)normals[3 * i + k]);
+        }
+    }
+    vtkNew<vtkCellArray> polys;
+    for (size_t t = 0; t < nt; t++) {
+        vtkIdType ids[3] = {(vtkIdType)tris[3 * t], (vtkIdType)tris[3 * t + 1],
+                            (vtkIdType)tris[3 * t + 2]};
+        polys->InsertNextCell(3, ids);
+    }
+    l.poly->Initialize();
+    l.poly->SetPoints(pts);
+    l.poly->SetPolys(polys);
+    l.poly->GetPointData()->SetScalars(rgb);
+    if (normals)
+        l.poly->GetPointData()->SetNormals(nrm);
+    l.xyz.assign(xyz, xyz + 3 * np);
+}
+
+} // namespace
+
+extern "C" {
+
+int mm_scene_add_mesh(mm_scene *s, size_t np, const double *xyz, const double *normals,
+                      const unsigned char *rgb8, size_t nt, const size_t *tris,
+                      double opacity, int *layer, mm_err *err)
+{
+    return guarded(err, "scene: mesh", [&]() -> int {
+        if (!s)
+            return mm_err_set(err, MM_EINVAL, "scene: mesh: no scene");
+        if (!(opacity > 0.0 && opacity <= 1.0))
+            return mm_err_set(err, MM_EINVAL, "scene: mesh: opacity %g not in (0, 1]", opacity);
+        int rc = check_mesh(np, xyz, rgb8, nt, tris, err);
+        if (rc != MM_OK)
+            return rc;
+        Layer l;
+        l.kind = LAYER_MESH;
+        l.mesh.reset(new MeshLayer);
+        fill_mesh(*l.mesh, np, xyz, normals, rgb8, nt, tris);
+        l.mesh->mapper->SetInputData(l.mesh->poly);
+        l.mesh->mapper->SetColorModeToDirectScalars();
+        l.mesh->mapper->ScalarVisibilityOn();
+        l.mesh->actor->SetMapper(l.mesh->mapper);
+        set_material(l.mesh->actor->GetProperty(), opacity);
+        s->ren->AddActor(l.mesh->actor);
+        s->layers.push_back(std::move(l));
+        if (layer)
+            *layer = (int)(s->layers.size() - 1);
+        return MM_OK;
+    });
+}
+
+int mm_scene_set_mesh(mm_scene *s, int layer, size_t np, const double *xyz,
+                      const double *normals, const unsigned char *rgb8, size_t nt,
+                      const size_t *tris, mm_err *err)
+{
+    return guarded(err, "scene: mesh", [&]() -> int {
+        if (!valid_layer(s, layer, LAYER_MESH))
+            return mm_err_set(err, MM_EINVAL, "scene: mesh: %d is not a mesh layer", layer);
+        int rc = check_mesh(np, xyz, rgb8, nt, tris, err);
+        if (rc != MM_OK)
+            return rc;
+        fill_mesh(*s->layers[(size_t)layer].mesh, np, xyz, normals, rgb8, nt, tris);
         return MM_OK;
     });
 }
@@ -978,6 +1092,8 @@ static bool has_translucent(const mm_scene *s)
             continue;
         if (l.kind == LAYER_SPHERES &&
             l.sph->actor->GetProperty()->GetOpacity() < 1.0)
+            return true;
+        if (l.kind == LAYER_MESH && l.mesh->actor->GetProperty()->GetOpacity() < 1.0)
             return true;
         if (l.kind == LAYER_SKELETON && l.skel->face_actor->GetVisibility() &&
             l.skel->face_actor->GetProperty()->GetOpacity() < 1.0)

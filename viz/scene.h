@@ -131,6 +131,19 @@ int mm_scene_set_skeleton(mm_scene *s, int layer, size_t np, const double *xyz,
                           size_t ne, const size_t *edges, size_t nt,
                           const size_t *tris, mm_err *err);
 
+/* A triangle mesh layer (the cartoon of viz/cartoon.h): np points xyz[3np]
+ * with unit normals[3np] (NULL: computed flat by VTK) and colours rgb8[3np],
+ * nt triangles tris[3nt] of point indices; np and nt may be 0 (nothing
+ * shows).  opacity in (0, 1]. */
+int mm_scene_add_mesh(mm_scene *s, size_t np, const double *xyz, const double *normals,
+                      const unsigned char *rgb8, size_t nt, const size_t *tris,
+                      double opacity, int *layer, mm_err *err);
+
+/* Replaces the geometry of a mesh layer (same opacity), e.g. per frame. */
+int mm_scene_set_mesh(mm_scene *s, int layer, size_t np, const double *xyz,
+                      const double *normals, const unsigned char *rgb8, size_t nt,
+                      const size_t *tris, mm_err *err);
+
 /* Shows or hides a layer (hidden layers are not framed or picked). */
 int mm_scene_show(mm_scene *s, int layer, int visible, mm_err *err);
 
