@@ -177,6 +177,12 @@ $(BUILD)/tests/test_faults: tests/test_faults.c tests/faults/faults.cpp $(LIB)
 	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@-wrap.o tests/faults/faults.cpp
 	$(CXX) $(LDFLAGS) $(FAULT_WRAP:%=-Wl,--wrap=%) -o $@ $@.o $@-wrap.o $(LIB) $(CORE_LIBS)
 
+# The cartoon tool uses viz/cartoon.c, which is plain C (no VTK symbols).
+$(BUILD)/tools/cartoon_ss: tests/tools/cartoon_ss.c $(LIB) $(VIZLIB)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@.o $<
+	$(CXX) $(LDFLAGS) -o $@ $@.o $(VIZLIB) $(LIB) $(CORE_LIBS)
+
 $(BUILD)/tools/%: tests/tools/%.c $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@.o $<

@@ -28,6 +28,8 @@ void mm_cli_viz_help_render(FILE *out)
             "  --fps F            animation frame rate (default 10)\n"
             "  --strip            lay the frames out side by side in one image\n"
             "  --columns C        frames per row of the strip (default: all up to 10, else 10)\n"
+            "  --side-by-side     two inputs A B: A fitted onto B, both from one camera,\n"
+            "                     in one image (A left, B right)\n"
             "  SOURCE may be FILE@K (model or frame K) and 'FILE{SELECTION}'; each file of\n"
             "  a list carries its own (README, Selections)\n"
             MM_CLI_INPUT_HELP
@@ -120,6 +122,7 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
     static const struct option longopts[] = {
         {"output", required_argument, NULL, 'o'}, {"fps", required_argument, NULL, 'f'},
         {"strip", no_argument, NULL, 'x'}, {"columns", required_argument, NULL, 'n'},
+        {"side-by-side", no_argument, NULL, 'y'},
         MM_CLI_RSCENE_LONGOPTS, MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
     int opt, r;
     optind = 1;
@@ -133,6 +136,8 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
                 return mm_cli_usage("render", "--fps needs a rate in (0, 100]");
         } else if (opt == 'x')
             o->strip = 1;
+        else if (opt == 'y')
+            ro->side_by_side = 1;
         else if (opt == 'n') {
             if (mm_cli_int(optarg, 1, 1000, &o->columns))
                 return mm_cli_usage("render", "--columns needs a count from 1");
@@ -147,6 +152,12 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
     if ((r = mm_cli_inputs_check("render", (const char *const *)argv + optind,
                                  (size_t)(argc - optind))))
         return r;
+    if (ro->side_by_side && argc - optind != 2)
+        return mm_cli_usage("render", "--side-by-side takes two inputs, A and B");
+    if (ro->side_by_side) {
+        o->strip = 1;
+        o->columns = 2;
+    }
     if (!o->out || !strcmp(o->out, "-"))
         return mm_cli_usage("render", "needs -o OUT (an image file; not standard output)");
     return mm_cli_rscene_check("render", ro) ? MM_CLI_EXIT_USAGE : 0;

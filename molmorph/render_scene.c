@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/align.h"
 #include "core/alloc.h"
 #include "core/alpha.h"
 #include "core/elements.h"
@@ -68,6 +69,10 @@ struct mm_cli_rscene {
     size_t h_frame;
     size_t *pair_of;       /* sphere -> its first pair (with a report) */
     size_t n_pair_of;
+    size_t *pair_of_b;     /* the same for side b, with --side-by-side */
+    size_t n_pair_of_b;
+    int have_xf;           /* --side-by-side: frame 0 (A) is moved by xf */
+    mm_xform xf;
     mm_scene *scene;
     pool main, lining, voids;
     int skel_layer;
@@ -237,6 +242,8 @@ static int load_frame(mm_cli_rscene *r, size_t k, mm_err *err)
         drop_frame(r);
         return rc;
     }
+    if (r->have_xf && k == 0)
+        mm_xform_apply_n(&r->xf, r->atoms->n, r->atoms->xyz, r->atoms->xyz);
     if (missing[0] && !r->in.quiet && !r->warned++)
         fprintf(stderr, "molmorph %s: warning: %s: no Bondi radius for %s; using %.2f Å\n",
                 r->cmd, r->fr.label, missing, MM_DEFAULT_RADIUS);
@@ -350,7 +357,9 @@ static void atom_colour(const mm_cli_rscene *r, size_t i, unsigned char rgb[3])
         mm_palette_chain(a->chain[0], rgb);
         break;
     case MM_CLI_RCOLOR_MATCH:
-        if (r->pair_of)
+        if (r->pair_of_b && r->k == 1)
+            k = i < r->n_pair_of_b ? r->pair_of_b[i] : NO_PAIR;
+        else if (r->pair_of)
             k = i < r->n_pair_of ? r->pair_of[i] : NO_PAIR;
         if (k == NO_PAIR)
             memcpy(rgb, kUnmatched, 3);
@@ -604,16 +613,18 @@ static int trace_residue(const mm_cli_rscene *r, size_t first, size_t end,
     const mm_atom *at = r->fr.mol->atoms;
     int found = 0;
     memset(res, 0, sizeof *res);
+    /* The shown spheres' centres, not the file's: --side-by-side moves A. */
     for (size_t i = first; i < end; i++) {
         const mm_atom *a = &at[r->sel->atom[i]];
+        const double *x = r->atoms->xyz + 3 * i;
         if (!strcmp(a->name, "CA") && !strcmp(a->element, "C") && !found) {
-            memcpy(res->ca, a->xyz, sizeof res->ca);
+            memcpy(res->ca, x, sizeof res->ca);
             found = 1;
         } else if (!strcmp(a->name, "P") && !found) {
-            memcpy(res->ca, a->xyz, sizeof res->ca);
+            memcpy(res->ca, x, sizeof res->ca);
             res->nucleic = found = 1;
         } else if (!strcmp(a->name, "O") && !res->has_o) {
-            memcpy(res->o, a->xyz, sizeof res->o);
+            memcpy(res->o, x, sizeof res->o);
             res->has_o = 1;
         }
     }
@@ -817,13 +828,14 @@ int mm_cli_rscene_describe(const mm_cli_rscene *r, int layer, size_t index, char
 
 /* ---------------------------------------------------------------- open */
 
-/* Reads the report's pairs into r->pair_of for side a or b. */
-static int load_report(mm_cli_rscene *r, mm_err *err)
+/* Reads the report's pairs of side col (0 a, 1 b) into *pair_of. */
+static int load_report_side(mm_cli_rscene *r, size_t col, size_t **pair_of, size_t *n_pair_of,
+                            mm_err *err)
 {
     json_error_t je;
     const char *path = r->o.report;
     json_t *j = json_load_file(path, 0, &je), *pairs = j ? json_object_get(j, "pairs") : NULL;
-    size_t n = json_array_size(pairs), col = r->o.side == 'b', top = 0, i;
+    size_t n = json_array_size(pairs), top = 0, i;
     int rc = MM_OK;
     if (!j)
         return mm_err_set(err, MM_EPARSE, "%s:%d: %s", path, je.line, je.text);
@@ -837,24 +849,127 @@ static int load_report(mm_cli_rscene *r, mm_err *err)
         else if ((size_t)json_integer_value(v) >= top)
             top = (size_t)json_integer_value(v) + 1;
     }
-    if (!rc && !(r->pair_of = mm_alloc_array(top, sizeof *r->pair_of)))
+    if (!rc && !(*pair_of = mm_alloc_array(top, sizeof **pair_of)))
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     for (i = 0; i < top && !rc; i++)
-        r->pair_of[i] = NO_PAIR;
+        (*pair_of)[i] = NO_PAIR;
     for (i = 0; i < n && !rc; i++) {
         size_t s = (size_t)json_integer_value(json_array_get(json_array_get(pairs, i), col));
-        if (r->pair_of[s] == NO_PAIR)
-            r->pair_of[s] = i;
+        if ((*pair_of)[s] == NO_PAIR)
+            (*pair_of)[s] = i;
     }
     if (!rc) {
-        r->n_pair_of = top;
+        *n_pair_of = top;
         r->n_pairs = n;
     }
     if (!rc && top > r->atoms->n)
         rc = mm_err_set(err, MM_EINVAL, "%s: the pairs name sphere %zu of side %c but %s has "
                         "%zu spheres (was the report made from this file, with these options?)",
-                        path, top - 1, r->o.side, r->fr.label, r->atoms->n);
+                        path, top - 1, col ? 'b' : 'a', r->fr.label, r->atoms->n);
     json_decref(j);
+    return rc;
+}
+
+/* The report's pairs for the side shown (both sides for --side-by-side,
+ * each checked against its own input). */
+static int load_report(mm_cli_rscene *r, mm_err *err)
+{
+    if (!r->o.side_by_side)
+        return load_report_side(r, r->o.side == 'b', &r->pair_of, &r->n_pair_of, err);
+    int rc = load_frame(r, 0, err);
+    if (!rc)
+        rc = load_report_side(r, 0, &r->pair_of, &r->n_pair_of, err);
+    if (!rc)
+        rc = load_frame(r, 1, err);
+    if (!rc)
+        rc = load_report_side(r, 1, &r->pair_of_b, &r->n_pair_of_b, err);
+    return rc;
+}
+
+/* --side-by-side: the pairs of A (frame 0) and B (frame 1) to fit on: the
+ * report's, else atoms with the same chain, residue number, insertion code
+ * and name (searched from where the last one matched, so files in the same
+ * order cost one pass). */
+static size_t match_b(const mm_cli_rscene *r, const mm_atom *a, size_t i, size_t hint)
+{
+    size_t nb = r->atoms->n;
+    if (r->pair_of) {
+        size_t k = i < r->n_pair_of ? r->pair_of[i] : NO_PAIR;
+        for (size_t j = 0; j < r->n_pair_of_b && j < nb && k != NO_PAIR; j++)
+            if (r->pair_of_b[j] == k)
+                return j;
+        return NO_PAIR;
+    }
+    for (size_t t = 0; t < nb; t++) {
+        size_t c = (hint + t) % nb;
+        const mm_atom *b = &r->fr.mol->atoms[r->sel->atom[c]];
+        if (same_residue(a, b) && !strcmp(a->name, b->name))
+            return c;
+    }
+    return NO_PAIR;
+}
+
+static size_t fit_pairs(const mm_cli_rscene *r, const mm_spheres *a, const mm_atom *const *aa,
+                        double *pa, double *pb)
+{
+    size_t n = 0, hint = 0;
+    for (size_t i = 0; i < a->n; i++) {
+        size_t j = match_b(r, aa[i], i, hint);
+        if (j == NO_PAIR)
+            continue;
+        hint = j + 1;
+        memcpy(pa + 3 * n, a->xyz + 3 * i, 3 * sizeof *pa);
+        memcpy(pb + 3 * n, r->atoms->xyz + 3 * j, 3 * sizeof *pb);
+        n++;
+    }
+    return n;
+}
+
+static int fit_side_by_side(mm_cli_rscene *r, mm_err *err)
+{
+    mm_spheres a = {0};
+    const mm_atom **aa = NULL;
+    double *pa = NULL, *pb = NULL;
+    int rc = r->nframes == 2 ? load_frame(r, 0, err)
+                             : mm_err_set(err, MM_EINVAL, "--side-by-side needs two inputs, A "
+                                          "and B (got %zu frames)", r->nframes);
+    if (!rc) {
+        a.n = r->atoms->n;
+        a.xyz = mm_alloc_array(a.n, 3 * sizeof *a.xyz);
+        aa = mm_alloc_array(a.n, sizeof *aa);
+        pa = mm_alloc_array(a.n, 3 * sizeof *pa);
+        pb = mm_alloc_array(a.n, 3 * sizeof *pb);
+        if (!a.xyz || !aa || !pa || !pb)
+            rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
+    for (size_t i = 0; i < a.n && !rc; i++)
+        aa[i] = &r->fr.mol->atoms[r->sel->atom[i]];
+    if (!rc) {
+        memcpy(a.xyz, r->atoms->xyz, 3 * a.n * sizeof *a.xyz);
+        /* frame 1's atoms replace frame 0's mol, whose atoms aa points into:
+         * keep frame 0 alive by copying the atom records first */
+        mm_atom *copy = mm_alloc_array(a.n, sizeof *copy);
+        for (size_t i = 0; copy && i < a.n; i++)
+            copy[i] = *aa[i];
+        for (size_t i = 0; copy && i < a.n; i++)
+            aa[i] = &copy[i];
+        rc = copy ? load_frame(r, 1, err) : mm_err_set(err, MM_ENOMEM, "out of memory");
+        size_t n = rc ? 0 : fit_pairs(r, &a, aa, pa, pb);
+        mm_align_result res;
+        if (!rc && n < 3)
+            rc = mm_err_set(err, MM_EINVAL, "--side-by-side: %zu atoms of A match B's (same "
+                            "chain, residue and name); give --report R.json", n);
+        if (!rc && !(rc = mm_align_fit(n, pa, pb, NULL, 0, &res, err))) {
+            r->xf = res.xf;
+            r->have_xf = 1;
+            drop_frame(r);
+        }
+        free(copy);
+    }
+    free(a.xyz);
+    free(aa);
+    free(pa);
+    free(pb);
     return rc;
 }
 
@@ -905,6 +1020,10 @@ int mm_cli_rscene_open(const char *cmd, const char *const *paths, size_t npaths,
         rc = load_frame(r, in->frame ? (size_t)in->frame - 1 : 0, &err);
     if (!rc && o->report)
         rc = load_report(r, &err);
+    if (!rc && o->side_by_side)
+        rc = fit_side_by_side(r, &err);
+    if (!rc && o->side_by_side)
+        rc = load_frame(r, 0, &err);
     if (!rc && (o->lod > 0 || o->color == MM_CLI_RCOLOR_LEVEL || o->need_levels))
         rc = ensure_hierarchy(r, &err);
     /* The same refusal, wording and status as `hierarchy --level`. */
@@ -934,6 +1053,7 @@ void mm_cli_rscene_free(mm_cli_rscene *r)
     free(r->fit_xyz);
     free(r->fit_r);
     free(r->pair_of);
+    free(r->pair_of_b);
     free(r);
 }
 
