@@ -561,7 +561,7 @@ static void test_chart(void)
         y2[i] = 0.5 * cos(x[i]);
     }
     mm_plot_series sr[2] = {{"rmsd", N, x, y1, NULL}, {"beta1", N, x, y2, NULL}};
-    mm_plot p = {"test chart", "time (ps)", "value", W, H, 2, sr, 3.0, 0, 0};
+    mm_plot p = {"test chart", "time (ps)", "value", W, H, 2, sr, 3.0, 0, 0, NULL, 0};
     unsigned char *px = malloc((size_t)W * H * 4);
     mm_err err;
     CHECK_INT(mm_plot_lines(&p, px, &err), MM_OK);

@@ -32,6 +32,9 @@ typedef struct mm_plot {
     int x_integer;              /* 1: bottom-axis ticks at whole numbers only
                                    (frame numbers), at most about 12 */
     int y_integer;              /* 1: the same for the left axis (counts) */
+    const char *const *x_labels; /* n_x_labels tick labels at x = 1..n (the
+                                   structures of a list), or NULL */
+    size_t n_x_labels;
 } mm_plot;
 
 /* Whole-number tick positions for an axis spanning [lo, hi]: a step of 1,
@@ -40,8 +43,18 @@ typedef struct mm_plot {
 size_t mm_plot_integer_ticks(double lo, double hi, double *ticks, size_t max);
 
 /* Renders the chart (white background, axes with titles, legend) into rgba
- * (width*height*4 bytes, top row first). */
+ * (width*height*4 bytes, top row first).  The legend sits to the right of
+ * the data area, never over it. */
 int mm_plot_lines(const mm_plot *p, unsigned char *rgba, mm_err *err);
+
+enum { MM_PLOT_RASTER = 0, MM_PLOT_SVG, MM_PLOT_PDF };
+
+/* n charts stacked top to bottom in one picture, plots[0].width wide and
+ * the sum of their heights high.  format MM_PLOT_RASTER fills rgba;
+ * MM_PLOT_SVG or MM_PLOT_PDF writes vector output through VTK's GL2PS
+ * exporter to path (which must end in .svg or .pdf; rgba unused). */
+int mm_plot_stack(const mm_plot *plots, size_t n, int format, const char *path,
+                  unsigned char *rgba, mm_err *err);
 
 #ifdef __cplusplus
 }

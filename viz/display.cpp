@@ -23,6 +23,8 @@ VTK_MODULE_INIT(vtkInteractionStyle);
 VTK_MODULE_INIT(vtkRenderingFreeType);
 VTK_MODULE_INIT(vtkRenderingContextOpenGL2);
 VTK_MODULE_INIT(vtkDomainsChemistryOpenGL2);
+VTK_MODULE_INIT(vtkRenderingGL2PSOpenGL2);
+VTK_MODULE_INIT(vtkIOExportGL2PS);
 
 namespace mm_viz {
 
