@@ -436,7 +436,7 @@ def test_headless_errors():
     check(p.returncode == 2, "garbage input: %d" % p.returncode)
     p = run("render", C60, "-o", out, "--frame", "3")
     check(p.returncode == 2, "--frame past the end: %d" % p.returncode)
-    p = run("render", C60, "-o", out, "--color", "rainbow")
+    p = run("render", C60, "-o", out, "--color", "plaid")
     check(p.returncode == 1, "bad --color: %d" % p.returncode)
     p = run("render", C60, "-o", out, "--size", "80")
     check(p.returncode == 1, "bad --size: %d" % p.returncode)
