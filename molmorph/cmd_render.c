@@ -30,6 +30,8 @@ void mm_cli_viz_help_render(FILE *out)
             "  --columns C        frames per row of the strip (default: all up to 10, else 10)\n"
             "  --side-by-side     two inputs A B: A fitted onto B, both from one camera,\n"
             "                     in one image (A left, B right)\n"
+            "  --radii bfactor    sphere radii from the B-factor column where it is > 0\n"
+            "                     (what `morph --progressive` writes); default element\n"
             "  SOURCE may be FILE@K (model or frame K) and 'FILE{SELECTION}'; each file of\n"
             "  a list carries its own (README, Selections)\n"
             MM_CLI_INPUT_HELP
@@ -122,7 +124,7 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
     static const struct option longopts[] = {
         {"output", required_argument, NULL, 'o'}, {"fps", required_argument, NULL, 'f'},
         {"strip", no_argument, NULL, 'x'}, {"columns", required_argument, NULL, 'n'},
-        {"side-by-side", no_argument, NULL, 'y'},
+        {"side-by-side", no_argument, NULL, 'y'}, {"radii", required_argument, NULL, 'b'},
         MM_CLI_RSCENE_LONGOPTS, MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
     int opt, r;
     optind = 1;
@@ -138,6 +140,11 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
             o->strip = 1;
         else if (opt == 'y')
             ro->side_by_side = 1;
+        else if (opt == 'b') {
+            if (strcmp(optarg, "element") && strcmp(optarg, "bfactor"))
+                return mm_cli_usage("render", "--radii is element or bfactor, not '%s'", optarg);
+            ro->radii_bfactor = optarg[0] == 'b';
+        }
         else if (opt == 'n') {
             if (mm_cli_int(optarg, 1, 1000, &o->columns))
                 return mm_cli_usage("render", "--columns needs a count from 1");

@@ -242,6 +242,11 @@ static int load_frame(mm_cli_rscene *r, size_t k, mm_err *err)
         drop_frame(r);
         return rc;
     }
+    for (size_t i = 0; i < r->atoms->n && r->o.radii_bfactor; i++) {
+        double bf = r->fr.mol->atoms[r->sel->atom[i]].bfactor;
+        if (bf > 0 && bf <= MM_RADIUS_MAX)
+            r->atoms->r[i] = bf;
+    }
     if (r->have_xf && k == 0)
         mm_xform_apply_n(&r->xf, r->atoms->n, r->atoms->xyz, r->atoms->xyz);
     if (missing[0] && !r->in.quiet && !r->warned++)

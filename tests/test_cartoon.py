@@ -216,6 +216,30 @@ def test_match_side_by_side():
     check(p.returncode == 1 and "two inputs" in p.stderr, f"one input refused: {p.stderr}")
 
 
+def test_radii_bfactor():
+    """--radii bfactor: two carbons with B-factors 5 and 1 are drawn as discs
+    whose radii are 5:1 (without it, both have carbon's Bondi radius)."""
+    pdb = os.path.join(TMP, "two.pdb")
+    with open(pdb, "w") as fh:
+        for k, (x, b) in enumerate(((-10.0, 5.0), (10.0, 1.0))):
+            fh.write("ATOM  %5d  C   ALA A%4d    %8.3f%8.3f%8.3f  1.00%6.2f           C\n"
+                     % (k + 1, k + 1, x, 0.0, 0.0, b))
+        fh.write("END\n")
+    widths = {}
+    for mode in ("bfactor", "element"):
+        out = os.path.join(TMP, f"two_{mode}.png")
+        p = run("render", pdb, "--radii", mode, "--view", "z", "--size", "400x200", "-o", out)
+        if not check(p.returncode == 0, f"render --radii {mode}: {p.stderr}"):
+            return
+        fg = foreground(pixels(out))
+        cols = np.where(fg.any(axis=0))[0]
+        split = (cols.min() + cols.max()) // 2
+        left, right = fg[:, :split].any(axis=1).sum(), fg[:, split:].any(axis=1).sum()
+        widths[mode] = left / max(1, right)
+    check(4.0 < widths["bfactor"] < 6.0, f"B 5 vs B 1: disc heights {widths['bfactor']:.2f}")
+    check(0.9 < widths["element"] < 1.1, f"element radii alike: {widths['element']:.2f}")
+
+
 def test_errors():
     """Usage errors exit with status 1 (molmorph/cli.h, MM_CLI_EXIT_USAGE)."""
     p = run("render", HELIX, "--style", "cartoon", "--lod", "1", "-o", os.path.join(TMP, "x.png"))
@@ -226,7 +250,7 @@ def test_errors():
 
 def main():
     for t in (test_dssp, test_helix_cartoon, test_rainbow_side_by_side, test_match_side_by_side,
-              test_errors):
+              test_radii_bfactor, test_errors):
         try:
             t()
         except Exception as e:  # a crash in one test is a failure, not an abort
