@@ -165,6 +165,9 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
         o->strip = 1;
         o->columns = 2;
     }
+    /* A GIF's 256 colours make jagged silhouettes stand out most. */
+    if (o->out && has_ext(o->out, ".gif"))
+        ro->antialias = 1;
     if (!o->out || !strcmp(o->out, "-"))
         return mm_cli_usage("render", "needs -o OUT (an image file; not standard output)");
     return mm_cli_rscene_check("render", ro) ? MM_CLI_EXIT_USAGE : 0;

@@ -987,6 +987,7 @@ static int open_scene(mm_cli_rscene *r, mm_err *err)
     so.offscreen = !r->o.interactive;
     so.lights = MM_LIGHTS_HEADLIGHT;
     so.margin = 0.08;
+    so.antialias = r->o.antialias;
     pool_init(&r->main, r->o.color == MM_CLI_RCOLOR_VOID ? kGhostOpacity
                         : r->o.style == MM_CLI_RSTYLE_BOTH ? kBothOpacity : 1.0, 1);
     pool_init(&r->lining, 1.0, 1);

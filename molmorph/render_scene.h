@@ -45,6 +45,7 @@ typedef struct mm_cli_rscene_opts {
     int width, height;
     int interactive;        /* 1: a scene for mm_scene_interact */
     int need_levels;        /* 1: build the hierarchy up front (LOD slider) */
+    int antialias;          /* 1: FXAA (render turns it on for GIFs) */
     int radii_bfactor;      /* 1: radii from the B-factor column where > 0
                                (a `morph --progressive` trajectory) */
     int side_by_side;       /* 1: two inputs A, B; A is fitted onto B (the

@@ -240,6 +240,32 @@ def test_radii_bfactor():
     check(0.9 < widths["element"] < 1.1, f"element radii alike: {widths['element']:.2f}")
 
 
+def light_edges(px):
+    """The share of the silhouette's pixels (foreground next to white) that
+    are light: blended with the background, as anti-aliasing makes them."""
+    a = px.astype(int)
+    bg = a.sum(axis=2) >= 750
+    nb = np.zeros_like(bg)
+    nb[1:] |= bg[:-1]
+    nb[:-1] |= bg[1:]
+    nb[:, 1:] |= bg[:, :-1]
+    nb[:, :-1] |= bg[:, 1:]
+    edge = ~bg & nb
+    return (edge & (a.mean(axis=2) > 150)).sum() / max(1, edge.sum())
+
+
+def test_gif_antialias():
+    """A GIF gets FXAA: its silhouettes blend into the background, where the
+    PNG's (no anti-aliasing) jump from ribbon to white."""
+    gif, png = os.path.join(TMP, "h.gif"), os.path.join(TMP, "h.png")
+    for out in (gif, png):
+        p = run("render", HELIX, "--style", "cartoon", "--size", "320x240", "-o", out)
+        if not check(p.returncode == 0, f"render {out}: {p.stderr}"):
+            return
+    g, q = light_edges(pixels(gif)), light_edges(pixels(png))
+    check(g > 0.25 and q < 0.05, f"light silhouette pixels: GIF {g:.2f}, PNG {q:.2f}")
+
+
 def test_errors():
     """Usage errors exit with status 1 (molmorph/cli.h, MM_CLI_EXIT_USAGE)."""
     p = run("render", HELIX, "--style", "cartoon", "--lod", "1", "-o", os.path.join(TMP, "x.png"))
@@ -250,7 +276,7 @@ def test_errors():
 
 def main():
     for t in (test_dssp, test_helix_cartoon, test_rainbow_side_by_side, test_match_side_by_side,
-              test_radii_bfactor, test_errors):
+              test_radii_bfactor, test_gif_antialias, test_errors):
         try:
             t()
         except Exception as e:  # a crash in one test is a failure, not an abort

@@ -282,6 +282,7 @@ void mm_scene_opts_default(mm_scene_opts *o)
     o->lights = MM_LIGHTS_HEADLIGHT;
     o->offscreen = 1;
     o->depth_peeling = 1;
+    o->antialias = 0;
 }
 
 void mm_sphere_style_default(mm_sphere_style *st)
@@ -341,6 +342,9 @@ int mm_scene_create(const mm_scene_opts *opts, mm_scene **out, mm_err *err)
         s->win->SetOffScreenRendering(o.offscreen ? 1 : 0);
         s->win->SetMultiSamples(0);
         s->win->AddRenderer(s->ren);
+        // FXAA instead of multisampling: the off-screen framebuffer of
+        // software Mesa gains nothing from samples, and FXAA costs one pass.
+        s->ren->SetUseFXAA(o.antialias ? true : false);
         if (o.depth_peeling) {
             s->win->SetAlphaBitPlanes(1);
             s->ren->SetMaximumNumberOfPeels(8);

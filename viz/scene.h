@@ -60,6 +60,8 @@ typedef struct mm_scene_opts {
     int offscreen;       /* 1 (default): never map a window; 0 for
                             mm_scene_interact */
     int depth_peeling;   /* 1 (default): correct order of translucent faces */
+    int antialias;       /* 1: FXAA on the finished frame (smooth silhouettes
+                            at a few ms per frame); default 0 */
 } mm_scene_opts;
 
 void mm_scene_opts_default(mm_scene_opts *o);
