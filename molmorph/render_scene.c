@@ -80,6 +80,8 @@ struct mm_cli_rscene {
     double *res_t;         /* per shown atom: position along its chain, 0..1 */
     size_t *res_run;       /* per shown atom: first atom of its residue */
     size_t n_pairs;        /* pairs of the report (rainbow of --color match) */
+    int (*dom_range)[3];   /* --color domain: residues lo..hi are domain d */
+    size_t n_dom_range;
     double *fit_xyz, *fit_r;  /* every sphere of the fitted frames */
     size_t n_fit;
     int framed, warned, pbc_noted;
@@ -122,15 +124,15 @@ static int parse_size(const char *arg, int *w, int *h)
 int mm_cli_rscene_option(const char *cmd, int opt, const char *arg, mm_cli_rscene_opts *o)
 {
     static const char *const colors[] = {"element", "chain", "match", "level", "void",
-                                         "rainbow", NULL};
+                                         "rainbow", "domain", NULL};
     static const char *const styles[] = {"spheres", "skeleton", "both", "cartoon", NULL};
     static const char *const views[] = {"x", "y", "z", "best", NULL};
     int v;
     switch (opt) {
     case 'c':
         if ((v = word_index(arg, colors)) < 0)
-            return mm_cli_usage(cmd, "--color is element, chain, rainbow, match, level or void, "
-                                "not '%s'", arg), -1;
+            return mm_cli_usage(cmd, "--color is element, chain, rainbow, match, domain, level or "
+                                "void, not '%s'", arg), -1;
         o->color = v;
         return 0;
     case 's':
@@ -167,8 +169,11 @@ int mm_cli_rscene_option(const char *cmd, int opt, const char *arg, mm_cli_rscen
 
 int mm_cli_rscene_check(const char *cmd, const mm_cli_rscene_opts *o)
 {
-    if (o->report && o->color != MM_CLI_RCOLOR_MATCH)
-        return mm_cli_usage(cmd, "--report goes with --color match"), -1;
+    if (o->report && o->color != MM_CLI_RCOLOR_MATCH && o->color != MM_CLI_RCOLOR_DOMAIN)
+        return mm_cli_usage(cmd, "--report goes with --color match or domain"), -1;
+    if (o->color == MM_CLI_RCOLOR_DOMAIN && !o->report)
+        return mm_cli_usage(cmd, "--color domain needs --report R.json (a `morph --domains` "
+                            "report)"), -1;
     if (o->side == 'b' && !o->report)
         return mm_cli_usage(cmd, "--side needs --report"), -1;
     if (o->style == MM_CLI_RSTYLE_CARTOON && (o->lod > 0 || o->need_levels ||
@@ -373,6 +378,12 @@ static void atom_colour(const mm_cli_rscene *r, size_t i, unsigned char rgb[3])
         break;
     case MM_CLI_RCOLOR_RAINBOW:
         mm_palette_rainbow(r->res_t ? r->res_t[i] : 0.0, rgb);
+        break;
+    case MM_CLI_RCOLOR_DOMAIN:
+        memcpy(rgb, kUnmatched, 3);
+        for (size_t d = 0; d < r->n_dom_range; d++)
+            if (a->resseq >= r->dom_range[d][0] && a->resseq <= r->dom_range[d][1])
+                mm_palette_category((size_t)r->dom_range[d][2], rgb);
         break;
     case MM_CLI_RCOLOR_LEVEL:
         mm_palette_level(0, (int)r->h->nlevels, rgb);
@@ -875,10 +886,70 @@ static int load_report_side(mm_cli_rscene *r, size_t col, size_t **pair_of, size
     return rc;
 }
 
+/* Appends the ranges of one domain's "residues" ("1-29,75-117,160-214"). */
+static int add_ranges(mm_cli_rscene *r, const char *text, int dom, const char *path, mm_err *err)
+{
+    const char *p = text;
+    while (*p) {
+        char *end;
+        long lo = strtol(p, &end, 10), hi = lo;
+        if (end == p)
+            return mm_err_set(err, MM_EPARSE, "%s: domain %d: bad residues \"%s\"", path,
+                              dom + 1, text);
+        if (*end == '-') {
+            p = end + 1;
+            hi = strtol(p, &end, 10);
+            if (end == p)
+                return mm_err_set(err, MM_EPARSE, "%s: domain %d: bad residues \"%s\"", path,
+                                  dom + 1, text);
+        }
+        int (*nr)[3] = mm_realloc_array(r->dom_range, r->n_dom_range + 1, sizeof *nr);
+        if (!nr)
+            return mm_err_set(err, MM_ENOMEM, "out of memory");
+        r->dom_range = nr;
+        nr[r->n_dom_range][0] = (int)lo;
+        nr[r->n_dom_range][1] = (int)hi;
+        nr[r->n_dom_range++][2] = dom;
+        p = *end == ',' ? end + 1 : end;
+        if (*end && *end != ',')
+            return mm_err_set(err, MM_EPARSE, "%s: domain %d: bad residues \"%s\"", path,
+                              dom + 1, text);
+    }
+    return MM_OK;
+}
+
+/* --color domain: the residue ranges of a `morph --domains` report. */
+static int load_domains(mm_cli_rscene *r, mm_err *err)
+{
+    json_error_t je;
+    const char *path = r->o.report;
+    json_t *j = json_load_file(path, 0, &je);
+    json_t *doms = json_object_get(json_object_get(j, "domains"), "domains"), *d;
+    size_t i;
+    int rc = MM_OK;
+    if (!j)
+        return mm_err_set(err, MM_EPARSE, "%s:%d: %s", path, je.line, je.text);
+    if (!json_is_array(doms) || json_array_size(doms) == 0)
+        rc = mm_err_set(err, MM_EPARSE, "%s: no \"domains\" (was it made with `molmorph morph "
+                        "--domains --report`?)", path);
+    json_array_foreach(doms, i, d)
+    {
+        json_t *res = json_object_get(d, "residues");
+        if (!rc && !json_is_string(res))
+            rc = mm_err_set(err, MM_EPARSE, "%s: domain %zu has no \"residues\"", path, i + 1);
+        if (!rc)
+            rc = add_ranges(r, json_string_value(res), (int)i, path, err);
+    }
+    json_decref(j);
+    return rc;
+}
+
 /* The report's pairs for the side shown (both sides for --side-by-side,
  * each checked against its own input). */
 static int load_report(mm_cli_rscene *r, mm_err *err)
 {
+    if (r->o.color == MM_CLI_RCOLOR_DOMAIN)
+        return load_domains(r, err);
     if (!r->o.side_by_side)
         return load_report_side(r, r->o.side == 'b', &r->pair_of, &r->n_pair_of, err);
     int rc = load_frame(r, 0, err);
@@ -1060,6 +1131,7 @@ void mm_cli_rscene_free(mm_cli_rscene *r)
     free(r->fit_r);
     free(r->pair_of);
     free(r->pair_of_b);
+    free(r->dom_range);
     free(r);
 }
 

@@ -32,7 +32,7 @@
 #include "viz/xvfb.h"
 
 enum { MM_CLI_RCOLOR_ELEMENT = 0, MM_CLI_RCOLOR_CHAIN, MM_CLI_RCOLOR_MATCH, MM_CLI_RCOLOR_LEVEL, MM_CLI_RCOLOR_VOID,
-       MM_CLI_RCOLOR_RAINBOW };
+       MM_CLI_RCOLOR_RAINBOW, MM_CLI_RCOLOR_DOMAIN };
 enum { MM_CLI_RSTYLE_SPHERES = 0, MM_CLI_RSTYLE_SKELETON, MM_CLI_RSTYLE_BOTH, MM_CLI_RSTYLE_CARTOON };
 
 typedef struct mm_cli_rscene_opts {
@@ -40,7 +40,7 @@ typedef struct mm_cli_rscene_opts {
     int style;              /* MM_RSTYLE_* */
     int view;               /* MM_VIEW_* */
     int lod;                /* hierarchy level shown first; 0 = atoms */
-    const char *report;     /* morph report for --color match, or NULL */
+    const char *report;     /* morph report for --color match or domain, or NULL */
     char side;              /* 'a' or 'b': which input of the report */
     int width, height;
     int interactive;        /* 1: a scene for mm_scene_interact */
@@ -79,7 +79,8 @@ int mm_cli_rscene_option(const char *cmd, int opt, const char *arg, mm_cli_rscen
     "                     for an input of the morph, without --report particle k\n"   \
     "                     of a morph = pair k), level (hierarchy level, with --lod),\n" \
     "                     void (lining atoms gold, other atoms faint, void\n"          \
-    "                     pseudo-spheres magenta)\n"                                   \
+    "                     pseudo-spheres magenta), domain (the rigid domains of a\n"   \
+    "                     `morph --domains --report R.json`, with --report)\n"         \
     "  --style S          spheres (default), skeleton (zero alpha-shape edges and\n"    \
     "                     triangles), both, or cartoon (backbone ribbon: helices,\n"   \
     "                     strands, coil; ligands and other hetero atoms as spheres)\n" \

@@ -240,6 +240,43 @@ def test_radii_bfactor():
     check(0.9 < widths["element"] < 1.1, f"element radii alike: {widths['element']:.2f}")
 
 
+def hue_groups(px):
+    """Hue bins (20° each) that hold at least 5% of the coloured
+    foreground pixels."""
+    a = px.astype(float) / 255
+    mx, mn = a.max(axis=2), a.min(axis=2)
+    sat = foreground(px) & (mx - mn > 0.12)
+    r, g, b = a[..., 0][sat], a[..., 1][sat], a[..., 2][sat]
+    h = np.degrees(np.arctan2(np.sqrt(3) * (g - b), 2 * r - g - b)) % 360
+    counts = np.bincount((h // 20).astype(int), minlength=18)
+    return int((counts >= 0.05 * max(1, sat.sum())).sum())
+
+
+def test_domain_colours():
+    """--color domain with a `morph --domains` report: AdK's three domains
+    (CORE, LID, NMP) give three hues; --color chain gives one."""
+    a, b = data("adk/adk_closed.pdb"), data("adk/adk_open.pdb")
+    if not os.path.exists(a):
+        return skipped("adk data")
+    rep = os.path.join(TMP, "dom.json")
+    p = run("morph", a, b, "--frames", "3", "--domains", "-o", os.path.join(TMP, "d.pdb"),
+            "--report", rep, "-q")
+    if not check(p.returncode == 0, f"morph --domains: {p.stderr}"):
+        return
+    import json
+    ndom = len(json.load(open(rep))["domains"]["domains"])
+    out, one = os.path.join(TMP, "dom.png"), os.path.join(TMP, "chain.png")
+    p = run("render", a, "--style", "cartoon", "--color", "domain", "--report", rep,
+            "--size", "320x240", "-o", out)
+    if not check(p.returncode == 0, f"render --color domain: {p.stderr}"):
+        return
+    run("render", a, "--style", "cartoon", "--color", "chain", "--size", "320x240", "-o", one)
+    got, base = hue_groups(pixels(out)), hue_groups(pixels(one))
+    check(got >= min(ndom, 3) and base == 1, f"{ndom} domains: {got} hues (chain: {base})")
+    p = run("render", a, "--color", "domain", "-o", out)
+    check(p.returncode == 1 and "--report" in p.stderr, f"domain needs --report: {p.stderr}")
+
+
 def light_edges(px):
     """The share of the silhouette's pixels (foreground next to white) that
     are light: blended with the background, as anti-aliasing makes them."""
@@ -276,7 +313,7 @@ def test_errors():
 
 def main():
     for t in (test_dssp, test_helix_cartoon, test_rainbow_side_by_side, test_match_side_by_side,
-              test_radii_bfactor, test_gif_antialias, test_errors):
+              test_radii_bfactor, test_gif_antialias, test_domain_colours, test_errors):
         try:
             t()
         except Exception as e:  # a crash in one test is a failure, not an abort
