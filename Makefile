@@ -35,7 +35,7 @@ VTK_LIBS := $(patsubst %,-lvtk%-9.1,RenderingOpenGL2 DomainsChemistryOpenGL2 \
   RenderingContextOpenGL2 ChartsCore ViewsContext2D ViewsCore InteractionStyle \
   InteractionWidgets FiltersSources FiltersGeneral FiltersCore CommonExecutionModel \
   CommonDataModel CommonMath CommonTransforms CommonColor CommonMisc CommonCore \
-  CommonSystem IOImage ImagingCore sys)
+  CommonSystem IOImage ImagingCore IOExportGL2PS RenderingGL2PSOpenGL2 sys)
 CORE_LIBS := -ljansson -lz -lgmp -lmpfr -lm -lpthread -ldl
 VIZ_LIBS := $(VTK_LIBS) -lOpenImageIO -lOpenImageIO_Util -lX11
 
@@ -99,7 +99,7 @@ TOOL_BIN := $(TOOL_C:tests/tools/%.c=$(BUILD)/tools/%)
 
 DEB_BUILD := gcc g++ make python3-dev python3-numpy libcgal-dev libgmp-dev libmpfr-dev libvtk9-dev \
   libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth gemmi-dev tao-pegtl-dev
-DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel
+DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel dssp
 DEB_FUZZ := clang libclang-rt-14-dev
 
 .PHONY: all deps test demo data bench fuzz clean install uninstall python
@@ -177,6 +177,12 @@ $(BUILD)/tests/test_faults: tests/test_faults.c tests/faults/faults.cpp $(LIB)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@.o $<
 	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@-wrap.o tests/faults/faults.cpp
 	$(CXX) $(LDFLAGS) $(FAULT_WRAP:%=-Wl,--wrap=%) -o $@ $@.o $@-wrap.o $(LIB) $(CORE_LIBS)
+
+# The cartoon tool uses viz/cartoon.c, which is plain C (no VTK symbols).
+$(BUILD)/tools/cartoon_ss: tests/tools/cartoon_ss.c $(LIB) $(VIZLIB)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@.o $<
+	$(CXX) $(LDFLAGS) -o $@ $@.o $(VIZLIB) $(LIB) $(CORE_LIBS)
 
 $(BUILD)/tools/%: tests/tools/%.c $(LIB)
 	@mkdir -p $(@D)

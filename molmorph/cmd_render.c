@@ -28,6 +28,10 @@ void mm_cli_viz_help_render(FILE *out)
             "  --fps F            animation frame rate (default 10)\n"
             "  --strip            lay the frames out side by side in one image\n"
             "  --columns C        frames per row of the strip (default: all up to 10, else 10)\n"
+            "  --side-by-side     two inputs A B: A fitted onto B, both from one camera,\n"
+            "                     in one image (A left, B right)\n"
+            "  --radii bfactor    sphere radii from the B-factor column where it is > 0\n"
+            "                     (what `morph --progressive` writes); default element\n"
             "  SOURCE may be FILE@K (model or frame K) and 'FILE{SELECTION}'; each file of\n"
             "  a list carries its own (README, Selections)\n"
             MM_CLI_INPUT_HELP
@@ -120,6 +124,7 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
     static const struct option longopts[] = {
         {"output", required_argument, NULL, 'o'}, {"fps", required_argument, NULL, 'f'},
         {"strip", no_argument, NULL, 'x'}, {"columns", required_argument, NULL, 'n'},
+        {"side-by-side", no_argument, NULL, 'y'}, {"radii", required_argument, NULL, 'b'},
         MM_CLI_RSCENE_LONGOPTS, MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
     int opt, r;
     optind = 1;
@@ -133,6 +138,13 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
                 return mm_cli_usage("render", "--fps needs a rate in (0, 100]");
         } else if (opt == 'x')
             o->strip = 1;
+        else if (opt == 'y')
+            ro->side_by_side = 1;
+        else if (opt == 'b') {
+            if (strcmp(optarg, "element") && strcmp(optarg, "bfactor"))
+                return mm_cli_usage("render", "--radii is element or bfactor, not '%s'", optarg);
+            ro->radii_bfactor = optarg[0] == 'b';
+        }
         else if (opt == 'n') {
             if (mm_cli_int(optarg, 1, 1000, &o->columns))
                 return mm_cli_usage("render", "--columns needs a count from 1");
@@ -147,6 +159,15 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
     if ((r = mm_cli_inputs_check("render", (const char *const *)argv + optind,
                                  (size_t)(argc - optind))))
         return r;
+    if (ro->side_by_side && argc - optind != 2)
+        return mm_cli_usage("render", "--side-by-side takes two inputs, A and B");
+    if (ro->side_by_side) {
+        o->strip = 1;
+        o->columns = 2;
+    }
+    /* A GIF's 256 colours make jagged silhouettes stand out most. */
+    if (o->out && has_ext(o->out, ".gif"))
+        ro->antialias = 1;
     if (!o->out || !strcmp(o->out, "-"))
         return mm_cli_usage("render", "needs -o OUT (an image file; not standard output)");
     return mm_cli_rscene_check("render", ro) ? MM_CLI_EXIT_USAGE : 0;

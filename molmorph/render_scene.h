@@ -31,19 +31,27 @@
 #include "viz/scene.h"
 #include "viz/xvfb.h"
 
-enum { MM_CLI_RCOLOR_ELEMENT = 0, MM_CLI_RCOLOR_CHAIN, MM_CLI_RCOLOR_MATCH, MM_CLI_RCOLOR_LEVEL, MM_CLI_RCOLOR_VOID };
-enum { MM_CLI_RSTYLE_SPHERES = 0, MM_CLI_RSTYLE_SKELETON, MM_CLI_RSTYLE_BOTH };
+enum { MM_CLI_RCOLOR_ELEMENT = 0, MM_CLI_RCOLOR_CHAIN, MM_CLI_RCOLOR_MATCH, MM_CLI_RCOLOR_LEVEL, MM_CLI_RCOLOR_VOID,
+       MM_CLI_RCOLOR_RAINBOW, MM_CLI_RCOLOR_DOMAIN };
+enum { MM_CLI_RSTYLE_SPHERES = 0, MM_CLI_RSTYLE_SKELETON, MM_CLI_RSTYLE_BOTH, MM_CLI_RSTYLE_CARTOON };
 
 typedef struct mm_cli_rscene_opts {
     int color;              /* MM_RCOLOR_* */
     int style;              /* MM_RSTYLE_* */
     int view;               /* MM_VIEW_* */
     int lod;                /* hierarchy level shown first; 0 = atoms */
-    const char *report;     /* morph report for --color match, or NULL */
+    const char *report;     /* morph report for --color match or domain, or NULL */
     char side;              /* 'a' or 'b': which input of the report */
     int width, height;
     int interactive;        /* 1: a scene for mm_scene_interact */
     int need_levels;        /* 1: build the hierarchy up front (LOD slider) */
+    int antialias;          /* 1: FXAA (render turns it on for GIFs) */
+    int radii_bfactor;      /* 1: radii from the B-factor column where > 0
+                               (a `morph --progressive` trajectory) */
+    int side_by_side;       /* 1: two inputs A, B; A is fitted onto B (the
+                               report's pairs, else atoms of the same chain,
+                               residue and name) and, with --color match and
+                               --report, coloured as side a, B as side b */
 } mm_cli_rscene_opts;
 
 /* element, spheres, best view, 800x600, side a. */
@@ -65,13 +73,17 @@ int mm_cli_rscene_option(const char *cmd, int opt, const char *arg, mm_cli_rscen
     {"side", required_argument, NULL, 'A'}
 
 #define MM_CLI_RSCENE_HELP                                                              \
-    "  --color C          element (CPK, default), chain, match (matched pairs share a\n" \
-    "                     colour: with --report R.json --side a|b for an input of the\n" \
-    "                     morph, without --report particle k of a morph = pair k),\n"   \
-    "                     level (hierarchy level, with --lod), void (lining atoms\n"    \
-    "                     gold, other atoms faint, void pseudo-spheres magenta)\n"      \
+    "  --color C          element (CPK, default), chain, rainbow (blue to red along\n"  \
+    "                     each chain), match (matched pairs share a colour, a\n"      \
+    "                     rainbow along the pairs: with --report R.json --side a|b\n"  \
+    "                     for an input of the morph, without --report particle k\n"   \
+    "                     of a morph = pair k), level (hierarchy level, with --lod),\n" \
+    "                     void (lining atoms gold, other atoms faint, void\n"          \
+    "                     pseudo-spheres magenta), domain (the rigid domains of a\n"   \
+    "                     `morph --domains --report R.json`, with --report)\n"         \
     "  --style S          spheres (default), skeleton (zero alpha-shape edges and\n"    \
-    "                     triangles) or both\n"                                         \
+    "                     triangles), both, or cartoon (backbone ribbon: helices,\n"   \
+    "                     strands, coil; ligands and other hetero atoms as spheres)\n" \
     "  --lod K            show hierarchy level K's spheres instead of the atoms\n"      \
     "  --report R.json    a `molmorph morph --report` for --color match\n"              \
     "  --side a|b         which input of the morph FILE is (default a)\n"               \
