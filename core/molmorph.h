@@ -52,6 +52,7 @@
 #include "core/topology.h"
 #include "core/track.h"
 #include "core/tracking.h"
+#include "core/tunnels.h"
 #include "core/voids.h"
 
 #include "formats/cif.h"

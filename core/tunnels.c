@@ -1,0 +1,943 @@
+/* core/tunnels.c — tunnels as the widest basis of H1 of the probe-centre
+ * free space, read off the regular triangulation (see core/tunnels.h and
+ * HACKING.md "Tunnels").
+ *
+ * Nodes: the cells not in the shape, 0 .. nc − 1, and the outside, nc (every
+ * infinite cell, merged: the dual cell of the infinite vertex is a ball).
+ * Edges: the facets not in the shape.  Relations: for every triangulation
+ * edge not in the shape, the ring of facets around it.  A maximum spanning
+ * tree (by facet width) turns every non-tree facet into a loop; reducing
+ * the rings over Z2 with the narrowest facet as pivot leaves the non-pivot
+ * facets, the widest basis of H1 = the tunnels.
+ */
+#include "core/tunnels.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/alpha.h"
+#include "core/topology.h"
+#include "core/unionfind.h"
+
+#define NONE ((size_t)-1)
+
+/* The free-space complex of one triangulation. */
+typedef struct walk {
+    mm_alpha_view v;
+    const double *r;   /* atom radii (not inflated) */
+    size_t nc, nf;     /* cells, facets */
+    double *pv;        /* 3 * nc power vertices of the inflated spheres */
+    size_t *fid;       /* 4 * nc: the facet id of facet k of cell c */
+    size_t *fcell;     /* 2 * nf: its two nodes (the first is a finite cell) */
+    unsigned char *fk; /* nf: its index in the first cell */
+    unsigned char *ffree;
+    double *fw;        /* nf widths (free facets only) */
+    unsigned char *tree;
+    size_t *parent, *pfacet, *depth; /* nc + 1: the spanning forest */
+    size_t *nt;        /* nf: index among the non-tree free facets, or NONE */
+    size_t nnt;
+    size_t *nt_facet;  /* nnt facet ids, narrowest first */
+    size_t *adj_start, *adj; /* nc + 2 offsets, free facets at each node */
+} walk;
+
+typedef struct wsort {
+    double w;
+    size_t id;
+} wsort;
+
+static int build_adjacency(walk *w);
+
+void mm_tunnels_opts_default(mm_tunnels_opts *o)
+{
+    o->probe = 1.4;
+    o->ring_tol = 1.0;
+}
+
+static const double *ctr(const walk *w, size_t s)
+{
+    return w->v.xyz + 3 * s;
+}
+
+static double dist3(const double *a, const double *b)
+{
+    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+/* The power vertex of cell c: equal power to its four inflated spheres.
+ * Cramer's rule on the three difference equations, relative to the first
+ * centre and in long double: nearly flat cells of symmetric rings are ill
+ * conditioned. */
+static void power_vertex(const walk *w, size_t c, double *x)
+{
+    const size_t *s = w->v.cells + 4 * c;
+    const double *c0 = ctr(w, s[0]);
+    long double a[3][3], b[3], w0 = (long double)w->v.r[s[0]] * w->v.r[s[0]];
+    for (int k = 0; k < 3; k++) {
+        const double *ck = ctr(w, s[k + 1]);
+        long double wk = (long double)w->v.r[s[k + 1]] * w->v.r[s[k + 1]], n2 = 0;
+        for (int d = 0; d < 3; d++) {
+            a[k][d] = (long double)ck[d] - c0[d];
+            n2 += a[k][d] * a[k][d];
+        }
+        b[k] = (n2 - wk + w0) / 2;
+    }
+    long double det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+                      - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                      + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+    for (int d = 0; d < 3; d++) {
+        long double m[3][3];
+        memcpy(m, a, sizeof m);
+        for (int k = 0; k < 3; k++)
+            m[k][d] = b[k];
+        x[d] = c0[d] + (double)((m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                                 - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                                 + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])) / det);
+    }
+}
+
+/* The closest point to q on the segment a + t d, t in [0, tmax]
+ * (tmax = INFINITY for a ray). */
+static void closest_on(const double *a, const double *d, double tmax, const double *q,
+                       double *x)
+{
+    double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], t = 0;
+    if (dd > 0)
+        t = ((q[0] - a[0]) * d[0] + (q[1] - a[1]) * d[1] + (q[2] - a[2]) * d[2]) / dd;
+    t = t < 0 ? 0 : t > tmax ? tmax : t;
+    for (int k = 0; k < 3; k++)
+        x[k] = a[k] + t * d[k];
+}
+
+/* The three spheres of facet k of cell c, in ascending order. */
+static void facet_spheres(const walk *w, size_t c, int k, size_t s[3])
+{
+    for (int i = 0, j = 0; i < 4; i++)
+        if (i != k)
+            s[j++] = w->v.cells[4 * c + i];
+}
+
+/* The outward unit normal of hull facet k of cell c (away from its apex). */
+static void outward(const walk *w, size_t c, int k, double *nrm)
+{
+    size_t s[3];
+    facet_spheres(w, c, k, s);
+    const double *p0 = ctr(w, s[0]), *p1 = ctr(w, s[1]), *p2 = ctr(w, s[2]);
+    const double *ap = ctr(w, w->v.cells[4 * c + k]);
+    double u[3], v[3], len = 0, side = 0;
+    for (int d = 0; d < 3; d++) {
+        u[d] = p1[d] - p0[d];
+        v[d] = p2[d] - p0[d];
+    }
+    nrm[0] = u[1] * v[2] - u[2] * v[1];
+    nrm[1] = u[2] * v[0] - u[0] * v[2];
+    nrm[2] = u[0] * v[1] - u[1] * v[0];
+    for (int d = 0; d < 3; d++) {
+        len += nrm[d] * nrm[d];
+        side += nrm[d] * (ap[d] - p0[d]);
+    }
+    len = sqrt(len) * (side > 0 ? -1 : 1);
+    for (int d = 0; d < 3; d++)
+        nrm[d] /= len;
+}
+
+/* The width of facet f (largest probe along its power edge) and the point
+ * where it is tightest; the spheres are its three and both apexes. */
+static double facet_width(const walk *w, size_t f, double *at)
+{
+    size_t a = w->fcell[2 * f], b = w->fcell[2 * f + 1], s[5];
+    int k = w->fk[f], ns = 4;
+    double d[3], tmax = 1, best = INFINITY;
+    facet_spheres(w, a, k, s);
+    s[3] = w->v.cells[4 * a + k];
+    if (b == w->nc) {
+        outward(w, a, k, d);
+        tmax = INFINITY;
+    } else {
+        for (int i = 0; i < 4; i++) {
+            size_t t = w->v.cells[4 * b + i];
+            if (t != s[0] && t != s[1] && t != s[2])
+                s[ns++] = t;
+        }
+        for (int q = 0; q < 3; q++)
+            d[q] = w->pv[3 * b + q] - w->pv[3 * a + q];
+    }
+    for (int i = 0; i < ns; i++) {
+        double x[3];
+        closest_on(w->pv + 3 * a, d, tmax, ctr(w, s[i]), x);
+        double c = dist3(x, ctr(w, s[i])) - w->r[s[i]];
+        if (c < best) {
+            best = c;
+            if (at)
+                memcpy(at, x, sizeof x);
+        }
+    }
+    return best;
+}
+
+/* Numbers the facets (each once, from the lower cell or the finite one). */
+static int number_facets(walk *w)
+{
+    size_t nc = w->nc;
+    w->fid = malloc(4 * nc * sizeof *w->fid + 1);
+    w->fcell = malloc(8 * nc * sizeof *w->fcell + 1);
+    w->fk = malloc(4 * nc + 1);
+    w->ffree = malloc(4 * nc + 1);
+    if (!w->fid || !w->fcell || !w->fk || !w->ffree)
+        return MM_ENOMEM;
+    for (size_t i = 0; i < 4 * nc; i++)
+        w->fid[i] = NONE;
+    for (size_t c = 0; c < nc; c++)
+        for (int k = 0; k < 4; k++) {
+            size_t nb = w->v.cell_neighbors[4 * c + k];
+            if (w->fid[4 * c + k] != NONE)
+                continue;
+            size_t f = w->nf++;
+            w->fid[4 * c + k] = f;
+            w->fcell[2 * f] = c;
+            w->fcell[2 * f + 1] = nb == MM_ALPHA_INFINITE ? nc : nb;
+            w->fk[f] = (unsigned char)k;
+            w->ffree[f] = !w->v.facet_in_shape[4 * c + k];
+            if (nb != MM_ALPHA_INFINITE)
+                for (int j = 0; j < 4; j++)
+                    if (w->v.cell_neighbors[4 * nb + j] == c)
+                        w->fid[4 * nb + j] = f;
+        }
+    return MM_OK;
+}
+
+static int cmp_wsort_desc(const void *x, const void *y)
+{
+    const wsort *a = x, *b = y;
+    if (a->w != b->w)
+        return a->w > b->w ? -1 : 1;
+    return a->id < b->id ? -1 : a->id > b->id;
+}
+
+/* Widths of the free facets, and the maximum spanning forest (Kruskal). */
+static int spanning_tree(walk *w, wsort **order, size_t *nfree)
+{
+    size_t nn = w->nc + 1, m = 0;
+    size_t *uf = malloc(nn * sizeof *uf);
+    wsort *ws = malloc((w->nf + 1) * sizeof *ws);
+    w->fw = calloc(w->nf + 1, sizeof *w->fw);
+    w->tree = calloc(w->nf + 1, 1);
+    if (!uf || !ws || !w->fw || !w->tree) {
+        free(uf);
+        free(ws);
+        return MM_ENOMEM;
+    }
+    for (size_t f = 0; f < w->nf; f++)
+        if (w->ffree[f]) {
+            w->fw[f] = facet_width(w, f, NULL);
+            ws[m].w = w->fw[f];
+            ws[m++].id = f;
+        }
+    qsort(ws, m, sizeof *ws, cmp_wsort_desc);
+    for (size_t i = 0; i < nn; i++)
+        uf[i] = i;
+    for (size_t i = 0; i < m; i++) {
+        size_t f = ws[i].id;
+        if (mm_uf_union(uf, w->fcell[2 * f], w->fcell[2 * f + 1]))
+            w->tree[f] = 1;
+    }
+    free(uf);
+    *order = ws;
+    *nfree = m;
+    return MM_OK;
+}
+
+/* Parent, parent facet and depth of every node: breadth first from the
+ * outside, then from each remaining node in index order. */
+static int orient_tree(walk *w)
+{
+    size_t nn = w->nc + 1, *deg = calloc(nn + 1, sizeof *deg), *adj = NULL, *queue = NULL;
+    int rc = MM_ENOMEM;
+    w->parent = malloc(nn * sizeof *w->parent);
+    w->pfacet = malloc(nn * sizeof *w->pfacet);
+    w->depth = malloc(nn * sizeof *w->depth);
+    if (!deg || !w->parent || !w->pfacet || !w->depth)
+        goto fail;
+    for (size_t f = 0; f < w->nf; f++)
+        if (w->tree[f]) {
+            deg[w->fcell[2 * f] + 1]++;
+            deg[w->fcell[2 * f + 1] + 1]++;
+        }
+    for (size_t i = 0; i < nn; i++)
+        deg[i + 1] += deg[i];
+    adj = malloc((deg[nn] + 1) * sizeof *adj);
+    queue = malloc(nn * sizeof *queue);
+    if (!adj || !queue)
+        goto fail;
+    for (size_t f = 0; f < w->nf; f++)
+        if (w->tree[f])
+            for (int e = 0; e < 2; e++)
+                adj[deg[w->fcell[2 * f + e]]++] = f;
+    for (size_t i = nn; i > 0; i--)
+        deg[i] = deg[i - 1];
+    deg[0] = 0;
+    for (size_t i = 0; i < nn; i++)
+        w->depth[i] = NONE;
+    for (size_t k = 0; k < nn; k++) {
+        size_t root = k == 0 ? w->nc : k - 1, head = 0, tail = 0;
+        if (w->depth[root] != NONE)
+            continue;
+        w->depth[root] = 0;
+        w->parent[root] = w->pfacet[root] = NONE;
+        queue[tail++] = root;
+        while (head < tail) {
+            size_t x = queue[head++];
+            for (size_t j = deg[x]; j < deg[x + 1]; j++) {
+                size_t f = adj[j], y = w->fcell[2 * f] == x ? w->fcell[2 * f + 1]
+                                                            : w->fcell[2 * f];
+                if (w->depth[y] != NONE)
+                    continue;
+                w->depth[y] = w->depth[x] + 1;
+                w->parent[y] = x;
+                w->pfacet[y] = f;
+                queue[tail++] = y;
+            }
+        }
+    }
+    rc = MM_OK;
+fail:
+    free(deg);
+    free(adj);
+    free(queue);
+    return rc;
+}
+
+/* The non-tree free facets, narrowest first (order is widest first). */
+static int index_nontree(walk *w, const wsort *order, size_t nfree)
+{
+    w->nt = malloc((w->nf + 1) * sizeof *w->nt);
+    w->nt_facet = malloc((nfree + 1) * sizeof *w->nt_facet);
+    if (!w->nt || !w->nt_facet)
+        return MM_ENOMEM;
+    for (size_t f = 0; f < w->nf; f++)
+        w->nt[f] = NONE;
+    for (size_t i = nfree; i > 0; i--) {
+        size_t f = order[i - 1].id;
+        if (!w->tree[f]) {
+            w->nt[f] = w->nnt;
+            w->nt_facet[w->nnt++] = f;
+        }
+    }
+    return MM_OK;
+}
+
+static void walk_free(walk *w)
+{
+    free(w->pv);
+    free(w->fid);
+    free(w->fcell);
+    free(w->fk);
+    free(w->ffree);
+    free(w->fw);
+    free(w->tree);
+    free(w->parent);
+    free(w->pfacet);
+    free(w->depth);
+    free(w->nt);
+    free(w->nt_facet);
+    free(w->adj_start);
+    free(w->adj);
+}
+
+/* Builds the whole complex of alpha shape a (dim 3). */
+static int walk_build(walk *w, const mm_alpha *a, const double *r)
+{
+    wsort *order = NULL;
+    size_t nfree = 0;
+    memset(w, 0, sizeof *w);
+    mm_alpha_get_view(a, &w->v);
+    w->r = r;
+    w->nc = w->v.n_cells;
+    w->pv = malloc((3 * w->nc + 1) * sizeof *w->pv);
+    if (!w->pv)
+        return MM_ENOMEM;
+    for (size_t c = 0; c < w->nc; c++)
+        power_vertex(w, c, w->pv + 3 * c);
+    int rc = number_facets(w);
+    if (!rc)
+        rc = spanning_tree(w, &order, &nfree);
+    if (!rc)
+        rc = orient_tree(w);
+    if (!rc)
+        rc = index_nontree(w, order, nfree);
+    if (!rc)
+        rc = build_adjacency(w);
+    free(order);
+    return rc;
+}
+
+/* ---- the rings around free edges, reduced over Z2 ---- */
+
+typedef struct ring_entry {
+    size_t a, b, f;
+} ring_entry;
+
+typedef struct column {
+    size_t n;
+    size_t *v;
+} column;
+
+static int cmp_ring(const void *x, const void *y)
+{
+    const ring_entry *p = x, *q = y;
+    if (p->a != q->a)
+        return p->a < q->a ? -1 : 1;
+    if (p->b != q->b)
+        return p->b < q->b ? -1 : 1;
+    return p->f < q->f ? -1 : p->f > q->f;
+}
+
+static int cmp_size(const void *x, const void *y)
+{
+    size_t a = *(const size_t *)x, b = *(const size_t *)y;
+    return a < b ? -1 : a > b;
+}
+
+/* Every (free edge, facet around it) pair, sorted. */
+static int ring_entries(const walk *w, ring_entry **out, size_t *nout)
+{
+    static const int ev[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
+                                 {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
+    size_t n = 0, cap = 64;
+    ring_entry *e = malloc(cap * sizeof *e);
+    if (!e)
+        return MM_ENOMEM;
+    for (size_t c = 0; c < w->nc; c++) {
+        if (w->v.cell_in_shape[c])
+            continue;
+        const size_t *s = w->v.cells + 4 * c;
+        for (int k = 0; k < 6; k++) {
+            if (w->v.cell_edge_in[c] & (1u << k))
+                continue;
+            if (n + 2 > cap) {
+                ring_entry *t = realloc(e, 2 * cap * sizeof *e);
+                if (!t)
+                    return free(e), MM_ENOMEM;
+                e = t;
+                cap *= 2;
+            }
+            for (int j = 2; j < 4; j++) {
+                e[n].a = s[ev[k][0]];
+                e[n].b = s[ev[k][1]];
+                e[n++].f = w->fid[4 * c + ev[k][j]];
+            }
+        }
+    }
+    qsort(e, n, sizeof *e, cmp_ring);
+    *out = e;
+    *nout = n;
+    return MM_OK;
+}
+
+/* col ^= other (both sorted); returns MM_ENOMEM or MM_OK. */
+static int xor_into(column *col, const column *other)
+{
+    size_t *v = malloc((col->n + other->n + 1) * sizeof *v), n = 0, i = 0, j = 0;
+    if (!v)
+        return MM_ENOMEM;
+    while (i < col->n || j < other->n) {
+        if (j == other->n || (i < col->n && col->v[i] < other->v[j]))
+            v[n++] = col->v[i++];
+        else if (i == col->n || other->v[j] < col->v[i])
+            v[n++] = other->v[j++];
+        else
+            i++, j++;
+    }
+    free(col->v);
+    col->v = v;
+    col->n = n;
+    return MM_OK;
+}
+
+/* Reduces one ring (its non-tree facets, as a sorted column) against the
+ * kept columns; keeps it when something is left. */
+static int reduce_column(column *col, column *kept, size_t *nkept, size_t *owner)
+{
+    while (col->n && owner[col->v[0]] != NONE)
+        if (xor_into(col, &kept[owner[col->v[0]]]))
+            return MM_ENOMEM;
+    if (!col->n) {
+        free(col->v);
+        return MM_OK;
+    }
+    owner[col->v[0]] = *nkept;
+    kept[(*nkept)++] = *col;
+    return MM_OK;
+}
+
+/* The reduced rings: owner[i] is the column whose pivot is non-tree facet
+ * i (NONE for the facets no ring eliminates, the tunnels). */
+typedef struct reduction {
+    column *kept;
+    size_t nkept;
+    size_t *owner;
+} reduction;
+
+static void reduction_free(reduction *red)
+{
+    for (size_t k = 0; k < red->nkept; k++)
+        free(red->kept[k].v);
+    free(red->kept);
+    free(red->owner);
+}
+
+static int reduce_rings(const walk *w, reduction *red)
+{
+    ring_entry *e = NULL;
+    size_t ne = 0, nkept = 0, *owner = red->owner;
+    column *kept = NULL;
+    int rc = ring_entries(w, &e, &ne);
+    if (rc)
+        return rc;
+    kept = red->kept = malloc((ne / 2 + 1) * sizeof *kept);
+    rc = kept ? MM_OK : MM_ENOMEM;
+    for (size_t i = 0; i < w->nnt; i++)
+        owner[i] = NONE;
+    for (size_t i = 0; i < ne && !rc;) {
+        size_t j = i, n = 0;
+        while (j < ne && e[j].a == e[i].a && e[j].b == e[i].b)
+            j++;
+        column col = {0, malloc((j - i + 1) * sizeof(size_t))};
+        if (!col.v) {
+            rc = MM_ENOMEM;
+            break;
+        }
+        for (size_t k = i; k < j; k++)
+            if ((k == i || e[k].f != e[k - 1].f) && w->nt[e[k].f] != NONE)
+                col.v[n++] = w->nt[e[k].f];
+        col.n = n;
+        qsort(col.v, n, sizeof *col.v, cmp_size);
+        rc = reduce_column(&col, kept, &nkept, owner);
+        red->nkept = nkept;
+        i = j;
+    }
+    free(e);
+    return rc;
+}
+
+/* ---- one tunnel from one surviving facet ---- */
+
+/* Clearance at x among the listed spheres. */
+static double clearance(const walk *w, const double *x, const size_t *s, int ns)
+{
+    double best = INFINITY;
+    for (int i = 0; i < ns; i++) {
+        double c = dist3(x, ctr(w, s[i])) - w->r[s[i]];
+        best = c < best ? c : best;
+    }
+    return best;
+}
+
+/* Where hull facet f's power ray meets the hull: its cell's power vertex
+ * projected on the facet's plane (the power edge's line is normal to it),
+ * and the facet's width (the largest probe that leaves by it). */
+static void opening_point(const walk *w, size_t f, double *x, double *rad)
+{
+    size_t c = w->fcell[2 * f], s[3];
+    double nrm[3], t = 0;
+    facet_spheres(w, c, w->fk[f], s);
+    outward(w, c, w->fk[f], nrm);
+    for (int d = 0; d < 3; d++)
+        t += (w->pv[3 * c + d] - ctr(w, s[0])[d]) * nrm[d];
+    for (int d = 0; d < 3; d++)
+        x[d] = w->pv[3 * c + d] - t * nrm[d];
+    *rad = w->fw[f];
+}
+
+/* The cocycle dual to tunnel facet f in the reduced basis: 1 on f, 0 on
+ * the other tunnels and the tree, and summing to 0 on every ring (back
+ * substitution: a column's other entries all come after its pivot). */
+static void cocycle(const walk *w, const reduction *red, size_t f, unsigned char *phi)
+{
+    memset(phi, 0, w->nnt + 1);
+    phi[w->nt[f]] = 1;
+    for (size_t i = w->nnt; i > 0; i--) {
+        size_t o = red->owner[i - 1];
+        if (o == NONE)
+            continue;
+        unsigned char x = 0;
+        for (size_t k = 1; k < red->kept[o].n; k++)
+            x ^= phi[red->kept[o].v[k]];
+        phi[i - 1] = x;
+    }
+}
+
+/* The free facets at each node (CSR), for the searches. */
+static int build_adjacency(walk *w)
+{
+    size_t nn = w->nc + 1;
+    w->adj_start = calloc(nn + 2, sizeof *w->adj_start);
+    if (!w->adj_start)
+        return MM_ENOMEM;
+    for (size_t f = 0; f < w->nf; f++)
+        if (w->ffree[f]) {
+            w->adj_start[w->fcell[2 * f] + 2]++;
+            w->adj_start[w->fcell[2 * f + 1] + 2]++;
+        }
+    for (size_t i = 0; i < nn; i++)
+        w->adj_start[i + 2] += w->adj_start[i + 1];
+    w->adj = malloc((w->adj_start[nn + 1] + 1) * sizeof *w->adj);
+    if (!w->adj)
+        return MM_ENOMEM;
+    for (size_t f = 0; f < w->nf; f++)
+        if (w->ffree[f])
+            for (int e = 0; e < 2; e++)
+                w->adj[w->adj_start[w->fcell[2 * f + e] + 1]++] = f;
+    return MM_OK;
+}
+
+typedef struct heap_item {
+    double d;
+    size_t s;
+} heap_item;
+
+static void heap_push(heap_item *h, size_t *n, heap_item x)
+{
+    size_t i = (*n)++;
+    while (i > 0 && (h[(i - 1) / 2].d > x.d
+                     || (h[(i - 1) / 2].d == x.d && h[(i - 1) / 2].s > x.s))) {
+        h[i] = h[(i - 1) / 2];
+        i = (i - 1) / 2;
+    }
+    h[i] = x;
+}
+
+static heap_item heap_pop(heap_item *h, size_t *n)
+{
+    heap_item top = h[0], x = h[--(*n)];
+    size_t i = 0;
+    for (;;) {
+        size_t c = 2 * i + 1;
+        if (c >= *n)
+            break;
+        if (c + 1 < *n && (h[c + 1].d < h[c].d || (h[c + 1].d == h[c].d && h[c + 1].s < h[c].s)))
+            c++;
+        if (h[c].d > x.d || (h[c].d == x.d && h[c].s > x.s))
+            break;
+        h[i] = h[c];
+        i = c;
+    }
+    h[i] = x;
+    return top;
+}
+
+/* Length of the centreline step across free facet f from node x. */
+static double step_len(const walk *w, size_t f, size_t x)
+{
+    size_t y = w->fcell[2 * f] == x ? w->fcell[2 * f + 1] : w->fcell[2 * f];
+    double o[3], rad;
+    if (x != w->nc && y != w->nc)
+        return dist3(w->pv + 3 * x, w->pv + 3 * y);
+    opening_point(w, f, o, &rad);
+    return dist3(w->pv + 3 * (x == w->nc ? y : x), o);
+}
+
+/* Shortest loop from start back to start that crosses the cocycle phi an
+ * odd number of times, through facets at least width b wide: Dijkstra on
+ * the two-sheeted cover (node, parity).  prev[2 * node + parity] = the
+ * facet arrived by; returns 0 when found. */
+static int odd_loop(const walk *w, const unsigned char *phi, double b, size_t start,
+                    size_t *prev, double *dist, heap_item *heap)
+{
+    size_t ns = 2 * (w->nc + 1), nh = 0;
+    for (size_t i = 0; i < ns; i++) {
+        dist[i] = INFINITY;
+        prev[i] = NONE;
+    }
+    dist[2 * start] = 0;
+    heap_push(heap, &nh, (heap_item){0, 2 * start});
+    while (nh) {
+        heap_item it = heap_pop(heap, &nh);
+        size_t x = it.s / 2, par = it.s % 2;
+        if (it.d > dist[it.s])
+            continue;
+        if (it.s == 2 * start + 1)
+            return 0;
+        for (size_t j = w->adj_start[x]; j < w->adj_start[x + 1]; j++) {
+            size_t f = w->adj[j], y = w->fcell[2 * f] == x ? w->fcell[2 * f + 1] : w->fcell[2 * f];
+            if (w->fw[f] < b || y == x)
+                continue;
+            size_t t = 2 * y + (par ^ (w->nt[f] != NONE ? phi[w->nt[f]] : 0));
+            double d = it.d + step_len(w, f, x);
+            if (d < dist[t]) {
+                dist[t] = d;
+                prev[t] = f;
+                heap_push(heap, &nh, (heap_item){d, t});
+            }
+        }
+    }
+    return -1;
+}
+
+/* The loop's nodes (start first, start not repeated at the end) and its
+ * facets: nodes[i] -> nodes[i + 1] by facets[i], the last back to start. */
+static size_t unwind(const walk *w, const unsigned char *phi, size_t start, const size_t *prev,
+                     size_t *nodes, size_t *facets)
+{
+    size_t n = 0, s = 2 * start + 1;
+    do {
+        size_t f = prev[s], x = s / 2;
+        size_t y = w->fcell[2 * f] == x ? w->fcell[2 * f + 1] : w->fcell[2 * f];
+        facets[n] = f;
+        nodes[n++] = y;
+        s = 2 * y + ((s % 2) ^ (w->nt[f] != NONE ? phi[w->nt[f]] : 0));
+    } while (s != 2 * start);
+    for (size_t i = 0; i < n / 2; i++) {
+        size_t t = nodes[i];
+        nodes[i] = nodes[n - 1 - i];
+        nodes[n - 1 - i] = t;
+        t = facets[i];
+        facets[i] = facets[n - 1 - i];
+        facets[n - 1 - i] = t;
+    }
+    return n;
+}
+
+static int sorted_unique(size_t *v, size_t n, size_t **out, size_t *nout)
+{
+    size_t m = 0;
+    qsort(v, n, sizeof *v, cmp_size);
+    for (size_t i = 0; i < n; i++)
+        if (!m || v[i] != v[m - 1])
+            v[m++] = v[i];
+    *out = realloc(v, (m + 1) * sizeof *v);
+    if (!*out)
+        return free(v), MM_ENOMEM;
+    *nout = m;
+    return MM_OK;
+}
+
+/* Centreline points and radii: openings and power vertices. */
+static int fill_path(const walk *w, mm_tunnel *t, const size_t *nodes, size_t n)
+{
+    size_t np = n + (size_t)t->n_openings, k = 0;
+    t->path_xyz = malloc((3 * np + 1) * sizeof *t->path_xyz);
+    t->path_radius = malloc((np + 1) * sizeof *t->path_radius);
+    if (!t->path_xyz || !t->path_radius)
+        return MM_ENOMEM;
+    if (t->n_openings) {
+        memcpy(t->path_xyz, t->opening_xyz[0], 3 * sizeof(double));
+        t->path_radius[k++] = t->opening_radius[0];
+    }
+    for (size_t i = 0; i < n; i++, k++) {
+        memcpy(t->path_xyz + 3 * k, w->pv + 3 * nodes[i], 3 * sizeof(double));
+        t->path_radius[k] = clearance(w, w->pv + 3 * nodes[i], w->v.cells + 4 * nodes[i], 4);
+    }
+    if (t->n_openings) {
+        memcpy(t->path_xyz + 3 * k, t->opening_xyz[1], 3 * sizeof(double));
+        t->path_radius[k++] = t->opening_radius[1];
+    }
+    t->n_path = k;
+    t->length = 0;
+    for (size_t i = 1; i < k; i++)
+        t->length += dist3(t->path_xyz + 3 * (i - 1), t->path_xyz + 3 * i);
+    if (!t->n_openings && k > 1)
+        t->length += dist3(t->path_xyz + 3 * (k - 1), t->path_xyz);
+    return MM_OK;
+}
+
+/* Spheres of the channel's cells, and those touching the bottleneck. */
+static int fill_spheres(const walk *w, mm_tunnel *t, const size_t *nodes, size_t n, double tol)
+{
+    size_t *lin = malloc((4 * n + 1) * sizeof *lin), *ring = NULL, nr = 0;
+    if (!lin)
+        return MM_ENOMEM;
+    for (size_t i = 0; i < n; i++)
+        memcpy(lin + 4 * i, w->v.cells + 4 * nodes[i], 4 * sizeof *lin);
+    if (sorted_unique(lin, 4 * n, &t->lining, &t->n_lining))
+        return MM_ENOMEM;
+    ring = malloc((w->v.n_spheres + 1) * sizeof *ring);
+    if (!ring)
+        return MM_ENOMEM;
+    for (size_t s = 0; s < w->v.n_spheres; s++)
+        if (w->v.status[s] != MM_ALPHA_HIDDEN
+            && dist3(t->bottleneck_xyz, ctr(w, s)) - w->r[s] <= t->bottleneck + tol)
+            ring[nr++] = s;
+    return sorted_unique(ring, nr, &t->ring, &t->n_ring);
+}
+
+/* Work arrays of the per-tunnel search, sized once. */
+typedef struct scratch {
+    unsigned char *phi;
+    size_t *prev, *nodes, *facets;
+    double *dist;
+    heap_item *heap;
+} scratch;
+
+static void scratch_free(scratch *sc)
+{
+    free(sc->phi);
+    free(sc->prev);
+    free(sc->nodes);
+    free(sc->facets);
+    free(sc->dist);
+    free(sc->heap);
+}
+
+static int scratch_alloc(const walk *w, scratch *sc)
+{
+    size_t ns = 2 * (w->nc + 1);
+    sc->phi = malloc(w->nnt + 1);
+    sc->prev = malloc(ns * sizeof *sc->prev);
+    sc->nodes = malloc(ns * sizeof *sc->nodes);
+    sc->facets = malloc(ns * sizeof *sc->facets);
+    sc->dist = malloc(ns * sizeof *sc->dist);
+    sc->heap = malloc((2 * w->adj_start[w->nc + 1] + 2) * sizeof *sc->heap);
+    return sc->phi && sc->prev && sc->nodes && sc->facets && sc->dist && sc->heap
+               ? MM_OK : MM_ENOMEM;
+}
+
+/* The tunnel of non-pivot facet f: its shortest loop through the outside
+ * (or, inside a cavity, through its tree root) that the dual cocycle
+ * counts odd, at least as wide as f. */
+static int tunnel_from(const walk *w, const reduction *red, size_t f, double tol, scratch *sc,
+                       mm_tunnel *t)
+{
+    size_t start = w->fcell[2 * f], n, first = 0, nb = 0;
+    while (w->parent[start] != NONE)
+        start = w->parent[start];
+    memset(t, 0, sizeof *t);
+    cocycle(w, red, f, sc->phi);
+    if (odd_loop(w, sc->phi, w->fw[f], start, sc->prev, sc->dist, sc->heap))
+        return MM_EINTERNAL;
+    n = unwind(w, sc->phi, start, sc->prev, sc->nodes, sc->facets);
+    for (size_t i = 1; i < n; i++)
+        if (w->fw[sc->facets[i]] < w->fw[sc->facets[nb]])
+            nb = i;
+    t->bottleneck = facet_width(w, sc->facets[nb], t->bottleneck_xyz);
+    if (start == w->nc) {
+        t->n_openings = 2;
+        first = 1;
+        opening_point(w, sc->facets[0], t->opening_xyz[0], &t->opening_radius[0]);
+        opening_point(w, sc->facets[n - 1], t->opening_xyz[1], &t->opening_radius[1]);
+    }
+    int rc = fill_path(w, t, sc->nodes + first, n - first);
+    if (!rc)
+        rc = fill_spheres(w, t, sc->nodes + first, n - first, tol);
+    return rc;
+}
+
+/* ---- ranking and the public functions ---- */
+
+static int cmp_tunnel(const void *x, const void *y)
+{
+    const mm_tunnel *a = x, *b = y;
+    if (a->bottleneck != b->bottleneck)
+        return a->bottleneck > b->bottleneck ? -1 : 1;
+    if (a->length != b->length)
+        return a->length < b->length ? -1 : 1;
+    for (int d = 0; d < 3; d++)
+        if (a->bottleneck_xyz[d] != b->bottleneck_xyz[d])
+            return a->bottleneck_xyz[d] < b->bottleneck_xyz[d] ? -1 : 1;
+    return 0;
+}
+
+static void tunnel_clear(mm_tunnel *t)
+{
+    free(t->path_xyz);
+    free(t->path_radius);
+    free(t->lining);
+    free(t->ring);
+}
+
+void mm_tunnels_free(mm_tunnels *t)
+{
+    if (!t)
+        return;
+    for (size_t i = 0; i < t->n; i++)
+        tunnel_clear(&t->t[i]);
+    free(t->t);
+    free(t);
+}
+
+/* The tunnels of the built complex into res. */
+static int collect(const walk *w, double tol, mm_tunnels *res)
+{
+    reduction red = {NULL, 0, malloc((w->nnt + 1) * sizeof(size_t))};
+    scratch sc = {0};
+    size_t m = 0;
+    int rc = red.owner ? reduce_rings(w, &red) : MM_ENOMEM;
+    for (size_t i = 0; !rc && i < w->nnt; i++)
+        m += red.owner[i] == NONE;
+    if (!rc && !(res->t = calloc(m + 1, sizeof *res->t)))
+        rc = MM_ENOMEM;
+    if (!rc && m)
+        rc = scratch_alloc(w, &sc);
+    for (size_t i = w->nnt; !rc && i > 0; i--)
+        if (red.owner[i - 1] == NONE) {
+            rc = tunnel_from(w, &red, w->nt_facet[i - 1], tol, &sc, &res->t[res->n]);
+            res->n++;
+        }
+    scratch_free(&sc);
+    reduction_free(&red);
+    if (!rc)
+        qsort(res->t, res->n, sizeof *res->t, cmp_tunnel);
+    return rc;
+}
+
+static int find_in(size_t n, const double *xyz, const double *r, const double *rin,
+                   const mm_tunnels_opts *o, mm_tunnels *res, mm_err *err)
+{
+    mm_alpha *a = NULL;
+    mm_topology *topo = NULL;
+    walk w;
+    int rc = mm_alpha_create(n, xyz, rin, &a, err);
+    if (!rc)
+        rc = mm_topology_compute(a, &topo, err);
+    if (rc)
+        goto done;
+    res->beta1 = topo->beta1;
+    memset(&w, 0, sizeof w);
+    mm_alpha_get_view(a, &w.v);
+    if (w.v.dim == 3) {
+        rc = walk_build(&w, a, r);
+        if (!rc)
+            rc = collect(&w, o->ring_tol, res);
+        walk_free(&w);
+        if (rc)
+            mm_err_set(err, rc, rc == MM_ENOMEM ? "tunnels: out of memory"
+                                                : "tunnels: no loop found for a tunnel");
+    }
+done:
+    mm_topology_free(topo);
+    mm_alpha_free(a);
+    return rc;
+}
+
+int mm_tunnels_find(size_t n, const double *xyz, const double *r,
+                    const mm_tunnels_opts *o, mm_tunnels **out, mm_err *err)
+{
+    mm_tunnels_opts def;
+    if (!o) {
+        mm_tunnels_opts_default(&def);
+        o = &def;
+    }
+    if (!(o->probe >= 0) || !isfinite(o->probe) || !(o->ring_tol >= 0))
+        return mm_err_set(err, MM_EINVAL, "tunnels: probe and ring tolerance must be >= 0");
+    mm_tunnels *res = calloc(1, sizeof *res);
+    double *rin = malloc((n + 1) * sizeof *rin);
+    int rc = MM_OK;
+    if (!res || !rin) {
+        rc = mm_err_set(err, MM_ENOMEM, "tunnels: out of memory");
+        goto fail;
+    }
+    for (size_t i = 0; i < n; i++)
+        rin[i] = r[i] + o->probe;
+    res->probe = o->probe;
+    rc = find_in(n, xyz, r, rin, o, res, err);
+    if (rc)
+        goto fail;
+    free(rin);
+    *out = res;
+    return MM_OK;
+fail:
+    free(rin);
+    mm_tunnels_free(res);
+    return rc;
+}
