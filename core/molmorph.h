@@ -65,6 +65,7 @@
 #include "formats/psf.h"
 #include "formats/read.h"
 #include "formats/report.h"
+#include "formats/report_tunnels.h"
 #include "formats/source.h"
 #include "formats/source_track.h"
 #include "formats/traj.h"

@@ -52,6 +52,7 @@ void mm_tunnels_opts_default(mm_tunnels_opts *o)
 {
     o->probe = 1.4;
     o->ring_tol = 1.0;
+    o->shell_radius = 3.0;
 }
 
 static const double *ctr(const walk *w, size_t s)
@@ -638,67 +639,6 @@ static double step_len(const walk *w, size_t f, size_t x)
     return dist3(w->pv + 3 * (x == w->nc ? y : x), o);
 }
 
-/* Shortest loop from start back to start that crosses the cocycle phi an
- * odd number of times, through facets at least width b wide: Dijkstra on
- * the two-sheeted cover (node, parity).  prev[2 * node + parity] = the
- * facet arrived by; returns 0 when found. */
-static int odd_loop(const walk *w, const unsigned char *phi, double b, size_t start,
-                    size_t *prev, double *dist, heap_item *heap)
-{
-    size_t ns = 2 * (w->nc + 1), nh = 0;
-    for (size_t i = 0; i < ns; i++) {
-        dist[i] = INFINITY;
-        prev[i] = NONE;
-    }
-    dist[2 * start] = 0;
-    heap_push(heap, &nh, (heap_item){0, 2 * start});
-    while (nh) {
-        heap_item it = heap_pop(heap, &nh);
-        size_t x = it.s / 2, par = it.s % 2;
-        if (it.d > dist[it.s])
-            continue;
-        if (it.s == 2 * start + 1)
-            return 0;
-        for (size_t j = w->adj_start[x]; j < w->adj_start[x + 1]; j++) {
-            size_t f = w->adj[j], y = w->fcell[2 * f] == x ? w->fcell[2 * f + 1] : w->fcell[2 * f];
-            if (w->fw[f] < b || y == x)
-                continue;
-            size_t t = 2 * y + (par ^ (w->nt[f] != NONE ? phi[w->nt[f]] : 0));
-            double d = it.d + step_len(w, f, x);
-            if (d < dist[t]) {
-                dist[t] = d;
-                prev[t] = f;
-                heap_push(heap, &nh, (heap_item){d, t});
-            }
-        }
-    }
-    return -1;
-}
-
-/* The loop's nodes (start first, start not repeated at the end) and its
- * facets: nodes[i] -> nodes[i + 1] by facets[i], the last back to start. */
-static size_t unwind(const walk *w, const unsigned char *phi, size_t start, const size_t *prev,
-                     size_t *nodes, size_t *facets)
-{
-    size_t n = 0, s = 2 * start + 1;
-    do {
-        size_t f = prev[s], x = s / 2;
-        size_t y = w->fcell[2 * f] == x ? w->fcell[2 * f + 1] : w->fcell[2 * f];
-        facets[n] = f;
-        nodes[n++] = y;
-        s = 2 * y + ((s % 2) ^ (w->nt[f] != NONE ? phi[w->nt[f]] : 0));
-    } while (s != 2 * start);
-    for (size_t i = 0; i < n / 2; i++) {
-        size_t t = nodes[i];
-        nodes[i] = nodes[n - 1 - i];
-        nodes[n - 1 - i] = t;
-        t = facets[i];
-        facets[i] = facets[n - 1 - i];
-        facets[n - 1 - i] = t;
-    }
-    return n;
-}
-
 static int sorted_unique(size_t *v, size_t n, size_t **out, size_t *nout)
 {
     size_t m = 0;
@@ -713,8 +653,29 @@ static int sorted_unique(size_t *v, size_t n, size_t **out, size_t *nout)
     return MM_OK;
 }
 
-/* Centreline points and radii: openings and power vertices. */
-static int fill_path(const walk *w, mm_tunnel *t, const size_t *nodes, size_t n)
+/* Spheres of the channel's cells, and those touching the bottleneck. */
+static int fill_spheres(const walk *w, mm_tunnel *t, const size_t *nodes, size_t n, double tol)
+{
+    size_t *lin = malloc((4 * n + 1) * sizeof *lin), *ring = NULL, nr = 0;
+    if (!lin)
+        return MM_ENOMEM;
+    for (size_t i = 0; i < n; i++)
+        memcpy(lin + 4 * i, w->v.cells + 4 * nodes[i], 4 * sizeof *lin);
+    if (sorted_unique(lin, 4 * n, &t->lining, &t->n_lining))
+        return MM_ENOMEM;
+    ring = malloc((w->v.n_spheres + 1) * sizeof *ring);
+    if (!ring)
+        return MM_ENOMEM;
+    for (size_t s = 0; s < w->v.n_spheres; s++)
+        if (w->v.status[s] != MM_ALPHA_HIDDEN
+            && dist3(t->bottleneck_xyz, ctr(w, s)) - w->r[s] <= t->bottleneck + tol)
+            ring[nr++] = s;
+    return sorted_unique(ring, nr, &t->ring, &t->n_ring);
+}
+
+/* Centreline points and radii (openings and power vertices), length, and
+ * the spheres of the channel's cells and those touching the bottleneck. */
+static int fill_path(const walk *w, mm_tunnel *t, const size_t *nodes, size_t n, double tol)
 {
     size_t np = n + (size_t)t->n_openings, k = 0;
     t->path_xyz = malloc((3 * np + 1) * sizeof *t->path_xyz);
@@ -739,33 +700,13 @@ static int fill_path(const walk *w, mm_tunnel *t, const size_t *nodes, size_t n)
         t->length += dist3(t->path_xyz + 3 * (i - 1), t->path_xyz + 3 * i);
     if (!t->n_openings && k > 1)
         t->length += dist3(t->path_xyz + 3 * (k - 1), t->path_xyz);
-    return MM_OK;
-}
-
-/* Spheres of the channel's cells, and those touching the bottleneck. */
-static int fill_spheres(const walk *w, mm_tunnel *t, const size_t *nodes, size_t n, double tol)
-{
-    size_t *lin = malloc((4 * n + 1) * sizeof *lin), *ring = NULL, nr = 0;
-    if (!lin)
-        return MM_ENOMEM;
-    for (size_t i = 0; i < n; i++)
-        memcpy(lin + 4 * i, w->v.cells + 4 * nodes[i], 4 * sizeof *lin);
-    if (sorted_unique(lin, 4 * n, &t->lining, &t->n_lining))
-        return MM_ENOMEM;
-    ring = malloc((w->v.n_spheres + 1) * sizeof *ring);
-    if (!ring)
-        return MM_ENOMEM;
-    for (size_t s = 0; s < w->v.n_spheres; s++)
-        if (w->v.status[s] != MM_ALPHA_HIDDEN
-            && dist3(t->bottleneck_xyz, ctr(w, s)) - w->r[s] <= t->bottleneck + tol)
-            ring[nr++] = s;
-    return sorted_unique(ring, nr, &t->ring, &t->n_ring);
+    return fill_spheres(w, t, nodes, n, tol);
 }
 
 /* Work arrays of the per-tunnel search, sized once. */
 typedef struct scratch {
-    unsigned char *phi;
-    size_t *prev, *nodes, *facets;
+    unsigned char *phi, *bulk, *pot;
+    size_t *prev, *nodes, *facets, *queue;
     double *dist;
     heap_item *heap;
 } scratch;
@@ -773,54 +714,158 @@ typedef struct scratch {
 static void scratch_free(scratch *sc)
 {
     free(sc->phi);
+    free(sc->bulk);
+    free(sc->pot);
     free(sc->prev);
     free(sc->nodes);
     free(sc->facets);
+    free(sc->queue);
     free(sc->dist);
     free(sc->heap);
 }
 
 static int scratch_alloc(const walk *w, scratch *sc)
 {
-    size_t ns = 2 * (w->nc + 1);
+    size_t nn = w->nc + 1, ns = 2 * nn;
     sc->phi = malloc(w->nnt + 1);
+    sc->bulk = malloc(nn);
+    sc->pot = malloc(nn);
     sc->prev = malloc(ns * sizeof *sc->prev);
     sc->nodes = malloc(ns * sizeof *sc->nodes);
     sc->facets = malloc(ns * sizeof *sc->facets);
+    sc->queue = malloc(nn * sizeof *sc->queue);
     sc->dist = malloc(ns * sizeof *sc->dist);
-    sc->heap = malloc((2 * w->adj_start[w->nc + 1] + 2) * sizeof *sc->heap);
-    return sc->phi && sc->prev && sc->nodes && sc->facets && sc->dist && sc->heap
-               ? MM_OK : MM_ENOMEM;
+    sc->heap = malloc((2 * w->adj_start[nn] + nn + 2) * sizeof *sc->heap);
+    return sc->phi && sc->bulk && sc->pot && sc->prev && sc->nodes && sc->facets && sc->queue
+                   && sc->dist && sc->heap ? MM_OK : MM_ENOMEM;
 }
 
-/* The tunnel of non-pivot facet f: its shortest loop through the outside
- * (or, inside a cavity, through its tree root) that the dual cocycle
- * counts odd, at least as wide as f. */
-static int tunnel_from(const walk *w, const reduction *red, size_t f, double tol, scratch *sc,
-                       mm_tunnel *t)
+static size_t other_end(const walk *w, size_t f, size_t x)
 {
-    size_t start = w->fcell[2 * f], n, first = 0, nb = 0;
-    while (w->parent[start] != NONE)
-        start = w->parent[start];
+    return w->fcell[2 * f] == x ? w->fcell[2 * f + 1] : w->fcell[2 * f];
+}
+
+static unsigned char phi_of(const walk *w, const unsigned char *phi, size_t f)
+{
+    return w->nt[f] != NONE ? phi[w->nt[f]] : 0;
+}
+
+/* The bulk: the nodes a probe wider than wide reaches from the outside (or
+ * just root for a component inside the hull), with the cocycle's potential
+ * on it (phi sums to 0 on every loop there, since no loop wider than the
+ * tunnel's bottleneck is in its class). */
+static void mark_bulk(const walk *w, scratch *sc, size_t root, double wide)
+{
+    size_t head = 0, tail = 0;
+    memset(sc->bulk, 0, w->nc + 1);
+    sc->bulk[root] = 1;
+    sc->pot[root] = 0;
+    sc->queue[tail++] = root;
+    while (root == w->nc && head < tail) {
+        size_t x = sc->queue[head++];
+        for (size_t j = w->adj_start[x]; j < w->adj_start[x + 1]; j++) {
+            size_t f = w->adj[j], y = other_end(w, f, x);
+            if (w->fw[f] <= wide || sc->bulk[y])
+                continue;
+            sc->bulk[y] = 1;
+            sc->pot[y] = sc->pot[x] ^ phi_of(w, sc->phi, f);
+            sc->queue[tail++] = y;
+        }
+    }
+}
+
+/* Shortest path from the bulk back to the bulk that the cocycle counts odd
+ * (relative to its potential there), through facets at least b wide:
+ * Dijkstra on the two-sheeted cover (node, parity) from every bulk node at
+ * once.  prev[state] = the facet arrived by; returns the end state, or
+ * NONE. */
+static size_t odd_loop(const walk *w, scratch *sc, double b)
+{
+    size_t ns = 2 * (w->nc + 1), nh = 0;
+    for (size_t i = 0; i < ns; i++) {
+        sc->dist[i] = INFINITY;
+        sc->prev[i] = NONE;
+    }
+    for (size_t x = 0; x <= w->nc; x++)
+        if (sc->bulk[x]) {
+            sc->dist[2 * x + sc->pot[x]] = 0;
+            heap_push(sc->heap, &nh, (heap_item){0, 2 * x + sc->pot[x]});
+        }
+    while (nh) {
+        heap_item it = heap_pop(sc->heap, &nh);
+        size_t x = it.s / 2, par = it.s % 2;
+        if (it.d > sc->dist[it.s])
+            continue;
+        if (sc->bulk[x] && par != sc->pot[x])
+            return it.s;
+        for (size_t j = w->adj_start[x]; j < w->adj_start[x + 1]; j++) {
+            size_t f = w->adj[j], y = other_end(w, f, x);
+            if (w->fw[f] < b || y == x)
+                continue;
+            size_t t = 2 * y + (par ^ phi_of(w, sc->phi, f));
+            double d = it.d + step_len(w, f, x);
+            if (d < sc->dist[t]) {
+                sc->dist[t] = d;
+                sc->prev[t] = f;
+                heap_push(sc->heap, &nh, (heap_item){d, t});
+            }
+        }
+    }
+    return NONE;
+}
+
+/* The path's nodes from its bulk start to its bulk end, and its facets
+ * (nodes[i] -> nodes[i + 1] by facets[i]); returns the node count. */
+static size_t unwind(const walk *w, scratch *sc, size_t end)
+{
+    size_t n = 0, s = end;
+    sc->nodes[n++] = s / 2;
+    while (sc->prev[s] != NONE) {
+        size_t f = sc->prev[s], y = other_end(w, f, s / 2);
+        sc->facets[n - 1] = f;
+        s = 2 * y + ((s % 2) ^ phi_of(w, sc->phi, f));
+        sc->nodes[n++] = y;
+    }
+    for (size_t i = 0; i < n / 2; i++) {
+        size_t t = sc->nodes[i];
+        sc->nodes[i] = sc->nodes[n - 1 - i];
+        sc->nodes[n - 1 - i] = t;
+    }
+    for (size_t i = 0; i < (n - 1) / 2; i++) {
+        size_t t = sc->facets[i];
+        sc->facets[i] = sc->facets[n - 2 - i];
+        sc->facets[n - 2 - i] = t;
+    }
+    return n;
+}
+
+/* The tunnel of non-pivot facet f: the shortest channel, at least as wide
+ * as f, from the bulk solvent back to it (or, for a component inside the
+ * hull, from its tree root back to it) that the dual cocycle counts odd. */
+static int tunnel_from(const walk *w, const reduction *red, size_t f, const mm_tunnels_opts *o,
+                       scratch *sc, mm_tunnel *t)
+{
+    size_t root = w->fcell[2 * f], n, nb = 0, end;
+    while (w->parent[root] != NONE)
+        root = w->parent[root];
     memset(t, 0, sizeof *t);
     cocycle(w, red, f, sc->phi);
-    if (odd_loop(w, sc->phi, w->fw[f], start, sc->prev, sc->dist, sc->heap))
+    mark_bulk(w, sc, root, fmax(o->shell_radius, w->fw[f]));
+    if ((end = odd_loop(w, sc, w->fw[f])) == NONE)
         return MM_EINTERNAL;
-    n = unwind(w, sc->phi, start, sc->prev, sc->nodes, sc->facets);
-    for (size_t i = 1; i < n; i++)
+    n = unwind(w, sc, end);
+    for (size_t i = 1; i + 1 < n; i++)
         if (w->fw[sc->facets[i]] < w->fw[sc->facets[nb]])
             nb = i;
     t->bottleneck = facet_width(w, sc->facets[nb], t->bottleneck_xyz);
-    if (start == w->nc) {
-        t->n_openings = 2;
-        first = 1;
-        opening_point(w, sc->facets[0], t->opening_xyz[0], &t->opening_radius[0]);
-        opening_point(w, sc->facets[n - 1], t->opening_xyz[1], &t->opening_radius[1]);
+    if (root != w->nc)
+        return fill_path(w, t, sc->nodes, n - 1, o->ring_tol);
+    t->n_openings = 2;
+    for (int k = 0; k < 2; k++) {
+        size_t g = sc->facets[k ? n - 2 : 0];
+        t->opening_radius[k] = facet_width(w, g, t->opening_xyz[k]);
     }
-    int rc = fill_path(w, t, sc->nodes + first, n - first);
-    if (!rc)
-        rc = fill_spheres(w, t, sc->nodes + first, n - first, tol);
-    return rc;
+    return fill_path(w, t, sc->nodes + 1, n - 2, o->ring_tol);
 }
 
 /* ---- ranking and the public functions ---- */
@@ -857,7 +902,7 @@ void mm_tunnels_free(mm_tunnels *t)
 }
 
 /* The tunnels of the built complex into res. */
-static int collect(const walk *w, double tol, mm_tunnels *res)
+static int collect(const walk *w, const mm_tunnels_opts *o, mm_tunnels *res)
 {
     reduction red = {NULL, 0, malloc((w->nnt + 1) * sizeof(size_t))};
     scratch sc = {0};
@@ -871,7 +916,7 @@ static int collect(const walk *w, double tol, mm_tunnels *res)
         rc = scratch_alloc(w, &sc);
     for (size_t i = w->nnt; !rc && i > 0; i--)
         if (red.owner[i - 1] == NONE) {
-            rc = tunnel_from(w, &red, w->nt_facet[i - 1], tol, &sc, &res->t[res->n]);
+            rc = tunnel_from(w, &red, w->nt_facet[i - 1], o, &sc, &res->t[res->n]);
             res->n++;
         }
     scratch_free(&sc);
@@ -898,7 +943,7 @@ static int find_in(size_t n, const double *xyz, const double *r, const double *r
     if (w.v.dim == 3) {
         rc = walk_build(&w, a, r);
         if (!rc)
-            rc = collect(&w, o->ring_tol, res);
+            rc = collect(&w, o, res);
         walk_free(&w);
         if (rc)
             mm_err_set(err, rc, rc == MM_ENOMEM ? "tunnels: out of memory"
@@ -918,7 +963,8 @@ int mm_tunnels_find(size_t n, const double *xyz, const double *r,
         mm_tunnels_opts_default(&def);
         o = &def;
     }
-    if (!(o->probe >= 0) || !isfinite(o->probe) || !(o->ring_tol >= 0))
+    if (!(o->probe >= 0) || !isfinite(o->probe) || !(o->ring_tol >= 0)
+        || !(o->shell_radius >= 0))
         return mm_err_set(err, MM_EINVAL, "tunnels: probe and ring tolerance must be >= 0");
     mm_tunnels *res = calloc(1, sizeof *res);
     double *rin = malloc((n + 1) * sizeof *rin);

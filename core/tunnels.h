@@ -40,6 +40,11 @@ typedef struct mm_tunnels_opts {
     double ring_tol;   /* Å: a sphere is in a bottleneck's ring when its
                           surface is within bottleneck + ring_tol of the
                           bottleneck centre (default 1.0) */
+    double shell_radius; /* Å: the bulk solvent is the free space a probe
+                          this wide (or wider than the tunnel's bottleneck,
+                          if more) reaches from outside the convex hull; a
+                          tunnel's openings are where it leaves the bulk
+                          (default 3.0, CAVER's shell radius) */
 } mm_tunnels_opts;
 
 typedef struct mm_tunnel {
@@ -47,9 +52,10 @@ typedef struct mm_tunnel {
     double bottleneck_xyz[3]; /* where that probe is tightest */
     double length;            /* Å: centreline length, opening to opening
                                  (the whole loop when it has no opening) */
-    int n_openings;           /* 2, or 0 for a loop inside the hull */
-    double opening_xyz[2][3]; /* where the channel meets the convex hull */
-    double opening_radius[2]; /* the width of the hull facet it leaves by */
+    int n_openings;           /* 2, or 0 for a loop in a closed cavity */
+    double opening_xyz[2][3]; /* the tightest points of the two facets by
+                                 which the channel leaves the bulk */
+    double opening_radius[2]; /* the widths of those facets */
     size_t n_path;            /* centreline points, opening to opening */
     double *path_xyz;         /* 3 * n_path */
     double *path_radius;      /* n_path: clearance (largest probe) there */

@@ -13,6 +13,8 @@ int mm_cli_cmd_hierarchy(int argc, char **argv);
 void mm_cli_help_hierarchy(FILE *out);
 int mm_cli_cmd_voids(int argc, char **argv);
 void mm_cli_help_voids(FILE *out);
+int mm_cli_cmd_tunnels(int argc, char **argv);
+void mm_cli_help_tunnels(FILE *out);
 int mm_cli_cmd_track(int argc, char **argv);
 void mm_cli_help_track(FILE *out);
 int mm_cli_cmd_morph(int argc, char **argv);

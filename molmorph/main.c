@@ -17,6 +17,8 @@ static const mm_cli_command commands[] = {
      mm_cli_help_morph},
     {"voids", mm_cli_cmd_voids, "beta0/beta1/beta2 of the union of spheres and every enclosed void",
      mm_cli_help_voids},
+    {"tunnels", mm_cli_cmd_tunnels, "the tunnels a probe passes: bottleneck, openings, length, lining",
+     mm_cli_help_tunnels},
     {"track", mm_cli_cmd_track, "follow voids frame by frame along a trajectory or ensemble",
      mm_cli_help_track},
     {"hierarchy", mm_cli_cmd_hierarchy, "the hierarchy of spheres with beta1/beta2 signatures",
