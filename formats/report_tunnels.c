@@ -2,10 +2,17 @@
  * formats/report_tunnels.h). */
 #include "formats/report_tunnels.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "formats/report.h"
+
+/* x without a negative zero (nor a "-0.000" in the table). */
+static double tidy(double x, double eps)
+{
+    return fabs(x) < eps ? 0.0 : x;
+}
 
 static size_t atom_of(const size_t *sphere_atom, size_t s)
 {
@@ -73,7 +80,7 @@ static json_t *atoms_json(const size_t *s, size_t n, const mm_atom *atoms,
 
 static json_t *xyz_json(const double *x)
 {
-    return json_pack("[f,f,f]", x[0], x[1], x[2]);
+    return json_pack("[f,f,f]", tidy(x[0], 1e-12), tidy(x[1], 1e-12), tidy(x[2], 1e-12));
 }
 
 static json_t *tunnel_json(const mm_tunnel *u, int id, const mm_atom *atoms,
@@ -102,7 +109,8 @@ static json_t *tunnel_json(const mm_tunnel *u, int id, const mm_atom *atoms,
     json_object_set_new(o, "lining_atoms", atoms_json(u->lining, u->n_lining, atoms, sphere_atom));
     for (size_t k = 0; k < u->n_path; k++) {
         const double *x = u->path_xyz + 3 * k;
-        json_array_append_new(cl, json_pack("[f,f,f,f]", x[0], x[1], x[2], u->path_radius[k]));
+        json_array_append_new(cl, json_pack("[f,f,f,f]", tidy(x[0], 1e-12), tidy(x[1], 1e-12),
+                                            tidy(x[2], 1e-12), u->path_radius[k]));
     }
     json_object_set_new(o, "centerline", cl);
     return o;
@@ -159,16 +167,17 @@ int mm_report_tunnels_write_text(FILE *f, const char *path, const mm_tunnels *t,
     for (size_t i = 0; i < t->n; i++) {
         const mm_tunnel *u = &t->t[i];
         fprintf(f, "%6zu  %12.3f  %8.2f  %8d  %8.3f %8.3f %8.3f  %14zu\n", i + 1, u->bottleneck,
-                u->length, u->n_openings, u->bottleneck_xyz[0], u->bottleneck_xyz[1],
-                u->bottleneck_xyz[2], u->n_lining);
+                u->length, u->n_openings, tidy(u->bottleneck_xyz[0], 5e-4),
+                tidy(u->bottleneck_xyz[1], 5e-4), tidy(u->bottleneck_xyz[2], 5e-4), u->n_lining);
     }
     for (size_t i = 0; i < t->n; i++) {
         const mm_tunnel *u = &t->t[i];
         fprintf(f, "tunnel %zu: bottleneck %.3f Å, length %.2f Å", i + 1, u->bottleneck,
                 u->length);
         for (int k = 0; k < u->n_openings; k++)
-            fprintf(f, "%s(%.2f %.2f %.2f)", k ? " and " : ", openings at ", u->opening_xyz[k][0],
-                    u->opening_xyz[k][1], u->opening_xyz[k][2]);
+            fprintf(f, "%s(%.2f %.2f %.2f)", k ? " and " : ", openings at ",
+                    tidy(u->opening_xyz[k][0], 5e-3), tidy(u->opening_xyz[k][1], 5e-3),
+                    tidy(u->opening_xyz[k][2], 5e-3));
         fprintf(f, "\n");
         residues_line(f, "at the bottleneck", u->ring, u->n_ring, atoms, sphere_atom);
         residues_line(f, "lining", u->lining, u->n_lining, atoms, sphere_atom);
