@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/alpha.h"
 #include "core/topology.h"
 #include "core/unionfind.h"
@@ -181,10 +182,10 @@ static double facet_width(const walk *w, size_t f, double *at)
 static int number_facets(walk *w)
 {
     size_t nc = w->nc;
-    w->fid = malloc(4 * nc * sizeof *w->fid + 1);
-    w->fcell = malloc(8 * nc * sizeof *w->fcell + 1);
-    w->fk = malloc(4 * nc + 1);
-    w->ffree = malloc(4 * nc + 1);
+    w->fid = mm_alloc_array(nc, 4 * sizeof *w->fid);
+    w->fcell = mm_alloc_array(nc, 8 * sizeof *w->fcell);
+    w->fk = mm_alloc_array(nc, 4);
+    w->ffree = mm_alloc_array(nc, 4);
     if (!w->fid || !w->fcell || !w->fk || !w->ffree)
         return MM_ENOMEM;
     for (size_t i = 0; i < 4 * nc; i++)
@@ -220,10 +221,10 @@ static int cmp_wsort_desc(const void *x, const void *y)
 static int spanning_tree(walk *w, wsort **order, size_t *nfree)
 {
     size_t nn = w->nc + 1, m = 0;
-    size_t *uf = malloc(nn * sizeof *uf);
-    wsort *ws = malloc((w->nf + 1) * sizeof *ws);
-    w->fw = calloc(w->nf + 1, sizeof *w->fw);
-    w->tree = calloc(w->nf + 1, 1);
+    size_t *uf = mm_alloc_array(nn, sizeof *uf);
+    wsort *ws = mm_alloc_array(w->nf, sizeof *ws);
+    w->fw = mm_calloc_array(w->nf, sizeof *w->fw);
+    w->tree = mm_calloc_array(w->nf, 1);
     if (!uf || !ws || !w->fw || !w->tree) {
         free(uf);
         free(ws);
@@ -253,11 +254,11 @@ static int spanning_tree(walk *w, wsort **order, size_t *nfree)
  * outside, then from each remaining node in index order. */
 static int orient_tree(walk *w)
 {
-    size_t nn = w->nc + 1, *deg = calloc(nn + 1, sizeof *deg), *adj = NULL, *queue = NULL;
+    size_t nn = w->nc + 1, *deg = mm_calloc_array(nn + 1, sizeof *deg), *adj = NULL, *queue = NULL;
     int rc = MM_ENOMEM;
-    w->parent = malloc(nn * sizeof *w->parent);
-    w->pfacet = malloc(nn * sizeof *w->pfacet);
-    w->depth = malloc(nn * sizeof *w->depth);
+    w->parent = mm_alloc_array(nn, sizeof *w->parent);
+    w->pfacet = mm_alloc_array(nn, sizeof *w->pfacet);
+    w->depth = mm_alloc_array(nn, sizeof *w->depth);
     if (!deg || !w->parent || !w->pfacet || !w->depth)
         goto fail;
     for (size_t f = 0; f < w->nf; f++)
@@ -267,8 +268,8 @@ static int orient_tree(walk *w)
         }
     for (size_t i = 0; i < nn; i++)
         deg[i + 1] += deg[i];
-    adj = malloc((deg[nn] + 1) * sizeof *adj);
-    queue = malloc(nn * sizeof *queue);
+    adj = mm_alloc_array(deg[nn], sizeof *adj);
+    queue = mm_alloc_array(nn, sizeof *queue);
     if (!adj || !queue)
         goto fail;
     for (size_t f = 0; f < w->nf; f++)
@@ -312,8 +313,8 @@ fail:
 /* The non-tree free facets, narrowest first (order is widest first). */
 static int index_nontree(walk *w, const wsort *order, size_t nfree)
 {
-    w->nt = malloc((w->nf + 1) * sizeof *w->nt);
-    w->nt_facet = malloc((nfree + 1) * sizeof *w->nt_facet);
+    w->nt = mm_alloc_array(w->nf, sizeof *w->nt);
+    w->nt_facet = mm_alloc_array(nfree, sizeof *w->nt_facet);
     if (!w->nt || !w->nt_facet)
         return MM_ENOMEM;
     for (size_t f = 0; f < w->nf; f++)
@@ -355,7 +356,7 @@ static int walk_build(walk *w, const mm_alpha *a, const double *r)
     mm_alpha_get_view(a, &w->v);
     w->r = r;
     w->nc = w->v.n_cells;
-    w->pv = malloc((3 * w->nc + 1) * sizeof *w->pv);
+    w->pv = mm_alloc_array(w->nc, 3 * sizeof *w->pv);
     if (!w->pv)
         return MM_ENOMEM;
     for (size_t c = 0; c < w->nc; c++)
@@ -406,7 +407,7 @@ static int ring_entries(const walk *w, ring_entry **out, size_t *nout)
     static const int ev[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
                                  {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
     size_t n = 0, cap = 64;
-    ring_entry *e = malloc(cap * sizeof *e);
+    ring_entry *e = mm_alloc_array(cap, sizeof *e);
     if (!e)
         return MM_ENOMEM;
     for (size_t c = 0; c < w->nc; c++) {
@@ -417,7 +418,7 @@ static int ring_entries(const walk *w, ring_entry **out, size_t *nout)
             if (w->v.cell_edge_in[c] & (1u << k))
                 continue;
             if (n + 2 > cap) {
-                ring_entry *t = realloc(e, 2 * cap * sizeof *e);
+                ring_entry *t = mm_realloc_array(e, cap, 2 * sizeof *e);
                 if (!t)
                     return free(e), MM_ENOMEM;
                 e = t;
@@ -439,7 +440,7 @@ static int ring_entries(const walk *w, ring_entry **out, size_t *nout)
 /* col ^= other (both sorted); returns MM_ENOMEM or MM_OK. */
 static int xor_into(column *col, const column *other)
 {
-    size_t *v = malloc((col->n + other->n + 1) * sizeof *v), n = 0, i = 0, j = 0;
+    size_t *v = mm_alloc_array(col->n + other->n, sizeof *v), n = 0, i = 0, j = 0;
     if (!v)
         return MM_ENOMEM;
     while (i < col->n || j < other->n) {
@@ -496,7 +497,7 @@ static int reduce_rings(const walk *w, reduction *red)
     int rc = ring_entries(w, &e, &ne);
     if (rc)
         return rc;
-    kept = red->kept = malloc((ne / 2 + 1) * sizeof *kept);
+    kept = red->kept = mm_alloc_array(ne / 2, sizeof *kept);
     rc = kept ? MM_OK : MM_ENOMEM;
     for (size_t i = 0; i < w->nnt; i++)
         owner[i] = NONE;
@@ -504,7 +505,7 @@ static int reduce_rings(const walk *w, reduction *red)
         size_t j = i, n = 0;
         while (j < ne && e[j].a == e[i].a && e[j].b == e[i].b)
             j++;
-        column col = {0, malloc((j - i + 1) * sizeof(size_t))};
+        column col = {0, mm_alloc_array(j - i, sizeof(size_t))};
         if (!col.v) {
             rc = MM_ENOMEM;
             break;
@@ -573,7 +574,7 @@ static void cocycle(const walk *w, const reduction *red, size_t f, unsigned char
 static int build_adjacency(walk *w)
 {
     size_t nn = w->nc + 1;
-    w->adj_start = calloc(nn + 2, sizeof *w->adj_start);
+    w->adj_start = mm_calloc_array(nn + 2, sizeof *w->adj_start);
     if (!w->adj_start)
         return MM_ENOMEM;
     for (size_t f = 0; f < w->nf; f++)
@@ -583,7 +584,7 @@ static int build_adjacency(walk *w)
         }
     for (size_t i = 0; i < nn; i++)
         w->adj_start[i + 2] += w->adj_start[i + 1];
-    w->adj = malloc((w->adj_start[nn + 1] + 1) * sizeof *w->adj);
+    w->adj = mm_alloc_array(w->adj_start[nn + 1], sizeof *w->adj);
     if (!w->adj)
         return MM_ENOMEM;
     for (size_t f = 0; f < w->nf; f++)
@@ -646,7 +647,7 @@ static int sorted_unique(size_t *v, size_t n, size_t **out, size_t *nout)
     for (size_t i = 0; i < n; i++)
         if (!m || v[i] != v[m - 1])
             v[m++] = v[i];
-    *out = realloc(v, (m + 1) * sizeof *v);
+    *out = mm_realloc_array(v, m, sizeof *v);
     if (!*out)
         return free(v), MM_ENOMEM;
     *nout = m;
@@ -656,14 +657,14 @@ static int sorted_unique(size_t *v, size_t n, size_t **out, size_t *nout)
 /* Spheres of the channel's cells, and those touching the bottleneck. */
 static int fill_spheres(const walk *w, mm_tunnel *t, const size_t *nodes, size_t n, double tol)
 {
-    size_t *lin = malloc((4 * n + 1) * sizeof *lin), *ring = NULL, nr = 0;
+    size_t *lin = mm_alloc_array(n, 4 * sizeof *lin), *ring = NULL, nr = 0;
     if (!lin)
         return MM_ENOMEM;
     for (size_t i = 0; i < n; i++)
         memcpy(lin + 4 * i, w->v.cells + 4 * nodes[i], 4 * sizeof *lin);
     if (sorted_unique(lin, 4 * n, &t->lining, &t->n_lining))
         return MM_ENOMEM;
-    ring = malloc((w->v.n_spheres + 1) * sizeof *ring);
+    ring = mm_alloc_array(w->v.n_spheres, sizeof *ring);
     if (!ring)
         return MM_ENOMEM;
     for (size_t s = 0; s < w->v.n_spheres; s++)
@@ -678,8 +679,8 @@ static int fill_spheres(const walk *w, mm_tunnel *t, const size_t *nodes, size_t
 static int fill_path(const walk *w, mm_tunnel *t, const size_t *nodes, size_t n, double tol)
 {
     size_t np = n + (size_t)t->n_openings, k = 0;
-    t->path_xyz = malloc((3 * np + 1) * sizeof *t->path_xyz);
-    t->path_radius = malloc((np + 1) * sizeof *t->path_radius);
+    t->path_xyz = mm_alloc_array(np, 3 * sizeof *t->path_xyz);
+    t->path_radius = mm_alloc_array(np, sizeof *t->path_radius);
     if (!t->path_xyz || !t->path_radius)
         return MM_ENOMEM;
     if (t->n_openings) {
@@ -727,15 +728,15 @@ static void scratch_free(scratch *sc)
 static int scratch_alloc(const walk *w, scratch *sc)
 {
     size_t nn = w->nc + 1, ns = 2 * nn;
-    sc->phi = malloc(w->nnt + 1);
-    sc->bulk = malloc(nn);
-    sc->pot = malloc(nn);
-    sc->prev = malloc(ns * sizeof *sc->prev);
-    sc->nodes = malloc(ns * sizeof *sc->nodes);
-    sc->facets = malloc(ns * sizeof *sc->facets);
-    sc->queue = malloc(nn * sizeof *sc->queue);
-    sc->dist = malloc(ns * sizeof *sc->dist);
-    sc->heap = malloc((2 * w->adj_start[nn] + nn + 2) * sizeof *sc->heap);
+    sc->phi = mm_alloc_array(w->nnt + 1, 1);
+    sc->bulk = mm_alloc_array(nn, 1);
+    sc->pot = mm_alloc_array(nn, 1);
+    sc->prev = mm_alloc_array(ns, sizeof *sc->prev);
+    sc->nodes = mm_alloc_array(ns, sizeof *sc->nodes);
+    sc->facets = mm_alloc_array(ns, sizeof *sc->facets);
+    sc->queue = mm_alloc_array(nn, sizeof *sc->queue);
+    sc->dist = mm_alloc_array(ns, sizeof *sc->dist);
+    sc->heap = mm_alloc_array(2 * w->adj_start[nn] + nn + 2, sizeof *sc->heap);
     return sc->phi && sc->bulk && sc->pot && sc->prev && sc->nodes && sc->facets && sc->queue
                    && sc->dist && sc->heap ? MM_OK : MM_ENOMEM;
 }
@@ -904,13 +905,13 @@ void mm_tunnels_free(mm_tunnels *t)
 /* The tunnels of the built complex into res. */
 static int collect(const walk *w, const mm_tunnels_opts *o, mm_tunnels *res)
 {
-    reduction red = {NULL, 0, malloc((w->nnt + 1) * sizeof(size_t))};
+    reduction red = {NULL, 0, mm_alloc_array(w->nnt, sizeof(size_t))};
     scratch sc = {0};
     size_t m = 0;
     int rc = red.owner ? reduce_rings(w, &red) : MM_ENOMEM;
     for (size_t i = 0; !rc && i < w->nnt; i++)
         m += red.owner[i] == NONE;
-    if (!rc && !(res->t = calloc(m + 1, sizeof *res->t)))
+    if (!rc && !(res->t = mm_calloc_array(m, sizeof *res->t)))
         rc = MM_ENOMEM;
     if (!rc && m)
         rc = scratch_alloc(w, &sc);
@@ -967,7 +968,7 @@ int mm_tunnels_find(size_t n, const double *xyz, const double *r,
         || !(o->shell_radius >= 0))
         return mm_err_set(err, MM_EINVAL, "tunnels: probe and ring tolerance must be >= 0");
     mm_tunnels *res = calloc(1, sizeof *res);
-    double *rin = malloc((n + 1) * sizeof *rin);
+    double *rin = mm_alloc_array(n, sizeof *rin);
     int rc = MM_OK;
     if (!res || !rin) {
         rc = mm_err_set(err, MM_ENOMEM, "tunnels: out of memory");

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "formats/report.h"
 
 /* x without a negative zero (nor a "-0.000" in the table). */
@@ -39,7 +40,7 @@ static json_t *residues_json(const size_t *s, size_t n, const mm_atom *atoms,
                              const size_t *sphere_atom)
 {
     json_t *out = json_array();
-    size_t *idx = malloc((n + 1) * sizeof *idx);
+    size_t *idx = mm_alloc_array(n, sizeof *idx);
     if (!out || !idx) {
         free(idx);
         json_decref(out);

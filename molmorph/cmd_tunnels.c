@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/tunnels.h"
 #include "formats/report.h"
 #include "formats/report_tunnels.h"
@@ -37,7 +38,7 @@ void mm_cli_help_tunnels(FILE *out)
 static int run(const char *path, const mm_mol *mol, const mm_spheres *sph,
                const mm_tunnels_opts *o, const char *outpath, int as_json, mm_err *err)
 {
-    double *r = malloc((sph->n + 1) * sizeof *r);
+    double *r = mm_alloc_array(sph->n, sizeof *r);
     mm_tunnels *t = NULL;
     mm_cli_out out;
     int rc = r ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
