@@ -171,7 +171,7 @@ $(BUILD)/tests/%: tests/%.c $(LIB) $(VIZLIB)
 # allocations of our own objects: the link redirects their allocator calls
 # to the wrappers of tests/faults/faults.cpp.
 FAULT_WRAP := malloc calloc realloc strdup _Znwm _Znam
-$(BUILD)/tests/test_faults: tests/test_faults.c tests/faults/faults.cpp $(LIB)
+$(BUILD)/tests/test_faults $(BUILD)/tests/test_tunnels_faults: $(BUILD)/tests/%: tests/%.c tests/faults/faults.cpp $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@.o $<
 	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c -o $@-wrap.o tests/faults/faults.cpp

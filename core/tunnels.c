@@ -462,8 +462,10 @@ static int xor_into(column *col, const column *other)
 static int reduce_column(column *col, column *kept, size_t *nkept, size_t *owner)
 {
     while (col->n && owner[col->v[0]] != NONE)
-        if (xor_into(col, &kept[owner[col->v[0]]]))
+        if (xor_into(col, &kept[owner[col->v[0]]])) {
+            free(col->v);
             return MM_ENOMEM;
+        }
     if (!col->n) {
         free(col->v);
         return MM_OK;
