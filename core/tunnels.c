@@ -843,8 +843,9 @@ static size_t unwind(const walk *w, scratch *sc, size_t end)
 }
 
 /* The tunnel of non-pivot facet f: the shortest channel, at least as wide
- * as f, from the bulk solvent back to it (or, for a component inside the
- * hull, from its tree root back to it) that the dual cocycle counts odd. */
+ * as f, from the bulk solvent back to it that the dual cocycle counts odd;
+ * when no such channel reaches the bulk (or the component has no bulk),
+ * the shortest such loop through f's cell, without openings. */
 static int tunnel_from(const walk *w, const reduction *red, size_t f, const mm_tunnels_opts *o,
                        scratch *sc, mm_tunnel *t)
 {
@@ -854,8 +855,15 @@ static int tunnel_from(const walk *w, const reduction *red, size_t f, const mm_t
     memset(t, 0, sizeof *t);
     cocycle(w, red, f, sc->phi);
     mark_bulk(w, sc, root, fmax(o->shell_radius, w->fw[f]));
-    if ((end = odd_loop(w, sc, w->fw[f])) == NONE)
-        return MM_EINTERNAL;
+    if ((end = odd_loop(w, sc, w->fw[f])) == NONE) {
+        /* Behind a mouth narrower than the bottleneck (or in a closed
+         * cavity whose tree root is narrower to reach): the loop through
+         * f's own cell, which exists (f's fundamental cycle). */
+        root = w->fcell[2 * f];
+        mark_bulk(w, sc, root, 0);
+        if ((end = odd_loop(w, sc, w->fw[f])) == NONE)
+            return MM_EINTERNAL;
+    }
     n = unwind(w, sc, end);
     for (size_t i = 1; i + 1 < n; i++)
         if (w->fw[sc->facets[i]] < w->fw[sc->facets[nb]])
@@ -988,5 +996,23 @@ int mm_tunnels_find(size_t n, const double *xyz, const double *r,
 fail:
     free(rin);
     mm_tunnels_free(res);
+    return rc;
+}
+
+int mm_tunnels_find_inflated(const mm_spheres *s, const mm_tunnels_opts *o, mm_tunnels **out,
+                             mm_err *err)
+{
+    mm_tunnels_opts def;
+    if (!o) {
+        mm_tunnels_opts_default(&def);
+        o = &def;
+    }
+    double *r = mm_alloc_array(s->n, sizeof *r);
+    if (!r)
+        return mm_err_set(err, MM_ENOMEM, "tunnels: out of memory");
+    for (size_t i = 0; i < s->n; i++)
+        r[i] = s->r[i] > o->probe ? s->r[i] - o->probe : 0;
+    int rc = mm_tunnels_find(s->n, s->xyz, r, o, out, err);
+    free(r);
     return rc;
 }

@@ -30,6 +30,7 @@
 
 #include "core/api.h"
 #include "core/err.h"
+#include "core/spheres.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -81,6 +82,13 @@ MM_API void mm_tunnels_opts_default(mm_tunnels_opts *o);
  * success.  Errors: MM_EINVAL, MM_ENOMEM, MM_EINTERNAL. */
 MM_API int mm_tunnels_find(size_t n, const double *xyz, const double *r,
                            const mm_tunnels_opts *o, mm_tunnels **out, mm_err *err);
+
+/* mm_tunnels_find on spheres whose radii already include o->probe (what the
+ * atom policy gives with --probe, core/select.h), e.g. for a command that
+ * also reports voids on the same spheres; radii below the probe count as 0.
+ * Same ownership and errors. */
+MM_API int mm_tunnels_find_inflated(const mm_spheres *s, const mm_tunnels_opts *o,
+                                    mm_tunnels **out, mm_err *err);
 
 /* Releases t and its arrays; accepts NULL. */
 MM_API void mm_tunnels_free(mm_tunnels *t);

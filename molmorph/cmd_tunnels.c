@@ -1,10 +1,8 @@
 /* molmorph tunnels: the tunnels a probe passes through the union of atom
  * spheres (core/tunnels.h), ranked, as a table or as JSON. */
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
-#include "core/alloc.h"
 #include "core/tunnels.h"
 #include "formats/report.h"
 #include "formats/report_tunnels.h"
@@ -38,15 +36,10 @@ void mm_cli_help_tunnels(FILE *out)
 static int run(const char *path, const mm_mol *mol, const mm_spheres *sph,
                const mm_tunnels_opts *o, const char *outpath, int as_json, mm_err *err)
 {
-    double *r = mm_alloc_array(sph->n, sizeof *r);
     mm_tunnels *t = NULL;
     mm_cli_out out;
-    int rc = r ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
     memset(&out, 0, sizeof out);
-    for (size_t i = 0; !rc && i < sph->n; i++)
-        r[i] = sph->r[i] - o->probe > 0 ? sph->r[i] - o->probe : 0;
-    if (!rc)
-        rc = mm_tunnels_find(sph->n, sph->xyz, r, o, &t, err);
+    int rc = mm_tunnels_find_inflated(sph, o, &t, err);
     if (!rc)
         rc = mm_cli_out_open(outpath, &out, err);
     if (!rc) {
@@ -63,7 +56,6 @@ static int run(const char *path, const mm_mol *mol, const mm_spheres *sph,
         rc = mm_cli_out_done(&out, rc, err);
     }
     mm_tunnels_free(t);
-    free(r);
     return rc;
 }
 

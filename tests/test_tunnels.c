@@ -239,15 +239,34 @@ static void test_1atp(void)
         memcpy(P + 3 * n, a->xyz, sizeof a->xyz);
         R[n++] = 1.7;
     }
-    mm_tunnels *t = find(n, 1.4, 1.0);
-    CHECK(t != NULL);
-    if (t) {
+    /* At 1.0 some tunnels sit behind mouths narrower than their bottleneck
+     * (they have no channel from the bulk; before the fallback to the loop
+     * through their own cell, this failed with MM_EINTERNAL). */
+    static const double probes[] = {1.0, 1.4};
+    for (size_t k = 0; k < 2; k++) {
+        mm_tunnels *t = find(n, probes[k], 1.0);
+        CHECK(t != NULL);
+        if (!t)
+            continue;
+        size_t inner = 0;
         CHECK_MSG((long)t->n == t->beta1, "%zu tunnels, beta1 %ld", t->n, t->beta1);
         check_widths(t);
-        fprintf(stderr, "    1ATP (%zu atoms, r 1.7): %zu tunnels at 1.4\n", n, t->n);
+        for (size_t i = 0; i < t->n; i++)
+            inner += t->t[i].n_openings == 0;
+        fprintf(stderr, "    1ATP (%zu atoms, r 1.7): %zu tunnels at %.1f, %zu without openings\n",
+                n, t->n, probes[k], inner);
         mm_tunnels_free(t);
     }
     mm_mol_free(m);
+}
+
+/* One planar ring: β1 = 1, but no cells to walk (unresolved). */
+static void test_planar(void)
+{
+    size_t n = bracelet(6.0, 1.6, 0.0) / 2;
+    mm_tunnels *t = find(n, 1.4, 1.0);
+    CHECK(t && t->beta1 == 1 && t->n == 0);
+    mm_tunnels_free(t);
 }
 
 static void test_errors(void)
@@ -274,6 +293,7 @@ int main(void)
     RUN(test_shell);
     RUN(test_random_counts);
     RUN(test_1atp);
+    RUN(test_planar);
     RUN(test_errors);
     return check_report();
 }

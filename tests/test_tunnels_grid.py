@@ -15,8 +15,9 @@ beta1 = beta0 + beta2 - chi.
 3. The (6,6) nanotube of `molmorph build-demo`: the same, and its length.
 4. Every reported centreline point is at least the bottleneck away from
    every sphere (exact distances to all spheres, not the triangulation's).
-5. 1ATP at 1.4: a 1.4 Å probe passes along every centreline (distances to
-   all atoms), and the count equals beta1.
+5. 1ATP at 1.4: a 1.4 Å probe passes along every centreline and the
+   bottleneck probe fits at its centre (distances to all atoms, unequal
+   radii), and the count equals beta1.
 6. The command line: --help, JSON to stdout and to a file, the text table,
    bad input (exit 2) and bad options (exit 1).
 """
@@ -259,6 +260,29 @@ def test_1atp(tmp):
               f"{', '.join(u['bottleneck_residues'])}", file=sys.stderr)
         check(c >= 1.4 - 1e-6, f"1ATP tunnel {u['id']}: a 1.4 probe passes its centreline "
               f"({c:.4f})")
+        cb = clearance(s, np.array([u["bottleneck_center"]]), k=64)[0]
+        check(abs(cb - u["bottleneck_radius"]) < 1e-6, f"1ATP tunnel {u['id']}: no atom "
+              f"intrudes on the bottleneck probe ({cb:.6f} vs {u['bottleneck_radius']:.6f})")
+
+
+def test_1atp_inner(tmp):
+    """At 1.0 some tunnels lie behind mouths narrower than their bottleneck:
+    no channel from the bulk, a loop without openings (this run failed
+    with an internal error before that case was handled)."""
+    src = data("pdb/1ATP.pdb")
+    s = np.loadtxt(os.path.join(tmp, "1atp.xyzr"))
+    t = tunnels(src, 1.0)
+    if not t:
+        return
+    inner = [u for u in t["tunnels"] if not u["openings"]]
+    print(f"  1ATP at 1.0: {t['count']} tunnels, {len(inner)} without openings", file=sys.stderr)
+    check(t["count"] == t["beta1"] and inner, f"1ATP at 1.0: {t['count']} tunnels = beta1 "
+          f"{t['beta1']}, {len(inner)} without openings")
+    for u in inner:
+        pts = np.array([p[:3] for p in u["centerline"]])
+        c = clearance(s, pts, k=32).min()
+        check(c >= 1.0 - 1e-6 and u["length"] > 0, f"1ATP at 1.0, inner tunnel {u['id']}: "
+              f"clearance {c:.4f}, length {u['length']:.2f}")
 
 
 def test_cli(tmp):
@@ -296,7 +320,7 @@ def test_cli(tmp):
 
 def main():
     with tempfile.TemporaryDirectory() as tmp:
-        for t in (test_grid_oracle, test_bracelet, test_shell, test_nanotube, test_1atp, test_cli):
+        for t in (test_grid_oracle, test_bracelet, test_shell, test_nanotube, test_1atp, test_1atp_inner, test_cli):
             print(t.__name__, file=sys.stderr)
             t(tmp)
     return report()
