@@ -320,7 +320,8 @@ def test_cli(tmp):
 
 def main():
     with tempfile.TemporaryDirectory() as tmp:
-        for t in (test_grid_oracle, test_bracelet, test_shell, test_nanotube, test_1atp, test_1atp_inner, test_cli):
+        for t in (test_grid_oracle, test_bracelet, test_shell, test_nanotube, test_1atp,
+                  test_1atp_inner, test_cli):
             print(t.__name__, file=sys.stderr)
             t(tmp)
     return report()
