@@ -55,6 +55,7 @@
 #include "core/topology.h"
 #include "core/track.h"
 #include "core/tracking.h"
+#include "core/tunnels.h"
 #include "core/voids.h"
 
 #include "formats/cif.h"
@@ -67,6 +68,7 @@
 #include "formats/psf.h"
 #include "formats/read.h"
 #include "formats/report.h"
+#include "formats/report_tunnels.h"
 #include "formats/source.h"
 #include "formats/source_track.h"
 #include "formats/traj.h"

@@ -15,6 +15,8 @@ int mm_cli_cmd_voids(int argc, char **argv);
 void mm_cli_help_voids(FILE *out);
 int mm_cli_cmd_cavities(int argc, char **argv);
 void mm_cli_help_cavities(FILE *out);
+int mm_cli_cmd_tunnels(int argc, char **argv);
+void mm_cli_help_tunnels(FILE *out);
 int mm_cli_cmd_track(int argc, char **argv);
 void mm_cli_help_track(FILE *out);
 int mm_cli_cmd_morph(int argc, char **argv);
