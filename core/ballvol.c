@@ -265,8 +265,8 @@ double mm_ballvol_triple(const double *c, const double *r, double *a)
 
 /* The solid angle at corner p0 of tetrahedron p0 p1 p2 p3 (Van Oosterom &
  * Strackee). */
-static double solid_angle(const double *p0, const double *p1,
-                          const double *p2, const double *p3)
+double mm_ballvol_solid_angle(const double *p0, const double *p1,
+                              const double *p2, const double *p3)
 {
     double a[3], b[3], c[3], bc[3];
     sub(p1, p0, a);
@@ -283,8 +283,8 @@ static double solid_angle(const double *p0, const double *p1,
 
 /* The dihedral angle of a tetrahedron at edge p-q, whose other corners
  * are s and t. */
-static double dihedral(const double *p, const double *q, const double *s,
-                       const double *t)
+double mm_ballvol_dihedral(const double *p, const double *q, const double *s,
+                           const double *t)
 {
     double e[3], u[3], v[3], n1[3], n2[3], w[3];
     sub(q, p, e);
@@ -312,7 +312,7 @@ void mm_ballvol_cell(const double *p, const double *r, unsigned in_v,
     for (int m = 0; m < 4; m++) {
         if (!(in_v >> m & 1))
             continue;
-        double f = solid_angle(p + 3 * m, p + 3 * ((m + 1) & 3),
+        double f = mm_ballvol_solid_angle(p + 3 * m, p + 3 * ((m + 1) & 3),
                                p + 3 * ((m + 2) & 3),
                                p + 3 * ((m + 3) & 3)) / (4 * PI);
         vol -= f * ball_volume(r[m]);
@@ -325,7 +325,7 @@ void mm_ballvol_cell(const double *p, const double *r, unsigned in_v,
             l = EDGE[5 - e][1];
         double d[3], ai, aj;
         sub(p + 3 * j, p + 3 * i, d);
-        double f = dihedral(p + 3 * i, p + 3 * j, p + 3 * k, p + 3 * l) /
+        double f = mm_ballvol_dihedral(p + 3 * i, p + 3 * j, p + 3 * k, p + 3 * l) /
                    (2 * PI);
         vol += f * mm_ballvol_lens(r[i], r[j], norm(d), &ai, &aj);
         surf -= f * (ai + aj);

@@ -39,6 +39,14 @@ double mm_ballvol_lens(double r1, double r2, double d, double *a1,
  * two inside the third, or empty. */
 double mm_ballvol_triple(const double *c, const double *r, double *a);
 
+/* The solid angle (steradians) at corner p0 of the tetrahedron p0 p1 p2 p3
+ * (Van Oosterom & Strackee), and the dihedral angle (radians) of a
+ * tetrahedron at its edge p-q, whose other corners are s and t. */
+double mm_ballvol_solid_angle(const double *p0, const double *p1,
+                              const double *p2, const double *p3);
+double mm_ballvol_dihedral(const double *p, const double *q, const double *s,
+                           const double *t);
+
 /* One tetrahedron of the regular triangulation not in the shape: its
  * corners p (12 doubles) and radii r; in_v bit m set when vertex m is in
  * the shape, in_e bit e when edge e is — edges in the order 01 02 03 12 13

@@ -43,6 +43,7 @@
 #include "core/match.h"
 #include "core/mol.h"
 #include "core/morph.h"
+#include "core/msvol.h"
 #include "core/particles.h"
 #include "core/quality.h"
 #include "core/pbc.h"

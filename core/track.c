@@ -69,6 +69,8 @@ static int summarize_void(const mm_alpha_view *view, const mm_topology *t, const
     out->volume = v->volume;
     out->area = v->area;
     out->clearance = v->clearance;
+    out->ms_volume = v->ms_volume;
+    out->ms_area = v->ms_area;
     memcpy(out->centre, v->centre, sizeof out->centre);
     out->n_lining = v->n_lining;
     out->lining = mm_alloc_array(v->n_lining, sizeof *out->lining);
@@ -111,6 +113,12 @@ static int copy_spheres(const mm_spheres *s, const uint64_t *keys, mm_frame_topo
 int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, mm_frame_topo **out,
                      mm_err *err)
 {
+    return mm_track_analyze_probe(s, keys, 0, out, err);
+}
+
+int mm_track_analyze_probe(const mm_spheres *s, const uint64_t *keys, double probe,
+                           mm_frame_topo **out, mm_err *err)
+{
     mm_alpha *a = NULL;
     mm_topology *t = NULL;
     mm_voids *v = NULL;
@@ -121,7 +129,7 @@ int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, mm_frame_topo **
     if (!rc)
         rc = mm_topology_compute(a, &t, err);
     if (!rc)
-        rc = mm_voids_compute(a, t, &v, err);
+        rc = mm_voids_compute_probe(a, t, probe, &v, err);
     if (rc)
         goto done;
     mm_alpha_view view;

@@ -55,6 +55,8 @@ typedef struct mm_void_summary {
     size_t n_tets;
     double *tets;        /* 12 * n_tets corner coordinates (Å) */
     size_t track;        /* 0-based track id, filled by mm_track_link */
+    double ms_volume, ms_area;  /* Å³, Å²: molecular-surface model (as
+                                   mm_void; = volume, area at probe 0) */
 } mm_void_summary;
 
 typedef struct mm_frame_topo {
@@ -73,6 +75,10 @@ typedef struct mm_frame_topo {
  * mm_alpha_create and mm_voids_compute. */
 MM_API int mm_track_analyze(const mm_spheres *s, const uint64_t *keys, mm_frame_topo **out,
                      mm_err *err);
+/* mm_track_analyze for spheres that include a probe of radius `probe`
+ * (Å): also fills ms_volume, ms_area (mm_voids_compute_probe). */
+MM_API int mm_track_analyze_probe(const mm_spheres *s, const uint64_t *keys, double probe,
+                                  mm_frame_topo **out, mm_err *err);
 
 /* Releases f, its voids and their arrays; accepts NULL. */
 MM_API void mm_frame_topo_free(mm_frame_topo *f);

@@ -9,6 +9,7 @@
 #include "core/alloc.h"
 #include "core/ballgrid.h"
 #include "core/ballvol.h"
+#include "core/msvol.h"
 
 /* Steps of the clearance search stop below this length (Å). */
 #define CLEARANCE_TOL 1e-4
@@ -490,12 +491,35 @@ static int alloc_result(const mm_topology *t, mm_voids **out, mm_err *err)
 int mm_voids_compute(const mm_alpha *a, const mm_topology *t,
                      mm_voids **out, mm_err *err)
 {
+    return mm_voids_compute_probe(a, t, 0, out, err);
+}
+
+/* The MS volume and area of void v (cells of the void); at probe 0 the SA
+ * ones, bit for bit. */
+static int measure_ms(const mm_alpha *a, const size_t *cells, size_t nc,
+                      double probe, mm_void *v, mm_err *err)
+{
+    if (probe == 0) {
+        v->ms_volume = v->volume;
+        v->ms_area = v->area;
+        v->ms_singular = 0;
+        return MM_OK;
+    }
+    return mm_msvol_cells(a, cells, nc, probe, &v->ms_volume, &v->ms_area,
+                          &v->ms_singular, err);
+}
+
+int mm_voids_compute_probe(const mm_alpha *a, const mm_topology *t,
+                           double probe, mm_voids **out, mm_err *err)
+{
     mm_alpha_view av;
     mm_voids *vs = NULL;
     finder in;
     size_t used = 0;
     mm_alpha_get_view(a, &av);
     int rc = check_args(&av, t, err);
+    if (rc == MM_OK && (!(probe >= 0) || !isfinite(probe)))
+        rc = mm_err_set(err, MM_EINVAL, "voids: probe %g is not a radius", probe);
     if (rc == MM_OK && t->n_voids == 0)
         return alloc_result(t, out, err);
     if (rc == MM_OK)
@@ -516,6 +540,8 @@ int mm_voids_compute(const mm_alpha *a, const mm_topology *t,
         v->n_lining = lining_of(&av, cells, nc, vs->lining_all + used);
         used += v->n_lining;
         measure(&av, cells, nc, v);
+        if ((rc = measure_ms(a, cells, nc, probe, v, err)) != MM_OK)
+            break;
         for (size_t i = 0; i < nc; i++)
             cell_to_planes(av.xyz, av.cells + 4 * cells[i], &in.planes[i]);
         v->clearance = clearance(&in, &av, cells, nc, v->deepest);
@@ -523,6 +549,10 @@ int mm_voids_compute(const mm_alpha *a, const mm_topology *t,
     }
     vs->n = t->n_voids;
     finder_free(&in);
+    if (rc != MM_OK) {
+        mm_voids_free(vs);
+        return rc;
+    }
     *out = vs;
     return MM_OK;
 }

@@ -9,6 +9,11 @@
  *   - volume: the volume of EMPTY space in the void (inside its cells and
  *     outside every ball — not the volume of the tetrahedra), Å³;
  *   - area: the area of the ball surfaces bounding that space, Å²;
+ *     (volume and area are the solvent-accessible (SA) model when the
+ *     spheres include a probe radius: the space of the probe's centre)
+ *   - ms_volume, ms_area: the molecular-surface (MS) model, the space the
+ *     probe sweeps (the SA space dilated by the probe ball) and its
+ *     boundary (core/msvol.h); equal to volume and area at probe 0;
  *   - clearance: the radius of the largest ball found to fit in the void,
  *     and `deepest`, its centre (a point of the void at distance clearance
  *     from every ball surface);
@@ -49,6 +54,12 @@ typedef struct mm_void {
     double clearance;      /* radius of the largest ball found inside (Å) */
     double deepest[3];     /* centre of that ball: a point of the void at
                               distance `clearance` from every ball (Å) */
+    double ms_volume;      /* Å³ the probe sweeps (MS model; = volume at
+                              probe 0) */
+    double ms_area;        /* Å² of its molecular surface (= area at probe 0) */
+    size_t ms_singular;    /* pieces where the probe's re-entrant surface
+                              intersects itself and ms_* are not exact
+                              (core/msvol.h) */
 } mm_void;
 
 typedef struct mm_voids {
@@ -62,6 +73,13 @@ typedef struct mm_voids {
  * Errors: MM_EINVAL (t not from a), MM_ENOMEM. */
 MM_API int mm_voids_compute(const mm_alpha *a, const mm_topology *t,
                      mm_voids **out, mm_err *err);
+
+/* mm_voids_compute for spheres that include a probe of radius `probe` (Å,
+ * >= 0, at most every radius): also fills each void's ms_volume, ms_area
+ * (core/msvol.h).  mm_voids_compute is this with probe 0.
+ * Errors: those of mm_voids_compute, MM_EINVAL (bad probe). */
+MM_API int mm_voids_compute_probe(const mm_alpha *a, const mm_topology *t,
+                                  double probe, mm_voids **out, mm_err *err);
 
 /* 1 if a probe ball of radius `probe` (Å) fits in v, i.e. its clearance is
  * at least probe; 0 otherwise.  The spheres a void was computed from may

@@ -75,7 +75,11 @@ void mm_report_lining_residues(const mm_atom *lining, const mm_void_summary *v, 
     }
 }
 
-json_t *mm_report_void_json(const mm_atom *lining, const mm_void_summary *v, int id, long track)
+/* A void's JSON; models: also the volume and area of both models, named
+ * (sa_*: the probe centre's space, as "volume" and "area"; ms_*: the space
+ * the probe sweeps). */
+static json_t *void_json(const mm_atom *lining, const mm_void_summary *v, int id, long track,
+                         int models)
 {
     json_t *atoms = json_array(), *res = json_array();
     const mm_atom *prev = NULL;
@@ -100,11 +104,22 @@ json_t *mm_report_void_json(const mm_atom *lining, const mm_void_summary *v, int
         json_object_set_new(o, "track", json_integer(track));
     json_object_set_new(o, "volume", json_real(v->volume));
     json_object_set_new(o, "area", json_real(v->area));
+    if (models) {
+        json_object_set_new(o, "sa_volume", json_real(v->volume));
+        json_object_set_new(o, "sa_area", json_real(v->area));
+        json_object_set_new(o, "ms_volume", json_real(v->ms_volume));
+        json_object_set_new(o, "ms_area", json_real(v->ms_area));
+    }
     json_object_set_new(o, "clearance", json_real(v->clearance));
     json_object_set_new(o, "center", json_pack("[f,f,f]", v->centre[0], v->centre[1], v->centre[2]));
     json_object_set_new(o, "atoms", atoms);
     json_object_set_new(o, "lining_residues", res);
     return o;
+}
+
+json_t *mm_report_void_json(const mm_atom *lining, const mm_void_summary *v, int id, long track)
+{
+    return void_json(lining, v, id, track, 0);
 }
 
 void mm_report_void_atom(mm_atom *a, int id, const double *centre, double radius, double occ)
@@ -135,21 +150,35 @@ static double equal_volume_radius(double v)
     return cbrt(3.0 * v / (4.0 * M_PI));
 }
 
+/* What the voids report counted, in a chemist's words. */
+static void counted_line(FILE *f, double probe, size_t n)
+{
+    if (probe > 0)
+        fprintf(f, "voids that hold a %g Å probe: %zu\n", probe, n);
+    else
+        fprintf(f, "voids in the union of the atom spheres (probe 0): %zu\n", n);
+}
+
 int mm_report_voids_write_text(FILE *f, const char *path, const mm_tracking_frame *tf,
                                 double probe)
 {
     char res[4096];
     const mm_frame_topo *t = tf->topo;
+    counted_line(f, probe, t->n_voids);
     fprintf(f, "%s: %zu spheres, probe %.2f Å\n", path, t->n_spheres, probe);
     fprintf(f, "betti: b0 %ld (components), b1 %ld (tunnels), b2 %ld (voids)\n", t->betti[0],
             t->betti[1], t->betti[2]);
     if (t->n_voids)
-        fprintf(f, "void  volume Å³  area Å²  clearance Å  centre                      lining residues\n");
+        fprintf(f, "SA: solvent-accessible, the space of the probe's centre; MS: molecular "
+                   "surface, the space the probe sweeps\n"
+                   "void  SA vol Å³  SA area Å²  MS vol Å³  MS area Å²  clearance Å  centre"
+                   "                      lining residues\n");
     for (size_t v = 0; v < t->n_voids; v++) {
         const mm_void_summary *s = &t->voids[v];
         mm_report_lining_residues(tf->lining[v], s, res, sizeof res);
-        fprintf(f, "%4zu  %9.2f  %7.2f  %11.2f  (%7.2f, %7.2f, %7.2f)  %s\n", v + 1, s->volume,
-                s->area, s->clearance, s->centre[0], s->centre[1], s->centre[2], res);
+        fprintf(f, "%4zu  %9.2f  %10.2f  %9.2f  %10.2f  %11.2f  (%7.2f, %7.2f, %7.2f)  %s\n",
+                v + 1, s->volume, s->area, s->ms_volume, s->ms_area, s->clearance, s->centre[0],
+                s->centre[1], s->centre[2], res);
     }
     return ferror(f) ? -1 : 0;
 }
@@ -165,8 +194,7 @@ json_t *mm_report_voids_json(const char *path, const mm_tracking_frame *tf, doub
     const mm_frame_topo *t = tf->topo;
     json_t *voids = json_array();
     for (size_t v = 0; v < t->n_voids; v++)
-        json_array_append_new(voids, mm_report_void_json(tf->lining[v], &t->voids[v], (int)v + 1,
-                                                         -1));
+        json_array_append_new(voids, void_json(tf->lining[v], &t->voids[v], (int)v + 1, -1, 1));
     return json_pack("{s:o,s:i,s:f,s:[i,i,i],s:o}", "file", mm_report_text(path), "atoms", (int)t->n_spheres,
                      "probe", probe, "betti", (int)t->betti[0], (int)t->betti[1],
                      (int)t->betti[2], "voids", voids);

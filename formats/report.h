@@ -61,13 +61,17 @@ MM_API int mm_report_dump(json_t *o, FILE *f);
  * "unwrapped" when molecules were made whole; NULL on allocation failure. */
 MM_API json_t *mm_report_pbc_json(const mm_pbc_stats *st);
 
-/* The voids of one structure (tf from mm_tracking_frame_analyze; path names
- * it): {"file", "atoms", "probe", "betti", "voids": [void JSON]}; NULL when
- * out of memory. */
+/* The voids of one structure (tf from mm_tracking_frame_analyze, or
+ * mm_track_analyze_probe + mm_tracking_frame_keep for the MS model; path
+ * names it): {"file", "atoms", "probe", "betti", "voids": [void JSON]}, each
+ * void also with both models named: "sa_volume", "sa_area" (the probe
+ * centre's space, = "volume", "area") and "ms_volume", "ms_area" (the space
+ * the probe sweeps); NULL when out of memory. */
 MM_API json_t *mm_report_voids_json(const char *path, const mm_tracking_frame *tf, double probe);
 
-/* The same as a table (Betti numbers, one line per void); 0 or -1 on a
- * write error. */
+/* The same as a table: first what was counted ("voids that hold a 1.4 Å
+ * probe: 3"), the Betti numbers, one line per void with its SA and MS
+ * volume and area; 0 or -1 on a write error. */
 MM_API int mm_report_voids_write_text(FILE *f, const char *path, const mm_tracking_frame *tf,
                                double probe);
 

@@ -82,6 +82,10 @@ enum { MM_CLI_GIVEN_MODEL = 1, MM_CLI_GIVEN_FRAME = 2, MM_CLI_GIVEN_CHAIN = 4,
 
 #define MM_CLI_INPUT_HELP                                                        \
     "  --probe P          add P Å to every radius (default 0; 1.4 = water)\n" \
+    MM_CLI_INPUT_HELP_NO_PROBE
+/* The input options' help without its --probe line, for a command with
+ * another default probe (voids). */
+#define MM_CLI_INPUT_HELP_NO_PROBE                                               \
     "  --model N          use model N, 1-based (default 1)\n"                 \
     "  --chain IDS        keep only these chains: A,BC (ids), or AB (A and B,\n" \
     "                     unless the file has a chain AB)\n"                \

@@ -1,6 +1,7 @@
 /* molmorph voids: the topology of the union of atom spheres (β0, β1, β2)
  * and every enclosed void, as a table, as JSON, and as PDB pseudo-atoms. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "core/tracking.h"
@@ -8,6 +9,26 @@
 #include "formats/report.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
+
+/* The default probe (Å): a void is a cavity that holds a water molecule,
+ * as CASTp counts them. */
+#define MM_CLI_VOIDS_PROBE 1.4
+
+/* The voids of one structure with both volume models (MS at the probe of
+ * the spheres): mm_tracking_frame_analyze with the probe. */
+static int analyze(const mm_spheres *sph, const mm_mol *mol, const mm_selection *sel,
+                   const char *label, double probe, mm_tracking_frame *tf, mm_err *err)
+{
+    uint64_t *keys = NULL;
+    memset(tf, 0, sizeof *tf);
+    int rc = mm_tracking_keys(mol, sel, &keys, err);
+    if (!rc)
+        rc = mm_track_analyze_probe(sph, keys, probe, &tf->topo, err);
+    if (!rc)
+        rc = mm_tracking_frame_keep(tf, mol, sel, label, err);
+    free(keys);
+    return rc;
+}
 
 void mm_cli_help_voids(FILE *out)
 {
@@ -17,8 +38,11 @@ void mm_cli_help_voids(FILE *out)
             "numbers of their union (beta0 components, beta1 tunnels, beta2 enclosed voids)\n"
             "and each void: its exact volume and area (the empty space, not tetrahedra),\n"
             "clearance (radius of the largest ball found inside), centre (the centre of\n"
-            "that ball) and lining atoms.  With --probe 1.4 a void is a cavity that holds\n"
-            "a water molecule.\n\n"
+            "that ball) and lining atoms.  By default the probe is 1.4 Å, so a void is a\n"
+            "cavity that holds a water molecule; --probe 0 takes the bare atom spheres.\n"
+            "Volumes and areas come in two models, as CASTp: SA (solvent-accessible,\n"
+            "the space of the probe's centre) and MS (molecular surface, the space the\n"
+            "probe sweeps); at probe 0 they are equal.\n\n"
             "options:\n"
             "  --json             JSON instead of the table\n"
             "  -o, --output OUT   write the report to OUT ('-' = stdout): .json (JSON,\n"
@@ -26,8 +50,10 @@ void mm_cli_help_voids(FILE *out)
             "  --pdb OUT.pdb      (or .pdb.gz, .cif, .cif.gz) the atoms plus one\n"
             "                     pseudo-atom per void (residue VOI, chain V, radius of\n"
             "                     equal volume in the B-factor column)\n"
-            MM_CLI_INPUT_HELP
-            "\nexample:\n  molmorph voids 1ATP.pdb --probe 1.4 --json -o voids.json\n");
+            "  --probe P          add P Å to every radius (default 1.4 = water; 0 = the\n"
+            "                     bare atom spheres)\n"
+            MM_CLI_INPUT_HELP_NO_PROBE
+            "\nexample:\n  molmorph voids 1ATP.pdb --json -o voids.json\n");
 }
 
 /* The atoms plus the void pseudo-atoms, to path. */
@@ -58,6 +84,7 @@ int mm_cli_cmd_voids(int argc, char **argv)
     int opt, r, as_json = 0;
     const char *outpath = NULL, *pdbpath = NULL;
     mm_cli_input_opts_default(&in);
+    in.policy.probe = MM_CLI_VOIDS_PROBE;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
         if (opt == 'h')
@@ -94,8 +121,7 @@ int mm_cli_cmd_voids(int argc, char **argv)
     mm_pbc_stats pbc;
     if ((r = mm_cli_load_pbc("voids", argv[optind], &in, &mol, &sel, &sph, &pbc)))
         return r;
-    memset(&tf, 0, sizeof tf);
-    int rc = mm_tracking_frame_analyze(sph, mol, sel, argv[optind], &tf, &err);
+    int rc = analyze(sph, mol, sel, argv[optind], in.policy.probe, &tf, &err);
     if (!rc && pdbpath)
         rc = write_pdb(pdbpath, mol, sel, tf.topo, &err);
     if (!rc)
