@@ -179,7 +179,7 @@ def check_examples(dest, tmp):
             check(p.stdout.startswith("version " + "%s %s" % ((version(installed),) * 2)),
                   f"example prints the version: {p.stdout[:40]}")
             for bin_ in (MOLMORPH, installed):
-                cli = run([bin_, "voids", "--json", path])
+                cli = run([bin_, "voids", "--probe", "0", "--json", path])
                 check(cli.returncode == 0, f"{bin_} voids --json {path}: {cli.stderr}")
                 if cli.returncode == 0:
                     same_voids(parse_example(p.stdout), json.loads(cli.stdout),
