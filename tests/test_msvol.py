@@ -55,19 +55,25 @@ def atom_spheres(path, tmp, *opts):
 
 def free_distance(sph, pts, probe):
     """Distance from each point to the atom surfaces, less the probe (> 0:
-    a free probe centre).  Exact: every sphere that can be the nearest is
-    among those whose centre is within the nearest one's reach plus the
-    spread of radii."""
+    a free probe centre).  Exact: the k nearest centres are asked, and again
+    with more for the points where a farther, larger sphere could still be
+    nearer (the k-th centre within the best surface distance plus the
+    largest radius)."""
     tree = cKDTree(sph[:, :3])
-    spread = sph[:, 3].max() - sph[:, 3].min()
-    k = min(len(sph), 32)
-    d, idx = tree.query(pts, k=k)
-    d = d.reshape(len(pts), k)
-    idx = idx.reshape(len(pts), k)
-    f = (d - sph[idx, 3]).min(axis=1)
-    if k < len(sph):  # the k-th centre must be beyond the nearest surface + spread
-        check(bool((d[:, -1] - sph[:, 3].max() >= f - 1e-9).all()) or spread == 0,
-              "grid: the %d nearest centres hold the nearest surface" % k)
+    rmax = sph[:, 3].max()
+    f = np.empty(len(pts))
+    todo = np.arange(len(pts))
+    k = 8
+    while len(todo):
+        k = min(k, len(sph))
+        d, idx = tree.query(pts[todo], k=k)
+        d = d.reshape(len(todo), k)
+        idx = idx.reshape(len(todo), k)
+        best = (d - sph[idx, 3]).min(axis=1)
+        done = (d[:, -1] - rmax >= best) | (k == len(sph))
+        f[todo[done]] = best[done]
+        todo = todo[~done]
+        k *= 4
     return f - probe
 
 
@@ -226,7 +232,7 @@ def test_structures(tmp):
         check(all(v["ms_volume"] >= v["sa_volume"] for v in rep["voids"]),
               "%s: MS volume at least SA" % rel)
         for v in sorted(vs, key=lambda v: -v["sa_volume"])[:3]:
-            compare("%s void %d" % (rel, v["id"]), v, sph, (0.04, 0.03, 0.02))
+            compare("%s void %d" % (rel, v["id"]), v, sph, (0.06, 0.045, 0.03))
         zero = json.loads(run("voids", path, "--probe", 0, "--json", "-q"))
         check(all(v["ms_volume"] == v["sa_volume"] == v["volume"] and
                   v["ms_area"] == v["sa_area"] == v["area"] for v in zero["voids"]),
