@@ -49,7 +49,7 @@ CASES = {
     "morph_shape": (ADK, ["morph", "adk_closed.pdb", "adk_open.pdb", "--match", "shape",
                           "-o", "morph.pdb", "--report", "report.json"], ["morph.pdb", "report.json"]),
     "voids_1ATP": ({"1ATP.pdb": ("data", "pdb/1ATP.pdb")},
-                   ["voids", "1ATP.pdb", "--json", "-o", "voids.json"], ["voids.json"]),
+                   ["voids", "1ATP.pdb", "--probe", "0", "--json", "-o", "voids.json"], ["voids.json"]),
     "voids_1ATP_probe": ({"1ATP.pdb": ("data", "pdb/1ATP.pdb")},
                          ["voids", "1ATP.pdb", "--probe", "1.4", "--json", "-o", "voids.json"], ["voids.json"]),
     "track_adk_excerpt": ({"adk_closed.pdb": ("data", "adk/adk_closed.pdb"),

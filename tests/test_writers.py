@@ -250,7 +250,7 @@ def test_xyzr_roundtrip(d):
         x = os.path.join(d, "s.xyzr")
         run("spheres", *src, "--probe", probe, "-o", x)
         a = voids_json(*src, "--probe", probe)
-        b = voids_json(x)
+        b = voids_json(x, "--probe", "0")  # the xyzr radii hold the probe already
         check(a == b and a[1], f"{os.path.basename(src[0])} {' '.join(src[1:])} probe {probe}: "
               f"xyzr gives betti {b[0]} and {len(b[1])} voids as the input ({a[0]}, {len(a[1])})")
         h = os.path.join(d, "h.xyzr")
