@@ -44,6 +44,7 @@
 #include "core/mol.h"
 #include "core/morph.h"
 #include "core/morph_chain.h"
+#include "core/msvol.h"
 #include "core/particles.h"
 #include "core/quality.h"
 #include "core/pbc.h"
