@@ -21,6 +21,7 @@
 #include "formats/pairs.h"
 #include "formats/pdb.h"
 #include "formats/report.h"
+#include "molmorph/scene_script.h"
 #include "formats/xtc.h"
 #include "formats/xyz.h"
 #include "molmorph/cli.h"
@@ -74,6 +75,9 @@ void mm_cli_help_morph(FILE *out)
             "                     written beside it as OUT.pdb (the topology to load\n"
             "                     with it); PDB holds at most 9999 frames\n"
             "  --report OUT.json  the match and morph report\n"
+            "  --pymol OUT.pml, --chimerax OUT.cxc\n"
+            "                     a script that opens -o (and --track-pdb) in PyMOL or\n"
+            "                     ChimeraX: frames as states, cartoon, tracks as spheres\n"
             "  --lod K            shape: morph hierarchy level K's spheres instead of atoms\n"
             "  --progressive      refine the level of detail while morphing: frame 1 is A's\n"
             "                     coarse level (the first with <= 64 spheres, or --lod K)\n"
@@ -109,10 +113,11 @@ typedef struct morph_args {
     const char *pair_text[256];
     size_t npair_text;
     int lod, lod_set, progressive, no_timing, c4_set, bfactor_disp;
+    const char *scene[2]; /* --pymol, --chimerax */
 } morph_args;
 
 /* Long options without a letter. */
-enum { OPT_METHOD = 300, OPT_RATE, OPT_DOMAINS, OPT_STAGGER };
+enum { OPT_METHOD = 300, OPT_RATE, OPT_DOMAINS, OPT_STAGGER, OPT_PYMOL, OPT_CHIMERAX };
 
 static int weight_option(int opt, const char *arg, morph_args *m)
 {
@@ -164,6 +169,7 @@ static int morph_option(int opt, const char *arg, morph_args *m)
     case '1': case '2': case '3': case '4': case 't':
         return weight_option(opt, arg, m);
     case 'o': m->out = arg; return 1;
+    case OPT_PYMOL: case OPT_CHIMERAX: m->scene[opt - OPT_PYMOL] = arg; return 1;
     case 'r': m->report = arg; return 1;
     case 'k': m->track = arg; return 1;
     case 'K': m->track_pdb = arg; return 1;
@@ -227,6 +233,8 @@ static int parse(int argc, char **argv, morph_args *m)
         {"method", required_argument, NULL, OPT_METHOD},
         {"rate", required_argument, NULL, OPT_RATE}, {"domains", no_argument, NULL, OPT_DOMAINS},
         {"stagger", required_argument, NULL, OPT_STAGGER},
+        {"pymol", required_argument, NULL, OPT_PYMOL},
+        {"chimerax", required_argument, NULL, OPT_CHIMERAX},
         {"probe", required_argument, NULL, 'P'}, {"model", required_argument, NULL, 'M'},
         {"chain", required_argument, NULL, 'C'}, {"select", required_argument, NULL, MM_CLI_OPT_SELECT},
         {"keep-water", no_argument, NULL, 'W'},
@@ -596,6 +604,35 @@ static int check_outputs(morph_args *m)
     return 0;
 }
 
+/* The viewer scripts open files, so -o must name one. */
+static int check_scenes(const morph_args *m)
+{
+    if ((m->scene[0] || m->scene[1]) && (!m->out || !strcmp(m->out, "-")))
+        return mm_cli_usage("morph", "--pymol and --chimerax open the -o output: give -o FILE");
+    return mm_cli_scene_check("morph", m->scene[0], m->scene[1]);
+}
+
+/* The scripts: the frames (a DCD or XTC onto the topology written beside
+ * it) and the tracked cavities, when --track-pdb wrote them. */
+static int write_scenes(const morph_args *m, mm_err *err)
+{
+    char top[4096];
+    mm_scene sc = {"molmorph morph", m->out, NULL, m->track_pdb, 0};
+    int rc = MM_OK;
+    if (!m->scene[0] && !m->scene[1])
+        return MM_OK;
+    if (m->out_fmt->kind == MM_WRITE_DCD || m->out_fmt->kind == MM_WRITE_XTC) {
+        if ((rc = mm_write_topology_path(m->out, top, sizeof top, err)))
+            return rc;
+        sc.structure = top;
+        sc.trajectory = m->out;
+    }
+    for (int v = 0; v < 2 && !rc; v++)
+        if (m->scene[v])
+            rc = mm_cli_scene_write(m->scene[v], v ? MM_SCENE_CHIMERAX : MM_SCENE_PYMOL, &sc, err);
+    return rc;
+}
+
 /* Where each particle's atom is in the next input, through r's pairs;
  * an atom without a partner there is an error. */
 static int chain_next(const mm_match_result *r, const mm_cli_side *from, const mm_cli_side *to,
@@ -787,7 +824,7 @@ int mm_cli_cmd_morph(int argc, char **argv)
     if (m.bfactor_disp && (m.progressive || m.lod > 0 || m.track))
         return mm_cli_usage("morph", "--bfactor displacement goes with an atom morph, not with "
                             "--progressive, --lod or --track");
-    if ((r = check_outputs(&m)))
+    if ((r = check_outputs(&m)) || (r = check_scenes(&m)))
         return r;
     size_t nin = (size_t)(argc - optind);
     for (size_t i = 0; i + 1 < nin; i++)
@@ -808,5 +845,7 @@ int mm_cli_cmd_morph(int argc, char **argv)
     free(sd);
     if (r)
         return r;
+    if (!rc)
+        rc = write_scenes(&m, &err);
     return rc ? mm_cli_fail("morph", &err) : MM_CLI_EXIT_OK;
 }

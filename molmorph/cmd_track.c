@@ -11,6 +11,7 @@
 #include "formats/source_track.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
+#include "molmorph/scene_script.h"
 #include "molmorph/track_out.h"
 
 void mm_cli_help_track(FILE *out)
@@ -42,6 +43,10 @@ void mm_cli_help_track(FILE *out)
             "                     track id, radius of equal volume in the B-factor\n"
             "                     column; absent: occupancy 0, where last seen or, before\n"
             "                     it appears, where it first appears)\n"
+            "  --pymol OUT.pml, --chimerax OUT.cxc\n"
+            "                     a script that opens the source and the --pdb output in\n"
+            "                     PyMOL or ChimeraX: frames as states, cartoon, tracks\n"
+            "                     as spheres of their radii coloured by track id\n"
             "  --plot OUT.png     chart beta1, beta2 and void volumes against frame (as\n"
             "                     `molmorph plot` draws them)\n"
             "  --overlap F        lining overlap that continues a track (default 0.5)\n"
@@ -93,6 +98,35 @@ static int track_source(mm_source *src, const char *name, const mm_cli_input_opt
     return rc;
 }
 
+static int ends_with(const char *s, const char *tail)
+{
+    size_t n = strlen(s), k = strlen(tail);
+    return n >= k && !strcmp(s + n - k, tail);
+}
+
+/* The viewer scripts: the protein is the one source a viewer opens itself
+ * (a structure file, or a trajectory with its --top), when every frame of
+ * it was tracked; otherwise the script shows the cavities alone. */
+static int write_scenes(const char *const scene[2], const char *const *srcs, size_t nsrc,
+                        const mm_cli_input_opts *in, const char *pdbpath, mm_err *err)
+{
+    static const char *const structures[] = {".pdb", ".pdb.gz", ".ent", ".cif", ".cif.gz"};
+    mm_scene sc = {"molmorph track", NULL, NULL, pdbpath, 0};
+    int whole = !in->start && !in->stop && !in->step;
+    if (nsrc == 1 && whole && in->top) {
+        sc.structure = in->top;
+        sc.trajectory = srcs[0];
+    }
+    for (size_t k = 0; nsrc == 1 && whole && !in->top && k < 5; k++)
+        if (ends_with(srcs[0], structures[k]))
+            sc.structure = srcs[0];
+    int rc = MM_OK;
+    for (int v = 0; v < 2 && !rc; v++)
+        if (scene[v])
+            rc = mm_cli_scene_write(scene[v], v ? MM_SCENE_CHIMERAX : MM_SCENE_PYMOL, &sc, err);
+    return rc;
+}
+
 /* A whole number written in digits only (--top 5; a topology file is not). */
 static int is_count(const char *s)
 {
@@ -113,6 +147,7 @@ int mm_cli_cmd_track(int argc, char **argv)
         {"plot", required_argument, NULL, 'g'}, {"gap", required_argument, NULL, 'G'},
         {"min-volume", required_argument, NULL, 'V'}, {"min-frames", required_argument, NULL, 'F'},
         {"lineage", required_argument, NULL, 'L'},
+        {"pymol", required_argument, NULL, 400}, {"chimerax", required_argument, NULL, 401},
         /* before the input options' --top: a count here, a topology file otherwise */
         {"top", required_argument, NULL, 'N'},
         MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
@@ -121,7 +156,7 @@ int mm_cli_cmd_track(int argc, char **argv)
     int opt, r, format = 't';
     const char *outpath = NULL, *pdbpath = NULL, *plotpath = NULL;
     mm_report_track_opts ro;
-    const char *lineage = NULL;
+    const char *lineage = NULL, *scene[2] = {NULL, NULL};
     mm_cli_input_opts_default(&in);
     mm_track_opts_default(&to);
     mm_report_track_opts_default(&ro);
@@ -155,6 +190,8 @@ int mm_cli_cmd_track(int argc, char **argv)
                 return mm_cli_usage("track", "--min-volume needs a volume in Å³ >= 0");
         } else if (opt == 'L') {
             lineage = optarg;
+        } else if (opt == 400 || opt == 401) {
+            scene[opt - 400] = optarg;
         } else if ((r = mm_cli_input_option("track", opt == 'N' ? 'T' : opt, optarg, &in)) <= 0)
             return r < 0 ? MM_CLI_EXIT_USAGE : mm_cli_usage("track", "unknown option");
     }
@@ -166,6 +203,10 @@ int mm_cli_cmd_track(int argc, char **argv)
     if ((format = mm_cli_track_format("track", "-o", outpath, format == 't' ? 0 : format)) < 0
         || (pdbpath && mm_cli_out_format("track", "--pdb", pdbpath, MM_WRITE_PDB_OR_CIF,
                                          MM_WRITE_PDB, &pf)))
+        return MM_CLI_EXIT_USAGE;
+    if ((scene[0] || scene[1]) && !pdbpath)
+        return mm_cli_usage("track", "--pymol and --chimerax open the --pdb output: give --pdb");
+    if (mm_cli_scene_check("track", scene[0], scene[1]))
         return MM_CLI_EXIT_USAGE;
     mm_source *src = NULL;
     mm_atomsel *sel = NULL;
@@ -180,6 +221,9 @@ int mm_cli_cmd_track(int argc, char **argv)
     if (!rc)
         rc = track_source(src, argv[optind], &in, &to, &ro, outpath, pdbpath, plotpath, lineage,
                           format, &err);
+    if (!rc)
+        rc = write_scenes(scene, (const char *const *)argv + optind, (size_t)(argc - optind), &in,
+                          pdbpath, &err);
     mm_source_free(src);
     mm_atomsel_free(sel);
     return rc ? mm_cli_fail("track", &err) : MM_CLI_EXIT_OK;

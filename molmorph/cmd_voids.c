@@ -9,6 +9,7 @@
 #include "formats/report.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
+#include "molmorph/scene_script.h"
 
 /* The default probe (Å): a void is a cavity that holds a water molecule,
  * as CASTp counts them. */
@@ -50,6 +51,9 @@ void mm_cli_help_voids(FILE *out)
             "  --pdb OUT.pdb      (or .pdb.gz, .cif, .cif.gz) the atoms plus one\n"
             "                     pseudo-atom per void (residue VOI, chain V, radius of\n"
             "                     equal volume in the B-factor column)\n"
+            "  --pymol OUT.pml, --chimerax OUT.cxc\n"
+            "                     a script that opens the --pdb output in PyMOL or\n"
+            "                     ChimeraX: cartoon, voids as spheres of their radii\n"
             "  --probe P          add P Å to every radius (default 1.4 = water; 0 = the\n"
             "                     bare atom spheres)\n"
             MM_CLI_INPUT_HELP_NO_PROBE
@@ -79,10 +83,11 @@ int mm_cli_cmd_voids(int argc, char **argv)
     static const struct option longopts[] = {
         {"json", no_argument, NULL, 'j'}, {"output", required_argument, NULL, 'o'},
         {"pdb", required_argument, NULL, 'p'},
+        {"pymol", required_argument, NULL, 400}, {"chimerax", required_argument, NULL, 401},
         MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
     mm_cli_input_opts in;
     int opt, r, as_json = 0;
-    const char *outpath = NULL, *pdbpath = NULL;
+    const char *outpath = NULL, *pdbpath = NULL, *scene[2] = {NULL, NULL};
     mm_cli_input_opts_default(&in);
     in.policy.probe = MM_CLI_VOIDS_PROBE;
     optind = 1;
@@ -95,6 +100,8 @@ int mm_cli_cmd_voids(int argc, char **argv)
             outpath = optarg;
         else if (opt == 'p')
             pdbpath = optarg;
+        else if (opt == 400 || opt == 401)
+            scene[opt - 400] = optarg;
         else if ((r = mm_cli_input_option("voids", opt, optarg, &in)) <= 0)
             return r < 0 ? MM_CLI_EXIT_USAGE : mm_cli_usage("voids", "unknown option");
     }
@@ -106,6 +113,10 @@ int mm_cli_cmd_voids(int argc, char **argv)
                           &of)
         || (pdbpath && mm_cli_out_format("voids", "--pdb", pdbpath, MM_WRITE_PDB_OR_CIF,
                                          MM_WRITE_PDB, &pf)))
+        return MM_CLI_EXIT_USAGE;
+    if ((scene[0] || scene[1]) && !pdbpath)
+        return mm_cli_usage("voids", "--pymol and --chimerax open the --pdb output: give --pdb");
+    if (mm_cli_scene_check("voids", scene[0], scene[1]))
         return MM_CLI_EXIT_USAGE;
     if (as_json && of->kind != MM_WRITE_JSON)
         return mm_cli_usage("voids", "--json with -o %s: a JSON report goes to a .json file",
@@ -124,6 +135,10 @@ int mm_cli_cmd_voids(int argc, char **argv)
     int rc = analyze(sph, mol, sel, argv[optind], in.policy.probe, &tf, &err);
     if (!rc && pdbpath)
         rc = write_pdb(pdbpath, mol, sel, tf.topo, &err);
+    mm_scene sc = {"molmorph voids", pdbpath, NULL, NULL, 1};
+    for (int v = 0; v < 2 && !rc; v++)
+        if (scene[v])
+            rc = mm_cli_scene_write(scene[v], v ? MM_SCENE_CHIMERAX : MM_SCENE_PYMOL, &sc, &err);
     if (!rc)
         rc = mm_cli_out_open(outpath, &out, &err);
     if (!rc) {
