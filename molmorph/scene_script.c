@@ -140,7 +140,7 @@ static void write_chimerax(FILE *f, const mm_scene *s, const char *st, const cha
         fprintf(f, "coordset %s%s 1\n", st ? "#1" : "", st && cv ? ",2" : cv ? "#1" : "");
 }
 
-int mm_scene_write(FILE *f, mm_scene_viewer v, const mm_scene *s, const char *script,
+int mm_cli_scene_print(FILE *f, mm_scene_viewer v, const mm_scene *s, const char *script,
                    mm_err *err)
 {
     char st[PATH_MAX], tr[PATH_MAX], cv[PATH_MAX];
@@ -169,7 +169,7 @@ int mm_cli_scene_write(const char *path, mm_scene_viewer v, const mm_scene *s, m
     int rc = mm_cli_out_open(path, &out, err);
     if (rc)
         return rc;
-    rc = mm_scene_write(out.f, v, s, path, err);
+    rc = mm_cli_scene_print(out.f, v, s, path, err);
     return mm_cli_out_done(&out, rc, err);
 }
 

@@ -31,7 +31,7 @@ typedef struct mm_scene {
  * have (the base of the relative paths; its folder must exist, as must those
  * of the scene's files).  MM_EINVAL when a path holds a character the
  * viewer's command line would split on. */
-int mm_scene_write(FILE *f, mm_scene_viewer v, const mm_scene *s, const char *script,
+int mm_cli_scene_print(FILE *f, mm_scene_viewer v, const mm_scene *s, const char *script,
                    mm_err *err);
 
 /* Writes the script to path through the CLI's atomic outputs (molmorph/cli.h:
