@@ -242,6 +242,15 @@ def test_trajectory(tmp):
     check(check_cxc(os.path.join(work, "d.cxc"), "d.cxc") == 2, "d.cxc opens two models")
     text = open(os.path.join(work, "d.cxc")).read()
     check("open adk_dims_excerpt.dcd structureModel #1" in text, "d.cxc: the DCD onto #1")
+    # a morph written as XTC: the frames go onto the topology written beside it
+    p = run("morph", "adk_closed.pdb", data_abs("adk/adk_open.pdb"), "--frames", "5", "-o",
+            "md.xtc", "--pymol", "md.pml", "--chimerax", "md.cxc", "-q", cwd=work)
+    check(p.returncode == 0, f"morph -o md.xtc --pymol: {p.stderr.decode()[-300:]}")
+    view, png = pymol_scene(os.path.join(work, "md.pml"), tmp)
+    if view:
+        check(view["states"]["protein"] == 5, f"xtc morph: {view['states']['protein']} states")
+        check(view["cartoon"] == view["protein_atoms"] > 1000, "xtc morph: cartoon")
+    check(check_cxc(os.path.join(work, "md.cxc"), "md.cxc") == 1, "md.cxc opens one model")
 
 
 def test_voids(tmp):
