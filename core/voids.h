@@ -43,6 +43,13 @@
 extern "C" {
 #endif
 
+/* The probe radius (Å) that `molmorph voids`, `track` and the Python
+ * package use unless told otherwise: water, as CASTp counts cavities, so
+ * that a void is a cavity that holds a water molecule.  The library's own
+ * functions take the probe explicitly (mm_policy_default keeps probe 0:
+ * the bare atom spheres). */
+#define MM_DEFAULT_PROBE 1.4
+
 typedef struct mm_void {
     size_t n_cells;        /* triangulation cells of the void */
     size_t n_lining;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "core/tracking.h"
+#include "core/voids.h"
 #include "formats/source.h"
 #include "formats/source_track.h"
 #include "molmorph/cli.h"
@@ -127,7 +128,7 @@ int mm_cli_cmd_track(int argc, char **argv)
     mm_report_track_opts_default(&ro);
     /* What holds a water molecule, as CASTp counts cavities; --probe 0 for
      * every empty space between the balls. */
-    in.policy.probe = 1.4;
+    in.policy.probe = MM_DEFAULT_PROBE;
     optind = 1;
     while ((opt = getopt_long(argc, argv, "o:qh", longopts, NULL)) != -1) {
         if (opt == 'h')

@@ -5,14 +5,15 @@
 #include <string.h>
 
 #include "core/tracking.h"
+#include "core/voids.h"
 #include "formats/cif.h"
 #include "formats/report.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
 
 /* The default probe (Å): a void is a cavity that holds a water molecule,
- * as CASTp counts them. */
-#define MM_CLI_VOIDS_PROBE 1.4
+ * as CASTp counts them (the library's default, core/voids.h). */
+#define MM_CLI_VOIDS_PROBE MM_DEFAULT_PROBE
 
 /* The voids of one structure with both volume models (MS at the probe of
  * the spheres): mm_tracking_frame_analyze with the probe. */

@@ -92,9 +92,9 @@ def test_voids():
         check(list(v.betti) == ref.get("betti"), "voids 1ATP probe %s: betti %s" % (probe, v.betti))
         txt = cli("voids", path, *opt).stdout.splitlines()
         rows = [ln for ln in txt if re.match(r"^\s+\d+\s", ln)]
-        mine = ["%.2f %.2f %.2f %.2f %.2f %.2f" % ((x.volume, x.area, x.clearance) + tuple(x.centre))
-                for x in v.voids]
-        theirs = [" ".join(text_numbers(r)[1:7]) for r in rows]
+        mine = ["%.2f %.2f %.2f %.2f %.2f %.2f %.2f %.2f" % ((x.volume, x.area, x.ms_volume,
+                x.ms_area, x.clearance) + tuple(x.centre)) for x in v.voids]
+        theirs = [" ".join(text_numbers(r)[1:9]) for r in rows]
         check(len(rows) == len(v.voids) and mine == theirs,
               "voids 1ATP probe %s: the text table's %d rows to the last printed digit"
               % (probe, len(rows)))

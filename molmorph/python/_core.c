@@ -438,8 +438,8 @@ static PyObject *json_text(json_t *o)
     return r;
 }
 
-/* The frame's voids as a list of (volume, area, clearance, (x, y, z),
- * lining sphere indices as int64 array). */
+/* The frame's voids as a list of (volume, area, ms_volume, ms_area,
+ * clearance, (x, y, z), lining sphere indices as int64 array). */
 static PyObject *void_list(const mm_frame_topo *t)
 {
     PyObject *l = PyList_New((Py_ssize_t)t->n_voids);
@@ -453,8 +453,9 @@ static PyObject *void_list(const mm_frame_topo *t)
         }
         for (size_t k = 0; k < s->n_lining; k++)
             ((npy_int64 *)PyArray_DATA((PyArrayObject *)lin))[k] = (npy_int64)s->lining[k];
-        PyObject *item = Py_BuildValue("ddd(ddd)N", s->volume, s->area, s->clearance,
-                                       s->centre[0], s->centre[1], s->centre[2], lin);
+        PyObject *item = Py_BuildValue("ddddd(ddd)N", s->volume, s->area, s->ms_volume,
+                                       s->ms_area, s->clearance, s->centre[0], s->centre[1],
+                                       s->centre[2], lin);
         if (!item) {
             Py_CLEAR(l);
             break;
@@ -464,11 +465,26 @@ static PyObject *void_list(const mm_frame_topo *t)
     return l;
 }
 
+/* The voids of one structure with both volume models, as `molmorph voids`
+ * computes them (molmorph/cmd_voids.c): MS at the probe of the spheres. */
+static int analyze_probe(const mm_spheres *sph, const Structure *s, const char *label,
+                         double probe, mm_tracking_frame *tf, mm_err *err)
+{
+    uint64_t *keys = NULL;
+    int rc = mm_tracking_keys(s->mol, s->sel, &keys, err);
+    if (!rc)
+        rc = mm_track_analyze_probe(sph, keys, probe, &tf->topo, err);
+    if (!rc)
+        rc = mm_tracking_frame_keep(tf, s->mol, s->sel, label, err);
+    free(keys);
+    return rc;
+}
+
 static PyObject *py_voids(PyObject *self, PyObject *args, PyObject *kw)
 {
     static char *kwlist[] = {"structure", "probe", "xyz", "label", NULL};
     Structure *s;
-    double probe = 0;
+    double probe = MM_DEFAULT_PROBE;
     PyObject *xyzobj = Py_None;
     const char *label = NULL;
     (void)self;
@@ -489,7 +505,7 @@ static PyObject *py_voids(PyObject *self, PyObject *args, PyObject *kw)
     int rc = probe_spheres(s, xa ? PyArray_DATA(xa) : NULL, probe, &sph, &err);
     Py_BEGIN_ALLOW_THREADS
     if (!rc)
-        rc = mm_tracking_frame_analyze(&sph, s->mol, s->sel, label, &tf, &err);
+        rc = analyze_probe(&sph, s, label, probe, &tf, &err);
     Py_END_ALLOW_THREADS
     free(sph.r);
     Py_XDECREF(xa);
@@ -507,12 +523,20 @@ static PyObject *py_voids(PyObject *self, PyObject *args, PyObject *kw)
 
 /* ------------------------------------------------------------------ track */
 
+/* The tracking report as the text `molmorph track --json` writes (frames,
+ * tracks, families, ranking), written to memory; frees res. */
 static PyObject *tracking_out(int rc, mm_tracking_result *res, const mm_err *err)
 {
     if (rc)
         return fail(err);
-    PyObject *r = json_text(mm_report_tracking_json(res));
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    int bad = !f || mm_report_tracking_write_json(res, f);
+    bad |= f && fclose(f) != 0;
     mm_tracking_result_free(res);
+    PyObject *r = bad ? PyErr_NoMemory() : PyUnicode_DecodeUTF8(buf, (Py_ssize_t)len, "replace");
+    free(buf);
     return r;
 }
 
@@ -540,7 +564,7 @@ static PyObject *py_track(PyObject *self, PyObject *args, PyObject *kw)
     static char *kwlist[] = {"structure", "frames", "probe", "overlap", "source", NULL};
     Structure *s;
     PyObject *frames;
-    double probe = 0, overlap = 0.5;
+    double probe = MM_DEFAULT_PROBE, overlap = 0.5;
     const char *source = "frames";
     (void)self;
     if (!PyArg_ParseTupleAndKeywords(args, kw, "O!O|dds", kwlist, &StructureType, &s, &frames,
@@ -601,7 +625,7 @@ static PyObject *py_track_source(PyObject *self, PyObject *args, PyObject *kw)
     const char *top = NULL, *format = NULL, *select = NULL, *chains = NULL;
     int water = 0, hydrogens = 0, unwrap = 1;
     long start = 1, stop = 0, step = 1;
-    double probe = 0, overlap = 0.5;
+    double probe = MM_DEFAULT_PROBE, overlap = 0.5;
     (void)self;
     if (!PyArg_ParseTupleAndKeywords(args, kw, "O|zzzzppddlllp", kwlist, &paths, &top, &format,
                                      &select, &chains, &water, &hydrogens, &probe, &overlap,
@@ -792,7 +816,8 @@ static PyObject *py_defaults(PyObject *self, PyObject *noargs)
     mm_policy_default(&pol);
     mm_track_opts_default(&to);
     mm_morph_opts_default(&fo);
-    return Py_BuildValue("{s:d,s:d,s:n,s:s,s:s,s:d,s:s}", "probe", pol.probe, "overlap",
+    (void)pol;
+    return Py_BuildValue("{s:d,s:d,s:n,s:s,s:s,s:d,s:s}", "probe", MM_DEFAULT_PROBE, "overlap",
                          to.overlap, "frames", (Py_ssize_t)fo.frames, "method",
                          mm_interp_method_name(fo.method), "rate", mm_interp_rate_name(fo.rate),
                          "stagger", fo.stagger, "version", mm_version());
@@ -806,9 +831,9 @@ static PyMethodDef methods[] = {
      "from_atoms(xyz, names, resnames, chains, icodes, elements, segids, resseq, radii, "
      "source, select, keep_water, keep_hydrogens) -> Structure"},
     {"voids", (PyCFunction)(void (*)(void))py_voids, METH_VARARGS | METH_KEYWORDS,
-     "voids(structure, probe=0, xyz=None, label=None) -> (betti, voids, report JSON)"},
+     "voids(structure, probe=1.4, xyz=None, label=None) -> (betti, voids, report JSON)"},
     {"track", (PyCFunction)(void (*)(void))py_track, METH_VARARGS | METH_KEYWORDS,
-     "track(structure, frames, probe=0, overlap=0.5, source='frames') -> report JSON"},
+     "track(structure, frames, probe=1.4, overlap=0.5, source='frames') -> report JSON"},
     {"track_source", (PyCFunction)(void (*)(void))py_track_source, METH_VARARGS | METH_KEYWORDS,
      "track_source(paths, top=None, ...) -> report JSON"},
     {"morph", (PyCFunction)(void (*)(void))py_morph, METH_VARARGS | METH_KEYWORDS,

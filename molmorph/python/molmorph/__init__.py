@@ -134,13 +134,17 @@ def _as_structure(s):
 
 
 class Void:
-    """One void: volume (Å³), area (Å²), clearance (Å), centre (Å), lining (sphere
-    indices into the structure's atoms)."""
-    __slots__ = ("id", "volume", "area", "clearance", "centre", "lining", "atoms")
+    """One void: volume (Å³), area (Å²) of the solvent-accessible model (the space
+    of the probe's centre; sa_volume, sa_area in the report), ms_volume, ms_area
+    of the molecular-surface model (the space the probe sweeps; equal at probe
+    0), clearance (Å), centre (Å), lining (sphere indices into the structure's
+    atoms)."""
+    __slots__ = ("id", "volume", "area", "ms_volume", "ms_area", "clearance", "centre",
+                 "lining", "atoms")
 
     def __init__(self, vid, raw, atoms):
         self.id = vid
-        self.volume, self.area, self.clearance, c, self.lining = raw
+        self.volume, self.area, self.ms_volume, self.ms_area, self.clearance, c, self.lining = raw
         self.centre = _np.array(c)
         self.atoms = atoms
 
@@ -169,10 +173,11 @@ class Voids:
     def table(self):
         """One row per void: a pandas DataFrame when pandas is present, else a
         numpy structured array."""
-        rows = [(v.id, v.volume, v.area, v.clearance, v.centre[0], v.centre[1], v.centre[2],
-                 len(v.lining)) for v in self.voids]
-        names = ["id", "volume", "area", "clearance", "x", "y", "z", "n_lining"]
-        return _table(rows, names, ["i8", "f8", "f8", "f8", "f8", "f8", "f8", "i8"])
+        rows = [(v.id, v.volume, v.area, v.ms_volume, v.ms_area, v.clearance, v.centre[0],
+                 v.centre[1], v.centre[2], len(v.lining)) for v in self.voids]
+        names = ["id", "volume", "area", "ms_volume", "ms_area", "clearance", "x", "y", "z",
+                 "n_lining"]
+        return _table(rows, names, ["i8"] + ["f8"] * 8 + ["i8"])
 
     def __repr__(self):
         return "<molmorph.Voids betti=%s, %d voids>" % (self.betti, len(self.voids))

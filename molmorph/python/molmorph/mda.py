@@ -60,7 +60,7 @@ def structure_of(ag, keep_water=False, keep_hydrogens=False, select=None):
 def _frame(core, idx, positions, probe):
     xyz = np.ascontiguousarray(positions[idx], dtype=np.float64)
     betti, voids, _ = _core.voids(core, probe=probe, xyz=xyz)
-    return betti, [(v[0], v[1], v[2], v[3]) for v in voids]
+    return betti, [(v[0], v[1], v[4], v[5]) for v in voids]
 
 
 def _chunk(args):
