@@ -244,7 +244,8 @@ static int report_series(const json_t *j, const char *path, int want, series_dat
  * one chart of the significant cavities' volumes; raster into rgba or
  * vector (format) to path. */
 static int draw(const series_data *d, const char *title, int w, int h, int format,
-                const char *path, unsigned char *rgba, mm_err *err)
+                const char *path, const mm_outfile_hooks *hooks, unsigned char *rgba,
+                mm_err *err)
 {
     mm_plot_series top[2] = {{"beta1 (tunnels)", d->nf, d->x, d->b1, kBeta1},
                              {"beta2 (voids)", d->nf, d->x, d->b2, kBeta2}};
@@ -264,9 +265,9 @@ static int draw(const series_data *d, const char *title, int w, int h, int forma
             return mm_err_set(err, MM_EEMPTY, "the report has no cavity tracks to plot");
         mm_plot c = {title, d->x_title, "volume (Å³)", w, h, (size_t)d->ntracks, low + 1, 2.0,
                      xint, 0, d->labels, nl};
-        return mm_plot_stack(&c, 1, format, path, rgba, err);
+        return mm_plot_stack_h(&c, 1, format, path, hooks, rgba, err);
     }
-    return mm_plot_stack(p, 2, format, path, rgba, err);
+    return mm_plot_stack_h(p, 2, format, path, hooks, rgba, err);
 }
 
 static int has_ext(const char *path, const char *ext)
@@ -313,7 +314,7 @@ static int plot_report(const json_t *report, const char *name, const char *outpa
     if (!rc)
         rc = mm_cli_rscene_display_start(&x, o->width, o->height, err);
     if (!rc)
-        rc = draw(&d, title, o->width, o->height, format, outpath, rgba, err);
+        rc = draw(&d, title, o->width, o->height, format, outpath, hooks, rgba, err);
     if (!rc && format == MM_PLOT_RASTER)
         rc = mm_image_write_h(outpath, hooks, o->width, o->height, 4, rgba, err);
     mm_xvfb_stop(&x, NULL);

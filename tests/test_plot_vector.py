@@ -5,10 +5,17 @@ with the standard library's XML reader): the legend box (the white polygons
 GL2PS draws under it) holds no point of any data line, the title is the
 report's file name, the x axis is time (ps) for a trajectory with times and
 the structure names for a list of files; the PDF is a PDF (its header and
-trailer) and both are byte-identical across runs.
+trailer) and both are byte-identical across runs.  Vector output is
+atomic: a write cut short (a file-size limit, so GL2PS's own writes fail)
+leaves the old file whole and no temporary beside it; a FIFO, a symbolic
+link and a replaced file's mode are handled as formats/outfile.h says.
 """
 import json
 import os
+import resource
+import signal
+import stat
+import threading
 import shutil
 import subprocess
 import sys
@@ -145,8 +152,84 @@ def test_structure_names():
           f"x axis names the structures: {words}")
 
 
+def run_limited(limit, *args):
+    """run() with writes beyond `limit` bytes failing (EFBIG: SIGXFSZ is
+    ignored, so the process lives to clean up).  The X server is started
+    here, unlimited (Xvfb writes its keymap, which the limit would cut)."""
+    rfd, wfd = os.pipe()
+    xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(wfd), "-screen", "0", "1280x1024x24",
+                             "-nolisten", "tcp"], pass_fds=(wfd,), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    os.close(wfd)
+    with os.fdopen(rfd) as f:
+        display = f.readline().strip()
+
+    def lim():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+    env = dict(os.environ, DISPLAY=":" + display)
+    try:
+        return subprocess.run([MOLMORPH] + [str(a) for a in args], capture_output=True,
+                              text=True, env=env, timeout=300, preexec_fn=lim)
+    finally:
+        xvfb.terminate()
+        xvfb.wait()
+
+
+def check_cut_short(rep, ext, full):
+    d = tempfile.mkdtemp(dir=TMP)
+    out = os.path.join(d, "keep" + ext)
+    with open(out, "w") as f:
+        f.write("OLD\n")
+    os.chmod(out, 0o640)
+    p = run_limited(len(full) // 2, "plot", rep, "-o", out)
+    check(p.returncode != 0 and "write error" in p.stderr,
+          f"{ext}: a cut-short export fails with a write error: rc {p.returncode} {p.stderr!r}")
+    check(open(out).read() == "OLD\n", f"{ext}: the old file survives a failed export")
+    check(os.listdir(d) == ["keep" + ext], f"{ext}: no temporary left: {os.listdir(d)}")
+    p = run("plot", rep, "-o", out)
+    check(p.returncode == 0 and open(out, "rb").read() == full,
+          f"{ext}: a good run replaces it whole: {p.stderr}")
+    check(stat.S_IMODE(os.stat(out).st_mode) == 0o640, f"{ext}: the replaced file keeps its mode")
+
+
+def check_fifo_link(rep, full):
+    fifo = os.path.join(TMP, "pipe.svg")
+    os.mkfifo(fifo)
+    got = []
+    reader = threading.Thread(target=lambda: got.append(open(fifo, "rb").read()))
+    reader.start()
+    p = run("plot", rep, "-o", fifo)
+    reader.join(timeout=300)
+    check(p.returncode == 0 and got and got[0] == full,
+          f"a FIFO gets the whole SVG: {p.stderr} {len(got[0]) if got else None}")
+    check(stat.S_ISFIFO(os.lstat(fifo).st_mode), "the FIFO stays a FIFO")
+    real, link = os.path.join(TMP, "real.svg"), os.path.join(TMP, "link.svg")
+    os.symlink("real.svg", link)
+    p = run("plot", rep, "-o", link)
+    check(p.returncode == 0 and os.path.islink(link) and open(real, "rb").read() == full,
+          f"a link's target gets the SVG, the link stays: {p.stderr}")
+
+
+def test_atomic():
+    files = [os.path.join(DEMO, f) for f in ("c60.pdb", "cnt66.pdb")]
+    rep = os.path.join(TMP, "atomic.json")
+    p = run("track", *files, "--json", "-o", rep, "-q")
+    if not check(p.returncode == 0, f"track a list: {p.stderr}"):
+        return
+    for ext in (".svg", ".pdf"):
+        ref = os.path.join(TMP, "ref" + ext)
+        p = run("plot", rep, "-o", ref)
+        if not check(p.returncode == 0, f"plot {ext}: {p.stderr}"):
+            continue
+        full = open(ref, "rb").read()
+        check_cut_short(rep, ext, full)
+        if ext == ".svg":
+            check_fifo_link(rep, full)
+
+
 def main():
-    for t in (test_cavities_svg, test_structure_names):
+    for t in (test_cavities_svg, test_structure_names, test_atomic)[int(os.environ.get("MM_ONLY", "0")):]:
         try:
             t()
         except Exception as e:  # a crash in one test is a failure, not an abort

@@ -27,8 +27,13 @@
 #include <cmath>
 #include <cctype>
 #include <cstdio>
+#include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
+
+#include <unistd.h>
 
 #include "viz/palette.h"
 
@@ -186,16 +191,8 @@ void build_chart(vtkChartXY *chart, const mm_plot *p, const vtkRectf &rect)
 // GL2PS stamps its output with the time; the digits of that stamp become
 // zeros (same length, so a PDF's byte offsets hold), so that the same input
 // gives the same bytes.
-void zero_creation_date(const char *path)
+void zero_creation_date(std::string &buf)
 {
-    FILE *f = std::fopen(path, "r+b");
-    if (!f)
-        return;
-    std::string buf;
-    char chunk[65536];
-    size_t got;
-    while ((got = std::fread(chunk, 1, sizeof chunk, f)) > 0)
-        buf.append(chunk, got);
     for (size_t at = buf.find("CreationDate"); at != std::string::npos;
          at = buf.find("CreationDate", at + 1)) {
         for (size_t i = at; i < buf.size() && buf[i] != '\n' && buf[i] != ')'; i++)
@@ -205,20 +202,83 @@ void zero_creation_date(const char *path)
                 buf[i] = 'x';
             }
     }
-    std::rewind(f);
-    std::fwrite(buf.data(), 1, buf.size(), f);
+}
+
+// GL2PS reports no write error (it writes through its own FILE and VTK
+// drops gl2psEndPage's status), so a short file is caught by its end: an
+// SVG closes with </svg>, a PDF with %%EOF.
+bool read_complete(const std::string &path, int format, std::string &buf)
+{
+    FILE *f = std::fopen(path.c_str(), "rb");
+    if (!f)
+        return false;
+    char chunk[65536];
+    size_t got;
+    while ((got = std::fread(chunk, 1, sizeof chunk, f)) > 0)
+        buf.append(chunk, got);
+    bool ok = !std::ferror(f);
     std::fclose(f);
+    const char *tail = format == MM_PLOT_SVG ? "</svg>" : "%%EOF";
+    size_t at = buf.rfind(tail);
+    return ok && at != std::string::npos && buf.size() - at < 64;
+}
+
+// Where GL2PS may write: the outfile's own temporary when it ends in the
+// right extension (GL2PS appends it to a prefix), else (a device, a FIFO, a
+// link to a differently named file) a scratch file in TMPDIR whose bytes are
+// then copied through the outfile.  The hooks hear of the scratch file, so
+// the CLI's signal cleanup removes it too.
+std::string scratch_for(const mm_outfile &of, const char *ext, const mm_outfile_hooks *hooks,
+                        bool *own, mm_err *err)
+{
+    std::string t = of.tmp ? of.tmp : "";
+    *own = false;
+    if (t.size() > 4 && t.compare(t.size() - 4, 4, ext) == 0)
+        return t;
+    const char *dir = std::getenv("TMPDIR");
+    std::string tmpl = std::string(dir && *dir ? dir : "/tmp") + "/mm_plot-XXXXXX" + ext;
+    std::vector<char> name(tmpl.begin(), tmpl.end());
+    name.push_back('\0');
+    int fd = mkstemps(name.data(), 4);
+    if (fd < 0) {
+        mm_err_set(err, MM_EIO, "%s: cannot create: %s", of.name, std::strerror(errno));
+        return "";
+    }
+    close(fd);
+    if (hooks && hooks->created)
+        hooks->created(hooks->ctx, name.data(), of.target);
+    *own = true;
+    return name.data();
+}
+
+void drop_scratch(const std::string &s, const mm_outfile_hooks *hooks)
+{
+    unlink(s.c_str());
+    if (hooks && hooks->removed)
+        hooks->removed(hooks->ctx, s.c_str());
 }
 
 // Writes the window as SVG or PDF through GL2PS (text as text, so that an
-// SVG reader finds the legend's labels).
-void export_vector(vtkRenderWindow *win, int format, const char *path)
+// SVG reader finds the legend's labels), atomically by formats/outfile.h:
+// the bytes land in a temporary beside the target, renamed onto it only
+// once complete.
+int export_vector(vtkRenderWindow *win, int format, const char *path,
+                  const mm_outfile_hooks *hooks, mm_err *err)
 {
-    std::string prefix(path);
-    prefix.resize(prefix.size() - 4);  // GL2PS appends .svg / .pdf itself
+    const char *ext = format == MM_PLOT_SVG ? ".svg" : ".pdf";
+    mm_outfile of;
+    int rc = mm_outfile_open(path, 1, hooks, &of, err);
+    if (rc)
+        return rc;
+    bool own = false;
+    std::string scratch = scratch_for(of, ext, hooks, &own, err);
+    if (scratch.empty()) {
+        mm_outfile_discard(&of);
+        return MM_EIO;
+    }
     vtkNew<vtkGL2PSExporter> exp;
     exp->SetRenderWindow(win);
-    exp->SetFilePrefix(prefix.c_str());
+    exp->SetFilePrefix(scratch.substr(0, scratch.size() - 4).c_str());
     if (format == MM_PLOT_SVG)
         exp->SetFileFormatToSVG();
     else
@@ -228,7 +288,23 @@ void export_vector(vtkRenderWindow *win, int format, const char *path)
     exp->DrawBackgroundOn();
     exp->TextAsPathOff();
     exp->Write();
-    zero_creation_date(path);
+    std::string buf;
+    bool ok = read_complete(scratch, format, buf);
+    if (own)
+        drop_scratch(scratch, hooks);
+    if (!ok) {
+        mm_outfile_discard(&of);
+        return mm_err_set(err, MM_EIO, "%s: write error: the vector export is incomplete",
+                          path);
+    }
+    zero_creation_date(buf);
+    // Over GL2PS's own bytes (same length) when it wrote the temporary itself.
+    rc = mm_outfile_write(&of, buf.data(), buf.size(), err);
+    if (rc) {
+        mm_outfile_discard(&of);
+        return rc;
+    }
+    return mm_outfile_commit(&of, err);
 }
 
 } // namespace
@@ -237,7 +313,8 @@ void export_vector(vtkRenderWindow *win, int format, const char *path)
 // render would initialise it, and VTK 9.1 keeps initialised X interactors in
 // a static list that a later event loop walks after they are gone.
 static int render_stack(const mm_plot *plots, size_t n, Display *d, int format,
-                        const char *path, unsigned char *rgba, mm_err *err)
+                        const char *path, const mm_outfile_hooks *hooks, unsigned char *rgba,
+                        mm_err *err)
 {
     int w = plots[0].width, h = 0;
     for (size_t i = 0; i < n; i++)
@@ -263,7 +340,7 @@ static int render_stack(const mm_plot *plots, size_t n, Display *d, int format,
     if (format == MM_PLOT_RASTER)
         rc = grab_rgba(win, w, h, rgba, "plot", err);
     else
-        export_vector(win, format, path);
+        rc = export_vector(win, format, path, hooks, err);
     win->Finalize();
     return rc;
 }
@@ -295,8 +372,8 @@ static int check_vector(int format, const char *path, mm_err *err)
     return MM_OK;
 }
 
-extern "C" int mm_plot_stack(const mm_plot *plots, size_t n, int format, const char *path,
-                             unsigned char *rgba, mm_err *err)
+extern "C" int mm_plot_stack_h(const mm_plot *plots, size_t n, int format, const char *path,
+                               const mm_outfile_hooks *hooks, unsigned char *rgba, mm_err *err)
 {
     return guarded(err, "plot", [&]() -> int {
         int rc = n && plots ? MM_OK : mm_err_set(err, MM_EEMPTY, "plot: no charts");
@@ -312,7 +389,7 @@ extern "C" int mm_plot_stack(const mm_plot *plots, size_t n, int format, const c
         if (!d)
             return err ? err->code : MM_EUNSUP;
         try {
-            rc = render_stack(plots, n, d, format, path, rgba, err);
+            rc = render_stack(plots, n, d, format, path, hooks, rgba, err);
         } catch (...) {
             XCloseDisplay(d);
             throw;
@@ -320,6 +397,12 @@ extern "C" int mm_plot_stack(const mm_plot *plots, size_t n, int format, const c
         XCloseDisplay(d);
         return rc;
     });
+}
+
+extern "C" int mm_plot_stack(const mm_plot *plots, size_t n, int format, const char *path,
+                             unsigned char *rgba, mm_err *err)
+{
+    return mm_plot_stack_h(plots, n, format, path, nullptr, rgba, err);
 }
 
 extern "C" int mm_plot_lines(const mm_plot *p, unsigned char *rgba, mm_err *err)

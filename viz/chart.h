@@ -9,6 +9,7 @@
 #include <stddef.h>
 
 #include "core/err.h"
+#include "formats/outfile.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -55,6 +56,14 @@ enum { MM_PLOT_RASTER = 0, MM_PLOT_SVG, MM_PLOT_PDF };
  * exporter to path (which must end in .svg or .pdf; rgba unused). */
 int mm_plot_stack(const mm_plot *plots, size_t n, int format, const char *path,
                   unsigned char *rgba, mm_err *err);
+
+/* mm_plot_stack with hooks (may be NULL) for the vector file: it is written
+ * by formats/outfile.h's rules (a temporary beside the target renamed onto
+ * it once GL2PS's output is complete — it ends in </svg> or %%EOF — so a
+ * failed or killed export leaves the old file or none; a device or FIFO
+ * gets the bytes through a scratch file in TMPDIR). */
+int mm_plot_stack_h(const mm_plot *plots, size_t n, int format, const char *path,
+                    const mm_outfile_hooks *hooks, unsigned char *rgba, mm_err *err);
 
 #ifdef __cplusplus
 }
