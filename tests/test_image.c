@@ -11,6 +11,7 @@
 
 #include "check.h"
 #include "core/err.h"
+#include "viz/gif.h"
 #include "viz/image.h"
 
 static char tmpdir[] = "/tmp/mm-test-image-XXXXXX";
@@ -237,7 +238,9 @@ static void test_gif(void)
  * entry) under noise that makes the LZW table fill and restart several
  * times; a gradient whose colours fill the whole RGB cube comes back within
  * the error a 256-colour palette allows (cells about 256/256^(1/3) = 40
- * levels wide: a mean error near 10, at most about 20 in a well-cut cell). */
+ * levels wide: a mean error near 10, at most about 20 in a well-cut cell,
+ * which the ordered dither, as wide as the cell, spreads to a mean near 17
+ * and at most a cell and a half; test_gif_banding checks what it buys). */
 static void gif_case(const char *name, const unsigned char *px, int w, int h, double tol_max,
                      double tol_mean)
 {
@@ -281,9 +284,105 @@ static void test_gif_encoder(void)
     }
     gif_case("noise.gif", noise, w, h, 0.0, 0.0);
     unsigned char *grad = gradient(320, 240);
-    gif_case("gradient.gif", grad, 320, 240, 48.0, 12.0);
+    gif_case("gradient.gif", grad, 320, 240, 64.0, 18.0);
     free(noise);
     free(grad);
+}
+
+/* Banding on a gradient test scene: a smooth two-channel ramp (4096 bins of
+ * the encoder's histogram, so the 256-colour palette must merge them)
+ * written by viz/gif.c with and without its ordered dither, decoded by
+ * giflib through OpenImageIO.  Without the dither the ramp falls into flat
+ * bands (long runs of one colour along a row, and 8x8 block means off by
+ * up to half a palette step); with it the runs are short, the block means
+ * follow the source and more distinct colours are used. */
+typedef struct band_stats {
+    size_t colours, longest_run;
+    double block_err;   /* largest |mean over an 8x8 block - source mean|, levels */
+} band_stats;
+
+/* Statistics away from a margin of M pixels: at the ramp's ends the
+ * palette (box means) cannot reach 0 and 255, with or without a dither. */
+#define M 32
+static band_stats banding(const char *name, const unsigned char *src, int w, int h, int dither)
+{
+    band_stats st = {0, 0, 0};
+    mm_err err;
+    mm_gif *g = NULL;
+    const char *path = tmp_path(name);
+    CHECK_INT(mm_gif_open(path, w, h, 10, &g, &err), MM_OK);
+    mm_gif_set_dither(g, dither);
+    CHECK_INT(mm_gif_add(g, src, &err), MM_OK);
+    CHECK_INT(mm_gif_close(g, &err), MM_OK);
+    mm_image *im = NULL;
+    CHECK_INT(mm_image_read(path, &im, &err), MM_OK);
+    if (!im)
+        return st;
+    static unsigned char seen[(1 << 24) / 8];
+    memset(seen, 0, sizeof seen);
+    for (int y = 0; y < h; y++) {
+        size_t run = 0;
+        for (int x = 0; x < w; x++) {
+            const unsigned char *p = im->px + ((size_t)y * w + x) * im->channels;
+            uint32_t k = (uint32_t)p[0] << 16 | (uint32_t)p[1] << 8 | p[2];
+            st.colours += !(seen[k >> 3] >> (k & 7) & 1);
+            seen[k >> 3] |= (unsigned char)(1u << (k & 7));
+            const unsigned char *q = p - im->channels;
+            run = x > M && !memcmp(p, q, 3) ? run + 1 : 1;
+            if (y >= M && y < h - M && x < w - M)
+                st.longest_run = run > st.longest_run ? run : st.longest_run;
+        }
+    }
+    for (int by = M; by + 8 <= h - M; by += 8)
+        for (int bx = M; bx + 8 <= w - M; bx += 8)
+            for (int c = 0; c < 3; c++) {
+                double a = 0, b = 0;
+                for (int y = by; y < by + 8; y++)
+                    for (int x = bx; x < bx + 8; x++) {
+                        a += im->px[((size_t)y * w + x) * im->channels + c];
+                        b += src[((size_t)y * w + x) * 4 + c];
+                    }
+                double e = fabs(a - b) / 64.0;
+                st.block_err = e > st.block_err ? e : st.block_err;
+            }
+    mm_image_free(im);
+    return st;
+}
+
+#undef M
+
+static void test_gif_banding(void)
+{
+    int w = 512, h = 256;
+    unsigned char *px = malloc((size_t)w * h * 4);
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            unsigned char *p = px + ((size_t)y * w + x) * 4;
+            p[0] = (unsigned char)(x * 255 / (w - 1));
+            p[1] = (unsigned char)(y * 255 / (h - 1));
+            p[2] = 96;
+            p[3] = 255;
+        }
+    band_stats flat = banding("band_flat.gif", px, w, h, 0);
+    band_stats dith = banding("band_dith.gif", px, w, h, 1);
+    printf("gif banding: undithered %zu colours, run %zu px, block error %.2f; "
+           "dithered %zu colours, run %zu px, block error %.2f\n", flat.colours,
+           flat.longest_run, flat.block_err, dith.colours, dith.longest_run, dith.block_err);
+    /* A run of one colour is still legitimate where the ramp passes a
+     * palette colour exactly; a band is the whole palette step (32 px). */
+    CHECK_MSG(flat.longest_run >= 28 && flat.block_err >= 4.0,
+              "the undithered ramp bands (run %zu, block error %.2f)", flat.longest_run,
+              flat.block_err);
+    CHECK_MSG(dith.longest_run <= 20, "no flat band in the dithered ramp (run %zu)",
+              dith.longest_run);
+    CHECK_MSG(dith.block_err <= 2.0,
+              "dithered block means follow the ramp: %.2f vs %.2f", dith.block_err,
+              flat.block_err);
+    CHECK_MSG(dith.colours >= flat.colours, "colours %zu vs %zu", dith.colours, flat.colours);
+    banding("band_dith2.gif", px, w, h, 1);
+    CHECK_MSG(same_bytes(tmp_path("band_dith.gif"), tmp_path("band_dith2.gif")),
+              "the dithered GIF has the same bytes on a second run");
+    free(px);
 }
 
 static void test_anim_stream(void)
@@ -423,9 +522,10 @@ int main(void)
     RUN(test_deterministic);
     RUN(test_gif);
     RUN(test_gif_encoder);
+    RUN(test_gif_banding);
     RUN(test_anim_stream);
     RUN(test_strip);
     RUN(test_errors);
-    remove_tmpdir();
+    if (!getenv("MM_KEEP")) remove_tmpdir();
     return check_report();
 }

@@ -10,7 +10,9 @@
 
 #include "core/alloc.h"
 
-#define NBINS 32768      /* 5 bits per channel */
+#define NBITS 6          /* histogram bits per channel */
+#define NLEV (1 << NBITS)
+#define NBINS (1 << (3 * NBITS))
 #define NCOLORS 256
 #define HASH_BITS 13     /* 8192 slots for at most 4096 codes */
 #define MAX_CODE 4096
@@ -40,7 +42,10 @@ struct mm_gif {
     FILE *f;
     int w, h, delay;
     bin *bins;
-    uint16_t *occ, *tmp, *lut;
+    uint32_t *occ, *tmp;
+    int16_t *lut;         /* bin -> nearest palette entry, -1 not yet known */
+    unsigned char *amp;   /* bin -> dither spread of its box, 8-bit levels */
+    int dither, lossy;    /* dither asked for; this frame needs it */
     unsigned char *idx;
     box boxes[NCOLORS];
     unsigned char palette[3 * NCOLORS];
@@ -53,16 +58,30 @@ static void put16(FILE *f, unsigned v)
     fputc((int)(v >> 8), f);
 }
 
-static int chan(uint16_t b, int axis)
+static int chan(uint32_t b, int axis)
 {
-    return (b >> (10 - 5 * axis)) & 31;
+    return (int)(b >> (2 * NBITS - NBITS * axis)) & (NLEV - 1);
 }
+
+static uint32_t key_of(int r, int g, int b)
+{
+    int s = 8 - NBITS;
+    return (uint32_t)(r >> s) << (2 * NBITS) | (uint32_t)(g >> s) << NBITS | (uint32_t)(b >> s);
+}
+
+/* The 8x8 Bayer matrix: thresholds 0..63 spread evenly over every 2x2, 4x4
+ * and 8x8 block, so the dither has no low-frequency pattern. */
+static const unsigned char bayer8[8][8] = {
+    {0, 32, 8, 40, 2, 34, 10, 42},  {48, 16, 56, 24, 50, 18, 58, 26},
+    {12, 44, 4, 36, 14, 46, 6, 38}, {60, 28, 52, 20, 62, 30, 54, 22},
+    {3, 35, 11, 43, 1, 33, 9, 41},  {51, 19, 59, 27, 49, 17, 57, 25},
+    {15, 47, 7, 39, 13, 45, 5, 37}, {63, 31, 55, 23, 61, 29, 53, 21}};
 
 /* ---------------------------------------------------------------- palette */
 
 static void measure(const mm_gif *g, box *b)
 {
-    int lo[3] = {31, 31, 31}, hi[3] = {0, 0, 0};
+    int lo[3] = {NLEV - 1, NLEV - 1, NLEV - 1}, hi[3] = {0, 0, 0};
     b->count = 0;
     for (size_t i = b->begin; i < b->end; i++) {
         b->count += g->bins[g->occ[i]].n;
@@ -83,10 +102,10 @@ static void measure(const mm_gif *g, box *b)
  * counting sort on that channel, so the result depends on nothing else). */
 static void split(mm_gif *g, box *b, box *out)
 {
-    size_t start[33] = {0};
+    size_t start[NLEV + 1] = {0};
     for (size_t i = b->begin; i < b->end; i++)
         start[chan(g->occ[i], b->axis) + 1]++;
-    for (int c = 1; c <= 32; c++)
+    for (int c = 1; c <= NLEV; c++)
         start[c] += start[c - 1];
     for (size_t i = b->begin; i < b->end; i++)
         g->tmp[start[chan(g->occ[i], b->axis)]++] = g->occ[i];
@@ -112,7 +131,7 @@ static int quantize(mm_gif *g, const unsigned char *rgba)
     memset(g->bins, 0, NBINS * sizeof *g->bins);
     for (size_t i = 0; i < npx; i++) {
         const unsigned char *p = rgba + 4 * i;
-        uint16_t k = (uint16_t)((p[0] >> 3) << 10 | (p[1] >> 3) << 5 | (p[2] >> 3));
+        uint32_t k = key_of(p[0], p[1], p[2]);
         bin *b = &g->bins[k];
         if (b->n++ == 0)
             g->occ[nocc++] = k;
@@ -139,21 +158,70 @@ static int quantize(mm_gif *g, const unsigned char *rgba)
         split(g, &g->boxes[best], &g->boxes[nb++]);
     }
     memset(g->palette, 0, sizeof g->palette);
+    memset(g->lut, 0xff, NBINS * sizeof *g->lut);
+    /* Few enough colours that each bin has its own entry: no dither needed. */
+    g->lossy = nocc > (size_t)nb;
     for (int i = 0; i < nb; i++) {
         uint64_t s[3] = {0, 0, 0}, n = 0;
         for (size_t j = g->boxes[i].begin; j < g->boxes[i].end; j++) {
             const bin *b = &g->bins[g->occ[j]];
             s[0] += b->r, s[1] += b->g, s[2] += b->b, n += b->n;
-            g->lut[g->occ[j]] = (uint16_t)i;
+            if (!g->lossy)
+                g->lut[g->occ[j]] = (int16_t)i;
+            g->amp[g->occ[j]] = (unsigned char)((g->boxes[i].range + 1) << (8 - NBITS));
         }
         for (int c = 0; c < 3 && n; c++)
             g->palette[3 * i + c] = (unsigned char)((s[c] + n / 2) / n);
     }
-    for (size_t i = 0; i < npx; i++) {
-        const unsigned char *p = rgba + 4 * i;
-        g->idx[i] = (unsigned char)g->lut[(p[0] >> 3) << 10 | (p[1] >> 3) << 5 | (p[2] >> 3)];
-    }
     return nb;
+}
+
+/* The palette entry nearest (squared RGB distance, lowest index on a tie)
+ * to the centre of histogram bin k, found once per bin and frame. */
+static int nearest(mm_gif *g, uint32_t k, int nb)
+{
+    if (g->lut[k] >= 0)
+        return g->lut[k];
+    int half = 1 << (7 - NBITS), best = 0;
+    long bd = -1;
+    for (int i = 0; i < nb; i++) {
+        long d = 0;
+        for (int a = 0; a < 3; a++) {
+            long e = (long)(chan(k, a) << (8 - NBITS)) + half - g->palette[3 * i + a];
+            d += e * e;
+        }
+        if (bd < 0 || d < bd) {
+            bd = d;
+            best = i;
+        }
+    }
+    g->lut[k] = (int16_t)best;
+    return best;
+}
+
+/* Maps every pixel to the palette, each channel first offset by the Bayer
+ * threshold of its position (ordered dithering) scaled to the size of the
+ * palette box its colour fell in (about the spacing of the palette colours
+ * there, so dense palettes get little noise): a smooth gradient
+ * between two palette colours becomes a fine mix of both instead of a flat
+ * band.  The offset depends on the position only, so a still region stays
+ * still from frame to frame (error diffusion would make it crawl). */
+static void map_pixels(mm_gif *g, const unsigned char *rgba, int nb)
+{
+    int dither = g->dither && g->lossy;
+    for (int y = 0; y < g->h; y++)
+        for (int x = 0; x < g->w; x++) {
+            size_t i = (size_t)y * g->w + x;
+            const unsigned char *p = rgba + 4 * i;
+            int amp = dither ? g->amp[key_of(p[0], p[1], p[2])] : 0;
+            int off = ((2 * bayer8[y & 7][x & 7] - 63) * amp) / 128;
+            int c[3];
+            for (int a = 0; a < 3; a++) {
+                int v = p[a] + off;
+                c[a] = v < 0 ? 0 : v > 255 ? 255 : v;
+            }
+            g->idx[i] = (unsigned char)nearest(g, key_of(c[0], c[1], c[2]), nb);
+        }
 }
 
 /* ---------------------------------------------------------------- LZW */
@@ -258,9 +326,11 @@ int mm_gif_open(const char *path, int width, int height, double fps, mm_gif **ou
         g->occ = mm_alloc_array(NBINS, sizeof *g->occ);
         g->tmp = mm_alloc_array(NBINS, sizeof *g->tmp);
         g->lut = mm_alloc_array(NBINS, sizeof *g->lut);
+        g->amp = mm_alloc_array(NBINS, 1);
+        g->dither = 1;
         g->idx = mm_alloc_array(npx, 1);
     }
-    if (!g || !g->bins || !g->occ || !g->tmp || !g->lut || !g->idx) {
+    if (!g || !g->bins || !g->occ || !g->tmp || !g->lut || !g->amp || !g->idx) {
         mm_gif_free(g);
         return mm_err_set(err, MM_ENOMEM, "%s: out of memory", path);
     }
@@ -287,7 +357,7 @@ int mm_gif_add(mm_gif *g, const unsigned char *rgba, mm_err *err)
 {
     if (!g || !rgba)
         return mm_err_set(err, MM_EINVAL, "gif: no encoder or frame");
-    quantize(g, rgba);
+    map_pixels(g, rgba, quantize(g, rgba));
     fwrite("\x21\xf9\x04\x04", 1, 4, g->f);  /* graphic control: keep the frame */
     put16(g->f, (unsigned)g->delay);
     fwrite("\x00\x00\x2c\x00\x00\x00\x00", 1, 7, g->f);
@@ -300,6 +370,12 @@ int mm_gif_add(mm_gif *g, const unsigned char *rgba, mm_err *err)
     if (ferror(g->f))
         return mm_err_set(err, MM_EIO, "write error: %s", strerror(errno));
     return MM_OK;
+}
+
+void mm_gif_set_dither(mm_gif *g, int on)
+{
+    if (g)
+        g->dither = on != 0;
 }
 
 int mm_gif_close(mm_gif *g, mm_err *err)
@@ -325,6 +401,7 @@ void mm_gif_free(mm_gif *g)
     free(g->occ);
     free(g->tmp);
     free(g->lut);
+    free(g->amp);
     free(g->idx);
     free(g);
 }
