@@ -37,7 +37,7 @@ VTK_LIBS := $(patsubst %,-lvtk%-9.1,RenderingOpenGL2 DomainsChemistryOpenGL2 \
   CommonDataModel CommonMath CommonTransforms CommonColor CommonMisc CommonCore \
   CommonSystem IOImage ImagingCore IOExportGL2PS RenderingGL2PSOpenGL2 sys)
 CORE_LIBS := -ljansson -lz -lgmp -lmpfr -lm -lpthread -ldl
-VIZ_LIBS := $(VTK_LIBS) -lOpenImageIO -lOpenImageIO_Util -lX11
+VIZ_LIBS := $(VTK_LIBS) -lOpenImageIO -lOpenImageIO_Util -lavformat -lavcodec -lswscale -lavutil -lX11
 
 # Install locations (GNU names; BINDIR above is the build tree's).
 PREFIX ?= /usr/local
@@ -98,8 +98,9 @@ TOOL_C := $(wildcard tests/tools/*.c)
 TOOL_BIN := $(TOOL_C:tests/tools/%.c=$(BUILD)/tools/%)
 
 DEB_BUILD := gcc g++ make python3-dev python3-numpy libcgal-dev libgmp-dev libmpfr-dev libvtk9-dev \
-  libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth gemmi-dev tao-pegtl-dev
-DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel dssp
+  libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth gemmi-dev tao-pegtl-dev \
+  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
+DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel dssp ffmpeg
 DEB_FUZZ := clang libclang-rt-14-dev
 
 .PHONY: all deps test demo data bench fuzz clean install uninstall python

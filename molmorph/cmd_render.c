@@ -16,16 +16,17 @@
 void mm_cli_viz_help_render(FILE *out)
 {
     fprintf(out,
-            "usage: molmorph render SOURCE... -o OUT.png|OUT.gif|OUT.tif [OPTIONS]\n\n"
+            "usage: molmorph render SOURCE... -o OUT.png|OUT.gif|OUT.tif|OUT.mp4|OUT.webm [OPTIONS]\n\n"
             "Draws the atoms as spheres (or the zero alpha-shape skeleton) off screen.  One\n"
             "frame gives one image (any format OpenImageIO writes: .png, .tif, .exr, .jpg,\n"
             ".gif); several frames (a multi-model PDB such as a morph, a multi-frame XYZ,\n"
-            "a DCD, XTC or TRR with --top, a list of files) give an animated GIF, a multi-page TIFF, or\n"
+            "a DCD, XTC or TRR with --top, a list of files) give an animated GIF, a multi-page TIFF, a movie\n"
+            "(.mp4: H.264, .webm: VP9, through FFmpeg), or\n"
             "with --strip a film strip, all under one camera that holds every frame.  With\n"
             "no DISPLAY a private Xvfb runs for the duration of the command.\n\n"
             "options:\n"
             "  -o, --output OUT   the image, animation or strip (required)\n" MM_CLI_RSCENE_HELP
-            "  --fps F            animation frame rate (default 10)\n"
+            "  --fps F            animation or movie frame rate (default 10)\n"
             "  --strip            lay the frames out side by side in one image\n"
             "  --columns C        frames per row of the strip (default: all up to 10, else 10)\n"
             "  --side-by-side     two inputs A B: A fitted onto B, both from one camera,\n"
@@ -54,9 +55,15 @@ static int has_ext(const char *path, const char *ext)
     return n > k && strcasecmp(path + n - k, ext) == 0;
 }
 
+static int is_movie(const char *path)
+{
+    return has_ext(path, ".mp4") || has_ext(path, ".webm");
+}
+
 static int is_animation(const char *path)
 {
-    return has_ext(path, ".gif") || has_ext(path, ".tif") || has_ext(path, ".tiff");
+    return has_ext(path, ".gif") || has_ext(path, ".tif") || has_ext(path, ".tiff") ||
+           is_movie(path);
 }
 
 /* A strip holds every frame's pixels and then the whole mosaic in memory
@@ -82,7 +89,8 @@ static int render_frames(mm_cli_rscene *r, const size_t *frames, size_t n, int l
     mm_scene *s = mm_cli_rscene_scene(r);
     mm_scene_size(s, &w, &h);
     size_t bytes = mm_size_mul(mm_size_mul((size_t)w, (size_t)h), 4);
-    int strip = ro->strip && n > 1, anim = n > 1 && !strip;
+    /* A movie is a movie even of one frame (no image writer takes .mp4). */
+    int strip = ro->strip && n > 1, anim = (n > 1 || is_movie(ro->out)) && !strip;
     mm_anim *a = NULL;
     unsigned char **keep = strip ? mm_calloc_array(n, sizeof *keep) : NULL;
     unsigned char *px = mm_alloc_array(bytes, 1);
@@ -201,7 +209,7 @@ int mm_cli_viz_cmd_render(int argc, char **argv, const mm_outfile_hooks *hooks)
     if (!rc && n > 1 && !o.strip && !is_animation(o.out)) {
         free(frames);
         mm_cli_rscene_free(rs);
-        return mm_cli_usage("render", "%zu frames need an animation (.gif, .tif), --strip, or "
+        return mm_cli_usage("render", "%zu frames need an animation (.gif, .tif, .mp4, .webm), --strip, or "
                             "--frame K for one of them", n);
     }
     if (!rc && n > 1 && o.strip)

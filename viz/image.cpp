@@ -4,6 +4,7 @@
 
 #include "core/alloc.h"
 #include "viz/gif.h"
+#include "viz/movie.h"
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -216,6 +217,7 @@ struct mm_anim {
     mm_outfile of;          // the file being written (formats/outfile.h)
     bool open = false;
     mm_gif *gif = nullptr;  // GIFs: our encoder (viz/gif.h); others: OpenImageIO
+    mm_movie *movie = nullptr;  // .mp4 and .webm: FFmpeg (viz/movie.h)
     std::unique_ptr<ImageOutput> out;
     ImageSpec spec;
     int width = 0, height = 0;
@@ -345,6 +347,10 @@ int anim_start(mm_anim *a, double fps, const mm_outfile_hooks *hooks, mm_err *er
     a->open = true;
     if (lower_ext(a->path) == ".gif")
         return mm_gif_open(mm_outfile_path(&a->of), a->width, a->height, fps, &a->gif, err);
+    if (lower_ext(a->path) == ".mp4" || lower_ext(a->path) == ".webm")
+        return mm_movie_open(mm_outfile_path(&a->of),
+                             lower_ext(a->path) == ".mp4" ? MM_MOVIE_MP4 : MM_MOVIE_WEBM,
+                             a->width, a->height, fps, &a->movie, err);
     a->out = ImageOutput::create(a->path);
     if (!a->out)
         return mm_err_set(err, MM_EUNSUP, "%s: no image writer for this "
@@ -370,6 +376,7 @@ void mm_anim_free(mm_anim *a)
         return;
     try {
         mm_gif_free(a->gif);
+        mm_movie_free(a->movie);
         if (a->out && a->frames > 0)
             a->out->close();
         if (a->open)
@@ -425,6 +432,13 @@ int mm_anim_add(mm_anim *a, const unsigned char *rgba, mm_err *err)
             a->frames++;
             return MM_OK;
         }
+        if (a->movie) {
+            mm_err merr;
+            if (mm_movie_add(a->movie, rgba, &merr) != MM_OK)
+                return mm_err_set(err, merr.code, "%s", merr.msg);
+            a->frames++;
+            return MM_OK;
+        }
         ImageOutput::OpenMode mode =
             a->frames == 0 ? ImageOutput::Create : ImageOutput::AppendSubimage;
         bool ok = a->out->open(mm_outfile_path(&a->of), a->spec, mode) &&
@@ -446,8 +460,11 @@ int mm_anim_close(mm_anim *a, mm_err *err)
             return mm_err_set(err, MM_EEMPTY, "%s: animation has no frames",
                               a->path.c_str());
         mm_err gerr;
-        bool ok = a->gif ? mm_gif_close(a->gif, &gerr) == MM_OK : a->out->close();
+        bool ok = a->gif     ? mm_gif_close(a->gif, &gerr) == MM_OK
+                  : a->movie ? mm_movie_close(a->movie, &gerr) == MM_OK
+                             : a->out->close();
         a->gif = nullptr;
+        a->movie = nullptr;
         a->frames = 0;
         if (!ok && !a->out)
             return mm_err_set(err, MM_EIO, "%s: %s", a->path.c_str(), gerr.msg);
