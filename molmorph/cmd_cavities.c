@@ -9,10 +9,13 @@
 #include "core/alloc.h"
 #include "core/alpha.h"
 #include "core/persist.h"
+#include "core/msvol.h"
 #include "core/pockets.h"
 #include "core/topology.h"
+#include "core/tunnels.h"
 #include "core/voids.h"
 #include "formats/report.h"
+#include "formats/report_tunnels.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
 
@@ -24,8 +27,10 @@ void mm_cli_help_cavities(FILE *out)
             "space whose mouths are narrower than its inside, as CASTp) and tunnels, and\n"
             "ranks them by persistence: the probe radius at which a cavity's mouths close\n"
             "and the one at which it fills, from the weighted alpha filtration of the\n"
-            "atoms inflated by the probe.  Volumes and areas are of the solvent-accessible\n"
-            "(probe-centre) model, exact.  The default probe here is 1.4 (water).\n\n"
+            "atoms inflated by the probe.  Volumes and areas are given in both models,\n"
+            "exact: solvent-accessible (SA, the probe centre's space) and molecular-surface\n"
+            "(MS, the space the probe sweeps).  Tunnels are those of `molmorph tunnels`.\n"
+            "The default probe here is 1.4 (water).\n\n"
             "options:\n"
             "  --json             JSON instead of the table\n"
             "  -o, --output OUT   write the report to OUT ('-' = stdout): .json or .txt\n"
@@ -43,12 +48,13 @@ typedef struct cav {
     mm_persist *p;
     mm_pockets *pk;
     size_t *void_pair;     /* per void: its dimension-2 pair or NONE */
-    size_t n_tunnels;      /* tunnels: core/tunnels (helper `tunnel`) is not
-                              merged yet; 0 until the coordinator wires it */
+    mm_tunnels *tn;        /* the tunnels of the same inflated spheres */
+    const size_t *sphere_atom; /* borrowed: the spheres' atoms (mm_spheres) */
 } cav;
 
 static void cav_free(cav *c)
 {
+    mm_tunnels_free(c->tn);
     mm_pockets_free(c->pk);
     mm_persist_free(c->p);
     mm_voids_free(c->v);
@@ -73,17 +79,40 @@ static void void_pairs(cav *c)
     }
 }
 
+/* The molecular-surface volume and area of every pocket: its empty cells
+ * dilated by the probe (core/msvol.h; the SA ones at probe 0). */
+static int pockets_ms(cav *c, double probe, mm_err *err)
+{
+    for (size_t k = 0; k < c->pk->n; k++) {
+        mm_pocket *pk = &c->pk->pockets[k];
+        int rc = mm_msvol_cells(c->a, pk->cells, pk->n_cells, probe, &pk->ms_volume,
+                                &pk->ms_area, NULL, err);
+        if (rc)
+            return rc;
+    }
+    return MM_OK;
+}
+
+/* Voids (both volume models), persistence, pockets and tunnels of the
+ * spheres s, whose radii already include the probe po->probe. */
 static int analyze(const mm_spheres *s, const mm_pocket_opts *po, cav *c, mm_err *err)
 {
+    mm_tunnels_opts to;
+    mm_tunnels_opts_default(&to);
+    to.probe = po->probe;
     int rc = mm_alpha_create(s->n, s->xyz, s->r, &c->a, err);
     if (!rc)
         rc = mm_topology_compute(c->a, &c->t, err);
     if (!rc)
-        rc = mm_voids_compute(c->a, c->t, &c->v, err);
+        rc = mm_voids_compute_probe(c->a, c->t, po->probe, &c->v, err);
     if (!rc)
         rc = mm_persist_compute(c->a, &c->p, err);
     if (!rc)
         rc = mm_pockets_compute(c->a, c->p, po, &c->pk, err);
+    if (!rc)
+        rc = pockets_ms(c, po->probe, err);
+    if (!rc)
+        rc = mm_tunnels_find_inflated(s, &to, &c->tn, err);
     if (!rc && !(c->void_pair = mm_calloc_array(c->t->n_voids + 1, sizeof *c->void_pair)))
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc)
@@ -104,12 +133,12 @@ static void residue_label(const mm_atom *a, char *buf, size_t n)
 
 /* The distinct residues of the lining spheres, in sphere order, as JSON
  * strings. */
-static json_t *residues_json(const mm_mol *m, const mm_selection *sel, const size_t *l, size_t n)
+static json_t *residues_json(const mm_mol *m, const size_t *atom, const size_t *l, size_t n)
 {
     json_t *arr = json_array();
     char prev[64] = "", buf[64];
     for (size_t i = 0; arr && i < n; i++) {
-        residue_label(&m->atoms[sel->atom[l[i]]], buf, sizeof buf);
+        residue_label(&m->atoms[atom[l[i]]], buf, sizeof buf);
         if (strcmp(buf, prev) == 0)
             continue;
         int seen = 0;
@@ -155,13 +184,14 @@ static json_t *void_json(const cav *c, size_t k, const mm_mol *m, const mm_selec
                          double probe)
 {
     const mm_void *v = &c->v->voids[k];
-    json_t *o = json_pack("{s:I,s:I,s:o,s:o,s:o,s:o,s:o,s:o}", "id", (json_int_t)k + 1,
+    json_t *o = json_pack("{s:I,s:I,s:o,s:o,s:o,s:o,s:o,s:o,s:o}", "id", (json_int_t)k + 1,
                           "cells", (json_int_t)v->n_cells, "sa_volume", jreal(v->volume),
-                          "sa_area", jreal(v->area), "ms_volume", json_null(), "clearance",
+                          "sa_area", jreal(v->area), "ms_volume", jreal(v->ms_volume),
+                          "ms_area", jreal(v->ms_area), "clearance",
                           jreal(v->clearance), "centre", xyz_json(v->centre), "lining_atoms",
                           atoms_json(m, sel, v->lining, v->n_lining));
     if (o)
-        json_object_set_new(o, "lining_residues", residues_json(m, sel, v->lining, v->n_lining));
+        json_object_set_new(o, "lining_residues", residues_json(m, sel->atom, v->lining, v->n_lining));
     if (o && c->void_pair[k] != MM_PERSIST_NONE) {
         const mm_persist_pair *pr = &c->p->pairs[c->void_pair[k]];
         double b, d, s;
@@ -209,7 +239,7 @@ static json_t *pocket_json(const mm_pocket *pk, size_t k, const mm_mol *m,
     json_object_set_new(o, "mouth_centre", xyz_json(pk->mouth_centre));
     json_object_set_new(o, "deepest", xyz_json(pk->deepest));
     json_object_set_new(o, "lining_atoms", atoms_json(m, sel, pk->lining, pk->n_lining));
-    json_object_set_new(o, "lining_residues", residues_json(m, sel, pk->lining, pk->n_lining));
+    json_object_set_new(o, "lining_residues", residues_json(m, sel->atom, pk->lining, pk->n_lining));
     return o;
 }
 
@@ -220,25 +250,30 @@ static json_t *report_json(const char *path, const cav *c, const mm_mol *m,
     for (size_t i = 0; i < c->p->n_pairs; i++)
         np[c->p->pairs[i].dim]++;
     json_t *vs = json_array(), *ps = json_array();
+    json_t *tr = mm_report_tunnels_json(path, c->tn, m->atoms, c->sphere_atom);
+    json_t *ts = json_incref(json_object_get(tr, "tunnels"));
+    json_decref(tr);
     for (size_t k = 0; vs && k < c->v->n; k++)
         json_array_append_new(vs, void_json(c, k, m, sel, probe));
     for (size_t k = 0; ps && k < c->pk->n; k++)
         json_array_append_new(ps, pocket_json(&c->pk->pockets[k], k, m, sel));
     return json_pack(
-        "{s:s,s:f,s:s,s:[I,I,I],s:{s:I,s:I,s:I},s:o,s:o,s:[],s:{s:[I,I,I],s:s}}", "file", path,
-        "probe", probe, "volume_model", "solvent-accessible (probe-centre); ms_* molecular-surface: not computed yet",
+        "{s:s,s:f,s:s,s:[I,I,I],s:{s:I,s:I,s:I},s:o,s:o,s:o,s:{s:[I,I,I],s:s}}", "file", path,
+        "probe", probe, "volume_model", "sa_*: solvent-accessible (probe-centre); ms_*: "
+        "molecular-surface (the space the probe sweeps)",
         "betti", (json_int_t)c->t->beta0, (json_int_t)c->t->beta1, (json_int_t)c->t->beta2,
         "counts", "voids", (json_int_t)c->v->n, "pockets", (json_int_t)c->pk->n, "tunnels",
-        (json_int_t)c->n_tunnels, "voids", vs, "pockets", ps, "tunnels", "persistence",
+        (json_int_t)c->tn->n, "voids", vs, "pockets", ps, "tunnels", ts ? ts : json_array(),
+        "persistence",
         "pairs", (json_int_t)np[0], (json_int_t)np[1], (json_int_t)np[2], "units",
         "alpha: growth of squared radii (Å²); *_probe, *_radius: probe radius (Å)");
 }
 
 /* Up to 6 residues of a lining, then how many more. */
-static void residues_text(FILE *f, const mm_mol *m, const mm_selection *sel, const size_t *l,
+static void residues_text(FILE *f, const mm_mol *m, const size_t *atom, const size_t *l,
                           size_t n)
 {
-    json_t *r = residues_json(m, sel, l, n);
+    json_t *r = residues_json(m, atom, l, n);
     size_t nr = json_array_size(r);
     for (size_t i = 0; i < nr && i < 6; i++)
         fprintf(f, "%s%s", i ? ", " : "", json_string_value(json_array_get(r, i)));
@@ -252,16 +287,16 @@ static void voids_text(FILE *f, const cav *c, const mm_mol *m, const mm_selectio
 {
     fprintf(f, "\nvoids (closes/fills: the probe radius, Å, at which its last mouth closed and "
                "at which it fills)\n");
-    fprintf(f, "%4s %10s %9s %9s %7s %7s  %s\n", "id", "volume_A3", "area_A2", "clearance",
-            "closes", "fills", "lining residues");
+    fprintf(f, "%4s %10s %9s %10s %9s %9s %7s %7s  %s\n", "id", "SA_vol_A3", "SA_area_A2",
+            "MS_vol_A3", "MS_area_A2", "clearance", "closes", "fills", "lining residues");
     for (size_t k = 0; k < c->v->n; k++) {
         const mm_void *v = &c->v->voids[k];
         double b = NAN, d = NAN, s;
         if (c->void_pair[k] != MM_PERSIST_NONE)
             pair_probes(c, c->void_pair[k], probe, &b, &d, &s);
-        fprintf(f, "%4zu %10.3f %9.3f %9.3f %7.3f %7.3f  ", k + 1, v->volume, v->area,
-                v->clearance, b, d);
-        residues_text(f, m, sel, v->lining, v->n_lining);
+        fprintf(f, "%4zu %10.3f %9.3f %10.3f %9.3f %9.3f %7.3f %7.3f  ", k + 1, v->volume,
+                v->area, v->ms_volume, v->ms_area, v->clearance, b, d);
+        residues_text(f, m, sel->atom, v->lining, v->n_lining);
         fputc('\n', f);
     }
 }
@@ -269,17 +304,33 @@ static void voids_text(FILE *f, const cav *c, const mm_mol *m, const mm_selectio
 static void pockets_text(FILE *f, const cav *c, const mm_mol *m, const mm_selection *sel)
 {
     fprintf(f, "\npockets, ranked by persistence (fill - mouth: probe radii, Å)\n");
-    fprintf(f, "%4s %6s %6s %7s %7s %7s %10s %9s %7s  %s\n", "rank", "parent", "mouths",
-            "mouth_r", "fill_r", "persist", "volume_A3", "area_A2", "depth", "lining residues");
+    fprintf(f, "%4s %6s %6s %7s %7s %7s %10s %9s %10s %9s %7s  %s\n", "rank", "parent",
+            "mouths", "mouth_r", "fill_r", "persist", "SA_vol_A3", "SA_area_A2", "MS_vol_A3",
+            "MS_area_A2", "depth", "lining residues");
     for (size_t k = 0; k < c->pk->n; k++) {
         const mm_pocket *pk = &c->pk->pockets[k];
         char par[24] = "-";
         if (pk->parent != MM_PERSIST_NONE)
             snprintf(par, sizeof par, "%zu", pk->parent + 1);
-        fprintf(f, "%4zu %6s %6zu %7.3f %7.3f %7.3f %10.3f %9.3f %7.2f  ", k + 1, par,
-                pk->n_mouths, pk->mouth_radius, pk->fill_radius, pk->persistence, pk->sa_volume,
-                pk->sa_area, pk->depth);
-        residues_text(f, m, sel, pk->lining, pk->n_lining);
+        fprintf(f, "%4zu %6s %6zu %7.3f %7.3f %7.3f %10.3f %9.3f %10.3f %9.3f %7.2f  ", k + 1,
+                par, pk->n_mouths, pk->mouth_radius, pk->fill_radius, pk->persistence,
+                pk->sa_volume, pk->sa_area, pk->ms_volume, pk->ms_area, pk->depth);
+        residues_text(f, m, sel->atom, pk->lining, pk->n_lining);
+        fputc('\n', f);
+    }
+}
+
+/* One row per tunnel, in rank order as `molmorph tunnels`. */
+static void tunnels_text(FILE *f, const cav *c, const mm_mol *m)
+{
+    fprintf(f, "\ntunnels, widest bottleneck first (bottleneck: radius of the largest probe "
+               "that passes, Å)\n");
+    fprintf(f, "%4s %10s %9s %8s  %s\n", "id", "bottleneck", "length_A", "openings",
+            "bottleneck residues");
+    for (size_t k = 0; k < c->tn->n; k++) {
+        const mm_tunnel *u = &c->tn->t[k];
+        fprintf(f, "%4zu %10.3f %9.2f %8d  ", k + 1, u->bottleneck, u->length, u->n_openings);
+        residues_text(f, m, c->sphere_atom, u->ring, u->n_ring);
         fputc('\n', f);
     }
 }
@@ -292,12 +343,13 @@ static int report_text(FILE *f, const char *path, const cav *c, const mm_mol *m,
         np[c->p->pairs[i].dim]++;
     fprintf(f, "cavities that hold a %g Å probe: %zu %s, %zu %s, %zu %s\n", probe, c->v->n,
             plural(c->v->n, "void", "voids"), c->pk->n, plural(c->pk->n, "pocket", "pockets"),
-            c->n_tunnels, plural(c->n_tunnels, "tunnel", "tunnels"));
-    fprintf(f, "%s: %zu spheres, betti %ld %ld %ld; volumes and areas: solvent-accessible "
-               "(probe-centre) model\n", path, s->n, c->t->beta0, c->t->beta1, c->t->beta2);
+            c->tn->n, plural(c->tn->n, "tunnel", "tunnels"));
+    fprintf(f, "%s: %zu spheres, betti %ld %ld %ld; volumes and areas: SA (probe-centre) and "
+               "MS (probe-swept) models\n", path, s->n, c->t->beta0, c->t->beta1, c->t->beta2);
     fprintf(f, "persistence pairs: %zu (dim 0), %zu (dim 1), %zu (dim 2)\n", np[0], np[1], np[2]);
     voids_text(f, c, m, sel, probe);
     pockets_text(f, c, m, sel);
+    tunnels_text(f, c, m);
     return ferror(f) ? -1 : 0;
 }
 
@@ -352,6 +404,7 @@ int mm_cli_cmd_cavities(int argc, char **argv)
     memset(&c, 0, sizeof c);
     if ((r = mm_cli_load_pbc("cavities", argv[optind], &in, &mol, &sel, &sph, NULL)))
         return r;
+    c.sphere_atom = sph->atom;
     int rc = analyze(sph, &po, &c, &err);
     if (!rc)
         rc = mm_cli_out_open(outpath, &out, &err);

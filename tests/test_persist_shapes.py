@@ -72,6 +72,20 @@ def cavities(path, probe, extra=()):
     return json.loads(p.stdout)
 
 
+def ms_models(name, probe, q):
+    """The MS space is the SA space dilated by the probe: at least as large,
+    and the same at probe 0 (core/msvol.h, computed independently of the
+    pockets' own SA sum)."""
+    sv, sa, mv, ma = q["sa_volume"], q["sa_area"], q["ms_volume"], q["ms_area"]
+    if not check(mv is not None and ma is not None, "%s: MS volume and area given" % name):
+        return
+    if probe == 0:
+        check(abs(mv - sv) <= 1e-9 * max(1.0, sv) and abs(ma - sa) <= 1e-9 * max(1.0, sa),
+              "%s: MS = SA at probe 0 (%.9f %.9f, %.9f %.9f)" % (name, mv, sv, ma, sa))
+    else:
+        check(mv >= sv, "%s: MS volume %.3f >= SA %.3f" % (name, mv, sv))
+
+
 def test_bottle(tmp):
     pts, zc = bottle()
     path = os.path.join(tmp, "bottle.xyzr")
@@ -93,7 +107,8 @@ def test_bottle(tmp):
         check(q["mouths"][0]["radius"] == q["mouth_radius"], "%s: widest mouth is the pocket's" % name)
         depth = zc + RB - (R + probe)
         check(abs(q["depth"] - depth) < 1e-6, "%s: depth %.6f, analytic %.6f" % (name, q["depth"], depth))
-        check(q["sa_volume"] > 0 and q["ms_volume"] is None, "%s: SA volume, no MS volume yet" % name)
+        check(q["sa_volume"] > 0, "%s: SA volume %r" % (name, q["sa_volume"]))
+        ms_models(name, probe, q)
         print("%-20s mouth %.4f fill %.4f depth %.3f SA volume %.1f" % (name, q["mouth_radius"], q["fill_radius"], q["depth"], q["sa_volume"]))
     for probe in (3.0, 6.0):
         r = cavities(path, probe)
@@ -147,7 +162,59 @@ def test_cone(tmp):
         lo, hi = CH - (R + probe), math.hypot(CB, CH) - (R + probe)
         check(lo - 1e-6 <= q["depth"] <= hi + 1e-6, "%s: depth %.6f, not in [%.6f, %.6f]" % (name, q["depth"], lo, hi))
         check(q["fill_radius"] > q["mouth_radius"] + 1.0, "%s: fills at %.3f" % (name, q["fill_radius"]))
+        ms_models(name, probe, q)
         print("%-20s mouth %.4f fill %.4f depth %.3f SA volume %.1f" % (name, q["mouth_radius"], q["fill_radius"], q["depth"], q["sa_volume"]))
+
+
+def bracelet(n=24, rr=6.0, br=1.6, h=1.0):
+    """Two rings of n balls (as tests/test_tunnels_grid.py): one tunnel whose
+    bottleneck is rr - br, analytic."""
+    a = 2 * np.pi * np.arange(n) / n
+    ring = np.stack([rr * np.cos(a), rr * np.sin(a)], axis=1)
+    top = np.column_stack([ring, np.full(n, h), np.full(n, br)])
+    bot = np.column_stack([ring, np.full(n, -h), np.full(n, br)])
+    return np.vstack([top, bot])
+
+
+def same_tunnels(name, path, probe):
+    """cavities --json lists exactly the tunnels of tunnels --json, and the
+    text counts them on its first line; returns the tunnels."""
+    r = cavities(path, probe)
+    p = run(["tunnels", path, "--probe", "%g" % probe, "--json"])
+    t = json.loads(p.stdout) if p.returncode == 0 else {"tunnels": None, "count": -1}
+    check(r["tunnels"] == t["tunnels"] and r["counts"]["tunnels"] == t["count"],
+          "%s: cavities lists %d tunnels, tunnels %d, same: %s"
+          % (name, len(r["tunnels"]), t["count"], r["tunnels"] == t["tunnels"]))
+    txt = run(["cavities", path, "--probe", "%g" % probe]).stdout.splitlines()
+    n = t["count"]
+    check(txt and txt[0].endswith(", %d %s" % (n, "tunnel" if n == 1 else "tunnels")),
+          "%s: first line %r counts %d tunnels" % (name, txt[0] if txt else "", n))
+    rows = txt[txt.index(next(l for l in txt if l.startswith("tunnels,"))) + 2:] if any(
+        l.startswith("tunnels,") for l in txt) else []
+    got = [float(l.split()[1]) for l in rows[:n]]
+    want = [round(u["bottleneck_radius"], 3) for u in t["tunnels"] or []]
+    check(got == want, "%s: text tunnel rows' bottlenecks %s, JSON %s" % (name, got, want))
+    return r["tunnels"]
+
+
+def test_tunnels(tmp):
+    path = os.path.join(tmp, "bracelet.xyzr")
+    with open(path, "w") as f:
+        for x, y, z, rad in bracelet():
+            f.write("%.10f %.10f %.10f %.10f\n" % (x, y, z, rad))
+    for probe in (0.0, 1.4):
+        ts = same_tunnels("bracelet probe %g" % probe, path, probe)
+        if check(len(ts) == 1, "bracelet probe %g: %d tunnels, expected 1" % (probe, len(ts))):
+            b = ts[0]["bottleneck_radius"]
+            check(abs(b - (6.0 - 1.6)) < 1e-6, "bracelet probe %g: bottleneck %.9f, analytic 4.4"
+                  % (probe, b))
+    p = run(["build-demo", tmp])
+    cnt = os.path.join(tmp, "cnt66.pdb")
+    if check(p.returncode == 0 and os.path.exists(cnt), "build-demo: %s" % p.stderr.strip()):
+        check(len(same_tunnels("cnt66", cnt, 1.4)) == 1, "cnt66: one tunnel")
+    path = data("pdb/1ATP.pdb")
+    if path:
+        same_tunnels("1ATP", path, 1.4)
 
 
 def test_voids():
@@ -179,8 +246,9 @@ def test_cli(tmp):
     check(p.returncode == 0 and first.startswith("cavities that hold a 1.4 Å probe: ")
           and first.endswith(" tunnels"), "first line: %r" % first)
     r = cavities(path, 1.4)
-    check(first == "cavities that hold a 1.4 Å probe: %d voids, %d pockets, 0 tunnels"
-          % (r["counts"]["voids"], r["counts"]["pockets"]), "first line matches the JSON counts")
+    check(first == "cavities that hold a 1.4 Å probe: %d voids, %d pockets, %d tunnels"
+          % (r["counts"]["voids"], r["counts"]["pockets"], r["counts"]["tunnels"]),
+          "first line matches the JSON counts")
     out = os.path.join(tmp, "c.json")
     p = run(["cavities", path, "-o", out])
     check(p.returncode == 0 and json.load(open(out))["counts"] == r["counts"], "-o OUT.json")
@@ -201,6 +269,7 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         test_bottle(tmp)
         test_cone(tmp)
+        test_tunnels(tmp)
         test_voids()
         test_cli(tmp)
     return report()
