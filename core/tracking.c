@@ -112,6 +112,13 @@ int mm_tracking_analyze(mm_spheres *const *sph, const uint64_t *const *keys,
                         const char *const *labels, size_t n, mm_tracking_frame *out,
                         mm_err *err)
 {
+    return mm_tracking_analyze_probe(sph, keys, labels, n, 0, out, err);
+}
+
+int mm_tracking_analyze_probe(mm_spheres *const *sph, const uint64_t *const *keys,
+                              const char *const *labels, size_t n, double probe,
+                              mm_tracking_frame *out, mm_err *err)
+{
     /* The lowest failing frame's error, whatever order the threads finish
      * in, so that the message does not depend on the thread count. */
     size_t lowest = n;
@@ -121,7 +128,8 @@ int mm_tracking_analyze(mm_spheres *const *sph, const uint64_t *const *keys,
 #pragma omp parallel for schedule(dynamic) num_threads(threads)
     for (long i = 0; i < (long)n; i++) {
         mm_err e;
-        if (mm_track_analyze(sph[i], keys ? keys[i] : NULL, &out[i].topo, &e) == MM_OK)
+        if (mm_track_analyze_probe(sph[i], keys ? keys[i] : NULL, probe, &out[i].topo, &e)
+            == MM_OK)
             continue;
 #pragma omp critical
         if ((size_t)i < lowest) {

@@ -114,6 +114,13 @@ MM_API int mm_tracking_analyze(mm_spheres *const *sph, const uint64_t *const *ke
                         const char *const *labels, size_t n, mm_tracking_frame *out,
                         mm_err *err);
 
+/* mm_tracking_analyze for spheres whose radii include a probe of radius
+ * `probe` (Å, at most every radius): also fills each void's ms_volume and
+ * ms_area (mm_track_analyze_probe).  mm_tracking_analyze is this with 0. */
+MM_API int mm_tracking_analyze_probe(mm_spheres *const *sph, const uint64_t *const *keys,
+                                     const char *const *labels, size_t n, double probe,
+                                     mm_tracking_frame *out, mm_err *err);
+
 /* Labels f and copies the lining atoms of every void of f->topo from
  * (m, sel): lining sphere i is selected atom i. */
 MM_API int mm_tracking_frame_keep(mm_tracking_frame *f, const mm_mol *m, const mm_selection *sel,

@@ -150,6 +150,15 @@ static double equal_volume_radius(double v)
     return cbrt(3.0 * v / (4.0 * M_PI));
 }
 
+/* The volume a void's pseudo-atom shows as a sphere of equal volume: the
+ * molecular-surface one, the space the probe sweeps, so that a cavity that
+ * holds a water looks as big as that water.  MS >= SA always (a dilation);
+ * fmax also falls back to SA where no MS volume was computed (NAN). */
+static double pseudo_atom_volume(const mm_void_summary *s)
+{
+    return fmax(s->ms_volume, s->volume);
+}
+
 /* What the voids report counted, in a chemist's words. */
 static void counted_line(FILE *f, double probe, size_t n)
 {
@@ -215,7 +224,7 @@ static int write_voids(FILE *f, int cif, const mm_mol *m, const mm_selection *se
     }
     for (size_t v = 0; v < t->n_voids; v++) {
         mm_report_void_atom(&atoms[sel->n + v], (int)v + 1, t->voids[v].centre,
-                            equal_volume_radius(t->voids[v].volume), 1.0);
+                            equal_volume_radius(pseudo_atom_volume(&t->voids[v])), 1.0);
         atoms[sel->n + v].serial = top + (int)v + 1;
     }
     int rc = cif ? mm_cif_write(f, m->source, atoms, n, NULL, NULL, 1, err)
@@ -498,17 +507,10 @@ static int spool_csv(FILE *spool, const mm_tracking_frame *fr, size_t k)
     return 0;
 }
 
-/* The volume a void's pseudo-atom shows as a sphere of equal volume: the
- * one place to swap in the molecular-surface volume once core/voids has
- * it. */
-static double pseudo_atom_volume(const mm_void_summary *s)
-{
-    return s->volume;
-}
-
 typedef struct pdb_rec {
     size_t track;
-    double xyz[3], volume;
+    double xyz[3], volume; /* volume: SA, as the JSON's volume */
+    double shown;          /* pseudo_atom_volume */
 } pdb_rec;
 
 static int spool_pdb(FILE *spool, const mm_tracking_frame *fr)
@@ -516,7 +518,8 @@ static int spool_pdb(FILE *spool, const mm_tracking_frame *fr)
     const mm_frame_topo *t = fr->topo;
     int bad = fwrite(&t->n_voids, sizeof t->n_voids, 1, spool) != 1;
     for (size_t v = 0; v < t->n_voids && !bad; v++) {
-        pdb_rec p = {t->voids[v].track, {0, 0, 0}, pseudo_atom_volume(&t->voids[v])};
+        pdb_rec p = {t->voids[v].track, {0, 0, 0}, t->voids[v].volume,
+                     pseudo_atom_volume(&t->voids[v])};
         memcpy(p.xyz, t->voids[v].centre, sizeof p.xyz);
         bad = fwrite(&p, sizeof p, 1, spool) != 1;
     }
@@ -836,7 +839,7 @@ static int replay_frame(FILE *s, mm_atom *atoms, double *best, size_t nt)
             continue;
         best[p.track] = p.volume;
         memcpy(atoms[p.track].xyz, p.xyz, sizeof p.xyz);
-        atoms[p.track].bfactor = equal_volume_radius(p.volume);
+        atoms[p.track].bfactor = equal_volume_radius(p.shown);
         atoms[p.track].occupancy = 1;
     }
     return 0;

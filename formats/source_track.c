@@ -107,8 +107,8 @@ static int run_chunk(mm_source *src, size_t k0, size_t n, const mm_policy *polic
     memset(&c, 0, sizeof c);
     c.n = n;
     int load = chunk_load(src, k0, policy, &c, &load_err);
-    int rc = c.keys ? mm_tracking_analyze(c.sph, (const uint64_t *const *)c.keys, c.label_ptr,
-                                          c.loaded, out, err)
+    int rc = c.keys ? mm_tracking_analyze_probe(c.sph, (const uint64_t *const *)c.keys,
+                                                c.label_ptr, c.loaded, policy->probe, out, err)
                     : MM_OK;
     if (!rc && load)
         rc = mm_err_set(err, load_err.code, "%s", load_err.msg);

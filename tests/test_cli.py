@@ -129,6 +129,13 @@ def test_voids(tmp):
     st = gemmi.read_structure(pdb)
     voi = [cra for cra in st[0].all() if cra.residue.name == "VOI"]
     check(len(voi) == len(r["voids"]), f"{len(voi)} VOI pseudo-atoms for {len(r['voids'])} voids")
+    # Each pseudo-atom's radius (B-factor, 2 decimals) is that of the sphere
+    # of the void's molecular-surface volume, so a cavity looks its size.
+    import math
+    want = {v["id"]: (3 * v["ms_volume"] / (4 * math.pi)) ** (1 / 3) for v in r["voids"]}
+    bad = [(c.residue.seqid.num, c.atom.b_iso) for c in voi
+           if abs(c.atom.b_iso - want.get(c.residue.seqid.num, -1)) > 0.0051]
+    check(voi and not bad, f"VOI radii = (3 V_ms / 4 pi)^(1/3) of the JSON (off: {bad[:3]})")
     pml = subprocess.run(["env", "PATH=/usr/bin:/bin", "pymol", "-cq", "-d",
                           f"load {pdb}, v\nprint('VOI', cmd.count_atoms('resn VOI'))"],
                          capture_output=True, text=True)

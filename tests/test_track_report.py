@@ -5,6 +5,7 @@ from the JSON report's frames; the lineage DOT has the JSON families'
 edges; the --pdb pseudo-atoms (read with gemmi) have one model per frame
 and no track parked at (0, 0, 0)."""
 import json
+import math
 import os
 import re
 import subprocess
@@ -55,6 +56,35 @@ def test_report():
         check(at0 == 0, f"no pseudo-atom at (0, 0, 0): {at0}")
 
 
+def test_pdb_radii():
+    """track --pdb on two structures: each present pseudo-atom sits at a void
+    that `voids` finds in that structure, and its radius (B-factor, two
+    decimals) is that of the sphere of the void's molecular-surface volume."""
+    import gemmi
+    srcs = [data("adk/adk_closed.pdb"), data("adk/adk_open.pdb")]
+    if not all(srcs):
+        return skipped("adk_closed/adk_open absent")
+    with tempfile.TemporaryDirectory() as tmp:
+        pdb = os.path.join(tmp, "t.pdb")
+        subprocess.run([MOLMORPH, "track"] + srcs + ["-q", "-o", os.path.join(tmp, "t.json"),
+                                                     "--pdb", pdb], check=True)
+        st = gemmi.read_structure(pdb)
+        bad, n = [], 0
+        for k, src in enumerate(srcs):
+            vs = json.loads(subprocess.run([MOLMORPH, "voids", src, "--json", "-q"],
+                                           capture_output=True, check=True).stdout)["voids"]
+            for a in (c.atom for c in st[k].all() if c.residue.name == "VOI" and c.atom.occ > 0):
+                near = [v for v in vs if max(abs(a.pos.x - v["center"][0]), abs(a.pos.y - v["center"][1]),
+                                             abs(a.pos.z - v["center"][2])) < 0.0011]
+                want = (3 * near[0]["ms_volume"] / (4 * math.pi)) ** (1 / 3) if near else -1
+                n += 1
+                if abs(a.b_iso - want) > 0.0051:
+                    bad.append((k, a.b_iso, want))
+        check(n > 0 and not bad, f"{n} track pseudo-atoms: radius = (3 V_ms / 4 pi)^(1/3) of the "
+              f"void at their place (off: {bad[:3]})")
+
+
 if __name__ == "__main__":
+    test_pdb_radii()
     test_report()
     sys.exit(report())
