@@ -1,6 +1,6 @@
 #!/bin/sh
-# Benchmark: `molmorph cavities` (voids + persistence + pockets; tunnels not
-# merged yet) against `molmorph voids`, both at probe 1.4, on 1ATP and 2P0R
+# Benchmark: `molmorph cavities` (voids + persistence + pockets + tunnels,
+# MS volumes) against `molmorph voids`, both at probe 1.4, on 1ATP and 2P0R
 # (tests/data/pdb or ../shared/data/pdb): the CPU time (user + system) of
 # the whole process, best of 5 runs, one thread (OMP_NUM_THREADS=1) — CPU
 # time because the machine is shared and wall clock there measures the
