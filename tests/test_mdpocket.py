@@ -14,11 +14,14 @@ our frequent cavities and those lining mdpocket's, shared both ways.
 - Ours: every void and pocket (--min-persistence 0) that holds a probe of
   FILL Å (its fill radius); fpocket's pockets are clusters of alpha spheres
   of radius >= 3.4 Å to the atom centres, so shallow clefts count and tiny
-  packing defects do not.  A cavity is frequent when a cavity whose lining
+  packing defects do not: FILL = 3.4 Å less an atom's radius (1.6 Å, between
+  molmorph's C and N/O).  A cavity is frequent when a cavity whose lining
   overlaps its own by >= 50% (|A & B| / min(|A|, |B|)) is in >= 5 of the 10
-  structures; ours = the union of the frequent cavities' lining residues.
+  structures; ours = the residues that line a frequent cavity in >= 5 of the
+  10 structures (the same per-residue rule as theirs).
 - Theirs: residues with a heavy atom within DIST Å of an iso-surface
-  pseudo-atom in >= 5 of the 10 structures.
+  pseudo-atom (mdpocket's grid step is 1 Å; 4 Å is a contact) in >= 5 of the
+  10 structures.
 """
 import json
 import os
@@ -29,13 +32,13 @@ from scipy.spatial import cKDTree
 
 from oracle import MOLMORPH, check, report, shared, skipped
 
-FILL = 2.0
+FILL = 1.8
 DIST = 4.0
 OPTS = ["--select", "protein", "--min-persistence", "0"]
-# Measured 69% of theirs / 63% of ours (README, cavities): the issue's 70%
+# Measured 66% of theirs / 66% of ours (README, cavities): the issue's 70%
 # both ways is not reached; these floors are that level minus 3 points.
-FLOOR_THEIRS = 0.66
-FLOOR_OURS = 0.60
+FLOOR_THEIRS = 0.63
+FLOOR_OURS = 0.63
 
 
 def read_pdb(path):
@@ -75,13 +78,17 @@ def overlap(a, b):
 
 
 def frequent_lining(cavs):
-    n, out = len(cavs), set()
+    """Residues lining a frequent cavity in at least half the structures."""
+    n, count = len(cavs), {}
     for cs in cavs:
+        mine = set()
         for c in cs:
             present = sum(1 for ds in cavs if any(overlap(c, x) >= 0.5 for x in ds))
             if present >= n / 2:
-                out |= c
-    return out
+                mine |= c
+        for r in mine:
+            count[r] = count.get(r, 0) + 1
+    return {r for r, k in count.items() if k >= n / 2}
 
 
 def kabsch_onto(p, q):
