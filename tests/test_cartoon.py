@@ -122,12 +122,12 @@ def ours(trace):
 def test_dssp():
     if not shutil.which("mkdssp"):
         return skipped("mkdssp not installed (apt-get install dssp)")
-    files = [(HELIX, None)] + [(data(f), q) for f, q in
-                               (("adk/adk_open.pdb", 0.78), ("adk/adk_closed.pdb", 0.72),
-                                ("pdb/1ATP.pdb", 0.75), ("pdb/2P0R.pdb", 0.62))]
-    for path, floor in files:
-        if not os.path.exists(path):
-            skipped(path)
+    files = [(HELIX, HELIX, None)] + [(f, data(f), q) for f, q in
+                                      (("adk/adk_open.pdb", 0.78), ("adk/adk_closed.pdb", 0.72),
+                                       ("pdb/1ATP.pdb", 0.75), ("pdb/2P0R.pdb", 0.62))]
+    for name, path, floor in files:
+        if not path or not os.path.exists(path):
+            skipped("%s (DSSP comparison)" % name)
             continue
         ref, trace = dssp_states(path)
         got = ours(trace)

@@ -89,7 +89,7 @@ def check_legend_clear(svg, names, colours):
 
 def test_cavities_svg():
     dcd, top = data("adk/adk_dims.dcd"), data("adk/adk_closed.pdb")
-    if not os.path.exists(dcd):
+    if not dcd or not top or not os.path.exists(dcd):
         return skipped("adk_dims.dcd")
     rep = os.path.join(TMP, "adk_tracks.json")
     p = run("track", dcd, "--top", top, "--probe", "1.4", "--json", "-o", rep, "-q")
