@@ -131,7 +131,10 @@ def check_tracks(view, rep, what):
         for resv, q, b, vdw, colour in atoms:
             check(abs(vdw - b) < 1e-4, f"{what} state {k} track {resv}: vdw {vdw} = b {b}")
             if resv in present:
-                check(abs(b - radius(present[resv])) <= 0.006,
+                # The radius is that of the molecular-surface volume, which
+                # the track JSON does not carry (its volumes are SA); MS is at
+                # least SA, so the radius is at least the SA sphere's.
+                check(b >= radius(present[resv]) - 0.006,
                       f"{what} state {k} track {resv}: radius {b} of volume {present[resv]}")
             check(colour_of.setdefault(resv, colour) == colour,
                   f"{what}: track {resv} keeps its colour in state {k}")
@@ -263,10 +266,10 @@ def test_voids(tmp):
     view, png = pymol_scene(os.path.join(work, "v.pml"), tmp)
     if view:
         atoms = view["per_state"][0]["atoms"]
-        vol = {v["id"]: v["volume"] for v in rep["voids"]}
+        vol = {v["id"]: v["ms_volume"] for v in rep["voids"]}
         check(sorted(a[0] for a in atoms) == sorted(vol), f"voids: one pseudo-atom per void")
         check(all(abs(a[3] - radius(vol[a[0]])) <= 0.006 for a in atoms),
-              "voids: sphere radii are the radii of the void volumes")
+              "voids: sphere radii are the radii of the void MS volumes")
         check(view["per_state"][0]["spheres"] == len(vol), "voids: every void drawn as a sphere")
         check(view["cartoon"] == view["protein_atoms"] > 2000, "voids: protein as cartoon")
         check_render(png, "voids scene")

@@ -2,7 +2,7 @@
 12): checked against an independent grid flood fill (numpy and
 scipy.ndimage) of the frame where the void ends.  At the void's last centre
 (its deepest point in the frame before): "vanishes" must leave no empty
-space (the grid voxel is inside a ball), "opens" must leave empty space
+space (the point is inside a ball, by numpy distances), "opens" must leave empty space
 that the flood fill connects to the outside of the molecule."""
 import json
 import os
@@ -64,8 +64,17 @@ def test_events():
             for f, t, typ in ends:
                 if f != k or (k - 1, t) not in centre:
                     continue
-                i = tuple(np.round((np.array(centre[k - 1, t]) - lo) / H).astype(int))
-                ok = occ[i] if typ == "vanishes" else (not occ[i] and lab[i] == outside)
+                c = np.array(centre[k - 1, t])
+                i = tuple(np.round((c - lo) / H).astype(int))
+                gap = float((np.linalg.norm(xyz - c, axis=1) - r).min())
+                # Filled is decided at the exact point (numpy distances): the
+                # voxel nearest it lies up to 0.17 Å away, and on the excerpt a
+                # centre 0.037 Å inside a ball rounded onto an empty voxel.
+                # Connection to the outside needs the grid's flood fill.
+                ok = gap < 0 if typ == "vanishes" else (not occ[i] and lab[i] == outside)
+                if not ok:
+                    print(f"  frame {k} track {t} {typ}: grid voxel {'filled' if occ[i] else 'empty'}, "
+                          f"exact distance to the nearest sphere surface {gap:.4f} Å")
                 n[typ][0] += bool(ok)
                 n[typ][1] += 1
         print(f"  frames {frames}: vanishes {n['vanishes'][0]}/{n['vanishes'][1]} filled at the "
