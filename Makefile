@@ -35,7 +35,7 @@ VTK_LIBS := $(patsubst %,-lvtk%-9.1,RenderingOpenGL2 DomainsChemistryOpenGL2 \
   RenderingContextOpenGL2 ChartsCore ViewsContext2D ViewsCore InteractionStyle \
   InteractionWidgets FiltersSources FiltersGeneral FiltersCore CommonExecutionModel \
   CommonDataModel CommonMath CommonTransforms CommonColor CommonMisc CommonCore \
-  CommonSystem IOImage ImagingCore IOExportGL2PS RenderingGL2PSOpenGL2 sys)
+  CommonSystem IOImage ImagingCore IOExportGL2PS IOExport RenderingGL2PSOpenGL2 sys)
 CORE_LIBS := -ljansson -lz -lgmp -lmpfr -lm -lpthread -ldl
 VIZ_LIBS := $(VTK_LIBS) -lOpenImageIO -lOpenImageIO_Util -lavformat -lavcodec -lswscale -lavutil -lX11
 
