@@ -25,109 +25,64 @@ typedef struct build {
 } build;
 
 /* The smallest sphere orthogonal to k+1 weighted points (sphere indices s):
- * centre c in their affine hull, returns its squared radius. */
-static ld ortho_ld(const mm_alpha_view *v, const size_t *s, int k, ld c[3])
-{
-    const double *p0 = v->xyz + 3 * s[0];
-    ld w0 = (ld)v->r[s[0]] * v->r[s[0]];
-    ld d[3][3], g[3][4], lam[3] = {0, 0, 0};
-    for (int j = 0; j < k; j++) {
-        const double *pj = v->xyz + 3 * s[j + 1];
-        ld wj = (ld)v->r[s[j + 1]] * v->r[s[j + 1]], n2 = 0;
-        for (int a = 0; a < 3; a++) {
-            d[j][a] = (ld)pj[a] - p0[a];
-            n2 += d[j][a] * d[j][a];
-        }
-        g[j][3] = (n2 - wj + w0) / 2;
+ * centre c in their affine hull, returns its squared radius.  Defined for
+ * double (ortho_d, the fast path) and long double (ortho_ld, redone for flat
+ * or large simplices) from one body, so the two cannot drift apart. */
+#define MM_ORTHO_DEFINE(NAME, T, ABS)                                             \
+    static T NAME(const mm_alpha_view *v, const size_t *s, int k, T c[3])         \
+    {                                                                             \
+        const double *p0 = v->xyz + 3 * s[0];                                     \
+        T w0 = (T)v->r[s[0]] * v->r[s[0]];                                        \
+        T d[3][3], g[3][4], lam[3] = {0, 0, 0};                                   \
+        for (int j = 0; j < k; j++) {                                             \
+            const double *pj = v->xyz + 3 * s[j + 1];                             \
+            T wj = (T)v->r[s[j + 1]] * v->r[s[j + 1]], n2 = 0;                    \
+            for (int a = 0; a < 3; a++) {                                         \
+                d[j][a] = (T)pj[a] - p0[a];                                       \
+                n2 += d[j][a] * d[j][a];                                          \
+            }                                                                     \
+            g[j][3] = (n2 - wj + w0) / 2;                                         \
+        }                                                                         \
+        for (int i = 0; i < k; i++)                                               \
+            for (int j = 0; j < k; j++)                                           \
+                g[i][j] = d[i][0] * d[j][0] + d[i][1] * d[j][1] + d[i][2] * d[j][2]; \
+        /* Gaussian elimination with partial pivoting on the Gram system. */      \
+        for (int i = 0; i < k; i++) {                                             \
+            int piv = i;                                                          \
+            for (int j = i + 1; j < k; j++)                                       \
+                if (ABS(g[j][i]) > ABS(g[piv][i]))                                \
+                    piv = j;                                                      \
+            for (int a = 0; a < 4; a++) {                                         \
+                T t = g[i][a];                                                    \
+                g[i][a] = g[piv][a];                                              \
+                g[piv][a] = t;                                                    \
+            }                                                                     \
+            for (int j = i + 1; j < k; j++) {                                     \
+                T f = g[j][i] / g[i][i];                                          \
+                for (int a = i; a < 4; a++)                                       \
+                    g[j][a] -= f * g[i][a];                                       \
+            }                                                                     \
+        }                                                                         \
+        for (int i = k - 1; i >= 0; i--) {                                        \
+            T s2 = g[i][3];                                                       \
+            for (int j = i + 1; j < k; j++)                                       \
+                s2 -= g[i][j] * lam[j];                                           \
+            lam[i] = s2 / g[i][i];                                                \
+        }                                                                         \
+        T u2 = 0;                                                                 \
+        for (int a = 0; a < 3; a++) {                                             \
+            T u = 0;                                                              \
+            for (int j = 0; j < k; j++)                                           \
+                u += lam[j] * d[j][a];                                            \
+            c[a] = p0[a] + u;                                                     \
+            u2 += u * u;                                                          \
+        }                                                                         \
+        return u2 - w0;                                                           \
     }
-    for (int i = 0; i < k; i++)
-        for (int j = 0; j < k; j++)
-            g[i][j] = d[i][0] * d[j][0] + d[i][1] * d[j][1] + d[i][2] * d[j][2];
-    /* Gaussian elimination with partial pivoting on the k×k Gram system. */
-    for (int i = 0; i < k; i++) {
-        int piv = i;
-        for (int j = i + 1; j < k; j++)
-            if (fabsl(g[j][i]) > fabsl(g[piv][i]))
-                piv = j;
-        for (int a = 0; a < 4; a++) {
-            ld t = g[i][a];
-            g[i][a] = g[piv][a];
-            g[piv][a] = t;
-        }
-        for (int j = i + 1; j < k; j++) {
-            ld f = g[j][i] / g[i][i];
-            for (int a = i; a < 4; a++)
-                g[j][a] -= f * g[i][a];
-        }
-    }
-    for (int i = k - 1; i >= 0; i--) {
-        ld s2 = g[i][3];
-        for (int j = i + 1; j < k; j++)
-            s2 -= g[i][j] * lam[j];
-        lam[i] = s2 / g[i][i];
-    }
-    ld u2 = 0;
-    for (int a = 0; a < 3; a++) {
-        ld u = 0;
-        for (int j = 0; j < k; j++)
-            u += lam[j] * d[j][a];
-        c[a] = p0[a] + u;
-        u2 += u * u;
-    }
-    return u2 - w0;
-}
 
-/* ortho_ld in double. */
-static double ortho_d(const mm_alpha_view *v, const size_t *s, int k, double c[3])
-{
-    const double *p0 = v->xyz + 3 * s[0];
-    double w0 = (double)v->r[s[0]] * v->r[s[0]];
-    double d[3][3], g[3][4], lam[3] = {0, 0, 0};
-    for (int j = 0; j < k; j++) {
-        const double *pj = v->xyz + 3 * s[j + 1];
-        double wj = (double)v->r[s[j + 1]] * v->r[s[j + 1]], n2 = 0;
-        for (int a = 0; a < 3; a++) {
-            d[j][a] = (double)pj[a] - p0[a];
-            n2 += d[j][a] * d[j][a];
-        }
-        g[j][3] = (n2 - wj + w0) / 2;
-    }
-    for (int i = 0; i < k; i++)
-        for (int j = 0; j < k; j++)
-            g[i][j] = d[i][0] * d[j][0] + d[i][1] * d[j][1] + d[i][2] * d[j][2];
-    /* Gaussian elimination with partial pivoting on the k×k Gram system. */
-    for (int i = 0; i < k; i++) {
-        int piv = i;
-        for (int j = i + 1; j < k; j++)
-            if (fabs(g[j][i]) > fabs(g[piv][i]))
-                piv = j;
-        for (int a = 0; a < 4; a++) {
-            double t = g[i][a];
-            g[i][a] = g[piv][a];
-            g[piv][a] = t;
-        }
-        for (int j = i + 1; j < k; j++) {
-            double f = g[j][i] / g[i][i];
-            for (int a = i; a < 4; a++)
-                g[j][a] -= f * g[i][a];
-        }
-    }
-    for (int i = k - 1; i >= 0; i--) {
-        double s2 = g[i][3];
-        for (int j = i + 1; j < k; j++)
-            s2 -= g[i][j] * lam[j];
-        lam[i] = s2 / g[i][i];
-    }
-    double u2 = 0;
-    for (int a = 0; a < 3; a++) {
-        double u = 0;
-        for (int j = 0; j < k; j++)
-            u += lam[j] * d[j][a];
-        c[a] = p0[a] + u;
-        u2 += u * u;
-    }
-    return u2 - w0;
-}
+MM_ORTHO_DEFINE(ortho_ld, ld, fabsl)
+MM_ORTHO_DEFINE(ortho_d, double, fabs)
+#undef MM_ORTHO_DEFINE
 
 /* det G / Π G_jj of the Gram matrix of the edges from s[0] (Hadamard's
  * ratio, 1 for orthogonal edges, near 0 for a flat simplex). */
