@@ -21,6 +21,7 @@ fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 : >"$tmp/skips"
+: >"$tmp/why"
 pass=0; fail=0; broken=""
 for t in "$BUILD"/tests/test_* tests/test_*.py; do
     case "$t" in *.o|*.d) continue ;; esac
@@ -31,11 +32,16 @@ for t in "$BUILD"/tests/test_* tests/test_*.py; do
         *) runner="$t" ;;
     esac
     echo "== $name"
+    t0=$(date +%s)
     $runner >"$tmp/out" 2>"$tmp/err"
     rc=$?
+    secs=$(($(date +%s) - t0))
     line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$tmp/out" | tail -n 1)
     if [ -z "$line" ] || [ $rc -ne 0 ]; then
         cat "$tmp/err" >&2
+        # the summary repeats why, so that the last lines of a long log say it
+        { echo "-- $name (exit $rc):"; grep -E '^FAIL' "$tmp/err" | head -n 20
+          grep -vE '^FAIL' "$tmp/err" | tail -n 15; } >>"$tmp/why"
     fi
     if [ -z "$line" ]; then
         echo "   no result line (exit $rc)"
@@ -43,12 +49,13 @@ for t in "$BUILD"/tests/test_* tests/test_*.py; do
         continue
     fi
     grep -E '^skipped: ' "$tmp/out" | tee -a "$tmp/skips" | sed 's/^/   /'
-    echo "   $line"
+    echo "   $line (${secs} s)"
     p=${line%% passed*}; f=${line#*passed, }; f=${f%% failed*}
     pass=$((pass + p)); fail=$((fail + f))
     [ $rc -ne 0 ] && [ "$f" = 0 ] && { fail=$((fail + 1)); broken="$broken $name"; }
     [ "$f" != 0 ] && broken="$broken $name"
 done
+[ -s "$tmp/why" ] && { echo "why the failing tests failed:"; cat "$tmp/why"; }
 [ -n "$broken" ] && echo "failing:$broken"
 echo "total: $pass passed, $fail failed"
 [ -s "$tmp/skips" ] && echo "skipped: $(wc -l <"$tmp/skips") checks that need $MM_SHARED_DATA"

@@ -314,5 +314,9 @@ if __name__ == "__main__" and BUILD.rstrip("/").endswith("-san"):
 if __name__ == "__main__":
     for t in (test_read, test_voids, test_track, test_morph, test_mda, test_errors, test_leaks,
               test_render, test_install):
-        t()
+        try:
+            t()
+        except Exception:   # one broken part must not hide the others' results
+            import traceback
+            check(False, "%s raised:\n%s" % (t.__name__, traceback.format_exc()))
     sys.exit(report())
