@@ -337,8 +337,149 @@ static void sa_measure(const mm_alpha_view *av, mm_pocket *pk)
     pk->sa_area = area > 0 ? area : 0;
 }
 
+static double dot3(const double *u, const double *v)
+{
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+}
+
+/* Power distance of x to sphere i of the view. */
+static double power(const mm_alpha_view *av, size_t i, const double *x)
+{
+    const double *c = av->xyz + 3 * i;
+    double d[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
+    return dot3(d, d) - av->r[i] * av->r[i];
+}
+
+/* Keeps x as the deepest point if it is farther from the mouths' centre. */
+static void consider(mm_pocket *pk, const double *x, double *best)
+{
+    double d[3] = {x[0] - pk->mouth_centre[0], x[1] - pk->mouth_centre[1],
+                   x[2] - pk->mouth_centre[2]};
+    double d2 = dot3(d, d);
+    if (d2 > *best) {
+        *best = d2;
+        memcpy(pk->deepest, x, sizeof pk->deepest);
+    }
+}
+
+/* The power vertex of cell c (equal power to its four spheres): a free
+ * point, its power ρ > 0 for a cell not in the shape.  0 if degenerate. */
+static int power_vertex(const mm_alpha_view *av, size_t c, double x[3])
+{
+    const size_t *v = av->cells + 4 * c;
+    const double *p0 = av->xyz + 3 * v[0];
+    double m[3][3], b[3];
+    for (int i = 0; i < 3; i++) {
+        const double *pi = av->xyz + 3 * v[i + 1];
+        for (int k = 0; k < 3; k++)
+            m[i][k] = 2 * (pi[k] - p0[k]);
+        b[i] = dot3(pi, pi) - dot3(p0, p0) - av->r[v[i + 1]] * av->r[v[i + 1]]
+               + av->r[v[0]] * av->r[v[0]];
+    }
+    double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                 - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                 + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    if (fabs(det) < 1e-12)
+        return 0;
+    for (int k = 0; k < 3; k++) {
+        double t[3][3];
+        memcpy(t, m, sizeof t);
+        for (int i = 0; i < 3; i++)
+            t[i][k] = b[i];
+        x[k] = (t[0][0] * (t[1][1] * t[2][2] - t[1][2] * t[2][1])
+                - t[0][1] * (t[1][0] * t[2][2] - t[1][2] * t[2][0])
+                + t[0][2] * (t[1][0] * t[2][1] - t[1][1] * t[2][0])) / det;
+    }
+    return 1;
+}
+
+/* The two points where the three spheres of triangle (a, b, c) meet:
+ * their power point w in the plane ± sqrt(−ρ) along the normal.  0 when
+ * they do not meet (ρ ≥ 0) or the triangle is degenerate. */
+static int triple_points(const mm_alpha_view *av, const size_t *t, double x[2][3])
+{
+    const double *a = av->xyz + 3 * t[0], *b = av->xyz + 3 * t[1], *c = av->xyz + 3 * t[2];
+    double u[3], v[3], n[3], ra2 = av->r[t[0]] * av->r[t[0]];
+    for (int k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        v[k] = c[k] - a[k];
+    }
+    double uu = dot3(u, u), uv = dot3(u, v), vv = dot3(v, v), det = 4 * (uu * vv - uv * uv);
+    if (det <= 1e-12 * uu * vv)
+        return 0;
+    double f = uu - av->r[t[1]] * av->r[t[1]] + ra2, g = vv - av->r[t[2]] * av->r[t[2]] + ra2;
+    double s = 2 * (f * vv - g * uv) / det, q = 2 * (g * uu - f * uv) / det;
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+    double nn = sqrt(dot3(n, n)), w[3];
+    for (int k = 0; k < 3; k++)
+        w[k] = s * u[k] + q * v[k];
+    double rho = dot3(w, w) - ra2;
+    if (rho >= 0)
+        return 0;
+    double h = sqrt(-rho) / nn;
+    for (int k = 0; k < 3; k++) {
+        x[0][k] = a[k] + w[k] + h * n[k];
+        x[1][k] = a[k] + w[k] - h * n[k];
+    }
+    return 1;
+}
+
+/* Where a probe centre in the pocket lies farthest from the mouths'
+ * centre.  The pocket's free space (outside every inflated sphere)
+ * retracts onto the power diagram, so its far points are among the power
+ * vertices of its cells and the corners of its boundary, the points where
+ * three spheres meet on a power edge of a facet of its cells (that edge
+ * joins the power vertices of the facet's two cells, so a meeting point is
+ * on it when its power to both opposite spheres is ≥ 0, and belongs to
+ * the pocket's side unless the other cell is not the pocket's and lies
+ * nearer).  Arcs between two spheres can bulge beyond their end corners
+ * by less than a sphere's sagitta over the corners' spacing
+ * (tests/test_persist_shapes.py states the bound it checks). */
+static void deepest_point(const work *w, const size_t *mark, size_t stamp, mm_pocket *pk)
+{
+    const mm_alpha_view *av = &w->v;
+    double best = -1;
+    memcpy(pk->deepest, pk->mouth_centre, sizeof pk->deepest);
+    for (size_t i = 0; i < pk->n_cells; i++) {
+        size_t c = pk->cells[i];
+        const size_t *cv = av->cells + 4 * c;
+        double x[3], tp[2][3];
+        if (power_vertex(av, c, x) && power(av, cv[0], x) > 0)
+            consider(pk, x, &best);
+        for (int k = 0; k < 4; k++) {
+            size_t t[3], n = 0, nb = av->cell_neighbors[4 * c + (size_t)k], e = MM_ALPHA_INFINITE;
+            for (int j = 0; j < 4; j++)
+                if (j != k)
+                    t[n++] = cv[j];
+            if (!triple_points(av, t, tp))
+                continue;
+            if (nb != MM_ALPHA_INFINITE)
+                for (int j = 0; j < 4; j++) {
+                    size_t y = av->cells[4 * nb + (size_t)j];
+                    if (y != t[0] && y != t[1] && y != t[2])
+                        e = y;
+                }
+            int ok[2];
+            double gd[2];
+            for (int j = 0; j < 2; j++) {
+                gd[j] = power(av, cv[k], tp[j]);
+                ok[j] = gd[j] >= 0 && (e == MM_ALPHA_INFINITE || power(av, e, tp[j]) >= 0);
+            }
+            int theirs = nb == MM_ALPHA_INFINITE || mark[nb] != stamp;
+            for (int j = 0; j < 2; j++)
+                if (ok[j] && !(theirs && ok[1 - j] && gd[j] > gd[1 - j]))
+                    consider(pk, tp[j], &best);
+        }
+    }
+    double d = best > 0 ? sqrt(best) : 0;
+    pk->depth = d;
+}
+
 /* Lining spheres, mouth centroid and depth. */
-static int lining_depth(const work *w, const size_t *mt, size_t m, mm_pocket *pk)
+static int lining_depth(const work *w, const size_t *mt, size_t m, const size_t *mark,
+                        size_t stamp, mm_pocket *pk)
 {
     const mm_alpha_view *av = &w->v;
     size_t n = 0, *l = mm_alloc_array(4 * pk->n_cells + 1, sizeof *l);
@@ -363,21 +504,7 @@ static int lining_depth(const work *w, const size_t *mt, size_t m, mm_pocket *pk
     }
     for (int k = 0; k < 3; k++)
         pk->mouth_centre[k] = sum > 0 ? c[k] / sum : c[k];
-    /* How far below the mouths a probe centre reaches: the lining ball
-     * farthest from the mouths' centroid, less its (inflated) radius. */
-    for (size_t i = 0; i < pk->n_lining; i++) {
-        const double *x = av->xyz + 3 * pk->lining[i];
-        double d2 = 0;
-        for (int k = 0; k < 3; k++)
-            d2 += (x[k] - pk->mouth_centre[k]) * (x[k] - pk->mouth_centre[k]);
-        double d = sqrt(d2), depth = d - av->r[pk->lining[i]];
-        if (i == 0 || depth > pk->depth) {
-            pk->depth = depth;
-            for (int k = 0; k < 3; k++)
-                pk->deepest[k] = pk->mouth_centre[k]
-                                 + (d > 0 ? (x[k] - pk->mouth_centre[k]) * depth / d : 0);
-        }
-    }
+    deepest_point(w, mark, stamp, pk);
     return MM_OK;
 }
 
@@ -404,7 +531,7 @@ static int make_pocket(const work *w, const mm_alpha *a, cand *c, size_t *mark, 
     size_t *mt = mouth_triangles(w, pk->cells, pk->n_cells, mark, stamp, &m);
     int rc = mt ? group_mouths(w, a, mt, m, pk) : MM_ENOMEM;
     if (!rc)
-        rc = lining_depth(w, mt, m, pk);
+        rc = lining_depth(w, mt, m, mark, stamp, pk);
     free(mt);
     if (rc)
         return rc;

@@ -77,8 +77,10 @@ typedef struct mm_pocket {
     double ms_area;          /* Å²: NAN likewise */
     double depth;            /* Å: how far from the mouths' centroid a probe
                                 centre reaches: the largest distance from
-                                it to a lining centre less that sphere's
-                                (inflated) radius */
+                                it to a free point of the pocket among its
+                                cells' power vertices and the points where
+                                three inflated spheres meet on their power
+                                edges (the corners of its SA surface) */
     double mouth_centre[3];  /* area-weighted centroid of the mouths'
                                 triangles */
     double deepest[3];       /* that deepest probe-centre position */

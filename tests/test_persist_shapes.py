@@ -8,16 +8,24 @@
    probe radius RN - R; the inside (cells with all corners on the sphere)
    fills at RB - R.  Below RN - R it is one pocket, open; between RN - R
    and RB - R it is one void, a pocket no longer; above, nothing.  The
-   pocket's depth is the distance from the rim's centre to the deepest
-   probe centre on the axis, RB cos(theta) + RB - (R + p).
+   pocket's depth (the largest distance from the mouth's centre to a probe
+   centre in it) is at least that of the probe centre on the axis,
+   RB cos(theta) + RB - (R + p) (the free space of balls on a sphere holds
+   the free ball of a continuous shell), and at most that of a probe
+   centre sunk into the widest gap between the shell's balls (angular
+   circumradius g of its hull triangles): RB cos(theta) + RB cos(g) -
+   sqrt((R + p)^2 - RB^2 sin(g)^2).
 2. A conical pit: a cup of balls shaped as a cone frustum that widens
    inward, from a rim circle of radius A at the top to a circle of radius B
    at depth H, closed by a flat bottom.  The rim's triangles are cocircular
    and unattached, so the mouth closes at the probe radius A - R exactly,
-   and the pocket is the only large one.  Its depth lies between that of
-   the bottom's centre, H - (R + p) (the probe sits on the axis there), and
-   that of the bottom's corner ring, sqrt(B^2 + H^2) - (R + p) (which a
-   probe in the corner does not touch).
+   and the pocket is the only large one.  Its depth is that of the probe
+   centre wedged in the corner between the wall and the bottom, both
+   offset inward by R + p (rho, -(H - (R + p))): at least that (balls on
+   the surfaces leave more room than continuous sheets), at most that plus
+   the corner's shift when both offset planes sink into the gaps between
+   the balls by the sagitta s - sqrt(s^2 - h^2) (s = R + p, h = half the
+   diagonal of the balls' spacing on the corner ring and along the wall).
 3. Voids of real structures (unequal radii): the probe radius at which a
    void fills (alpha converted per atom, mean over the killing cell's four
    atoms) is within 0.01 Å of probe + the void's clearance, the largest
@@ -59,6 +67,24 @@ def bottle():
         pts.append((RB * rho * math.cos(golden * i), RB * rho * math.sin(golden * i), RB * z))
     pts.append((0.0, 0.0, -RB))
     return np.array(pts), zc
+
+
+def shell_sunk(pts, s):
+    """How far from the shell's centre a probe centre reaches at most: in the
+    widest gap between its balls, angular circumradius g of the hull
+    triangles of the lower half (a probe centre above the equator is
+    nearer the rim's centre than the one on the axis at the bottom)."""
+    from scipy.spatial import ConvexHull
+    on = pts[:, 2] < 0
+    g = 0.0
+    for t in ConvexHull(pts).simplices:
+        if not on[t].all():
+            continue
+        a, b, c = pts[t] / RB
+        n = np.cross(b - a, c - a)
+        n /= np.linalg.norm(n)
+        g = max(g, math.acos(min(1.0, abs(float(n @ a)))))
+    return RB * math.cos(g) - math.sqrt(s * s - (RB * math.sin(g)) ** 2)
 
 
 def run(args):
@@ -105,8 +131,8 @@ def test_bottle(tmp):
         check(abs(q["mouth_radius"] - mouth) < 1e-6, "%s: mouth radius %.6f, analytic %.6f" % (name, q["mouth_radius"], mouth))
         check(abs(q["fill_radius"] - fill) < 1e-6, "%s: fill radius %.6f, analytic %.6f" % (name, q["fill_radius"], fill))
         check(q["mouths"][0]["radius"] == q["mouth_radius"], "%s: widest mouth is the pocket's" % name)
-        depth = zc + RB - (R + probe)
-        check(abs(q["depth"] - depth) < 1e-6, "%s: depth %.6f, analytic %.6f" % (name, q["depth"], depth))
+        lo, hi = zc + RB - (R + probe), zc + shell_sunk(pts, R + probe)
+        check(lo - 1e-6 <= q["depth"] <= hi, "%s: depth %.6f, not in [%.6f, %.6f]" % (name, q["depth"], lo, hi))
         check(q["sa_volume"] > 0, "%s: SA volume %r" % (name, q["sa_volume"]))
         ms_models(name, probe, q)
         print("%-20s mouth %.4f fill %.4f depth %.3f SA volume %.1f" % (name, q["mouth_radius"], q["fill_radius"], q["depth"], q["sa_volume"]))
@@ -146,6 +172,20 @@ def cone_cup():
     return np.array(pts)
 
 
+def cone_depth(s):
+    """Distance from the rim's centre to the corner of the wall and the
+    bottom offset inward by s, and how much farther balls spaced as
+    cone_cup's let a probe centre sink into that corner."""
+    ln = math.hypot(CB - CA, CH)
+    t = (CH - s - s * (CB - CA) / ln) / CH
+    p = np.array([CA + (CB - CA) * t - s * CH / ln, -(CH - s)])
+    a = 2 * math.pi * CB / round(2 * math.pi * CB)
+    h = math.hypot(a, ln / math.ceil(ln)) / 2
+    sag = s - math.sqrt(s * s - h * h)
+    shift = np.linalg.solve(np.array([[0.0, 1.0], [-CH / ln, -(CB - CA) / ln]]), [-sag, -sag])
+    return float(np.linalg.norm(p)), float(shift @ p / np.linalg.norm(p))
+
+
 def test_cone(tmp):
     path = os.path.join(tmp, "cone.xyzr")
     with open(path, "w") as f:
@@ -159,8 +199,9 @@ def test_cone(tmp):
             continue
         q = big[0]
         check(abs(q["mouth_radius"] - (CA - R)) < 1e-6, "%s: mouth radius %.6f, analytic %.6f" % (name, q["mouth_radius"], CA - R))
-        lo, hi = CH - (R + probe), math.hypot(CB, CH) - (R + probe)
-        check(lo - 1e-6 <= q["depth"] <= hi + 1e-6, "%s: depth %.6f, not in [%.6f, %.6f]" % (name, q["depth"], lo, hi))
+        depth, tol = cone_depth(R + probe)
+        check(depth - 1e-6 <= q["depth"] <= depth + tol,
+              "%s: depth %.6f, analytic %.6f (+%.3f)" % (name, q["depth"], depth, tol))
         check(q["fill_radius"] > q["mouth_radius"] + 1.0, "%s: fills at %.3f" % (name, q["fill_radius"]))
         ms_models(name, probe, q)
         print("%-20s mouth %.4f fill %.4f depth %.3f SA volume %.1f" % (name, q["mouth_radius"], q["fill_radius"], q["depth"], q["sa_volume"]))
