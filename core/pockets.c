@@ -350,6 +350,52 @@ static double power(const mm_alpha_view *av, size_t i, const double *x)
     return dot3(d, d) - av->r[i] * av->r[i];
 }
 
+/* The facet of cell c that x lies beyond the most (scaled by the facet's
+ * area), or -1 if x is in c's closed tetrahedron. */
+static int beyond_facet(const mm_alpha_view *av, size_t c, const double *x)
+{
+    const size_t *cv = av->cells + 4 * c;
+    const double *p[4];
+    int worst = -1;
+    double most = 0;
+    for (int k = 0; k < 4; k++)
+        p[k] = av->xyz + 3 * cv[k];
+    for (int k = 0; k < 4; k++) {
+        const double *a = p[(k + 1) % 4], *b = p[(k + 2) % 4], *e = p[(k + 3) % 4];
+        double u[3], v[3], n[3], pd[3], px[3];
+        for (int q = 0; q < 3; q++) {
+            u[q] = b[q] - a[q];
+            v[q] = e[q] - a[q];
+            pd[q] = p[k][q] - a[q];
+            px[q] = x[q] - a[q];
+        }
+        n[0] = u[1] * v[2] - u[2] * v[1];
+        n[1] = u[2] * v[0] - u[0] * v[2];
+        n[2] = u[0] * v[1] - u[1] * v[0];
+        double sd = dot3(n, pd), sx = dot3(n, px) * (sd < 0 ? -1 : 1);
+        if (sx < most) {
+            most = sx;
+            worst = k;
+        }
+    }
+    return worst;
+}
+
+/* 1 if x lies in a cell of the pocket: a visibility walk from cell c (it
+ * ends on regular triangulations; capped at the cell count all the same). */
+static int in_pocket(const work *w, const size_t *mark, size_t stamp, size_t c, const double *x)
+{
+    for (size_t step = 0; step <= w->v.n_cells; step++) {
+        int k = beyond_facet(&w->v, c, x);
+        if (k < 0)
+            return mark[c] == stamp;
+        c = w->v.cell_neighbors[4 * c + (size_t)k];
+        if (c == MM_ALPHA_INFINITE)
+            return 0;
+    }
+    return 0;
+}
+
 /* Keeps x as the deepest point if it is farther from the mouths' centre. */
 static void consider(mm_pocket *pk, const double *x, double *best)
 {
@@ -446,7 +492,7 @@ static void deepest_point(const work *w, const size_t *mark, size_t stamp, mm_po
         size_t c = pk->cells[i];
         const size_t *cv = av->cells + 4 * c;
         double x[3], tp[2][3];
-        if (power_vertex(av, c, x) && power(av, cv[0], x) > 0)
+        if (power_vertex(av, c, x) && power(av, cv[0], x) > 0 && in_pocket(w, mark, stamp, c, x))
             consider(pk, x, &best);
         for (int k = 0; k < 4; k++) {
             size_t t[3], n = 0, nb = av->cell_neighbors[4 * c + (size_t)k], e = MM_ALPHA_INFINITE;
@@ -469,7 +515,8 @@ static void deepest_point(const work *w, const size_t *mark, size_t stamp, mm_po
             }
             int theirs = nb == MM_ALPHA_INFINITE || mark[nb] != stamp;
             for (int j = 0; j < 2; j++)
-                if (ok[j] && !(theirs && ok[1 - j] && gd[j] > gd[1 - j]))
+                if (ok[j] && !(theirs && ok[1 - j] && gd[j] > gd[1 - j])
+                    && in_pocket(w, mark, stamp, c, tp[j]))
                     consider(pk, tp[j], &best);
         }
     }
@@ -536,6 +583,9 @@ static int make_pocket(const work *w, const mm_alpha *a, cand *c, size_t *mark, 
     if (rc)
         return rc;
     qsort(pk->mouths, pk->n_mouths, sizeof *pk->mouths, cmp_mouth);
+    for (size_t i = 0; i < pk->n_mouths; i++)
+        pk->mouth_area += pk->mouths[i].area;
+    pk->narrowest_mouth = pk->n_mouths ? pk->mouths[pk->n_mouths - 1].radius : NAN;
     sa_measure(&w->v, pk);
     return MM_OK;
 }

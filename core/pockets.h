@@ -66,6 +66,9 @@ typedef struct mm_pocket {
     size_t *cells;           /* ascending cell indices of the mm_alpha_view */
     size_t n_mouths;
     mm_pocket_mouth *mouths; /* widest first */
+    double mouth_area;       /* Å², of all its mouths */
+    double narrowest_mouth;  /* Å: radius of its narrowest mouth (the last
+                                of mouths; mouth_radius is the widest's) */
     double sa_volume;        /* Å³, empty space of the probe-centre
                                 (solvent-accessible) model: the sum of the
                                 cells' shares (mm_ballvol_cell), exact for a

@@ -231,6 +231,8 @@ static json_t *pocket_json(const mm_pocket *pk, size_t k, const mm_mol *m,
                           "conversion_spread", jreal(pk->spread));
     if (!o)
         return NULL;
+    json_object_set_new(o, "mouth_area", jreal(pk->mouth_area));
+    json_object_set_new(o, "narrowest_mouth_radius", jreal(pk->narrowest_mouth));
     json_object_set_new(o, "sa_volume", jreal(pk->sa_volume));
     json_object_set_new(o, "sa_area", jreal(pk->sa_area));
     json_object_set_new(o, "ms_volume", jreal(pk->ms_volume));
@@ -304,17 +306,18 @@ static void voids_text(FILE *f, const cav *c, const mm_mol *m, const mm_selectio
 static void pockets_text(FILE *f, const cav *c, const mm_mol *m, const mm_selection *sel)
 {
     fprintf(f, "\npockets, ranked by persistence (fill - mouth: probe radii, Å)\n");
-    fprintf(f, "%4s %6s %6s %7s %7s %7s %10s %9s %10s %9s %7s  %s\n", "rank", "parent",
-            "mouths", "mouth_r", "fill_r", "persist", "SA_vol_A3", "SA_area_A2", "MS_vol_A3",
-            "MS_area_A2", "depth", "lining residues");
+    fprintf(f, "%4s %6s %6s %8s %8s %7s %7s %7s %10s %9s %10s %9s %7s  %s\n", "rank",
+            "parent", "mouths", "mouth_A2", "narrow_r", "mouth_r", "fill_r", "persist",
+            "SA_vol_A3", "SA_area_A2", "MS_vol_A3", "MS_area_A2", "depth", "lining residues");
     for (size_t k = 0; k < c->pk->n; k++) {
         const mm_pocket *pk = &c->pk->pockets[k];
         char par[24] = "-";
         if (pk->parent != MM_PERSIST_NONE)
             snprintf(par, sizeof par, "%zu", pk->parent + 1);
-        fprintf(f, "%4zu %6s %6zu %7.3f %7.3f %7.3f %10.3f %9.3f %10.3f %9.3f %7.2f  ", k + 1,
-                par, pk->n_mouths, pk->mouth_radius, pk->fill_radius, pk->persistence,
-                pk->sa_volume, pk->sa_area, pk->ms_volume, pk->ms_area, pk->depth);
+        fprintf(f, "%4zu %6s %6zu %8.2f %8.3f %7.3f %7.3f %7.3f %10.3f %9.3f %10.3f %9.3f %7.2f  ",
+                k + 1, par, pk->n_mouths, pk->mouth_area, pk->narrowest_mouth, pk->mouth_radius,
+                pk->fill_radius, pk->persistence, pk->sa_volume, pk->sa_area, pk->ms_volume,
+                pk->ms_area, pk->depth);
         residues_text(f, m, sel->atom, pk->lining, pk->n_lining);
         fputc('\n', f);
     }

@@ -112,6 +112,20 @@ def ms_models(name, probe, q):
         check(mv >= sv, "%s: MS volume %.3f >= SA %.3f" % (name, mv, sv))
 
 
+def check_mouth(name, q, n, rad, radius):
+    """One mouth: the rim's n cocircular balls (radius rad) give n - 2 flat
+    triangles whose area is the regular n-gon's, and its radius (the largest
+    probe that passes, also the narrowest and only mouth) is rad - R."""
+    area = n / 2 * rad * rad * math.sin(2 * math.pi / n)
+    ms = q["mouths"]
+    check(len(ms) == 1 and ms[0]["triangles"] == n - 2,
+          "%s: mouths %s, expected 1 of %d triangles" % (name, [m["triangles"] for m in ms], n - 2))
+    check(abs(q["mouth_area"] - area) < 1e-5 and abs(ms[0]["area"] - area) < 1e-5,
+          "%s: mouth area %.6f, %d-gon %.6f" % (name, q["mouth_area"], n, area))
+    check(abs(q["narrowest_mouth_radius"] - radius) < 1e-6,
+          "%s: narrowest mouth %.6f, analytic %.6f" % (name, q["narrowest_mouth_radius"], radius))
+
+
 def test_bottle(tmp):
     pts, zc = bottle()
     path = os.path.join(tmp, "bottle.xyzr")
@@ -131,6 +145,7 @@ def test_bottle(tmp):
         check(abs(q["mouth_radius"] - mouth) < 1e-6, "%s: mouth radius %.6f, analytic %.6f" % (name, q["mouth_radius"], mouth))
         check(abs(q["fill_radius"] - fill) < 1e-6, "%s: fill radius %.6f, analytic %.6f" % (name, q["fill_radius"], fill))
         check(q["mouths"][0]["radius"] == q["mouth_radius"], "%s: widest mouth is the pocket's" % name)
+        check_mouth(name, q, int(2 * math.pi * RN / 1.0), RN, mouth)
         lo, hi = zc + RB - (R + probe), zc + shell_sunk(pts, R + probe)
         check(lo - 1e-6 <= q["depth"] <= hi, "%s: depth %.6f, not in [%.6f, %.6f]" % (name, q["depth"], lo, hi))
         check(q["sa_volume"] > 0, "%s: SA volume %r" % (name, q["sa_volume"]))
@@ -199,6 +214,7 @@ def test_cone(tmp):
             continue
         q = big[0]
         check(abs(q["mouth_radius"] - (CA - R)) < 1e-6, "%s: mouth radius %.6f, analytic %.6f" % (name, q["mouth_radius"], CA - R))
+        check_mouth(name, q, int(round(2 * math.pi * CA)), CA, CA - R)
         depth, tol = cone_depth(R + probe)
         check(depth - 1e-6 <= q["depth"] <= depth + tol,
               "%s: depth %.6f, analytic %.6f (+%.3f)" % (name, q["depth"], depth, tol))
