@@ -36,7 +36,9 @@ FILL = 1.8
 DIST = 4.0
 OPTS = ["--select", "protein", "--min-persistence", "0"]
 # Measured 66% of theirs / 66% of ours (README, cavities): the 70%
-# both ways is not reached; these floors are that level minus 3 points.
+# both ways is not reached (every cavity of ours lines only 76% of theirs,
+# HACKING.md "Persistence and pockets"); these floors are that level minus
+# 3 points.
 FLOOR_THEIRS = 0.63
 FLOOR_OURS = 0.63
 
