@@ -30,7 +30,7 @@ import subprocess
 import numpy as np
 from scipy.spatial import cKDTree
 
-from oracle import MOLMORPH, check, report, shared, skipped
+from oracle import BUILD, MOLMORPH, check, report, shared, skipped
 
 FILL = 1.8
 DIST = 4.0
@@ -125,6 +125,12 @@ def main():
     folder = os.path.dirname(root)
     with open(root) as f:
         files = [os.path.join(folder, l.strip()) for l in f if l.strip()]
+    if BUILD.rstrip("/").endswith("-san"):
+        # sanitizer build: one structure through the same options, no shares
+        cavs = ours_cavities(files[0])
+        check(len(cavs) > 0, f"{os.path.basename(files[0])}: {len(cavs)} cavities hold a {FILL} Å probe")
+        print("CHK1 shares against mdpocket: not under SAN (one structure only)")
+        return report()
     iso = pseudo_atoms(os.path.join(folder, "fpocket-mdpocket-mdpout_freq_iso_0_5.pdb"))
     mols = [read_pdb(p) for p in files]
     check_unaligned(mols, iso)
