@@ -15,7 +15,8 @@ $MM_BUILD/python) against the CLI and against MDAnalysis and gemmi:
   adk_dims.dcd and on the GROMACS XTC read by MDAnalysis; parallel equals
   serial; morph_universe is a Universe of the morph;
 - errors: the exception type by status and the library's message, equal to
-  the CLI's; a loop of 10,000 calls keeps RSS flat (no reference leaks);
+  the CLI's; a loop of 10,000 calls leaks nothing (C heap bytes in use by
+  mallinfo2, Python's allocated blocks, refcounts; RSS loosely);
 - render gives the CLI's image (the plugin run as a process) as an array;
 - make install puts an importable package under PREFIX."""
 import json
@@ -256,22 +257,56 @@ def rss_kb():
     return 0
 
 
+def heap_bytes():
+    """Bytes the C heap has handed out and not taken back, all arenas
+    (glibc's mallinfo2: in-use chunks plus mmapped ones), or None."""
+    import ctypes
+
+    class Info(ctypes.Structure):
+        _fields_ = [(f, ctypes.c_size_t) for f in ("arena", "ordblks", "smblks", "hblks",
+                    "hblkhd", "usmblks", "fsmblks", "uordblks", "fordblks", "keepcost")]
+    try:
+        fn = ctypes.CDLL(None).mallinfo2
+    except (OSError, AttributeError):
+        return None
+    fn.restype = Info
+    m = fn()
+    return m.uordblks + m.hblkhd
+
+
 def test_leaks():
+    # What leaks is counted, not guessed from RSS: C heap bytes in use
+    # (mallinfo2), Python's allocated blocks, the structure's refcount.
+    # RSS is checked only loosely: a fresh machine with transparent huge
+    # pages may map 2 MB at once.  The voids loop uses four spheres around
+    # one tiny void (the same wrapper code as C60's, 1/150 of its time).
+    import gc
     c60 = os.path.join(ROOT, "data", "c60.pdb")
     s = molmorph.read(c60)
+    tet = np.array([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]], float) / np.sqrt(2)
+    q = molmorph.structure(tet, radii=np.full(4, 1.16))
+    check(molmorph.voids(q, probe=0).betti == (1, 0, 1), "leak loop's input: one void")
 
     def calls(n):
         for _ in range(n):
-            v = molmorph._core.voids(s._core, probe=0.0)
+            v = molmorph._core.voids(q._core, probe=0.0)
             x = s.xyz
             t = molmorph._core.read(c60)
-            del v, x, t
+            a = t.atoms()
+            del v, x, t, a
     calls(1000)
-    before, refs = rss_kb(), sys.getrefcount(s._core)
+    gc.collect()
+    before, refs, blocks, heap = rss_kb(), sys.getrefcount(q._core), sys.getallocatedblocks(), \
+        heap_bytes()
     calls(9000)
-    grew = rss_kb() - before
-    check(grew < 1024 and sys.getrefcount(s._core) == refs,
-          "10,000 calls of read, voids and xyz: RSS grew %d kB (< 1 MB), refcount flat" % grew)
+    gc.collect()
+    grew, dblocks = rss_kb() - before, sys.getallocatedblocks() - blocks
+    dheap = heap_bytes() - heap if heap is not None else 0
+    check(dheap < 64 * 1024 and dblocks < 200 and grew < 4096
+          and sys.getrefcount(q._core) == refs,
+          "10,000 calls of read, atoms, voids and xyz: C heap grew %d bytes (< 64 kB, i.e. "
+          "< 8 bytes a call), Python blocks %d (< 200), RSS %d kB (< 4 MB), refcount flat"
+          % (dheap, dblocks, grew))
 
 
 def test_render():
