@@ -6,6 +6,9 @@ $MM_BUILD/python) against the CLI and against MDAnalysis and gemmi:
   (no copy);
 - voids on 1ATP: the report dict equals `molmorph voids --json`'s, and
   every number of the text table is the same to its last printed digit;
+- tunnels and persistence on 1ATP: the reports equal `molmorph tunnels
+  --json`'s and the pairs `cavities --json` counts and gives its voids; the
+  pairs alive at alpha 0 are the Betti numbers of the union;
 - track on adk_dims.dcd: the report equals `molmorph track --json`'s, from
   the file and from MDAnalysis' frames as an iterable of arrays;
 - morph AdK closed -> open: the report equals `molmorph morph --report`'s
@@ -119,6 +122,42 @@ def adk():
     if not dcd:
         skipped("python: adk_dims track and CavityTracker")
     return dcd, top
+
+
+def test_cavities():
+    path = data("pdb/1ATP.pdb")
+    ref = cli_json("tunnels", path, "--json")
+    cav = cli_json("cavities", path, "--json")
+    t = molmorph.tunnels(path)
+    check(t.report == ref, "tunnels 1ATP: report equals `molmorph tunnels --json`'s (%d tunnels)"
+          % len(t))
+    check(t.report["tunnels"] == cav.get("tunnels"), "tunnels 1ATP: equal cavities --json's")
+    s = molmorph.read(path)
+    tq = molmorph.tunnels((s.xyz, s.radii))
+    check(np.array_equal(tq.bottleneck, t.bottleneck) and "<table>" in t._repr_html_(),
+          "tunnels((xyz, radii)): the same bottlenecks %s; _repr_html_" % t.bottleneck)
+    p = molmorph.persistence(s, probe=1.4)
+    check(list(p.counts) == cav.get("persistence", {}).get("pairs"),
+          "persistence 1ATP: pairs per dimension %s equal cavities --json's" % (p.counts,))
+    d2 = np.stack([p.birth, p.death, p.birth_probe, p.death_probe], axis=1)[p.dim == 2]
+    keys = {tuple("%.7e" % x for x in r) for r in d2}
+    vp = [v["persistence"] for v in cav.get("voids", []) if "persistence" in v]
+    check(vp and all(tuple("%.7e" % v[k] for k in ("birth_alpha", "death_alpha",
+                                                    "closes_at_probe", "fills_at_probe"))
+                     in keys for v in vp),
+          "persistence 1ATP: each of the CLI's %d voids' pairs (α and probe radii) is a "
+          "dimension-2 pair, 8 digits" % len(vp))
+    # the union of the inflated spheres is the filtration at α = 0: the pairs
+    # alive there plus the essential classes are its Betti numbers, which
+    # mm_topology computes another way
+    alive = tuple(int(((p.dim == d) & (p.birth <= 0) & (p.death > 0)).sum()) + p.essential[d]
+                  for d in range(3))
+    check(alive == molmorph.voids(s, probe=1.4).betti == tuple(cav.get("betti", ())),
+          "persistence 1ATP: pairs alive at α = 0 give the Betti numbers %s" % (alive,))
+    check("<table>" in p._repr_html_() and p.diagram(2).shape == (p.counts[2], 2),
+          "persistence: diagram(2) is m×2; _repr_html_")
+    expect(lambda: molmorph.tunnels(s, probe=-1), ValueError, "probe", "tunnels probe -1")
+    expect(lambda: molmorph.persistence(s, probe=11), ValueError, "probe", "persistence probe 11")
 
 
 def test_track():
@@ -347,7 +386,7 @@ if __name__ == "__main__" and BUILD.rstrip("/").endswith("-san"):
     print("skipped: the Python package under SAN=1 (python3 has no AddressSanitizer runtime)")
     sys.exit(report())
 if __name__ == "__main__":
-    for t in (test_read, test_voids, test_track, test_morph, test_mda, test_errors, test_leaks,
+    for t in (test_read, test_voids, test_cavities, test_track, test_morph, test_mda, test_errors, test_leaks,
               test_render, test_install):
         try:
             t()

@@ -521,6 +521,111 @@ static PyObject *py_voids(PyObject *self, PyObject *args, PyObject *kw)
     return r;
 }
 
+/* ------------------------------------------------------------ tunnels, persistence */
+
+/* The tunnels of s at probe as the text `molmorph tunnels --json` writes
+ * (formats/report_tunnels.c): ring_tol < 0 keeps the library's default. */
+static PyObject *py_tunnels(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"structure", "probe", "ring_tol", "label", NULL};
+    Structure *s;
+    mm_tunnels_opts to;
+    mm_tunnels_opts_default(&to);
+    double probe = to.probe, ring_tol = -1;
+    const char *label = NULL;
+    (void)self;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O!|ddz", kwlist, &StructureType, &s, &probe,
+                                     &ring_tol, &label))
+        return NULL;
+    if (!(probe >= 0 && probe <= 10))
+        return bad_value("probe needs a radius in Å from 0 to 10", probe);
+    if (ring_tol > 10)
+        return bad_value("ring_tol needs a distance in Å from 0 to 10", ring_tol);
+    to.probe = probe;
+    if (ring_tol >= 0)
+        to.ring_tol = ring_tol;
+    mm_spheres sph;
+    mm_tunnels *t = NULL;
+    mm_err err;
+    int rc = probe_spheres(s, NULL, probe, &sph, &err);
+    Py_BEGIN_ALLOW_THREADS
+    if (!rc)
+        rc = mm_tunnels_find_inflated(&sph, &to, &t, &err);
+    Py_END_ALLOW_THREADS
+    free(sph.r);
+    PyObject *r = rc ? fail(&err)
+        : json_text(mm_report_tunnels_json(label ? label : s->mol->source, t, s->mol->atoms,
+                                           s->sph->atom));
+    mm_tunnels_free(t);
+    return r;
+}
+
+/* The persistence diagram of the weighted alpha filtration of s's spheres
+ * inflated by probe (core/persist.h) as arrays: per finite pair its
+ * dimension, birth and death α (Å²), the probe radii (Å) at which it is born
+ * and dies, their conversion spread, and the pair's simplices' spheres;
+ * plus the essential classes per dimension. */
+static PyObject *persist_arrays(const mm_persist *p, const mm_alpha *a, double probe)
+{
+    npy_intp n = (npy_intp)p->n_pairs, d2[2] = {n, 2};
+    PyObject *dim = PyArray_SimpleNew(1, &n, NPY_INT64), *alpha = PyArray_SimpleNew(2, d2, NPY_DOUBLE);
+    PyObject *prb = PyArray_SimpleNew(2, d2, NPY_DOUBLE), *spr = PyArray_SimpleNew(1, &n, NPY_DOUBLE);
+    PyObject *ids = PyArray_SimpleNew(2, d2, NPY_INT64), *r = NULL;
+    if (dim && alpha && prb && spr && ids) {
+        for (npy_intp k = 0; k < n; k++) {
+            const mm_persist_pair *pr = &p->pairs[k];
+            double b, d, sb, sd;
+            mm_persist_probe(p, a, pr->birth_simplex, pr->birth, probe, &b, &sb);
+            mm_persist_probe(p, a, pr->death_simplex, pr->death, probe, &d, &sd);
+            ((npy_int64 *)PyArray_DATA((PyArrayObject *)dim))[k] = pr->dim;
+            ((double *)PyArray_DATA((PyArrayObject *)alpha))[2 * k] = pr->birth;
+            ((double *)PyArray_DATA((PyArrayObject *)alpha))[2 * k + 1] = pr->death;
+            ((double *)PyArray_DATA((PyArrayObject *)prb))[2 * k] = b;
+            ((double *)PyArray_DATA((PyArrayObject *)prb))[2 * k + 1] = d;
+            ((double *)PyArray_DATA((PyArrayObject *)spr))[k] = sb > sd ? sb : sd;
+            ((npy_int64 *)PyArray_DATA((PyArrayObject *)ids))[2 * k] = (npy_int64)pr->birth_simplex;
+            ((npy_int64 *)PyArray_DATA((PyArrayObject *)ids))[2 * k + 1] = (npy_int64)pr->death_simplex;
+        }
+        r = Py_BuildValue("{s:O,s:O,s:O,s:O,s:O,s:(lll)}", "dim", dim, "alpha", alpha, "probe",
+                          prb, "spread", spr, "simplices", ids, "essential", p->n_essential[0],
+                          p->n_essential[1], p->n_essential[2]);
+    }
+    Py_XDECREF(dim);
+    Py_XDECREF(alpha);
+    Py_XDECREF(prb);
+    Py_XDECREF(spr);
+    Py_XDECREF(ids);
+    return r;
+}
+
+static PyObject *py_persistence(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"structure", "probe", NULL};
+    Structure *s;
+    double probe = 1.4;
+    (void)self;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O!|d", kwlist, &StructureType, &s, &probe))
+        return NULL;
+    if (!(probe >= 0 && probe <= 10))
+        return bad_value("probe needs a radius in Å from 0 to 10", probe);
+    mm_spheres sph;
+    mm_alpha *a = NULL;
+    mm_persist *p = NULL;
+    mm_err err;
+    int rc = probe_spheres(s, NULL, probe, &sph, &err);
+    Py_BEGIN_ALLOW_THREADS
+    if (!rc)
+        rc = mm_alpha_create(sph.n, sph.xyz, sph.r, &a, &err);
+    if (!rc)
+        rc = mm_persist_compute(a, &p, &err);
+    Py_END_ALLOW_THREADS
+    free(sph.r);
+    PyObject *r = rc ? fail(&err) : persist_arrays(p, a, probe);
+    mm_persist_free(p);
+    mm_alpha_free(a);
+    return r;
+}
+
 /* ------------------------------------------------------------------ track */
 
 /* The tracking report as the text `molmorph track --json` writes (frames,
@@ -839,6 +944,11 @@ static PyMethodDef methods[] = {
     {"morph", (PyCFunction)(void (*)(void))py_morph, METH_VARARGS | METH_KEYWORDS,
      "morph(a, b, frames=50, match=None, method=None, rate=None, stagger=-1, domains=False, "
      "timing=True) -> (report JSON, atom table, frames×n×3 array)"},
+    {"tunnels", (PyCFunction)(void (*)(void))py_tunnels, METH_VARARGS | METH_KEYWORDS,
+     "tunnels(structure, probe=1.4, ring_tol=-1, label=None) -> report JSON"},
+    {"persistence", (PyCFunction)(void (*)(void))py_persistence, METH_VARARGS | METH_KEYWORDS,
+     "persistence(structure, probe=1.4) -> dict of arrays (dim, alpha, probe, spread, "
+     "simplices, essential)"},
     {"defaults", py_defaults, METH_NOARGS, "the library's defaults"},
     {NULL, NULL, 0, NULL}};
 

@@ -22,8 +22,9 @@ import numpy as _np
 
 from . import _core
 
-__all__ = ["Structure", "Voids", "Tracking", "Morph", "read", "structure", "voids", "track",
-           "morph", "render", "defaults", "__version__"]
+__all__ = ["Structure", "Voids", "Tunnels", "Persistence", "Tracking", "Morph", "read",
+           "structure", "voids", "tunnels", "persistence", "track", "morph", "render", "defaults",
+           "__version__"]
 
 __version__ = _core.defaults()["version"]
 
@@ -218,6 +219,102 @@ def voids(s, probe=None):
     s = _as_structure(s)
     p = _probe(probe)
     return Voids(s, p, _core.voids(s._core, probe=p))
+
+
+class Tunnels:
+    """The tunnels a probe passes through the spheres (core/tunnels.h), widest
+    bottleneck first: report is the dict `molmorph tunnels --json` writes;
+    bottleneck (Å, the largest probe that passes), length (Å) and openings
+    (how many) are arrays with one entry per tunnel."""
+
+    def __init__(self, structure_, probe, text):
+        self.structure = structure_
+        self.probe = probe
+        self.report = _json.loads(text)
+        t = self.report["tunnels"]
+        self.bottleneck = _np.array([x["bottleneck_radius"] for x in t], dtype=float)
+        self.length = _np.array([x["length"] for x in t], dtype=float)
+        self.openings = _np.array([len(x["openings"]) for x in t], dtype=_np.int64)
+
+    def __len__(self):
+        return len(self.report["tunnels"])
+
+    def __repr__(self):
+        return "<molmorph.Tunnels %d tunnels (β1 %d) at probe %.2f Å>" % (
+            len(self), self.report["beta1"], self.probe)
+
+    def _repr_html_(self):
+        rows = [(k + 1, "%.3f" % x["bottleneck_radius"], "%.2f" % x["length"], len(x["openings"]),
+                 ", ".join(x.get("bottleneck_residues", [])[:6]))
+                for k, x in enumerate(self.report["tunnels"])]
+        return ("<b>%d tunnels</b> (β1 %d, probe %.2f Å)" % (len(self), self.report["beta1"],
+                                                            self.probe)
+                + _html_table(["tunnel", "bottleneck Å", "length Å", "openings",
+                               "bottleneck residues"], rows))
+
+
+def tunnels(s, probe=1.4, ring_tol=None):
+    """The tunnels of s (a Structure, a path or (xyz, radii)) at probe (Å,
+    default 1.4 as `molmorph tunnels`); ring_tol (Å) as --ring-tol."""
+    s = _as_structure(s)
+    p = float(probe)
+    return Tunnels(s, p, _core.tunnels(s._core, probe=p,
+                                       ring_tol=-1.0 if ring_tol is None else float(ring_tol)))
+
+
+class Persistence:
+    """The persistence diagram of the weighted alpha filtration of the spheres
+    inflated by the probe (core/persist.h; what `molmorph cavities` ranks by).
+
+    dim (int), birth, death (α: growth of squared radii, Å²), birth_probe,
+    death_probe (the equivalent probe radii, Å), spread (their conversion
+    spread, 0 for equal radii): one entry per finite pair, sorted by
+    dimension, birth, death; essential: the classes that never die per
+    dimension."""
+
+    def __init__(self, structure_, probe, raw):
+        self.structure = structure_
+        self.probe = probe
+        self.dim = raw["dim"]
+        self.birth, self.death = raw["alpha"][:, 0], raw["alpha"][:, 1]
+        self.birth_probe, self.death_probe = raw["probe"][:, 0], raw["probe"][:, 1]
+        self.spread = raw["spread"]
+        self.simplices = raw["simplices"]
+        self.essential = raw["essential"]
+
+    @property
+    def counts(self):
+        return tuple(int((self.dim == d).sum()) for d in range(3))
+
+    def diagram(self, dim):
+        """The (birth, death) pairs of one dimension as an m×2 array (α, Å²)."""
+        k = self.dim == dim
+        return _np.stack([self.birth[k], self.death[k]], axis=1)
+
+    def __len__(self):
+        return len(self.dim)
+
+    def __repr__(self):
+        return "<molmorph.Persistence pairs %s, essential %s, probe %.2f Å>" % (
+            self.counts, self.essential, self.probe)
+
+    def _repr_html_(self):
+        rows = []
+        for d in range(3):
+            k = self.dim == d
+            life = self.death_probe[k] - self.birth_probe[k]
+            rows.append((d, int(k.sum()), self.essential[d],
+                         "%.3f" % life.max() if k.any() else "-"))
+        return ("<b>persistence</b> (probe %.2f Å)" % self.probe
+                + _html_table(["dimension", "pairs", "essential", "longest (probe Å)"], rows))
+
+
+def persistence(s, probe=1.4):
+    """The persistence diagram of s (a Structure, a path or (xyz, radii)) with
+    every radius grown by probe (Å, default 1.4 as `molmorph cavities`)."""
+    s = _as_structure(s)
+    p = float(probe)
+    return Persistence(s, p, _core.persistence(s._core, probe=p))
 
 
 class Tracking:
