@@ -160,6 +160,37 @@ def test_cavities():
     expect(lambda: molmorph.persistence(s, probe=11), ValueError, "probe", "persistence probe 11")
 
 
+def test_track_stream():
+    """track(iterable) streams: each frame is released once linked (weak
+    references to the arrays handed out are dead by the next one), and the
+    report equals the CLI's on the excerpt of adk_dims in tests/data."""
+    import weakref
+    import MDAnalysis as mda
+    dcd, top = data("adk/adk_dims_excerpt.dcd"), data("adk/adk_closed.pdb")
+    ref = cli_json("track", dcd, "--top", top, "--probe", "1.4", "--json")
+    u = mda.Universe(top, dcd)
+    s = molmorph.read(top)
+    idx = s.atoms["index"]
+    refs, alive = [], []
+
+    def frames():
+        for _ in u.trajectory:
+            alive.append(sum(r() is not None for r in refs))
+            a = u.atoms.positions[idx].astype(np.float64)
+            refs.append(weakref.ref(a))
+            yield a
+            del a
+    t = molmorph.track(frames(), structure=s, probe=1.4)
+    strip = [{k: v for k, v in f.items() if k not in ("label", "time_ps")} for f in ref["frames"]]
+    check([{k: v for k, v in f.items() if k != "label"} for f in t.report["frames"]] == strip
+          and t.report["tracks"] == ref["tracks"] and t.report["frames_count"] == len(u.trajectory),
+          "track over a generator of %d MDAnalysis frames: frames and tracks equal the CLI's"
+          % len(u.trajectory))
+    check(len(alive) == len(u.trajectory) and max(alive) == 0,
+          "track(generator): no frame is held once the next is asked for (most alive: %d)"
+          % max(alive))
+
+
 def test_track():
     dcd, top = adk()
     if not dcd:
@@ -386,7 +417,7 @@ if __name__ == "__main__" and BUILD.rstrip("/").endswith("-san"):
     print("skipped: the Python package under SAN=1 (python3 has no AddressSanitizer runtime)")
     sys.exit(report())
 if __name__ == "__main__":
-    for t in (test_read, test_voids, test_cavities, test_track, test_morph, test_mda, test_errors, test_leaks,
+    for t in (test_read, test_voids, test_cavities, test_track_stream, test_track, test_morph, test_mda, test_errors, test_leaks,
               test_render, test_install):
         try:
             t()

@@ -719,6 +719,133 @@ done:
     return out;
 }
 
+/* The incremental tracker's sink: each linked frame goes to the report. */
+static int stream_sink(void *ctx, const mm_tracking_result *r, const mm_tracking_frame *f,
+                       size_t k, mm_err *err)
+{
+    (void)r;
+    return mm_report_track_frame(ctx, f, k, err);
+}
+
+/* One frame of the stream: analysed, kept and linked without the GIL. */
+static int stream_frame(mm_tracking_stream *st, const Structure *s, const mm_spheres *sph,
+                        const uint64_t *keys, double probe, size_t k, mm_tracking_frame *tf,
+                        mm_err *err)
+{
+    char label[32];
+    snprintf(label, sizeof label, "frame %zu", k + 1);
+    memset(tf, 0, sizeof *tf);
+    int rc = mm_track_analyze_probe(sph, keys, probe, &tf->topo, err);
+    if (!rc)
+        rc = mm_tracking_frame_keep(tf, s->mol, s->sel, label, err);
+    return rc ? rc : mm_tracking_stream_add(st, tf, err);
+}
+
+/* The frames of the iterator it, one at a time: each n×3 array is released
+ * as soon as its frame is linked (the tracker keeps O(atoms + tracks); the
+ * report is written as the frames come, formats/report.h).  Returns the
+ * status; a Python error is left set with MM_EINVAL and err->msg empty. */
+static int stream_frames(const Structure *s, PyObject *it, const double *r, const uint64_t *keys,
+                         double probe, mm_tracking_stream *st, mm_tracking_result **res,
+                         mm_err *err)
+{
+    mm_tracking_frame tf[2];
+    memset(tf, 0, sizeof tf);
+    int rc = MM_OK;
+    PyObject *item;
+    size_t k = 0;
+    while (!rc && (item = PyIter_Next(it))) {
+        char what[64];
+        snprintf(what, sizeof what, "frame %zu", k + 1);
+        PyArrayObject *xa = coords(item, (npy_intp)s->sph->n, what);
+        Py_DECREF(item);
+        if (!xa)
+            break;
+        mm_spheres sph = {s->sph->n, PyArray_DATA(xa), (double *)r, s->sph->atom};
+        Py_BEGIN_ALLOW_THREADS
+        rc = stream_frame(st, s, &sph, keys, probe, k, &tf[k % 2], err);
+        /* the tracker borrows a frame until the next add */
+        mm_tracking_frame_free(&tf[(k + 1) % 2]);
+        Py_END_ALLOW_THREADS
+        Py_DECREF(xa);
+        k++;
+    }
+    if (!rc && PyErr_Occurred())
+        rc = mm_err_set(err, MM_EINVAL, "%s", "");
+    if (!rc && k == 0)
+        rc = mm_err_set(err, MM_EEMPTY, "frames: no frames");
+    if (!rc)   /* the last frame is still borrowed */
+        rc = mm_tracking_stream_finish(st, res, err);
+    mm_tracking_frame_free(&tf[0]);
+    mm_tracking_frame_free(&tf[1]);
+    return rc;
+}
+
+/* track over any iterable of n×3 arrays, streamed: the report `molmorph
+ * track --json` writes for those frames ("frames_count" is nframes, which
+ * the caller gives when it knows it). */
+static PyObject *py_track_stream(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"structure", "frames", "probe", "overlap", "source", "nframes",
+                             NULL};
+    Structure *s;
+    PyObject *frames;
+    double probe = MM_DEFAULT_PROBE, overlap = 0.5;
+    const char *source = "frames";
+    Py_ssize_t nframes = 0;
+    (void)self;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O!O|ddsn", kwlist, &StructureType, &s, &frames,
+                                     &probe, &overlap, &source, &nframes))
+        return NULL;
+    if (!(overlap > 0 && overlap <= 1))
+        return bad_value("overlap needs a fraction in (0, 1]", overlap);
+    if (!(probe >= 0 && probe <= 10))
+        return bad_value("probe needs a radius in Å from 0 to 10", probe);
+    PyObject *it = PyObject_GetIter(frames);
+    if (!it)
+        return NULL;
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    mm_report_track_writer *w = NULL;
+    mm_tracking_stream *st = NULL;
+    mm_tracking_result *res = NULL;
+    mm_spheres rs = {0, NULL, NULL, NULL};
+    uint64_t *keys = NULL;
+    mm_track_opts to;
+    mm_err err;
+    mm_track_opts_default(&to);
+    to.overlap = overlap;
+    int rc = f ? probe_spheres(s, NULL, probe, &rs, &err) : mm_err_set(&err, MM_ENOMEM, "out of memory");
+    if (!rc)
+        rc = mm_tracking_keys(s->mol, s->sel, &keys, &err);
+    if (!rc)
+        rc = mm_report_track_begin(f, 'j', NULL, 0, source, probe, overlap, (size_t)nframes, NULL,
+                                   &w, &err);
+    if (!rc)
+        rc = mm_tracking_stream_create(source, probe, &to, stream_sink, w, &st, &err);
+    if (!rc)
+        rc = stream_frames(s, it, rs.r, keys, probe, st, &res, &err);
+    if (!rc)
+        rc = mm_report_track_end(w, res, NULL, &err);
+    int bad = f && fclose(f) != 0;
+    PyObject *out = NULL;
+    if (PyErr_Occurred())
+        ;
+    else if (rc)
+        fail(&err);
+    else
+        out = bad ? PyErr_NoMemory() : PyUnicode_DecodeUTF8(buf, (Py_ssize_t)len, "replace");
+    mm_tracking_result_free(res);
+    mm_tracking_stream_free(st);
+    mm_report_track_free(w);
+    free(buf);
+    free(rs.r);
+    free(keys);
+    Py_DECREF(it);
+    return out;
+}
+
 /* Tracks a trajectory file (or several structure files) as `molmorph track`
  * reads them: mm_source_open, the range, the policy, mm_source_track. */
 static PyObject *py_track_source(PyObject *self, PyObject *args, PyObject *kw)
@@ -939,6 +1066,9 @@ static PyMethodDef methods[] = {
      "voids(structure, probe=1.4, xyz=None, label=None) -> (betti, voids, report JSON)"},
     {"track", (PyCFunction)(void (*)(void))py_track, METH_VARARGS | METH_KEYWORDS,
      "track(structure, frames, probe=1.4, overlap=0.5, source='frames') -> report JSON"},
+    {"track_stream", (PyCFunction)(void (*)(void))py_track_stream, METH_VARARGS | METH_KEYWORDS,
+     "track_stream(structure, frames, probe=1.4, overlap=0.5, source='frames', nframes=0) "
+     "-> report JSON; frames: any iterable, consumed one at a time"},
     {"track_source", (PyCFunction)(void (*)(void))py_track_source, METH_VARARGS | METH_KEYWORDS,
      "track_source(paths, top=None, ...) -> report JSON"},
     {"morph", (PyCFunction)(void (*)(void))py_morph, METH_VARARGS | METH_KEYWORDS,

@@ -382,8 +382,10 @@ def track(frames, structure=None, top=None, probe=None, overlap=None, start=1, s
 
     frames: a trajectory or multi-model file (a path; with top= for DCD, XTC,
     TRR), a list of structure files, or any iterable of n×3 coordinate arrays
-    of structure's atoms (structure: a Structure or a path).  As `molmorph
-    track`; probe and overlap default to the library's."""
+    of structure's atoms (structure: a Structure or a path), consumed one at
+    a time: only the frame being linked is held, as the library's
+    incremental tracker does for `molmorph track`.  As `molmorph track`;
+    probe and overlap default to the library's."""
     p = _probe(probe)
     ov = _core.defaults()["overlap"] if overlap is None else float(overlap)
     paths = [frames] if isinstance(frames, (str, bytes)) or hasattr(frames, "__fspath__") \
@@ -397,7 +399,10 @@ def track(frames, structure=None, top=None, probe=None, overlap=None, start=1, s
     if structure is None:
         raise ValueError("track: coordinate frames need structure= (a Structure or a path)")
     s = _as_structure(structure)
-    return Tracking(_core.track(s._core, list(frames), probe=p, overlap=ov))
+    n = len(frames) if hasattr(frames, "__len__") else 0
+    t = Tracking(_core.track_stream(s._core, frames, probe=p, overlap=ov, nframes=n))
+    t.report["frames_count"] = len(t.betti)   # an iterator's length is known only at the end
+    return t
 
 
 class Morph:
