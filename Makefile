@@ -100,7 +100,7 @@ TOOL_BIN := $(TOOL_C:tests/tools/%.c=$(BUILD)/tools/%)
 DEB_BUILD := gcc g++ make python3-dev python3-numpy libcgal-dev libgmp-dev libmpfr-dev libvtk9-dev \
   libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth gemmi-dev tao-pegtl-dev \
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
-DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-matplotlib python3-biopython pymol openbabel dssp ffmpeg
+DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-matplotlib python3-dask python3-biopython pymol openbabel dssp ffmpeg
 DEB_FUZZ := clang libclang-rt-14-dev
 
 .PHONY: all deps test demo data bench fuzz clean install uninstall python

@@ -16,7 +16,8 @@ $MM_BUILD/python) against the CLI and against MDAnalysis and gemmi:
   last printed digit;
 - CavityTracker: per-frame Betti numbers equal `molmorph track`'s on
   adk_dims.dcd and on the GROMACS XTC read by MDAnalysis; parallel equals
-  serial; morph_universe is a Universe of the morph;
+  serial, with processes and with dask (on the excerpt in tests/data);
+  morph_universe is a Universe of the morph;
 - errors: the exception type by status and the library's message, equal to
   the CLI's; a loop of 10,000 calls leaks nothing (C heap bytes in use by
   mallinfo2, Python's allocated blocks, refcounts; RSS loosely);
@@ -255,6 +256,24 @@ def test_mda():
               "CavityTracker parallel=2 equals serial (%d frames)" % len(cs.results.frames))
         tb = ct.results.table
         check(len(tb) == sum(len(v) for v in vols), "CavityTracker: one table row per void")
+    try:
+        import dask  # noqa: F401
+    except ImportError:
+        dask = None
+    if dask is not None:
+        ex, extop = data("adk/adk_dims_excerpt.dcd"), data("adk/adk_closed.pdb")
+        u = mda.Universe(extop, ex)
+        cs = mm.CavityTracker(u.atoms, probe=1.4).run()
+        cd = mm.CavityTracker(u.atoms, probe=1.4).run(parallel=2, backend="dask")
+        check(np.array_equal(cd.results.betti, cs.results.betti)
+              and all(np.array_equal(x, y) for x, y in zip(cd.results.volumes, cs.results.volumes))
+              and cd.results.frames.tolist() == list(range(len(u.trajectory))),
+              "CavityTracker parallel=2 backend='dask' equals serial (%d frames of the excerpt)"
+              % len(u.trajectory))
+        expect(lambda: mm.CavityTracker(u.atoms).run(parallel=2, backend="spark"), ValueError,
+               "backend", "CavityTracker: unknown backend")
+    else:
+        print("CavityTracker backend='dask': python3-dask is not installed", file=sys.stderr)
     gro = shared("gromacs/cobrotoxin.xtc")
     if gro:
         gtop = shared("gromacs/cobrotoxin.pdb")

@@ -74,6 +74,22 @@ def _chunk(args):
     return out
 
 
+def _own_chunk(args):
+    """A chunk on its own copy of the Universe (a pickled copy reopens the
+    trajectory), so that threads never share a reader's position."""
+    import pickle
+    ag, opts, frames = args
+    return _chunk((pickle.loads(pickle.dumps(ag)), opts, frames))
+
+
+def _dask_chunks(jobs):
+    """The chunks as dask tasks on the current scheduler (threads unless the
+    caller configured another, e.g. a distributed Client): the C calls
+    release the GIL, so threads run the frames in parallel."""
+    import dask
+    return list(dask.compute(*[dask.delayed(_own_chunk)(j) for j in jobs]))
+
+
 class CavityTracker(AnalysisBase):
     """β0, β1, β2 and every void (volume, area, clearance, centre) of each frame.
 
@@ -81,7 +97,9 @@ class CavityTracker(AnalysisBase):
     results.total_volume, results.n_voids, results.frames, results.times,
     results.table (one row per void per frame: DataFrame with pandas, else a
     structured array).  run(start, stop, step, parallel=N) splits the frames
-    over N processes; the results are identical to the serial run's."""
+    over N processes (backend="multiprocessing") or N dask tasks
+    (backend="dask": the current dask scheduler, threads by default); the
+    results are identical to the serial run's."""
 
     def __init__(self, atomgroup, probe=None, keep_water=False, keep_hydrogens=False,
                  select=None, **kwargs):
@@ -92,7 +110,11 @@ class CavityTracker(AnalysisBase):
                         "select": select}
         self._parallel = None
 
-    def run(self, start=None, stop=None, step=None, frames=None, verbose=None, parallel=None):
+    def run(self, start=None, stop=None, step=None, frames=None, verbose=None, parallel=None,
+            backend="multiprocessing"):
+        if backend not in ("multiprocessing", "dask"):
+            raise ValueError("backend must be 'multiprocessing' or 'dask', not %r" % (backend,))
+        self._backend = backend
         self._parallel = parallel if parallel and parallel > 1 else None
         if self._parallel is None:
             return super().run(start=start, stop=stop, step=step, frames=frames, verbose=verbose)
@@ -111,9 +133,13 @@ class CavityTracker(AnalysisBase):
         import multiprocessing
         chunks = [c for c in np.array_split(idx, self._parallel) if len(c)]
         opts = {"policy": self._policy, "probe": self.probe}
-        ctx = multiprocessing.get_context("spawn")   # libgomp's threads do not survive fork
-        with ctx.Pool(len(chunks)) as pool:
-            parts = pool.map(_chunk, [(self._ag, opts, c.tolist()) for c in chunks])
+        jobs = [(self._ag, opts, c.tolist()) for c in chunks]
+        if self._backend == "dask":
+            parts = _dask_chunks(jobs)
+        else:
+            ctx = multiprocessing.get_context("spawn")   # libgomp's threads do not survive fork
+            with ctx.Pool(len(chunks)) as pool:
+                parts = pool.map(_chunk, jobs)
         rows = [r for p in parts for r in p]
         self._rows = rows
 
