@@ -25,6 +25,21 @@
 
 #include "core/molmorph.h"
 
+/* numpy's C API, imported by the first call that makes or reads an array:
+ * import_array at module init would import numpy (0.1-0.2 s of CPU) for
+ * every `import molmorph`, also when only a report is asked for (track of
+ * a file).  Called with the GIL held; returns -1 with the error set. */
+static int numpy_ready;
+static int need_numpy(void)
+{
+    if (!numpy_ready) {
+        if (_import_array() < 0)
+            return -1;
+        numpy_ready = 1;
+    }
+    return 0;
+}
+
 /* Raises the exception that matches the library's status, with its
  * message; returns NULL for `return fail(...)`. */
 static PyObject *fail(const mm_err *err)
@@ -70,6 +85,8 @@ static void structure_dealloc(Structure *s)
 /* A 1-D or n×3 float64 view of data with s as its base. */
 static PyObject *view(Structure *s, double *data, int nd, npy_intp *dims)
 {
+    if (need_numpy() < 0)
+        return NULL;
     PyObject *a = PyArray_SimpleNewFromData(nd, dims, NPY_DOUBLE, data);
     if (!a)
         return NULL;
@@ -117,6 +134,8 @@ static PyObject *text(const char *s, size_t n)
  * NULL) as a dict of lists and int64 arrays. */
 static PyObject *atom_table(const mm_atom *atoms, const size_t *idx, size_t n)
 {
+    if (need_numpy() < 0)
+        return NULL;
     static const char *const keys[] = {"names", "resnames", "chains", "icodes", "elements",
                                        "segids", "resseq", "serial", "index"};
     PyObject *cols[9] = {NULL}, *d = NULL;
@@ -259,6 +278,8 @@ static PyObject *py_read(PyObject *self, PyObject *args, PyObject *kw)
  * new reference without copying when obj already is one. */
 static PyArrayObject *coords(PyObject *obj, npy_intp n, const char *what)
 {
+    if (need_numpy() < 0)
+        return NULL;
     PyArrayObject *a = (PyArrayObject *)PyArray_FROMANY(obj, NPY_DOUBLE, 2, 2,
                                                         NPY_ARRAY_IN_ARRAY);
     if (!a)
@@ -347,6 +368,8 @@ static int table_atom(PyObject *const *col, const double *xyz, const double *rad
 
 static PyObject *py_from_atoms(PyObject *self, PyObject *args, PyObject *kw)
 {
+    if (need_numpy() < 0)
+        return NULL;
     static char *kwlist[] = {"xyz", "names", "resnames", "chains", "icodes", "elements", "segids",
                              "resseq", "radii", "source", "select", "keep_water",
                              "keep_hydrogens", NULL};
@@ -442,6 +465,8 @@ static PyObject *json_text(json_t *o)
  * clearance, (x, y, z), lining sphere indices as int64 array). */
 static PyObject *void_list(const mm_frame_topo *t)
 {
+    if (need_numpy() < 0)
+        return NULL;
     PyObject *l = PyList_New((Py_ssize_t)t->n_voids);
     for (size_t v = 0; l && v < t->n_voids; v++) {
         const mm_void_summary *s = &t->voids[v];
@@ -567,6 +592,8 @@ static PyObject *py_tunnels(PyObject *self, PyObject *args, PyObject *kw)
  * plus the essential classes per dimension. */
 static PyObject *persist_arrays(const mm_persist *p, const mm_alpha *a, double probe)
 {
+    if (need_numpy() < 0)
+        return NULL;
     npy_intp n = (npy_intp)p->n_pairs, d2[2] = {n, 2};
     PyObject *dim = PyArray_SimpleNew(1, &n, NPY_INT64), *alpha = PyArray_SimpleNew(2, d2, NPY_DOUBLE);
     PyObject *prb = PyArray_SimpleNew(2, d2, NPY_DOUBLE), *spr = PyArray_SimpleNew(1, &n, NPY_DOUBLE);
@@ -989,6 +1016,8 @@ static void free_buffer(PyObject *cap)
  * from mr). */
 static PyObject *frames_array(mm_morph_result *mr, size_t n)
 {
+    if (need_numpy() < 0)
+        return NULL;
     npy_intp dims[3] = {(npy_intp)mr->frames, (npy_intp)n, 3};
     PyObject *a = PyArray_SimpleNewFromData(3, dims, NPY_DOUBLE, mr->xyz);
     if (!a)
@@ -1088,7 +1117,6 @@ static struct PyModuleDef module = {
 
 PyMODINIT_FUNC PyInit__core(void)
 {
-    import_array();
     if (PyType_Ready(&StructureType) < 0)
         return NULL;
     PyObject *m = PyModule_Create(&module);

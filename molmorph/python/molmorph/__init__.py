@@ -18,9 +18,21 @@ prints.
 """
 import json as _json
 
-import numpy as _np
-
 from . import _core
+
+
+class _Numpy:
+    """numpy, imported at its first use: `import molmorph` and a track of a
+    file read as a report do without it (importing numpy is most of a
+    short script's start-up, tests/bench/python.sh)."""
+
+    def __getattr__(self, name):
+        import numpy
+        globals()["_np"] = numpy
+        return getattr(numpy, name)
+
+
+_np = _Numpy()
 
 __all__ = ["Structure", "Voids", "Tunnels", "Persistence", "Tracking", "Morph", "read",
            "structure", "voids", "tunnels", "persistence", "track", "morph", "render", "defaults",
@@ -325,11 +337,21 @@ class Tracking:
 
     def __init__(self, text):
         self.report = _json.loads(text)
-        fr = self.report["frames"]
-        self.betti = _np.array([f["betti"] for f in fr], dtype=_np.int64).reshape(-1, 3)
-        self.volumes = [_np.array([v["volume"] for v in f["voids"]]) for f in fr]
-        self.total_volume = _np.array([v.sum() for v in self.volumes])
         self.tracks = self.report["tracks"]
+
+    # the arrays are made when first asked for (a report alone needs no numpy)
+    @property
+    def betti(self):
+        return _np.array([f["betti"] for f in self.report["frames"]],
+                         dtype=_np.int64).reshape(-1, 3)
+
+    @property
+    def volumes(self):
+        return [_np.array([v["volume"] for v in f["voids"]]) for f in self.report["frames"]]
+
+    @property
+    def total_volume(self):
+        return _np.array([v.sum() for v in self.volumes])
 
     def table(self):
         """One row per void per frame (frame, track, volume, area, clearance, x, y, z)."""
@@ -401,7 +423,7 @@ def track(frames, structure=None, top=None, probe=None, overlap=None, start=1, s
     s = _as_structure(structure)
     n = len(frames) if hasattr(frames, "__len__") else 0
     t = Tracking(_core.track_stream(s._core, frames, probe=p, overlap=ov, nframes=n))
-    t.report["frames_count"] = len(t.betti)   # an iterator's length is known only at the end
+    t.report["frames_count"] = len(t.report["frames"])   # an iterator's is known only at the end
     return t
 
 
