@@ -377,12 +377,16 @@ def test_leaks():
     check(molmorph.voids(q, probe=0).betti == (1, 0, 1), "leak loop's input: one void")
 
     def calls(n):
-        for _ in range(n):
+        for k in range(n):
             v = molmorph._core.voids(q._core, probe=0.0)
             x = s.xyz
             t = molmorph._core.read(c60)
             a = t.atoms()
-            del v, x, t, a
+            u = molmorph._core.tunnels(q._core, probe=0.0)
+            p = molmorph._core.persistence(q._core, probe=0.0)
+            if k % 10 == 0:   # a streamed track of two frames (0.2 ms): every 10th
+                u = molmorph._core.track_stream(q._core, iter([tet, tet]), probe=0.0)
+            del v, x, t, a, u, p
     calls(1000)
     gc.collect()
     before, refs, blocks, heap = rss_kb(), sys.getrefcount(q._core), sys.getallocatedblocks(), \
@@ -393,7 +397,8 @@ def test_leaks():
     dheap = heap_bytes() - heap if heap is not None else 0
     check(dheap < 64 * 1024 and dblocks < 200 and grew < 4096
           and sys.getrefcount(q._core) == refs,
-          "10,000 calls of read, atoms, voids and xyz: C heap grew %d bytes (< 64 kB, i.e. "
+          "10,000 calls of read, atoms, voids, xyz, tunnels, persistence (1,000 of "
+          "track_stream): C heap grew %d bytes (< 64 kB, i.e. "
           "< 8 bytes a call), Python blocks %d (< 200), RSS %d kB (< 4 MB), refcount flat"
           % (dheap, dblocks, grew))
 

@@ -595,23 +595,26 @@ static PyObject *persist_arrays(const mm_persist *p, const mm_alpha *a, double p
     if (need_numpy() < 0)
         return NULL;
     npy_intp n = (npy_intp)p->n_pairs, d2[2] = {n, 2};
-    PyObject *dim = PyArray_SimpleNew(1, &n, NPY_INT64), *alpha = PyArray_SimpleNew(2, d2, NPY_DOUBLE);
-    PyObject *prb = PyArray_SimpleNew(2, d2, NPY_DOUBLE), *spr = PyArray_SimpleNew(1, &n, NPY_DOUBLE);
+    PyObject *dim = PyArray_SimpleNew(1, &n, NPY_INT64);
+    PyObject *alpha = PyArray_SimpleNew(2, d2, NPY_DOUBLE);
+    PyObject *prb = PyArray_SimpleNew(2, d2, NPY_DOUBLE);
+    PyObject *spr = PyArray_SimpleNew(1, &n, NPY_DOUBLE);
     PyObject *ids = PyArray_SimpleNew(2, d2, NPY_INT64), *r = NULL;
     if (dim && alpha && prb && spr && ids) {
+        npy_int64 *dm = PyArray_DATA((PyArrayObject *)dim), *id = PyArray_DATA((PyArrayObject *)ids);
+        double *al = PyArray_DATA((PyArrayObject *)alpha), *pb = PyArray_DATA((PyArrayObject *)prb);
+        double *sp = PyArray_DATA((PyArrayObject *)spr);
         for (npy_intp k = 0; k < n; k++) {
             const mm_persist_pair *pr = &p->pairs[k];
-            double b, d, sb, sd;
-            mm_persist_probe(p, a, pr->birth_simplex, pr->birth, probe, &b, &sb);
-            mm_persist_probe(p, a, pr->death_simplex, pr->death, probe, &d, &sd);
-            ((npy_int64 *)PyArray_DATA((PyArrayObject *)dim))[k] = pr->dim;
-            ((double *)PyArray_DATA((PyArrayObject *)alpha))[2 * k] = pr->birth;
-            ((double *)PyArray_DATA((PyArrayObject *)alpha))[2 * k + 1] = pr->death;
-            ((double *)PyArray_DATA((PyArrayObject *)prb))[2 * k] = b;
-            ((double *)PyArray_DATA((PyArrayObject *)prb))[2 * k + 1] = d;
-            ((double *)PyArray_DATA((PyArrayObject *)spr))[k] = sb > sd ? sb : sd;
-            ((npy_int64 *)PyArray_DATA((PyArrayObject *)ids))[2 * k] = (npy_int64)pr->birth_simplex;
-            ((npy_int64 *)PyArray_DATA((PyArrayObject *)ids))[2 * k + 1] = (npy_int64)pr->death_simplex;
+            double sb, sd;
+            mm_persist_probe(p, a, pr->birth_simplex, pr->birth, probe, &pb[2 * k], &sb);
+            mm_persist_probe(p, a, pr->death_simplex, pr->death, probe, &pb[2 * k + 1], &sd);
+            dm[k] = pr->dim;
+            al[2 * k] = pr->birth;
+            al[2 * k + 1] = pr->death;
+            sp[k] = sb > sd ? sb : sd;
+            id[2 * k] = (npy_int64)pr->birth_simplex;
+            id[2 * k + 1] = (npy_int64)pr->death_simplex;
         }
         r = Py_BuildValue("{s:O,s:O,s:O,s:O,s:O,s:(lll)}", "dim", dim, "alpha", alpha, "probe",
                           prb, "spread", spr, "simplices", ids, "essential", p->n_essential[0],
@@ -843,7 +846,8 @@ static PyObject *py_track_stream(PyObject *self, PyObject *args, PyObject *kw)
     mm_err err;
     mm_track_opts_default(&to);
     to.overlap = overlap;
-    int rc = f ? probe_spheres(s, NULL, probe, &rs, &err) : mm_err_set(&err, MM_ENOMEM, "out of memory");
+    int rc = f ? probe_spheres(s, NULL, probe, &rs, &err)
+               : mm_err_set(&err, MM_ENOMEM, "out of memory");
     if (!rc)
         rc = mm_tracking_keys(s->mol, s->sel, &keys, &err);
     if (!rc)
