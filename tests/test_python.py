@@ -6,6 +6,9 @@ $MM_BUILD/python) against the CLI and against MDAnalysis and gemmi:
   (no copy);
 - voids on 1ATP: the report dict equals `molmorph voids --json`'s, and
   every number of the text table is the same to its last printed digit;
+- tunnels and persistence on 1ATP: the reports equal `molmorph tunnels
+  --json`'s and the pairs `cavities --json` counts and gives its voids; the
+  pairs alive at alpha 0 are the Betti numbers of the union;
 - track on adk_dims.dcd: the report equals `molmorph track --json`'s, from
   the file and from MDAnalysis' frames as an iterable of arrays;
 - morph AdK closed -> open: the report equals `molmorph morph --report`'s
@@ -13,9 +16,11 @@ $MM_BUILD/python) against the CLI and against MDAnalysis and gemmi:
   last printed digit;
 - CavityTracker: per-frame Betti numbers equal `molmorph track`'s on
   adk_dims.dcd and on the GROMACS XTC read by MDAnalysis; parallel equals
-  serial; morph_universe is a Universe of the morph;
+  serial, with processes and with dask (on the excerpt in tests/data);
+  morph_universe is a Universe of the morph;
 - errors: the exception type by status and the library's message, equal to
-  the CLI's; a loop of 10,000 calls keeps RSS flat (no reference leaks);
+  the CLI's; a loop of 10,000 calls leaks nothing (C heap bytes in use by
+  mallinfo2, Python's allocated blocks, refcounts; RSS loosely);
 - render gives the CLI's image (the plugin run as a process) as an array;
 - make install puts an importable package under PREFIX."""
 import json
@@ -120,6 +125,73 @@ def adk():
     return dcd, top
 
 
+def test_cavities():
+    path = data("pdb/1ATP.pdb")
+    ref = cli_json("tunnels", path, "--json")
+    cav = cli_json("cavities", path, "--json")
+    t = molmorph.tunnels(path)
+    check(t.report == ref, "tunnels 1ATP: report equals `molmorph tunnels --json`'s (%d tunnels)"
+          % len(t))
+    check(t.report["tunnels"] == cav.get("tunnels"), "tunnels 1ATP: equal cavities --json's")
+    s = molmorph.read(path)
+    tq = molmorph.tunnels((s.xyz, s.radii))
+    check(np.array_equal(tq.bottleneck, t.bottleneck) and "<table>" in t._repr_html_(),
+          "tunnels((xyz, radii)): the same bottlenecks %s; _repr_html_" % t.bottleneck)
+    p = molmorph.persistence(s, probe=1.4)
+    check(list(p.counts) == cav.get("persistence", {}).get("pairs"),
+          "persistence 1ATP: pairs per dimension %s equal cavities --json's" % (p.counts,))
+    d2 = np.stack([p.birth, p.death, p.birth_probe, p.death_probe], axis=1)[p.dim == 2]
+    keys = {tuple("%.7e" % x for x in r) for r in d2}
+    vp = [v["persistence"] for v in cav.get("voids", []) if "persistence" in v]
+    check(vp and all(tuple("%.7e" % v[k] for k in ("birth_alpha", "death_alpha",
+                                                    "closes_at_probe", "fills_at_probe"))
+                     in keys for v in vp),
+          "persistence 1ATP: each of the CLI's %d voids' pairs (α and probe radii) is a "
+          "dimension-2 pair, 8 digits" % len(vp))
+    # the union of the inflated spheres is the filtration at α = 0: the pairs
+    # alive there plus the essential classes are its Betti numbers, which
+    # mm_topology computes another way
+    alive = tuple(int(((p.dim == d) & (p.birth <= 0) & (p.death > 0)).sum()) + p.essential[d]
+                  for d in range(3))
+    check(alive == molmorph.voids(s, probe=1.4).betti == tuple(cav.get("betti", ())),
+          "persistence 1ATP: pairs alive at α = 0 give the Betti numbers %s" % (alive,))
+    check("<table>" in p._repr_html_() and p.diagram(2).shape == (p.counts[2], 2),
+          "persistence: diagram(2) is m×2; _repr_html_")
+    expect(lambda: molmorph.tunnels(s, probe=-1), ValueError, "probe", "tunnels probe -1")
+    expect(lambda: molmorph.persistence(s, probe=11), ValueError, "probe", "persistence probe 11")
+
+
+def test_track_stream():
+    """track(iterable) streams: each frame is released once linked (weak
+    references to the arrays handed out are dead by the next one), and the
+    report equals the CLI's on the excerpt of adk_dims in tests/data."""
+    import weakref
+    import MDAnalysis as mda
+    dcd, top = data("adk/adk_dims_excerpt.dcd"), data("adk/adk_closed.pdb")
+    ref = cli_json("track", dcd, "--top", top, "--probe", "1.4", "--json")
+    u = mda.Universe(top, dcd)
+    s = molmorph.read(top)
+    idx = s.atoms["index"]
+    refs, alive = [], []
+
+    def frames():
+        for _ in u.trajectory:
+            alive.append(sum(r() is not None for r in refs))
+            a = u.atoms.positions[idx].astype(np.float64)
+            refs.append(weakref.ref(a))
+            yield a
+            del a
+    t = molmorph.track(frames(), structure=s, probe=1.4)
+    strip = [{k: v for k, v in f.items() if k not in ("label", "time_ps")} for f in ref["frames"]]
+    check([{k: v for k, v in f.items() if k != "label"} for f in t.report["frames"]] == strip
+          and t.report["tracks"] == ref["tracks"] and t.report["frames_count"] == len(u.trajectory),
+          "track over a generator of %d MDAnalysis frames: frames and tracks equal the CLI's"
+          % len(u.trajectory))
+    check(len(alive) == len(u.trajectory) and max(alive) == 0,
+          "track(generator): no frame is held once the next is asked for (most alive: %d)"
+          % max(alive))
+
+
 def test_track():
     dcd, top = adk()
     if not dcd:
@@ -184,6 +256,24 @@ def test_mda():
               "CavityTracker parallel=2 equals serial (%d frames)" % len(cs.results.frames))
         tb = ct.results.table
         check(len(tb) == sum(len(v) for v in vols), "CavityTracker: one table row per void")
+    try:
+        import dask  # noqa: F401
+    except ImportError:
+        dask = None
+    if dask is not None:
+        ex, extop = data("adk/adk_dims_excerpt.dcd"), data("adk/adk_closed.pdb")
+        u = mda.Universe(extop, ex)
+        cs = mm.CavityTracker(u.atoms, probe=1.4).run()
+        cd = mm.CavityTracker(u.atoms, probe=1.4).run(parallel=2, backend="dask")
+        check(np.array_equal(cd.results.betti, cs.results.betti)
+              and all(np.array_equal(x, y) for x, y in zip(cd.results.volumes, cs.results.volumes))
+              and cd.results.frames.tolist() == list(range(len(u.trajectory))),
+              "CavityTracker parallel=2 backend='dask' equals serial (%d frames of the excerpt)"
+              % len(u.trajectory))
+        expect(lambda: mm.CavityTracker(u.atoms).run(parallel=2, backend="spark"), ValueError,
+               "backend", "CavityTracker: unknown backend")
+    else:
+        print("CavityTracker backend='dask': python3-dask is not installed", file=sys.stderr)
     gro = shared("gromacs/cobrotoxin.xtc")
     if gro:
         gtop = shared("gromacs/cobrotoxin.pdb")
@@ -256,22 +346,61 @@ def rss_kb():
     return 0
 
 
+def heap_bytes():
+    """Bytes the C heap has handed out and not taken back, all arenas
+    (glibc's mallinfo2: in-use chunks plus mmapped ones), or None."""
+    import ctypes
+
+    class Info(ctypes.Structure):
+        _fields_ = [(f, ctypes.c_size_t) for f in ("arena", "ordblks", "smblks", "hblks",
+                    "hblkhd", "usmblks", "fsmblks", "uordblks", "fordblks", "keepcost")]
+    try:
+        fn = ctypes.CDLL(None).mallinfo2
+    except (OSError, AttributeError):
+        return None
+    fn.restype = Info
+    m = fn()
+    return m.uordblks + m.hblkhd
+
+
 def test_leaks():
+    # What leaks is counted, not guessed from RSS: C heap bytes in use
+    # (mallinfo2), Python's allocated blocks, the structure's refcount.
+    # RSS is checked only loosely: a fresh machine with transparent huge
+    # pages may map 2 MB at once.  The voids loop uses four spheres around
+    # one tiny void (the same wrapper code as C60's, 1/150 of its time).
+    import gc
     c60 = os.path.join(ROOT, "data", "c60.pdb")
     s = molmorph.read(c60)
+    tet = np.array([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]], float) / np.sqrt(2)
+    q = molmorph.structure(tet, radii=np.full(4, 1.16))
+    check(molmorph.voids(q, probe=0).betti == (1, 0, 1), "leak loop's input: one void")
 
     def calls(n):
-        for _ in range(n):
-            v = molmorph._core.voids(s._core, probe=0.0)
+        for k in range(n):
+            v = molmorph._core.voids(q._core, probe=0.0)
             x = s.xyz
             t = molmorph._core.read(c60)
-            del v, x, t
+            a = t.atoms()
+            u = molmorph._core.tunnels(q._core, probe=0.0)
+            p = molmorph._core.persistence(q._core, probe=0.0)
+            if k % 10 == 0:   # a streamed track of two frames (0.2 ms): every 10th
+                u = molmorph._core.track_stream(q._core, iter([tet, tet]), probe=0.0)
+            del v, x, t, a, u, p
     calls(1000)
-    before, refs = rss_kb(), sys.getrefcount(s._core)
+    gc.collect()
+    before, refs, blocks, heap = rss_kb(), sys.getrefcount(q._core), sys.getallocatedblocks(), \
+        heap_bytes()
     calls(9000)
-    grew = rss_kb() - before
-    check(grew < 1024 and sys.getrefcount(s._core) == refs,
-          "10,000 calls of read, voids and xyz: RSS grew %d kB (< 1 MB), refcount flat" % grew)
+    gc.collect()
+    grew, dblocks = rss_kb() - before, sys.getallocatedblocks() - blocks
+    dheap = heap_bytes() - heap if heap is not None else 0
+    check(dheap < 64 * 1024 and dblocks < 200 and grew < 4096
+          and sys.getrefcount(q._core) == refs,
+          "10,000 calls of read, atoms, voids, xyz, tunnels, persistence (1,000 of "
+          "track_stream): C heap grew %d bytes (< 64 kB, i.e. "
+          "< 8 bytes a call), Python blocks %d (< 200), RSS %d kB (< 4 MB), refcount flat"
+          % (dheap, dblocks, grew))
 
 
 def test_render():
@@ -312,7 +441,7 @@ if __name__ == "__main__" and BUILD.rstrip("/").endswith("-san"):
     print("skipped: the Python package under SAN=1 (python3 has no AddressSanitizer runtime)")
     sys.exit(report())
 if __name__ == "__main__":
-    for t in (test_read, test_voids, test_track, test_morph, test_mda, test_errors, test_leaks,
+    for t in (test_read, test_voids, test_cavities, test_track_stream, test_track, test_morph, test_mda, test_errors, test_leaks,
               test_render, test_install):
         try:
             t()

@@ -25,6 +25,21 @@
 
 #include "core/molmorph.h"
 
+/* numpy's C API, imported by the first call that makes or reads an array:
+ * import_array at module init would import numpy (0.1-0.2 s of CPU) for
+ * every `import molmorph`, also when only a report is asked for (track of
+ * a file).  Called with the GIL held; returns -1 with the error set. */
+static int numpy_ready;
+static int need_numpy(void)
+{
+    if (!numpy_ready) {
+        if (_import_array() < 0)
+            return -1;
+        numpy_ready = 1;
+    }
+    return 0;
+}
+
 /* Raises the exception that matches the library's status, with its
  * message; returns NULL for `return fail(...)`. */
 static PyObject *fail(const mm_err *err)
@@ -70,6 +85,8 @@ static void structure_dealloc(Structure *s)
 /* A 1-D or n×3 float64 view of data with s as its base. */
 static PyObject *view(Structure *s, double *data, int nd, npy_intp *dims)
 {
+    if (need_numpy() < 0)
+        return NULL;
     PyObject *a = PyArray_SimpleNewFromData(nd, dims, NPY_DOUBLE, data);
     if (!a)
         return NULL;
@@ -117,6 +134,8 @@ static PyObject *text(const char *s, size_t n)
  * NULL) as a dict of lists and int64 arrays. */
 static PyObject *atom_table(const mm_atom *atoms, const size_t *idx, size_t n)
 {
+    if (need_numpy() < 0)
+        return NULL;
     static const char *const keys[] = {"names", "resnames", "chains", "icodes", "elements",
                                        "segids", "resseq", "serial", "index"};
     PyObject *cols[9] = {NULL}, *d = NULL;
@@ -259,6 +278,8 @@ static PyObject *py_read(PyObject *self, PyObject *args, PyObject *kw)
  * new reference without copying when obj already is one. */
 static PyArrayObject *coords(PyObject *obj, npy_intp n, const char *what)
 {
+    if (need_numpy() < 0)
+        return NULL;
     PyArrayObject *a = (PyArrayObject *)PyArray_FROMANY(obj, NPY_DOUBLE, 2, 2,
                                                         NPY_ARRAY_IN_ARRAY);
     if (!a)
@@ -347,6 +368,8 @@ static int table_atom(PyObject *const *col, const double *xyz, const double *rad
 
 static PyObject *py_from_atoms(PyObject *self, PyObject *args, PyObject *kw)
 {
+    if (need_numpy() < 0)
+        return NULL;
     static char *kwlist[] = {"xyz", "names", "resnames", "chains", "icodes", "elements", "segids",
                              "resseq", "radii", "source", "select", "keep_water",
                              "keep_hydrogens", NULL};
@@ -442,6 +465,8 @@ static PyObject *json_text(json_t *o)
  * clearance, (x, y, z), lining sphere indices as int64 array). */
 static PyObject *void_list(const mm_frame_topo *t)
 {
+    if (need_numpy() < 0)
+        return NULL;
     PyObject *l = PyList_New((Py_ssize_t)t->n_voids);
     for (size_t v = 0; l && v < t->n_voids; v++) {
         const mm_void_summary *s = &t->voids[v];
@@ -518,6 +543,116 @@ static PyObject *py_voids(PyObject *self, PyObject *args, PyObject *kw)
                           json_text(mm_report_voids_json(label, &tf, probe)));
     }
     mm_tracking_frame_free(&tf);
+    return r;
+}
+
+/* ------------------------------------------------------------ tunnels, persistence */
+
+/* The tunnels of s at probe as the text `molmorph tunnels --json` writes
+ * (formats/report_tunnels.c): ring_tol < 0 keeps the library's default. */
+static PyObject *py_tunnels(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"structure", "probe", "ring_tol", "label", NULL};
+    Structure *s;
+    mm_tunnels_opts to;
+    mm_tunnels_opts_default(&to);
+    double probe = to.probe, ring_tol = -1;
+    const char *label = NULL;
+    (void)self;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O!|ddz", kwlist, &StructureType, &s, &probe,
+                                     &ring_tol, &label))
+        return NULL;
+    if (!(probe >= 0 && probe <= 10))
+        return bad_value("probe needs a radius in Å from 0 to 10", probe);
+    if (ring_tol > 10)
+        return bad_value("ring_tol needs a distance in Å from 0 to 10", ring_tol);
+    to.probe = probe;
+    if (ring_tol >= 0)
+        to.ring_tol = ring_tol;
+    mm_spheres sph;
+    mm_tunnels *t = NULL;
+    mm_err err;
+    int rc = probe_spheres(s, NULL, probe, &sph, &err);
+    Py_BEGIN_ALLOW_THREADS
+    if (!rc)
+        rc = mm_tunnels_find_inflated(&sph, &to, &t, &err);
+    Py_END_ALLOW_THREADS
+    free(sph.r);
+    PyObject *r = rc ? fail(&err)
+        : json_text(mm_report_tunnels_json(label ? label : s->mol->source, t, s->mol->atoms,
+                                           s->sph->atom));
+    mm_tunnels_free(t);
+    return r;
+}
+
+/* The persistence diagram of the weighted alpha filtration of s's spheres
+ * inflated by probe (core/persist.h) as arrays: per finite pair its
+ * dimension, birth and death α (Å²), the probe radii (Å) at which it is born
+ * and dies, their conversion spread, and the pair's simplices' spheres;
+ * plus the essential classes per dimension. */
+static PyObject *persist_arrays(const mm_persist *p, const mm_alpha *a, double probe)
+{
+    if (need_numpy() < 0)
+        return NULL;
+    npy_intp n = (npy_intp)p->n_pairs, d2[2] = {n, 2};
+    PyObject *dim = PyArray_SimpleNew(1, &n, NPY_INT64);
+    PyObject *alpha = PyArray_SimpleNew(2, d2, NPY_DOUBLE);
+    PyObject *prb = PyArray_SimpleNew(2, d2, NPY_DOUBLE);
+    PyObject *spr = PyArray_SimpleNew(1, &n, NPY_DOUBLE);
+    PyObject *ids = PyArray_SimpleNew(2, d2, NPY_INT64), *r = NULL;
+    if (dim && alpha && prb && spr && ids) {
+        npy_int64 *dm = PyArray_DATA((PyArrayObject *)dim), *id = PyArray_DATA((PyArrayObject *)ids);
+        double *al = PyArray_DATA((PyArrayObject *)alpha), *pb = PyArray_DATA((PyArrayObject *)prb);
+        double *sp = PyArray_DATA((PyArrayObject *)spr);
+        for (npy_intp k = 0; k < n; k++) {
+            const mm_persist_pair *pr = &p->pairs[k];
+            double sb, sd;
+            mm_persist_probe(p, a, pr->birth_simplex, pr->birth, probe, &pb[2 * k], &sb);
+            mm_persist_probe(p, a, pr->death_simplex, pr->death, probe, &pb[2 * k + 1], &sd);
+            dm[k] = pr->dim;
+            al[2 * k] = pr->birth;
+            al[2 * k + 1] = pr->death;
+            sp[k] = sb > sd ? sb : sd;
+            id[2 * k] = (npy_int64)pr->birth_simplex;
+            id[2 * k + 1] = (npy_int64)pr->death_simplex;
+        }
+        r = Py_BuildValue("{s:O,s:O,s:O,s:O,s:O,s:(lll)}", "dim", dim, "alpha", alpha, "probe",
+                          prb, "spread", spr, "simplices", ids, "essential", p->n_essential[0],
+                          p->n_essential[1], p->n_essential[2]);
+    }
+    Py_XDECREF(dim);
+    Py_XDECREF(alpha);
+    Py_XDECREF(prb);
+    Py_XDECREF(spr);
+    Py_XDECREF(ids);
+    return r;
+}
+
+static PyObject *py_persistence(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"structure", "probe", NULL};
+    Structure *s;
+    double probe = 1.4;
+    (void)self;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O!|d", kwlist, &StructureType, &s, &probe))
+        return NULL;
+    if (!(probe >= 0 && probe <= 10))
+        return bad_value("probe needs a radius in Å from 0 to 10", probe);
+    mm_spheres sph;
+    mm_alpha *a = NULL;
+    mm_persist *p = NULL;
+    mm_err err;
+    int rc = probe_spheres(s, NULL, probe, &sph, &err);
+    Py_BEGIN_ALLOW_THREADS
+    if (!rc)
+        rc = mm_alpha_create(sph.n, sph.xyz, sph.r, &a, &err);
+    if (!rc)
+        rc = mm_persist_compute(a, &p, &err);
+    Py_END_ALLOW_THREADS
+    free(sph.r);
+    PyObject *r = rc ? fail(&err) : persist_arrays(p, a, probe);
+    mm_persist_free(p);
+    mm_alpha_free(a);
     return r;
 }
 
@@ -611,6 +746,134 @@ done:
     free(rs.r);
     free(keys);
     Py_DECREF(seq);
+    return out;
+}
+
+/* The incremental tracker's sink: each linked frame goes to the report. */
+static int stream_sink(void *ctx, const mm_tracking_result *r, const mm_tracking_frame *f,
+                       size_t k, mm_err *err)
+{
+    (void)r;
+    return mm_report_track_frame(ctx, f, k, err);
+}
+
+/* One frame of the stream: analysed, kept and linked without the GIL. */
+static int stream_frame(mm_tracking_stream *st, const Structure *s, const mm_spheres *sph,
+                        const uint64_t *keys, double probe, size_t k, mm_tracking_frame *tf,
+                        mm_err *err)
+{
+    char label[32];
+    snprintf(label, sizeof label, "frame %zu", k + 1);
+    memset(tf, 0, sizeof *tf);
+    int rc = mm_track_analyze_probe(sph, keys, probe, &tf->topo, err);
+    if (!rc)
+        rc = mm_tracking_frame_keep(tf, s->mol, s->sel, label, err);
+    return rc ? rc : mm_tracking_stream_add(st, tf, err);
+}
+
+/* The frames of the iterator it, one at a time: each n×3 array is released
+ * as soon as its frame is linked (the tracker keeps O(atoms + tracks); the
+ * report is written as the frames come, formats/report.h).  Returns the
+ * status; a Python error is left set with MM_EINVAL and err->msg empty. */
+static int stream_frames(const Structure *s, PyObject *it, const double *r, const uint64_t *keys,
+                         double probe, mm_tracking_stream *st, mm_tracking_result **res,
+                         mm_err *err)
+{
+    mm_tracking_frame tf[2];
+    memset(tf, 0, sizeof tf);
+    int rc = MM_OK;
+    PyObject *item;
+    size_t k = 0;
+    while (!rc && (item = PyIter_Next(it))) {
+        char what[64];
+        snprintf(what, sizeof what, "frame %zu", k + 1);
+        PyArrayObject *xa = coords(item, (npy_intp)s->sph->n, what);
+        Py_DECREF(item);
+        if (!xa)
+            break;
+        mm_spheres sph = {s->sph->n, PyArray_DATA(xa), (double *)r, s->sph->atom};
+        Py_BEGIN_ALLOW_THREADS
+        rc = stream_frame(st, s, &sph, keys, probe, k, &tf[k % 2], err);
+        /* the tracker borrows a frame until the next add */
+        mm_tracking_frame_free(&tf[(k + 1) % 2]);
+        Py_END_ALLOW_THREADS
+        Py_DECREF(xa);
+        k++;
+    }
+    if (!rc && PyErr_Occurred())
+        rc = mm_err_set(err, MM_EINVAL, "%s", "");
+    if (!rc && k == 0)
+        rc = mm_err_set(err, MM_EEMPTY, "frames: no frames");
+    if (!rc)   /* the last frame is still borrowed */
+        rc = mm_tracking_stream_finish(st, res, err);
+    mm_tracking_frame_free(&tf[0]);
+    mm_tracking_frame_free(&tf[1]);
+    return rc;
+}
+
+/* track over any iterable of n×3 arrays, streamed: the report `molmorph
+ * track --json` writes for those frames ("frames_count" is nframes, which
+ * the caller gives when it knows it). */
+static PyObject *py_track_stream(PyObject *self, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"structure", "frames", "probe", "overlap", "source", "nframes",
+                             NULL};
+    Structure *s;
+    PyObject *frames;
+    double probe = MM_DEFAULT_PROBE, overlap = 0.5;
+    const char *source = "frames";
+    Py_ssize_t nframes = 0;
+    (void)self;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O!O|ddsn", kwlist, &StructureType, &s, &frames,
+                                     &probe, &overlap, &source, &nframes))
+        return NULL;
+    if (!(overlap > 0 && overlap <= 1))
+        return bad_value("overlap needs a fraction in (0, 1]", overlap);
+    if (!(probe >= 0 && probe <= 10))
+        return bad_value("probe needs a radius in Å from 0 to 10", probe);
+    PyObject *it = PyObject_GetIter(frames);
+    if (!it)
+        return NULL;
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    mm_report_track_writer *w = NULL;
+    mm_tracking_stream *st = NULL;
+    mm_tracking_result *res = NULL;
+    mm_spheres rs = {0, NULL, NULL, NULL};
+    uint64_t *keys = NULL;
+    mm_track_opts to;
+    mm_err err;
+    mm_track_opts_default(&to);
+    to.overlap = overlap;
+    int rc = f ? probe_spheres(s, NULL, probe, &rs, &err)
+               : mm_err_set(&err, MM_ENOMEM, "out of memory");
+    if (!rc)
+        rc = mm_tracking_keys(s->mol, s->sel, &keys, &err);
+    if (!rc)
+        rc = mm_report_track_begin(f, 'j', NULL, 0, source, probe, overlap, (size_t)nframes, NULL,
+                                   &w, &err);
+    if (!rc)
+        rc = mm_tracking_stream_create(source, probe, &to, stream_sink, w, &st, &err);
+    if (!rc)
+        rc = stream_frames(s, it, rs.r, keys, probe, st, &res, &err);
+    if (!rc)
+        rc = mm_report_track_end(w, res, NULL, &err);
+    int bad = f && fclose(f) != 0;
+    PyObject *out = NULL;
+    if (PyErr_Occurred())
+        ;
+    else if (rc)
+        fail(&err);
+    else
+        out = bad ? PyErr_NoMemory() : PyUnicode_DecodeUTF8(buf, (Py_ssize_t)len, "replace");
+    mm_tracking_result_free(res);
+    mm_tracking_stream_free(st);
+    mm_report_track_free(w);
+    free(buf);
+    free(rs.r);
+    free(keys);
+    Py_DECREF(it);
     return out;
 }
 
@@ -757,6 +1020,8 @@ static void free_buffer(PyObject *cap)
  * from mr). */
 static PyObject *frames_array(mm_morph_result *mr, size_t n)
 {
+    if (need_numpy() < 0)
+        return NULL;
     npy_intp dims[3] = {(npy_intp)mr->frames, (npy_intp)n, 3};
     PyObject *a = PyArray_SimpleNewFromData(3, dims, NPY_DOUBLE, mr->xyz);
     if (!a)
@@ -834,11 +1099,19 @@ static PyMethodDef methods[] = {
      "voids(structure, probe=1.4, xyz=None, label=None) -> (betti, voids, report JSON)"},
     {"track", (PyCFunction)(void (*)(void))py_track, METH_VARARGS | METH_KEYWORDS,
      "track(structure, frames, probe=1.4, overlap=0.5, source='frames') -> report JSON"},
+    {"track_stream", (PyCFunction)(void (*)(void))py_track_stream, METH_VARARGS | METH_KEYWORDS,
+     "track_stream(structure, frames, probe=1.4, overlap=0.5, source='frames', nframes=0) "
+     "-> report JSON; frames: any iterable, consumed one at a time"},
     {"track_source", (PyCFunction)(void (*)(void))py_track_source, METH_VARARGS | METH_KEYWORDS,
      "track_source(paths, top=None, ...) -> report JSON"},
     {"morph", (PyCFunction)(void (*)(void))py_morph, METH_VARARGS | METH_KEYWORDS,
      "morph(a, b, frames=50, match=None, method=None, rate=None, stagger=-1, domains=False, "
      "timing=True) -> (report JSON, atom table, frames×n×3 array)"},
+    {"tunnels", (PyCFunction)(void (*)(void))py_tunnels, METH_VARARGS | METH_KEYWORDS,
+     "tunnels(structure, probe=1.4, ring_tol=-1, label=None) -> report JSON"},
+    {"persistence", (PyCFunction)(void (*)(void))py_persistence, METH_VARARGS | METH_KEYWORDS,
+     "persistence(structure, probe=1.4) -> dict of arrays (dim, alpha, probe, spread, "
+     "simplices, essential)"},
     {"defaults", py_defaults, METH_NOARGS, "the library's defaults"},
     {NULL, NULL, 0, NULL}};
 
@@ -848,7 +1121,6 @@ static struct PyModuleDef module = {
 
 PyMODINIT_FUNC PyInit__core(void)
 {
-    import_array();
     if (PyType_Ready(&StructureType) < 0)
         return NULL;
     PyObject *m = PyModule_Create(&module);
