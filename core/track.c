@@ -62,6 +62,82 @@ void mm_frame_topo_free(mm_frame_topo *f)
     free(f);
 }
 
+/* The squared radius of the sphere orthogonal to the four weighted points
+ * of a cell (centres x, weights r²): the cell's value in the weighted alpha
+ * filtration (core/persist.h; a cell is never attached).  Solved in long
+ * double, as core/persist does for flat cells. */
+static double cell_rho(const double *xyz, const double *r, const size_t *cell)
+{
+    const double *p0 = xyz + 3 * cell[0];
+    long double g[3][4], d[3][3], lam[3];
+    long double w0 = (long double)r[cell[0]] * r[cell[0]];
+    for (int j = 0; j < 3; j++) {
+        const double *pj = xyz + 3 * cell[j + 1];
+        long double wj = (long double)r[cell[j + 1]] * r[cell[j + 1]], n2 = 0;
+        for (int a = 0; a < 3; a++) {
+            d[j][a] = (long double)pj[a] - p0[a];
+            n2 += d[j][a] * d[j][a];
+        }
+        for (int a = 0; a < 3; a++)
+            g[j][a] = d[j][a];
+        g[j][3] = (n2 - wj + w0) / 2;
+    }
+    /* Gaussian elimination with partial pivoting: rows d_j · u = g_j3. */
+    for (int i = 0; i < 3; i++) {
+        int piv = i;
+        for (int j = i + 1; j < 3; j++)
+            if (fabsl(g[j][i]) > fabsl(g[piv][i]))
+                piv = j;
+        for (int a = 0; a < 4; a++) {
+            long double t = g[i][a];
+            g[i][a] = g[piv][a];
+            g[piv][a] = t;
+        }
+        for (int j = i + 1; j < 3 && g[i][i] != 0; j++) {
+            long double f = g[j][i] / g[i][i];
+            for (int a = i; a < 4; a++)
+                g[j][a] -= f * g[i][a];
+        }
+    }
+    for (int i = 2; i >= 0; i--) {
+        long double s2 = g[i][3];
+        for (int j = i + 1; j < 3; j++)
+            s2 -= g[i][j] * lam[j];
+        lam[i] = g[i][i] != 0 ? s2 / g[i][i] : 0;
+    }
+    return (double)(lam[0] * lam[0] + lam[1] * lam[1] + lam[2] * lam[2] - w0);
+}
+
+/* Void k's persistence above the probe (Å): how much larger the probe may
+ * grow before the void fills.  The void's class in the weighted alpha
+ * filtration dies when its latest cell (largest value ρ) fills (elder
+ * rule, as `molmorph cavities` pairs voids); ρ converted to a probe radius
+ * as mm_persist_probe does: the mean over the cell's spheres of
+ * sqrt(R² + ρ) − R.  This is cavities' fills_at_probe − probe, the death
+ * half of the pair; the birth half (closes_at_probe) needs every simplex of
+ * the triangulation, which costs the track 2.5 times its time. */
+static double void_persistence(const mm_alpha_view *view, const mm_topology *t, size_t k)
+{
+    double best = -1;
+    const size_t *cell = NULL;
+    for (size_t i = t->void_start[k]; i < t->void_start[k + 1]; i++) {
+        const size_t *c = view->cells + 4 * t->void_cells[i];
+        double rho = cell_rho(view->xyz, view->r, c);
+        if (!cell || rho > best) {
+            best = rho;
+            cell = c;
+        }
+    }
+    if (!cell || best <= 0)
+        return 0;
+    double sum = 0;
+    for (int q = 0; q < 4; q++) {
+        double R = view->r[cell[q]];
+        sum += sqrt(R * R + best) - R;
+    }
+    return sum / 4;
+}
+
 /* Copies void k's measures, lining, keys and tetrahedra into out. */
 static int summarize_void(const mm_alpha_view *view, const mm_topology *t, const mm_void *v,
                           size_t k, const uint64_t *keys, mm_void_summary *out)
@@ -73,6 +149,7 @@ static int summarize_void(const mm_alpha_view *view, const mm_topology *t, const
     out->clearance = v->clearance;
     out->ms_volume = v->ms_volume;
     out->ms_area = v->ms_area;
+    out->persistence = void_persistence(view, t, k);
     memcpy(out->centre, v->centre, sizeof out->centre);
     out->n_lining = v->n_lining;
     out->lining = mm_alloc_array(v->n_lining, sizeof *out->lining);

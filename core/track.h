@@ -63,6 +63,11 @@ typedef struct mm_void_summary {
     size_t track;        /* 0-based track id, filled by mm_track_link */
     double ms_volume, ms_area;  /* Å³, Å²: molecular-surface model (as
                                    mm_void; = volume, area at probe 0) */
+    double persistence;  /* Å of probe radius the void survives above the
+                            probe: `molmorph cavities`' fills_at_probe −
+                            probe, the death of its class in the weighted
+                            alpha filtration of the same triangulation
+                            (core/persist.h), found from its own cells */
 } mm_void_summary;
 
 typedef struct mm_frame_topo {

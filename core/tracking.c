@@ -5,6 +5,7 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -271,9 +272,13 @@ static int gather(mm_tracking_stream *s, const mm_tracking_frame *f, size_t k)
         if (!in->seen) {
             memcpy(in->first_centre, vs->centre, sizeof in->first_centre);
             in->min_volume = vs->volume;
+            in->ms_min_volume = in->ms_max_volume = vs->ms_volume;
             in->seen = 1;
         }
         in->volume_sum += vs->volume;
+        in->persistence_sum += vs->persistence;
+        in->ms_min_volume = fmin(in->ms_min_volume, vs->ms_volume);
+        in->ms_max_volume = fmax(in->ms_max_volume, vs->ms_volume);
         in->min_volume = vs->volume < in->min_volume ? vs->volume : in->min_volume;
         for (size_t i = 0; i < vs->n_lining; i++)
             if (add_residue(in, &f->lining[v][i]))
@@ -334,7 +339,8 @@ static int rank_tracks(mm_tracking_result *r)
         const mm_track *t = &r->tracks->tracks[i];
         double presence = r->nframes ? (double)t->n_present / (double)r->nframes : 0;
         double mean = t->n_present ? r->info[i].volume_sum / (double)t->n_present : 0;
-        r->info[i].significance = presence * mean * 1.0;
+        double persistence = t->n_present ? r->info[i].persistence_sum / (double)t->n_present : 0;
+        r->info[i].significance = presence * mean * persistence;
         order[i] = (sig_id){r->info[i].significance, i};
         fam[i] = (size_t)-1;
         for (size_t e = 0; e < t->n_events; e++)

@@ -54,9 +54,13 @@ typedef struct mm_tracking_track_info {
     double volume_sum;     /* its voids' volumes summed over the frames */
     double min_volume;     /* its smallest void's volume */
     int seen;              /* 1 once a void of it has been gathered */
+    double persistence_sum; /* its voids' persistence summed over the frames */
+    double ms_min_volume, ms_max_volume; /* its voids' MS volumes' range */
     /* Filled when the run finishes: significance = presence (fraction of
-     * frames with a void of it) x mean volume (Å³) x persistence (1 until
-     * the voids carry one); rank 1 is the most significant (ties: lower
+     * frames with a void of it) x mean SA volume (Å³) x mean persistence
+     * (Å, mm_void_summary.persistence: the mean keeps memory O(1) per track
+     * while streaming, where a median would hold every frame's value, and a
+     * max would let one frame decide); rank 1 is the most significant (ties: lower
      * id); family: the 0-based cavity family, the tracks joined by splits
      * and merges, numbered by their best rank. */
     double significance;

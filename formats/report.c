@@ -75,9 +75,9 @@ void mm_report_lining_residues(const mm_atom *lining, const mm_void_summary *v, 
     }
 }
 
-/* A void's JSON; models: also the volume and area of both models, named
- * (sa_*: the probe centre's space, as "volume" and "area"; ms_*: the space
- * the probe sweeps). */
+/* A void's JSON; models & 1: also the volume and area of both models,
+ * named (sa_*: the probe centre's space, as "volume" and "area"; ms_*: the
+ * space the probe sweeps); models & 2: its persistence above the probe. */
 static json_t *void_json(const mm_atom *lining, const mm_void_summary *v, int id, long track,
                          int models)
 {
@@ -110,6 +110,8 @@ static json_t *void_json(const mm_atom *lining, const mm_void_summary *v, int id
         json_object_set_new(o, "ms_volume", json_real(v->ms_volume));
         json_object_set_new(o, "ms_area", json_real(v->ms_area));
     }
+    if (models & 2)
+        json_object_set_new(o, "persistence", json_real(v->persistence));
     json_object_set_new(o, "clearance", json_real(v->clearance));
     json_object_set_new(o, "center", json_pack("[f,f,f]", v->centre[0], v->centre[1], v->centre[2]));
     json_object_set_new(o, "atoms", atoms);
@@ -278,8 +280,8 @@ json_t *mm_report_tracking_frame_json(const mm_tracking_frame *fr, size_t k)
     const mm_frame_topo *t = fr->topo;
     json_t *voids = json_array();
     for (size_t v = 0; v < t->n_voids; v++)
-        json_array_append_new(voids, mm_report_void_json(fr->lining[v], &t->voids[v], (int)v + 1,
-                                                         (long)t->voids[v].track + 1));
+        json_array_append_new(voids, void_json(fr->lining[v], &t->voids[v], (int)v + 1,
+                                               (long)t->voids[v].track + 1, 3));
     json_t *o = json_pack("{s:i,s:o}", "frame", (int)k + 1, "label", mm_report_text(fr->label));
     if (fr->has_time)
         json_object_set_new(o, "time_ps", json_real(fr->time_ps));
@@ -303,6 +305,11 @@ static json_t *track_json(const mm_tracking_result *r, size_t i)
         json_object_set_new(o, "mean_volume",
                             json_real(t->n_present ? in->volume_sum / (double)t->n_present : 0));
         json_object_set_new(o, "min_volume", json_real(in->min_volume));
+        json_object_set_new(o, "ms_min_volume", json_real(in->ms_min_volume));
+        json_object_set_new(o, "ms_max_volume", json_real(in->ms_max_volume));
+        json_object_set_new(o, "persistence",
+                            json_real(t->n_present ? in->persistence_sum / (double)t->n_present
+                                                   : 0));
         json_object_set_new(o, "family", json_integer((json_int_t)in->family + 1));
     }
     return o;
@@ -494,6 +501,7 @@ static int spool_csv(FILE *spool, const mm_tracking_frame *fr, size_t k)
         fprintf(m, ",%ld,%ld,%ld,%zu,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%zu,", t->betti[0],
                 t->betti[1], t->betti[2], v + 1, s->track + 1, s->volume, s->area, s->clearance,
                 s->centre[0], s->centre[1], s->centre[2], s->n_lining);
+        fprintf(m, "%.4f,%.4f,%.4f,", s->ms_volume, s->ms_area, s->persistence);
         csv_field(m, res);
         int bad = fclose(m) != 0;
         unsigned char flag = (unsigned char)fr->has_time;
@@ -511,6 +519,7 @@ typedef struct pdb_rec {
     size_t track;
     double xyz[3], volume; /* volume: SA, as the JSON's volume */
     double shown;          /* pseudo_atom_volume */
+    double ms_volume, persistence;
 } pdb_rec;
 
 static int spool_pdb(FILE *spool, const mm_tracking_frame *fr)
@@ -519,7 +528,8 @@ static int spool_pdb(FILE *spool, const mm_tracking_frame *fr)
     int bad = fwrite(&t->n_voids, sizeof t->n_voids, 1, spool) != 1;
     for (size_t v = 0; v < t->n_voids && !bad; v++) {
         pdb_rec p = {t->voids[v].track, {0, 0, 0}, t->voids[v].volume,
-                     pseudo_atom_volume(&t->voids[v])};
+                     pseudo_atom_volume(&t->voids[v]), t->voids[v].ms_volume,
+                     t->voids[v].persistence};
         memcpy(p.xyz, t->voids[v].centre, sizeof p.xyz);
         bad = fwrite(&p, sizeof p, 1, spool) != 1;
     }
@@ -553,8 +563,9 @@ static int end_csv(mm_report_track_writer *w, const mm_tracking_result *r)
     size_t len;
     size_t track;
     double time_ps;
-    fprintf(f, "frame,label,beta0,beta1,beta2,void,track,volume,area,clearance,x,y,z,atoms,"
-               "lining_residues,track_rank%s\n", r->timed ? ",time_ps" : "");
+    fprintf(f, "frame,label,beta0,beta1,beta2,void,track,sa_volume,sa_area,clearance,x,y,z,atoms,"
+               "ms_volume,ms_area,persistence,lining_residues,track_rank%s\n",
+            r->timed ? ",time_ps" : "");
     rewind(s);
     while (!w->bad && fread(&flag, 1, 1, s) == 1) {
         int ok = fread(&track, sizeof track, 1, s) == 1 && track < r->tracks->n
@@ -611,6 +622,8 @@ static size_t wrap(FILE *f, const char *s)
 struct fam_stat {
     size_t present, last, size, best;  /* best: its most significant track */
     double vsum, vmin, vmax, sig;
+    double msmin, msmax;               /* MS volume per frame (its voids' sum) */
+    double psum;                       /* per frame its voids' largest persistence */
     size_t rank;
     size_t gaps[4][2];                 /* first gaps: [left, back] frames */
     size_t n_gaps;
@@ -627,6 +640,9 @@ static json_t *family_json(const mm_tracking_result *r, size_t f, const fam_stat
     json_object_set_new(o, "min_volume", json_real(x->vmin));
     json_object_set_new(o, "max_volume", json_real(x->vmax));
     json_object_set_new(o, "mean_volume", json_real(x->present ? x->vsum / (double)x->present : 0));
+    json_object_set_new(o, "ms_min_volume", json_real(x->msmin));
+    json_object_set_new(o, "ms_max_volume", json_real(x->msmax));
+    json_object_set_new(o, "persistence", json_real(x->present ? x->psum / (double)x->present : 0));
     json_object_set_new(o, "significance", json_real(x->sig));
     json_object_set_new(o, "main_track", json_integer((json_int_t)x->best + 1));
     return o;
@@ -640,34 +656,43 @@ static int by_fam_sig(const void *pa, const void *pb)
     return (a->best > b->best) - (a->best < b->best);
 }
 
-/* One frame k of the voids spool into the family stats. */
+/* One frame k of the voids spool into the family stats; fv: 3 scratch
+ * values per family (SA volume, MS volume, largest persistence). */
 static int fam_frame(FILE *s, const mm_tracking_result *r, fam_stat *fs, double *fv, size_t k)
 {
     size_t n;
     if (fread(&n, sizeof n, 1, s) != 1)
         return -1;
     for (size_t f = 0; f < r->n_families; f++)
-        fv[f] = -1;
+        fv[3 * f] = -1;
     for (size_t v = 0; v < n; v++) {
         pdb_rec p;
         if (fread(&p, sizeof p, 1, s) != 1 || p.track >= r->tracks->n)
             return -1;
-        size_t f = r->info[p.track].family;
-        fv[f] = (fv[f] < 0 ? 0 : fv[f]) + p.volume;
+        double *x = fv + 3 * r->info[p.track].family;
+        if (x[0] < 0)
+            x[0] = x[1] = x[2] = 0;
+        x[0] += p.volume;
+        x[1] += p.ms_volume;
+        x[2] = p.persistence > x[2] ? p.persistence : x[2];
     }
     for (size_t f = 0; f < r->n_families; f++) {
         fam_stat *x = &fs[f];
-        if (fv[f] < 0)
+        const double *y = fv + 3 * f;
+        if (y[0] < 0)
             continue;
+        x->msmin = x->present == 0 || y[1] < x->msmin ? y[1] : x->msmin;
+        x->msmax = x->present == 0 || y[1] > x->msmax ? y[1] : x->msmax;
+        x->psum += y[2];
         if (x->present && x->last + 1 < k && x->n_gaps < 4) {
             x->gaps[x->n_gaps][0] = x->last + 1;
             x->gaps[x->n_gaps++][1] = k;
         }
-        x->vmin = x->present == 0 || fv[f] < x->vmin ? fv[f] : x->vmin;
-        x->vmax = x->present == 0 || fv[f] > x->vmax ? fv[f] : x->vmax;
+        x->vmin = x->present == 0 || y[0] < x->vmin ? y[0] : x->vmin;
+        x->vmax = x->present == 0 || y[0] > x->vmax ? y[0] : x->vmax;
         x->present++;
         x->last = k;
-        x->vsum += fv[f];
+        x->vsum += y[0];
     }
     return 0;
 }
@@ -679,7 +704,7 @@ static fam_stat *family_stats(mm_report_track_writer *w, const mm_tracking_resul
 {
     size_t nf = r->n_families;
     fam_stat *fs = mm_calloc_array(nf ? nf : 1, sizeof *fs);
-    double *fv = mm_alloc_array(nf ? nf : 1, sizeof *fv);
+    double *fv = mm_alloc_array(nf ? nf : 1, 3 * sizeof *fv);
     fam_stat **ord = mm_alloc_array(nf ? nf : 1, sizeof *ord);
     int bad = !fs || !fv || !ord;
     for (size_t i = 0; !bad && i < r->tracks->n; i++) {
@@ -694,7 +719,8 @@ static fam_stat *family_stats(mm_report_track_writer *w, const mm_tracking_resul
     for (size_t f = 0; !bad && f < nf; f++) {
         fam_stat *x = &fs[f];
         double presence = r->nframes ? (double)x->present / (double)r->nframes : 0;
-        x->sig = presence * (x->present ? x->vsum / (double)x->present : 0);
+        double n = x->present ? (double)x->present : 1;
+        x->sig = presence * (x->vsum / n) * (x->psum / n);
         ord[f] = x;
     }
     if (!bad)
@@ -720,11 +746,13 @@ static size_t cavity_paragraph(FILE *f, const mm_tracking_result *r, const fam_s
     char buf[4096];
     size_t cap = sizeof buf - 8, used;
     int n = snprintf(buf, cap, "void %zu (family of %zu track%s), present in %.0f%% of frames "
-                     "(%zu of %zu), volume %.1f–%.1f Å³ (mean %.1f), lined by ", shown, x->size,
+                     "(%zu of %zu), MS volume %.0f–%.0f Å³ (SA %.1f–%.1f, mean %.1f), "
+                     "persistence %.2f Å, lined by ", shown, x->size,
                      x->size == 1 ? "" : "s",
                      r->nframes ? 100.0 * (double)x->present / (double)r->nframes : 0.0,
-                     x->present, r->nframes, x->vmin, x->vmax,
-                     x->present ? x->vsum / (double)x->present : 0.0);
+                     x->present, r->nframes, x->msmin, x->msmax, x->vmin, x->vmax,
+                     x->present ? x->vsum / (double)x->present : 0.0,
+                     x->present ? x->psum / (double)x->present : 0.0);
     used = n > 0 ? (size_t)n : 0;
     for (size_t j = 0; j < in->n_residues && j < 8 && used < cap; j++) {
         n = residue_label(buf + used, cap - used, j ? ", " : "", &in->residues[j]);
@@ -765,8 +793,9 @@ static int end_text(mm_report_track_writer *w, const mm_tracking_result *r, FILE
             r->probe, nf, r->tracks->n, r->nframes, r->source);
     fprintf(f, "beta0 %ld-%ld, beta1 %ld-%ld, beta2 %ld-%ld over the frames\n", bmin[0], bmax[0],
             bmin[1], bmax[1], bmin[2], bmax[2]);
-    fprintf(f, "a cavity is a family of tracks joined by splits and merges, ranked by presence "
-               "× mean volume;\n%zu pass --min-volume %.2g Å³ and --min-frames %zu, the top %zu:\n",
+    fprintf(f, "a cavity is a family of tracks joined by splits and merges, ranked by\n"
+               "presence × mean SA volume × persistence (Å the probe may grow before it fills);\n"
+               "%zu pass --min-volume %.2g Å³ and --min-frames %zu, the top %zu:\n",
             passing, ro->min_volume, ro->min_frames, ro->top < passing ? ro->top : passing);
     for (size_t k = 0; k < nf && shown < ro->top; k++)
         if (ord[k]->vmax >= ro->min_volume && ord[k]->present >= ro->min_frames)
@@ -805,7 +834,8 @@ static int end_json(mm_report_track_writer *w, const mm_tracking_result *r,
     fputs(r->n_families ? "\n  ]" : "]", f);
     free(fs);
     json_t *rule = json_pack("{s:s,s:i,s:f}", "significance",
-                             "presence x mean volume x persistence (1: not yet measured)", "gap",
+                             "presence x mean SA volume x mean persistence (Å of probe radius the "
+                             "void survives above the probe)", "gap",
                              (int)r->gap, "jaccard", r->jaccard);
     fputs(",\n  \"ranking\": ", f);
     w->bad |= dump_nested(f, rule, "  ") != 0;
