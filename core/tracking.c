@@ -319,8 +319,37 @@ static int by_significance(const void *pa, const void *pb)
     return (a->id > b->id) - (a->id < b->id);
 }
 
+/* |A ∩ B| / |A ∪ B| of the residues that lined tracks i and j (both
+ * ordered by by_residue). */
+static double residue_jaccard(const mm_tracking_track_info *a, const mm_tracking_track_info *b)
+{
+    size_t i = 0, j = 0, both = 0;
+    while (i < a->n_residues && j < b->n_residues) {
+        int c = by_residue(&a->residues[i], &b->residues[j]);
+        both += c == 0;
+        i += c <= 0;
+        j += c >= 0;
+    }
+    size_t any = a->n_residues + b->n_residues - both;
+    return any ? (double)both / (double)any : 0;
+}
+
+/* Whether a split or merge between tracks i and j joins their families:
+ * only when both last MM_TRACKING_KIN_FRAMES frames or more and the
+ * residues that lined them overlap by MM_TRACKING_KIN_JACCARD or more (the
+ * shared lining is a real fraction of both).  Without the rule every crumb
+ * that splits off a big void for a frame and merges back chains cavities
+ * into one family: 119 of adk_dims.dcd's 393 tracks at probe 1.4 (15 with
+ * it). */
+static int kin(const mm_tracking_result *r, size_t i, size_t j)
+{
+    const mm_track *a = &r->tracks->tracks[i], *b = &r->tracks->tracks[j];
+    return a->n_present >= MM_TRACKING_KIN_FRAMES && b->n_present >= MM_TRACKING_KIN_FRAMES
+        && residue_jaccard(&r->info[i], &r->info[j]) >= MM_TRACKING_KIN_JACCARD;
+}
+
 /* Significance and rank of every track, and the families that splits and
- * merges join (union-find), numbered in rank order. */
+ * merges join (union-find, see kin), numbered in rank order. */
 static int rank_tracks(mm_tracking_result *r)
 {
     size_t n = r->tracks->n;
@@ -344,7 +373,8 @@ static int rank_tracks(mm_tracking_result *r)
         order[i] = (sig_id){r->info[i].significance, i};
         fam[i] = (size_t)-1;
         for (size_t e = 0; e < t->n_events; e++)
-            if (t->events[e].other != (size_t)-1 && t->events[e].other < n)
+            if (t->events[e].other != (size_t)-1 && t->events[e].other < n
+                && kin(r, i, t->events[e].other))
                 parent[uf_find(parent, i)] = uf_find(parent, t->events[e].other);
     }
     qsort(order, n, sizeof *order, by_significance);

@@ -46,6 +46,13 @@ typedef struct mm_tracking_frame {
 
 /* What the reports need of a track beyond mm_track, gathered as the frames
  * pass (so that they need not be kept). */
+/* A split or merge joins two tracks into one family only when both are
+ * present in MM_TRACKING_KIN_FRAMES frames or more and the residues that
+ * lined them (in any frame) overlap by a Jaccard index |A ∩ B| / |A ∪ B|
+ * of MM_TRACKING_KIN_JACCARD or more. */
+#define MM_TRACKING_KIN_FRAMES 3
+#define MM_TRACKING_KIN_JACCARD 0.5
+
 typedef struct mm_tracking_track_info {
     mm_atom *residues;     /* one atom per residue that lined it in any frame,
                               ordered by chain, number and insertion code */
@@ -62,7 +69,8 @@ typedef struct mm_tracking_track_info {
      * while streaming, where a median would hold every frame's value, and a
      * max would let one frame decide); rank 1 is the most significant (ties: lower
      * id); family: the 0-based cavity family, the tracks joined by splits
-     * and merges, numbered by their best rank. */
+     * and merges between tracks of comparable size (MM_TRACKING_KIN_*),
+     * numbered by their best rank. */
     double significance;
     size_t rank;
     size_t family;

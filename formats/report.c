@@ -316,7 +316,8 @@ static json_t *track_json(const mm_tracking_result *r, size_t i)
 }
 
 /* Family f's lineage: its tracks (ascending) and the splits and merges
- * between them, {"from", "to", "type", "frame"}. */
+ * between them (a split or merge with a track of another family, which
+ * core/tracking's rule did not join, is left out), {"from", "to", "type", "frame"}. */
 typedef struct fam_stat fam_stat;
 static json_t *family_json(const mm_tracking_result *r, size_t f, const fam_stat *x);
 static fam_stat *family_stats(mm_report_track_writer *w, const mm_tracking_result *r,
@@ -332,7 +333,8 @@ static json_t *family_json_base(const mm_tracking_result *r, size_t f)
         const mm_track *t = &r->tracks->tracks[i];
         for (size_t e = 0; e < t->n_events; e++) {
             const mm_track_event *x = &t->events[e];
-            if (x->type != MM_EVENT_SPLITS && x->type != MM_EVENT_MERGES)
+            if ((x->type != MM_EVENT_SPLITS && x->type != MM_EVENT_MERGES)
+                || x->other >= r->tracks->n || r->info[x->other].family != f)
                 continue;
             json_array_append_new(edges, json_pack("{s:i,s:i,s:s,s:i}", "from", (int)i + 1, "to",
                                                    (int)x->other + 1, "type",
@@ -360,7 +362,8 @@ int mm_report_track_write_dot(const mm_tracking_result *r, FILE *f)
                 t->n_present);
         for (size_t e = 0; e < t->n_events; e++) {
             const mm_track_event *x = &t->events[e];
-            if (x->type == MM_EVENT_SPLITS || x->type == MM_EVENT_MERGES)
+            if ((x->type == MM_EVENT_SPLITS || x->type == MM_EVENT_MERGES)
+                && x->other < r->tracks->n && r->info[x->other].family == r->info[i].family)
                 fprintf(f, "  t%zu -> t%zu [label=\"%s at %zu\"];\n", i + 1, x->other + 1,
                         x->type == MM_EVENT_SPLITS ? "split" : "merge", x->frame + 1);
         }
