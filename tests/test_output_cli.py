@@ -287,7 +287,7 @@ def test_csv(d):
     p = run("track", src, src, "--csv")
     rows = list(csv.reader(io.StringIO(p.stdout.decode())))
     check(len(rows) > 2, f"track --csv gives rows: {len(rows)}")
-    check(all(len(r) == 16 for r in rows), f"every CSV row has 16 fields: "
+    check(all(len(r) == 19 for r in rows), f"every CSV row has 19 fields: "
           f"{sorted(set(len(r) for r in rows))}")
     check(all(r[1] == src for r in rows[1:]), "the label reads back with its quote and comma")
 
