@@ -477,6 +477,38 @@ static uint64_t particle_key(const mm_atom *a, size_t i)
     return mm_track_atom_key(a->chain, a->resseq, a->icode, a->name);
 }
 
+int mm_tracking_particle_keys(const mm_particles *p, uint64_t **out, mm_err *err)
+{
+    uint64_t *k = mm_alloc_array(p->n ? p->n : 1, sizeof *k);
+    if (!k)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t i = 0; i < p->n; i++)
+        k[i] = particle_key(&p->atoms[i], i);
+    *out = k;
+    return MM_OK;
+}
+
+int mm_tracking_particles_frame(const mm_particles *p, const uint64_t *keys, const double *xyz,
+                                const double *r, double grow, double probe, const char *label,
+                                mm_tracking_frame *out, mm_err *err)
+{
+    mm_spheres *sph = NULL;
+    memset(out, 0, sizeof *out);
+    int rc = mm_spheres_create(p->n, &sph, err);
+    if (!rc) {
+        memcpy(sph->xyz, xyz, 3 * p->n * sizeof(double));
+        for (size_t i = 0; i < p->n; i++)
+            sph->r[i] = (r ? r[i] : p->ra[i]) + grow;
+        rc = mm_track_analyze_probe(sph, keys, probe, &out->topo, err);
+    }
+    if (!rc)
+        rc = mm_tracking_frame_keep_atoms(out, p->atoms, label, err);
+    mm_spheres_free(sph);
+    if (rc)
+        mm_tracking_frame_free(out);
+    return rc;
+}
+
 int mm_tracking_particles(const mm_particles *p, const mm_morph_result *r, double probe,
                           const mm_track_opts *to, mm_tracking_result **out, mm_err *err)
 {

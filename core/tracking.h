@@ -170,6 +170,20 @@ MM_API int mm_tracking_spheres(mm_spheres *const *sph, size_t nf, const uint64_t
 MM_API int mm_tracking_particles(const mm_particles *p, const mm_morph_result *r, double probe,
                           const mm_track_opts *to, mm_tracking_result **out, mm_err *err);
 
+/* The identity keys of p's particles, as mm_tracking_particles takes
+ * them, into *out (the caller frees). */
+MM_API int mm_tracking_particle_keys(const mm_particles *p, uint64_t **out, mm_err *err);
+
+/* One frame of a morph for a stream (mm_tracking_stream_add): p's
+ * particles at xyz (3 p->n Å), radii r (p->n, or NULL: p->ra) each grown by
+ * grow Å, analysed with probe `probe` for the MS model (mm_track_analyze_probe),
+ * lining atoms p's; keys from mm_tracking_particle_keys.  *out is zeroed
+ * first; on failure it holds nothing (mm_tracking_frame_free). */
+MM_API int mm_tracking_particles_frame(const mm_particles *p, const uint64_t *keys,
+                                       const double *xyz, const double *r, double grow,
+                                       double probe, const char *label, mm_tracking_frame *out,
+                                       mm_err *err);
+
 MM_API void mm_tracking_result_free(mm_tracking_result *r);
 
 #ifdef __cplusplus

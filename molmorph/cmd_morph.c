@@ -17,6 +17,7 @@
 #include "core/morph_chain.h"
 #include "core/particles.h"
 #include "core/tracking.h"
+#include "core/voids.h"
 #include "formats/cif.h"
 #include "formats/pairs.h"
 #include "formats/pdb.h"
@@ -112,7 +113,7 @@ typedef struct morph_args {
     int track_fmt;
     const char *pair_text[256];
     size_t npair_text;
-    int lod, lod_set, progressive, no_timing, c4_set, bfactor_disp;
+    int lod, lod_set, progressive, no_timing, c4_set, bfactor_disp, probe_set;
     const char *scene[2]; /* --pymol, --chimerax */
 } morph_args;
 
@@ -191,6 +192,7 @@ static int morph_option(int opt, const char *arg, morph_args *m)
         m->pair_text[m->npair_text++] = arg;
         return 1;
     default:
+        m->probe_set |= opt == 'P';
         return mm_cli_input_option("morph", opt == 'X' ? 'K' : opt, arg, &m->in);
     }
 }
@@ -329,13 +331,69 @@ static void residue_displacement(const mm_particles *p, const mm_match_result *r
 /* The streamed trajectory: each frame goes to the output's writer as it
  * comes (a progress bar on a terminal), with radii or displacements as
  * its B-factors. */
+/* --track while the frames stream: each frame's voids go to the tracker
+ * as the frame is made (memory does not grow with --frames). */
+typedef struct live_track {
+    mm_cli_tracker *t;
+    const mm_particles *p;
+    uint64_t *keys;
+    double grow, probe;       /* Å added to the morph's radii; the probe */
+} live_track;
+
 typedef struct stream_out {
     mm_write_traj *w;
     int radii_b, show;
     const double *bfac;       /* per particle, or NULL */
     size_t frames;
     double t_writing;
+    live_track *track;        /* or NULL */
 } stream_out;
+
+/* The probe --track uses: the morph's --probe when given, else
+ * MM_DEFAULT_PROBE as `molmorph track` (the morph's own radii are then
+ * bare, so the tracker grows them by the probe). */
+static double track_probe(const morph_args *m)
+{
+    return m->probe_set ? m->in.policy.probe : MM_DEFAULT_PROBE;
+}
+
+static int live_open(const morph_args *m, const mm_particles *p, live_track *lt, mm_err *err)
+{
+    mm_track_opts to;
+    mm_track_opts_default(&to);
+    mm_cli_track_paths paths = {m->track, m->track_pdb, NULL, NULL};
+    memset(lt, 0, sizeof *lt);
+    lt->p = p;
+    lt->probe = track_probe(m);
+    lt->grow = lt->probe - m->in.policy.probe;
+    int rc = mm_tracking_particle_keys(p, &lt->keys, err);
+    if (!rc)
+        rc = mm_cli_tracker_open("morph", lt->probe, &to, &paths, m->track_fmt, m->fo.frames,
+                                 &lt->t, err);
+    if (rc)
+        free(lt->keys);
+    return rc;
+}
+
+static int live_close(live_track *lt, int rc, mm_err *err)
+{
+    rc = mm_cli_tracker_close(lt->t, rc, err);
+    free(lt->keys);
+    return rc;
+}
+
+static int live_frame(live_track *lt, size_t f, const double *xyz, const double *r, mm_err *err)
+{
+    mm_tracking_frame fr;
+    char label[64];
+    snprintf(label, sizeof label, "frame %zu", f + 1);
+    int rc = mm_tracking_particles_frame(lt->p, lt->keys, xyz, r, lt->grow, lt->probe, label, &fr,
+                                         err);
+    if (!rc)
+        rc = mm_cli_tracker_add(lt->t, &fr, err);
+    mm_tracking_frame_free(&fr);
+    return rc;
+}
 
 static void progress(size_t done, size_t total)
 {
@@ -351,6 +409,8 @@ static int write_frame(void *user, size_t f, const double *xyz, const double *r,
     stream_out *s = user;
     double t0 = mm_clock_now();
     int rc = mm_write_traj_frame(s->w, xyz, s->radii_b && r ? r : s->bfac, err);
+    if (!rc && s->track)
+        rc = live_frame(s->track, f, xyz, r, err);
     if (s->show)
         progress(f + 1, s->frames);
     s->t_writing += mm_clock_now() - t0;
@@ -362,7 +422,8 @@ static int stream_morph(const morph_args *m, const mm_match_result *res, const m
                         mm_morph_input *in, mm_morph_result **mr, double *t_writing, mm_err *err)
 {
     stream_out s = {NULL, m->lod > 0, !m->in.quiet && isatty(STDERR_FILENO), NULL, m->fo.frames,
-                    0};
+                    0, NULL};
+    live_track lt;
     double *bfac = m->bfactor_disp ? mm_alloc_array(p->n ? p->n : 1, sizeof *bfac) : NULL;
     if (m->bfactor_disp && !bfac)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
@@ -371,7 +432,11 @@ static int stream_morph(const morph_args *m, const mm_match_result *res, const m
     s.bfac = bfac;
     mm_particles_morph_input(p, res, !(m->lod > 0 && !m->progressive), in);
     mm_write_traj_opts o = {m->fo.frames, 1, "molmorph morph"};
-    int rc = mm_write_traj_open(m->out, m->out_fmt, p->atoms, p->n, &o, mm_cli_out_hooks(), &s.w,
+    int rc = m->track ? live_open(m, p, &lt, err) : MM_OK;
+    if (!rc && m->track)
+        s.track = &lt;
+    if (!rc)
+        rc = mm_write_traj_open(m->out, m->out_fmt, p->atoms, p->n, &o, mm_cli_out_hooks(), &s.w,
                                 err);
     if (!rc) {
         rc = mm_morph_stream(in, &m->fo, write_frame, &s, mr, err);
@@ -380,6 +445,8 @@ static int stream_morph(const morph_args *m, const mm_match_result *res, const m
         else
             rc = mm_write_traj_close(s.w, err);
     }
+    if (s.track)
+        rc = live_close(&lt, rc, err);
     *t_writing = s.t_writing;
     free(bfac);
     return rc;
@@ -402,7 +469,20 @@ static int track_morph(const morph_args *m, const mm_particles *p, const mm_morp
     mm_tracking_result *res = NULL;
     mm_track_opts to;
     mm_track_opts_default(&to);
-    int rc = mm_tracking_particles(p, r, m->in.policy.probe, &to, &res, err);
+    double probe = track_probe(m), grow = probe - m->in.policy.probe;
+    int rc = MM_OK;
+    /* The progressive morph's radii (hierarchy spheres) grown by the probe. */
+    double *rr = grow != 0 ? mm_alloc_array(mm_size_mul(r->frames, p->n + 1), sizeof *rr) : NULL;
+    if (grow != 0 && !rr)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t f = 0; rr && f < r->frames; f++)
+        for (size_t i = 0; i < p->n; i++)
+            rr[f * p->n + i] = (r->r ? r->r[f * p->n + i] : p->ra[i]) + grow;
+    mm_morph_result grown = *r;
+    if (rr)
+        grown.r = rr;
+    rc = mm_tracking_particles(p, &grown, probe, &to, &res, err);
+    free(rr);
     if (!rc)
         rc = mm_cli_track_write(res, m->track, m->track_pdb, NULL, m->track_fmt, err);
     mm_tracking_result_free(res);
@@ -520,7 +600,7 @@ static int run(morph_args *m, const char *pa, const char *pb, const mm_cli_side 
     rc = rc ? rc : mm_match(&ia, &ib, &m->mo, &res, err);
     rc = rc ? rc : make_particles(m, &ia, &ib, res, &p, err);
     double t1 = mm_clock_now();
-    if (!m->track && !m->progressive) {
+    if (!m->progressive) {
         rc = rc ? rc : stream_morph(m, res, &p, &in, &mr, &t.writing, err);
         t.frames = mm_clock_now() - t1 - t.writing;
     } else {
@@ -693,35 +773,35 @@ static int waypoint_positions(size_t ns, char **paths, const mm_cli_side *sd,
     return rc;
 }
 
-/* The streamed waypoint frames: to the writer as they come, and with
- * --track also kept in keep (tracking needs the whole path). */
+/* The streamed waypoint frames: to the writer (and with --track to the
+ * tracker) as they come. */
 typedef struct waypoint_out {
     stream_out s;
-    double *keep;
     size_t n;
 } waypoint_out;
 
 static int waypoint_frame(void *user, size_t f, const double *xyz, const double *r, mm_err *err)
 {
     waypoint_out *w = user;
-    if (w->keep)
-        memcpy(w->keep + 3 * w->n * f, xyz, 3 * w->n * sizeof *xyz);
     return write_frame(&w->s, f, xyz, r, err);
 }
 
-/* The path streamed into the output (core/morph_chain.h): memory does not
- * grow with --frames, except with --track.  *all gets the frames kept. */
+/* The path streamed into the output (core/morph_chain.h) and with --track
+ * into the tracker: memory does not grow with --frames. */
 static int waypoint_stream(const morph_args *m, const mm_morph_chain_input *ci,
                            const mm_particles *p, mm_morph_result **seg, mm_morph_result **all,
                            mm_err *err)
 {
-    waypoint_out w = {{NULL, 0, !m->in.quiet && isatty(STDERR_FILENO), NULL, m->fo.frames, 0},
-                      NULL, p->n};
-    if (m->track && !(w.keep = mm_alloc_array(mm_size_mul(m->fo.frames, p->n + 1),
-                                              3 * sizeof *w.keep)))
-        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    waypoint_out w = {{NULL, 0, !m->in.quiet && isatty(STDERR_FILENO), NULL, m->fo.frames, 0,
+                       NULL},
+                      p->n};
+    live_track lt;
     mm_write_traj_opts o = {m->fo.frames, 1, "molmorph morph"};
-    int rc = mm_write_traj_open(m->out, m->out_fmt, p->atoms, p->n, &o, mm_cli_out_hooks(),
+    int rc = m->track ? live_open(m, p, &lt, err) : MM_OK;
+    if (!rc && m->track)
+        w.s.track = &lt;
+    if (!rc)
+        rc = mm_write_traj_open(m->out, m->out_fmt, p->atoms, p->n, &o, mm_cli_out_hooks(),
                                 &w.s.w, err);
     if (!rc) {
         rc = mm_morph_chain_stream(ci, &m->fo, waypoint_frame, &w, seg, all, err);
@@ -730,10 +810,8 @@ static int waypoint_stream(const morph_args *m, const mm_morph_chain_input *ci,
         else
             rc = mm_write_traj_close(w.s.w, err);
     }
-    if (!rc)
-        (*all)->xyz = w.keep;
-    else
-        free(w.keep);
+    if (w.s.track)
+        rc = live_close(&lt, rc, err);
     return rc;
 }
 
@@ -785,8 +863,6 @@ static int run_waypoints(morph_args *m, size_t nin, char **paths, const mm_cli_s
             rc = mm_particles_from_atoms(&ia, &ib, res[0], &p, err);
     }
     rc = rc ? rc : waypoint_morphs(m, ns, paths, sd, res, &p, &all, list, err);
-    if (!rc && m->track)
-        rc = track_morph(m, &p, all, err);
     if (!rc && m->report) {
         json_t *o = mm_report_morph(paths[0], paths[ns], res[0], all, &p, NULL, NULL);
         if (o) {

@@ -1,6 +1,7 @@
 #include "molmorph/track_out.h"
 
 #include <jansson.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "formats/cif.h"
@@ -189,5 +190,69 @@ int mm_cli_track_stream(mm_source *src, const char *name, const mm_policy *polic
     mm_report_track_free(so.w);
     json_decref(so.plot_frames);
     mm_tracking_result_free(res);
+    return rc;
+}
+
+struct mm_cli_tracker {
+    stream_out so;
+    mm_tracking_stream *s;
+    mm_write_file *pw;
+    FILE *pf;
+    mm_cli_out out;
+    int have_out;
+    const char *lineage;
+    mm_tracking_frame prev;  /* the frame the linker still borrows */
+};
+
+int mm_cli_tracker_open(const char *name, double probe, const mm_track_opts *to,
+                        const mm_cli_track_paths *paths, int format, size_t nframes,
+                        mm_cli_tracker **out, mm_err *err)
+{
+    mm_cli_tracker *t = calloc(1, sizeof *t);
+    if (!t)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    int cif = 0;
+    t->lineage = paths->lineage;
+    int rc = paths->pdb ? open_pdb(paths->pdb, &t->pw, &t->pf, &cif, err) : MM_OK;
+    if (!rc && !(rc = mm_cli_out_open(paths->out, &t->out, err)))
+        t->have_out = 1;
+    if (!rc)
+        rc = mm_report_track_begin(t->out.f, format, t->pf, cif, name, probe, to->overlap, nframes,
+                                   NULL, &t->so.w, err);
+    if (!rc)
+        rc = mm_tracking_stream_create(name, probe, to, stream_sink, &t->so, &t->s, err);
+    if (rc)
+        return mm_cli_tracker_close(t, rc, err);
+    *out = t;
+    return MM_OK;
+}
+
+int mm_cli_tracker_add(mm_cli_tracker *t, mm_tracking_frame *f, mm_err *err)
+{
+    int rc = mm_tracking_stream_add(t->s, f, err);
+    mm_tracking_frame_free(&t->prev);
+    t->prev = *f;
+    memset(f, 0, sizeof *f);
+    return rc;
+}
+
+int mm_cli_tracker_close(mm_cli_tracker *t, int rc, mm_err *err)
+{
+    mm_tracking_result *res = NULL;
+    if (!rc)
+        rc = mm_tracking_stream_finish(t->s, &res, err);
+    if (!rc)
+        rc = mm_report_track_end(t->so.w, res, NULL, err);
+    if (t->pw)
+        rc = mm_write_file_close(t->pw, rc, err);
+    if (t->have_out)
+        rc = mm_cli_out_done(&t->out, rc, err);
+    if (!rc && t->lineage)
+        rc = write_lineage(res, t->lineage, err);
+    mm_report_track_free(t->so.w);
+    mm_tracking_stream_free(t->s);
+    mm_tracking_frame_free(&t->prev);
+    mm_tracking_result_free(res);
+    free(t);
     return rc;
 }

@@ -55,4 +55,17 @@ int mm_cli_track_stream(mm_source *src, const char *name, const mm_policy *polic
                         mm_source_progress_fn progress, const mm_cli_track_paths *paths,
                         int format, mm_err *err);
 
+/* A streamed run fed frame by frame (`morph --track`, whose frames come
+ * from the morph): mm_cli_tracker_open opens the outputs and the stream
+ * (nframes: how many will come, for the JSON head), mm_cli_tracker_add
+ * links a frame and writes it (f is taken over and freed once the next
+ * frame is linked), mm_cli_tracker_close finishes the report (when rc is
+ * MM_OK), commits or discards the outputs, frees t and returns the status. */
+typedef struct mm_cli_tracker mm_cli_tracker;
+int mm_cli_tracker_open(const char *name, double probe, const mm_track_opts *to,
+                        const mm_cli_track_paths *paths, int format, size_t nframes,
+                        mm_cli_tracker **out, mm_err *err);
+int mm_cli_tracker_add(mm_cli_tracker *t, mm_tracking_frame *f, mm_err *err);
+int mm_cli_tracker_close(mm_cli_tracker *t, int rc, mm_err *err);
+
 #endif

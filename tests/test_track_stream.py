@@ -2,14 +2,18 @@
 of frames (frames are read, analysed, linked and written in a bounded
 window; issue 14).  The trajectory is made with MDAnalysis' DCD writer by
 repeating the frames of tests/data's AdK excerpt; the peak RSS of a long
-run is compared with that of a short one."""
+run is compared with that of a short one.  `morph --track` streams too:
+each morph frame goes to the tracker as it is made, so its peak memory
+does not grow with --frames either, and it tracks at the default probe
+1.4 Å as `track` does."""
+import json
 import os
 import subprocess
 import sys
 import tempfile
 import warnings
 
-from oracle import MOLMORPH, check, data, report
+from oracle import BUILD, MOLMORPH, check, data, report
 
 warnings.filterwarnings("ignore")
 
@@ -67,6 +71,37 @@ def test_memory_flat():
                   f"{fmt}: peak RSS of 320 frames {big} kB vs 40 frames {small} kB (< +4 MB)")
 
 
+def test_morph_track():
+    a, b = data("adk/adk_closed.pdb"), data("adk/adk_open.pdb")
+    common = [a, b, "--select", "resid 1-120", "-q"]
+    with tempfile.TemporaryDirectory() as tmp:
+        out, t = os.path.join(tmp, "m.dcd"), os.path.join(tmp, "t.json")
+        txt = subprocess.run([MOLMORPH, "morph"] + common + ["--frames", "4", "-o", out, "--track",
+                                                           os.path.join(tmp, "t.txt")],
+                             capture_output=True, text=True, check=True)
+        first = open(os.path.join(tmp, "t.txt")).readline()
+        check(first.startswith("cavities that hold a 1.4 Å probe"), f"the text says the probe: {first[:45]}")
+        reps = []
+        for extra in ([], ["--probe", "1.4"]):
+            subprocess.run([MOLMORPH, "morph"] + common + ["--frames", "4", "-o", out, "--track", t]
+                           + extra, check=True)
+            reps.append(json.load(open(t)))
+        vols = [[[round(v["volume"], 6) for v in f["voids"]] for f in r["frames"]] for r in reps]
+        check(reps[0]["probe"] == 1.4 and vols[0] == vols[1] and any(vols[0]),
+              f"morph --track defaults to probe 1.4 ({reps[0]['probe']}), the voids of --probe 1.4")
+        if BUILD.rstrip("/").endswith("-san"):
+            return  # the memory comparison below is for the normal build's time
+        rss = {n: peak_kb(["morph"] + common + ["--frames", str(n), "-o", out, "--track", t])
+               for n in (10, 80)}
+        # Before it streamed, every frame was kept: about 80 kB per frame here.
+        print(f"  morph --track: 10 frames {rss[10]} kB, 80 frames {rss[80]} kB")
+        check(rss[10] and rss[80] and rss[80] < rss[10] + 1500,
+              f"morph --track: peak RSS of 80 frames {rss[80]} kB vs 10 frames {rss[10]} kB "
+              "(< +1.5 MB)")
+        check(len(json.load(open(t))["frames"]) == 80, "the report has every frame")
+
+
 if __name__ == "__main__":
     test_memory_flat()
+    test_morph_track()
     sys.exit(report())
