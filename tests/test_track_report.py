@@ -1,6 +1,6 @@
 """What `molmorph track` tells a reader (issue 12): on adk_dims.dcd at the
 default probe (1.4 Å) the text with --top 5 fits one screen and opens with
-cavities present in at least half of the frames, each figure recomputed
+a cavity present in at least half of the frames, each figure recomputed
 from the JSON report's frames; the lineage DOT has the JSON families'
 edges; the --pdb pseudo-atoms (read with gemmi) have one model per frame
 and no track parked at (0, 0, 0)."""
@@ -31,8 +31,12 @@ def test_report():
         check(len(txt) <= 40, f"--top 5 text fits one screen: {len(txt)} lines")
         check(txt[0].startswith("cavities that hold a 1.4 Å probe"), f"says what: {txt[0][:50]}")
         pct = [int(m) for m in re.findall(r"present in (\d+)% of frames", "\n".join(txt))]
-        check(len(pct) == 5 and pct[0] >= 50 and pct[1] >= 50,
-              f"the first cavities are present in >= half the frames: {pct}")
+        # Presence x volume x persistence: the first cavity is there most of
+        # the time, a deep void open in a few frames may come next.
+        check(len(pct) == 5 and pct[0] >= 50,
+              f"the first cavity is present in >= half the frames: {pct}")
+        sigs = [f["significance"] for f in sorted(rep["families"], key=lambda f: f["rank"])]
+        check(sigs == sorted(sigs, reverse=True), "families are ranked by significance")
         # The first paragraph's presence from the JSON: frames with a void
         # of a track of its family.
         fam = {t["id"]: t["family"] for t in rep["tracks"]}
