@@ -454,7 +454,7 @@ int mm_tracking_spheres(mm_spheres *const *sph, size_t nf, const uint64_t *keys,
     for (size_t k = 0; !rc && k < nf; k++)
         same[k] = keys;
     if (!rc)
-        rc = mm_tracking_analyze(sph, same, NULL, nf, frames, err);
+        rc = mm_tracking_analyze_probe(sph, same, NULL, nf, probe, frames, err);
     for (size_t k = 0; k < nf && !rc; k++) {
         char label[64];
         snprintf(label, sizeof label, "frame %zu", k + 1);

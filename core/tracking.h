@@ -158,7 +158,9 @@ MM_API int mm_tracking_link(mm_tracking_frame *frames, size_t nf, const char *so
                      const mm_track_opts *to, mm_tracking_result **out, mm_err *err);
 
 /* Tracks nf frames of spheres sharing one atom list (m, sel; keys: one per
- * sphere, may be NULL), frames labelled "frame 1", "frame 2", ... */
+ * sphere, may be NULL), frames labelled "frame 1", "frame 2", ...; the
+ * radii include the probe `probe` (Å), which also gives the voids' MS
+ * volumes (mm_tracking_analyze_probe). */
 MM_API int mm_tracking_spheres(mm_spheres *const *sph, size_t nf, const uint64_t *keys,
                         const mm_mol *m, const mm_selection *sel, const char *source,
                         double probe, const mm_track_opts *to, mm_tracking_result **out,
