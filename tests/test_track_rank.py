@@ -25,7 +25,9 @@ import subprocess
 import sys
 import tempfile
 
-from oracle import MOLMORPH, check, data, report, shared
+from oracle import BUILD, MOLMORPH, check, data, report, shared
+
+SAN = BUILD.rstrip("/").endswith("-san")  # the sanitizer build: the small excerpt only
 
 PROBE = 1.4
 
@@ -132,7 +134,8 @@ def parse_dot(text):
 
 def test_families(tmp):
     top = data("adk/adk_closed.pdb")
-    dcd = shared("adk/adk_dims.dcd") or data("adk/adk_dims_excerpt.dcd")
+    full = None if SAN else shared("adk/adk_dims.dcd")
+    dcd = full or data("adk/adk_dims_excerpt.dcd")
     j, dot = os.path.join(tmp, "f.json"), os.path.join(tmp, "f.dot")
     txt = run("track", dcd, "--top", top, "-q", "--top", "5").stdout
     run("track", dcd, "--top", top, "-q", "-o", j, "--lineage", dot)
@@ -144,7 +147,7 @@ def test_families(tmp):
     crossing = [(t["id"], e["other"]) for t in rep["tracks"] for e in t["events"]
                 if e["type"] in ("splits", "merges") and fam[e["other"]] == fam[t["id"]]]
     big = max(len(g) for g in got)
-    if shared("adk/adk_dims.dcd"):
+    if full:
         # The old rule (every split and merge) gathered 119 tracks here.
         check(big <= 40, f"adk_dims.dcd: the largest family has {big} tracks (119 before)")
     ok, nodes, edges = parse_dot(open(dot).read())
