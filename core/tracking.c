@@ -5,6 +5,7 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -271,9 +272,13 @@ static int gather(mm_tracking_stream *s, const mm_tracking_frame *f, size_t k)
         if (!in->seen) {
             memcpy(in->first_centre, vs->centre, sizeof in->first_centre);
             in->min_volume = vs->volume;
+            in->ms_min_volume = in->ms_max_volume = vs->ms_volume;
             in->seen = 1;
         }
         in->volume_sum += vs->volume;
+        in->persistence_sum += vs->persistence;
+        in->ms_min_volume = fmin(in->ms_min_volume, vs->ms_volume);
+        in->ms_max_volume = fmax(in->ms_max_volume, vs->ms_volume);
         in->min_volume = vs->volume < in->min_volume ? vs->volume : in->min_volume;
         for (size_t i = 0; i < vs->n_lining; i++)
             if (add_residue(in, &f->lining[v][i]))
@@ -314,8 +319,37 @@ static int by_significance(const void *pa, const void *pb)
     return (a->id > b->id) - (a->id < b->id);
 }
 
+/* |A ∩ B| / |A ∪ B| of the residues that lined tracks i and j (both
+ * ordered by by_residue). */
+static double residue_jaccard(const mm_tracking_track_info *a, const mm_tracking_track_info *b)
+{
+    size_t i = 0, j = 0, both = 0;
+    while (i < a->n_residues && j < b->n_residues) {
+        int c = by_residue(&a->residues[i], &b->residues[j]);
+        both += c == 0;
+        i += c <= 0;
+        j += c >= 0;
+    }
+    size_t any = a->n_residues + b->n_residues - both;
+    return any ? (double)both / (double)any : 0;
+}
+
+/* Whether a split or merge between tracks i and j joins their families:
+ * only when both last MM_TRACKING_KIN_FRAMES frames or more and the
+ * residues that lined them overlap by MM_TRACKING_KIN_JACCARD or more (the
+ * shared lining is a real fraction of both).  Without the rule every crumb
+ * that splits off a big void for a frame and merges back chains cavities
+ * into one family: 119 of adk_dims.dcd's 393 tracks at probe 1.4 (15 with
+ * it). */
+static int kin(const mm_tracking_result *r, size_t i, size_t j)
+{
+    const mm_track *a = &r->tracks->tracks[i], *b = &r->tracks->tracks[j];
+    return a->n_present >= MM_TRACKING_KIN_FRAMES && b->n_present >= MM_TRACKING_KIN_FRAMES
+        && residue_jaccard(&r->info[i], &r->info[j]) >= MM_TRACKING_KIN_JACCARD;
+}
+
 /* Significance and rank of every track, and the families that splits and
- * merges join (union-find), numbered in rank order. */
+ * merges join (union-find, see kin), numbered in rank order. */
 static int rank_tracks(mm_tracking_result *r)
 {
     size_t n = r->tracks->n;
@@ -334,11 +368,13 @@ static int rank_tracks(mm_tracking_result *r)
         const mm_track *t = &r->tracks->tracks[i];
         double presence = r->nframes ? (double)t->n_present / (double)r->nframes : 0;
         double mean = t->n_present ? r->info[i].volume_sum / (double)t->n_present : 0;
-        r->info[i].significance = presence * mean * 1.0;
+        double persistence = t->n_present ? r->info[i].persistence_sum / (double)t->n_present : 0;
+        r->info[i].significance = presence * mean * persistence;
         order[i] = (sig_id){r->info[i].significance, i};
         fam[i] = (size_t)-1;
         for (size_t e = 0; e < t->n_events; e++)
-            if (t->events[e].other != (size_t)-1 && t->events[e].other < n)
+            if (t->events[e].other != (size_t)-1 && t->events[e].other < n
+                && kin(r, i, t->events[e].other))
                 parent[uf_find(parent, i)] = uf_find(parent, t->events[e].other);
     }
     qsort(order, n, sizeof *order, by_significance);
@@ -418,7 +454,7 @@ int mm_tracking_spheres(mm_spheres *const *sph, size_t nf, const uint64_t *keys,
     for (size_t k = 0; !rc && k < nf; k++)
         same[k] = keys;
     if (!rc)
-        rc = mm_tracking_analyze(sph, same, NULL, nf, frames, err);
+        rc = mm_tracking_analyze_probe(sph, same, NULL, nf, probe, frames, err);
     for (size_t k = 0; k < nf && !rc; k++) {
         char label[64];
         snprintf(label, sizeof label, "frame %zu", k + 1);
@@ -439,6 +475,38 @@ static uint64_t particle_key(const mm_atom *a, size_t i)
     if (a->name[0] == 'S' && !strcmp(a->resname, "SPH"))
         return (uint64_t)i;
     return mm_track_atom_key(a->chain, a->resseq, a->icode, a->name);
+}
+
+int mm_tracking_particle_keys(const mm_particles *p, uint64_t **out, mm_err *err)
+{
+    uint64_t *k = mm_alloc_array(p->n ? p->n : 1, sizeof *k);
+    if (!k)
+        return mm_err_set(err, MM_ENOMEM, "out of memory");
+    for (size_t i = 0; i < p->n; i++)
+        k[i] = particle_key(&p->atoms[i], i);
+    *out = k;
+    return MM_OK;
+}
+
+int mm_tracking_particles_frame(const mm_particles *p, const uint64_t *keys, const double *xyz,
+                                const double *r, double grow, double probe, const char *label,
+                                mm_tracking_frame *out, mm_err *err)
+{
+    mm_spheres *sph = NULL;
+    memset(out, 0, sizeof *out);
+    int rc = mm_spheres_create(p->n, &sph, err);
+    if (!rc) {
+        memcpy(sph->xyz, xyz, 3 * p->n * sizeof(double));
+        for (size_t i = 0; i < p->n; i++)
+            sph->r[i] = (r ? r[i] : p->ra[i]) + grow;
+        rc = mm_track_analyze_probe(sph, keys, probe, &out->topo, err);
+    }
+    if (!rc)
+        rc = mm_tracking_frame_keep_atoms(out, p->atoms, label, err);
+    mm_spheres_free(sph);
+    if (rc)
+        mm_tracking_frame_free(out);
+    return rc;
 }
 
 int mm_tracking_particles(const mm_particles *p, const mm_morph_result *r, double probe,

@@ -46,6 +46,13 @@ typedef struct mm_tracking_frame {
 
 /* What the reports need of a track beyond mm_track, gathered as the frames
  * pass (so that they need not be kept). */
+/* A split or merge joins two tracks into one family only when both are
+ * present in MM_TRACKING_KIN_FRAMES frames or more and the residues that
+ * lined them (in any frame) overlap by a Jaccard index |A ∩ B| / |A ∪ B|
+ * of MM_TRACKING_KIN_JACCARD or more. */
+#define MM_TRACKING_KIN_FRAMES 3
+#define MM_TRACKING_KIN_JACCARD 0.5
+
 typedef struct mm_tracking_track_info {
     mm_atom *residues;     /* one atom per residue that lined it in any frame,
                               ordered by chain, number and insertion code */
@@ -54,11 +61,16 @@ typedef struct mm_tracking_track_info {
     double volume_sum;     /* its voids' volumes summed over the frames */
     double min_volume;     /* its smallest void's volume */
     int seen;              /* 1 once a void of it has been gathered */
+    double persistence_sum; /* its voids' persistence summed over the frames */
+    double ms_min_volume, ms_max_volume; /* its voids' MS volumes' range */
     /* Filled when the run finishes: significance = presence (fraction of
-     * frames with a void of it) x mean volume (Å³) x persistence (1 until
-     * the voids carry one); rank 1 is the most significant (ties: lower
+     * frames with a void of it) x mean SA volume (Å³) x mean persistence
+     * (Å, mm_void_summary.persistence: the mean keeps memory O(1) per track
+     * while streaming, where a median would hold every frame's value, and a
+     * max would let one frame decide); rank 1 is the most significant (ties: lower
      * id); family: the 0-based cavity family, the tracks joined by splits
-     * and merges, numbered by their best rank. */
+     * and merges between tracks of comparable size (MM_TRACKING_KIN_*),
+     * numbered by their best rank. */
     double significance;
     size_t rank;
     size_t family;
@@ -146,7 +158,9 @@ MM_API int mm_tracking_link(mm_tracking_frame *frames, size_t nf, const char *so
                      const mm_track_opts *to, mm_tracking_result **out, mm_err *err);
 
 /* Tracks nf frames of spheres sharing one atom list (m, sel; keys: one per
- * sphere, may be NULL), frames labelled "frame 1", "frame 2", ... */
+ * sphere, may be NULL), frames labelled "frame 1", "frame 2", ...; the
+ * radii include the probe `probe` (Å), which also gives the voids' MS
+ * volumes (mm_tracking_analyze_probe). */
 MM_API int mm_tracking_spheres(mm_spheres *const *sph, size_t nf, const uint64_t *keys,
                         const mm_mol *m, const mm_selection *sel, const char *source,
                         double probe, const mm_track_opts *to, mm_tracking_result **out,
@@ -157,6 +171,20 @@ MM_API int mm_tracking_spheres(mm_spheres *const *sph, size_t nf, const uint64_t
  * by particle index).  Source name "morph". */
 MM_API int mm_tracking_particles(const mm_particles *p, const mm_morph_result *r, double probe,
                           const mm_track_opts *to, mm_tracking_result **out, mm_err *err);
+
+/* The identity keys of p's particles, as mm_tracking_particles takes
+ * them, into *out (the caller frees). */
+MM_API int mm_tracking_particle_keys(const mm_particles *p, uint64_t **out, mm_err *err);
+
+/* One frame of a morph for a stream (mm_tracking_stream_add): p's
+ * particles at xyz (3 p->n Å), radii r (p->n, or NULL: p->ra) each grown by
+ * grow Å, analysed with probe `probe` for the MS model (mm_track_analyze_probe),
+ * lining atoms p's; keys from mm_tracking_particle_keys.  *out is zeroed
+ * first; on failure it holds nothing (mm_tracking_frame_free). */
+MM_API int mm_tracking_particles_frame(const mm_particles *p, const uint64_t *keys,
+                                       const double *xyz, const double *r, double grow,
+                                       double probe, const char *label, mm_tracking_frame *out,
+                                       mm_err *err);
 
 MM_API void mm_tracking_result_free(mm_tracking_result *r);
 
