@@ -937,17 +937,13 @@ static int collect(const walk *w, const mm_tunnels_opts *o, mm_tunnels *res)
     return rc;
 }
 
-static int find_in(size_t n, const double *xyz, const double *r, const double *rin,
+/* The tunnels of alpha shape a (full mode) whose β1 is topo's, with atom
+ * radii r, into res. */
+static int find_on(const mm_alpha *a, const mm_topology *topo, const double *r,
                    const mm_tunnels_opts *o, mm_tunnels *res, mm_err *err)
 {
-    mm_alpha *a = NULL;
-    mm_topology *topo = NULL;
     walk w;
-    int rc = mm_alpha_create(n, xyz, rin, &a, err);
-    if (!rc)
-        rc = mm_topology_compute(a, &topo, err);
-    if (rc)
-        goto done;
+    int rc = MM_OK;
     res->beta1 = topo->beta1;
     memset(&w, 0, sizeof w);
     mm_alpha_get_view(a, &w.v);
@@ -960,7 +956,19 @@ static int find_in(size_t n, const double *xyz, const double *r, const double *r
             mm_err_set(err, rc, rc == MM_ENOMEM ? "tunnels: out of memory"
                                                 : "tunnels: no loop found for a tunnel");
     }
-done:
+    return rc;
+}
+
+static int find_in(size_t n, const double *xyz, const double *r, const double *rin,
+                   const mm_tunnels_opts *o, mm_tunnels *res, mm_err *err)
+{
+    mm_alpha *a = NULL;
+    mm_topology *topo = NULL;
+    int rc = mm_alpha_create(n, xyz, rin, &a, err);
+    if (!rc)
+        rc = mm_topology_compute(a, &topo, err);
+    if (!rc)
+        rc = find_on(a, topo, r, o, res, err);
     mm_topology_free(topo);
     mm_alpha_free(a);
     return rc;
@@ -999,6 +1007,21 @@ fail:
     return rc;
 }
 
+/* The atom radii of inflated spheres s (below the probe: 0), as
+ * mm_tunnels_find_inflated takes them; *same tells whether adding the
+ * probe back gives s's radii bit for bit (then s's own triangulation is the
+ * one mm_tunnels_find would build). */
+static double *deflate(const mm_spheres *s, double probe, int *same)
+{
+    double *r = mm_alloc_array(s->n, sizeof *r);
+    *same = r != NULL;
+    for (size_t i = 0; r && i < s->n; i++) {
+        r[i] = s->r[i] > probe ? s->r[i] - probe : 0;
+        *same &= r[i] + probe == s->r[i];
+    }
+    return r;
+}
+
 int mm_tunnels_find_inflated(const mm_spheres *s, const mm_tunnels_opts *o, mm_tunnels **out,
                              mm_err *err)
 {
@@ -1007,12 +1030,55 @@ int mm_tunnels_find_inflated(const mm_spheres *s, const mm_tunnels_opts *o, mm_t
         mm_tunnels_opts_default(&def);
         o = &def;
     }
-    double *r = mm_alloc_array(s->n, sizeof *r);
+    int same;
+    double *r = deflate(s, o->probe, &same);
     if (!r)
         return mm_err_set(err, MM_ENOMEM, "tunnels: out of memory");
-    for (size_t i = 0; i < s->n; i++)
-        r[i] = s->r[i] > o->probe ? s->r[i] - o->probe : 0;
     int rc = mm_tunnels_find(s->n, s->xyz, r, o, out, err);
     free(r);
     return rc;
+}
+
+int mm_tunnels_find_alpha(const mm_spheres *s, const mm_alpha *a, const mm_topology *topo,
+                          const mm_tunnels_opts *o, mm_tunnels **out, mm_err *err)
+{
+    mm_tunnels_opts def;
+    mm_alpha_view v;
+    int same;
+    if (!o) {
+        mm_tunnels_opts_default(&def);
+        o = &def;
+    }
+    mm_alpha_get_view(a, &v);
+    if (v.n_spheres != s->n || (s->n && (v.xyz != s->xyz || v.r != s->r))
+        || (v.dim == 3 && !v.tri_edges))
+        return mm_err_set(err, MM_EINVAL, "tunnels: the alpha shape is not the full one of "
+                                          "these spheres");
+    if (!(o->probe >= 0) || !isfinite(o->probe) || !(o->ring_tol >= 0)
+        || !(o->shell_radius >= 0))
+        return mm_err_set(err, MM_EINVAL, "tunnels: probe and ring tolerance must be >= 0");
+    double *r = deflate(s, o->probe, &same);
+    mm_tunnels *res = r ? calloc(1, sizeof *res) : NULL;
+    int rc = MM_OK;
+    if (!res) {
+        free(r);
+        return mm_err_set(err, MM_ENOMEM, "tunnels: out of memory");
+    }
+    if (!same) {
+        /* Radii that do not round-trip: the triangulation of r + probe is
+         * not a's, build it as mm_tunnels_find_inflated does. */
+        mm_tunnels_free(res);
+        rc = mm_tunnels_find(s->n, s->xyz, r, o, out, err);
+        free(r);
+        return rc;
+    }
+    res->probe = o->probe;
+    rc = find_on(a, topo, r, o, res, err);
+    free(r);
+    if (rc) {
+        mm_tunnels_free(res);
+        return rc;
+    }
+    *out = res;
+    return MM_OK;
 }

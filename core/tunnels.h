@@ -28,9 +28,11 @@
 
 #include <stddef.h>
 
+#include "core/alpha.h"
 #include "core/api.h"
 #include "core/err.h"
 #include "core/spheres.h"
+#include "core/topology.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -89,6 +91,19 @@ MM_API int mm_tunnels_find(size_t n, const double *xyz, const double *r,
  * Same ownership and errors. */
 MM_API int mm_tunnels_find_inflated(const mm_spheres *s, const mm_tunnels_opts *o,
                                     mm_tunnels **out, mm_err *err);
+
+/* mm_tunnels_find_inflated on the triangulation a caller already has: a
+ * is the full-mode (not MM_ALPHA_LEAN) mm_alpha of exactly s's arrays
+ * (mm_alpha_create(s->n, s->xyz, s->r, ...)) and topo its mm_topology, as
+ * a command that also reports voids and persistence on s builds them; both
+ * are only read.  The result is mm_tunnels_find_inflated's bit for bit:
+ * when some radius does not come back exactly from (r − probe) + probe,
+ * the triangulation mm_tunnels_find would build is not a's and is built
+ * here.  Same ownership; errors as mm_tunnels_find, and MM_EINVAL when a
+ * is lean or not built on s's arrays. */
+MM_API int mm_tunnels_find_alpha(const mm_spheres *s, const mm_alpha *a,
+                                 const mm_topology *topo, const mm_tunnels_opts *o,
+                                 mm_tunnels **out, mm_err *err);
 
 /* Releases t and its arrays; accepts NULL. */
 MM_API void mm_tunnels_free(mm_tunnels *t);

@@ -94,7 +94,8 @@ static int pockets_ms(cav *c, double probe, mm_err *err)
 }
 
 /* Voids (both volume models), persistence, pockets and tunnels of the
- * spheres s, whose radii already include the probe po->probe. */
+ * spheres s, whose radii already include the probe po->probe, all on one
+ * triangulation (the tunnels' too). */
 static int analyze(const mm_spheres *s, const mm_pocket_opts *po, cav *c, mm_err *err)
 {
     mm_tunnels_opts to;
@@ -112,7 +113,7 @@ static int analyze(const mm_spheres *s, const mm_pocket_opts *po, cav *c, mm_err
     if (!rc)
         rc = pockets_ms(c, po->probe, err);
     if (!rc)
-        rc = mm_tunnels_find_inflated(s, &to, &c->tn, err);
+        rc = mm_tunnels_find_alpha(s, c->a, c->t, &to, &c->tn, err);
     if (!rc && !(c->void_pair = mm_calloc_array(c->t->n_voids + 1, sizeof *c->void_pair)))
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc)
