@@ -385,20 +385,47 @@ typedef struct column {
     size_t *v;
 } column;
 
-static int cmp_ring(const void *x, const void *y)
-{
-    const ring_entry *p = x, *q = y;
-    if (p->a != q->a)
-        return p->a < q->a ? -1 : 1;
-    if (p->b != q->b)
-        return p->b < q->b ? -1 : 1;
-    return p->f < q->f ? -1 : p->f > q->f;
-}
-
 static int cmp_size(const void *x, const void *y)
 {
     size_t a = *(const size_t *)x, b = *(const size_t *)y;
     return a < b ? -1 : a > b;
+}
+
+static size_t ring_key(const ring_entry *x, int k)
+{
+    return k == 0 ? x->f : k == 1 ? x->b : x->a;
+}
+
+/* e sorted by (a, b, f), lexicographically: three stable counting
+ * passes, least significant key first (the largest sort of the search;
+ * keys are sphere and facet indices, so counting beats comparing). */
+static int sort_ring(ring_entry *e, size_t n, size_t n_spheres, size_t nf)
+{
+    size_t range = n_spheres > nf ? n_spheres : nf;
+    ring_entry *t = mm_alloc_array(n, sizeof *t), *from = e, *to = t;
+    size_t *cnt = mm_alloc_array(range + 1, sizeof *cnt);
+    if (!t || !cnt) {
+        free(t);
+        free(cnt);
+        return MM_ENOMEM;
+    }
+    for (int k = 0; k < 3; k++) {
+        memset(cnt, 0, (range + 1) * sizeof *cnt);
+        for (size_t i = 0; i < n; i++)
+            cnt[ring_key(&from[i], k) + 1]++;
+        for (size_t i = 0; i < range; i++)
+            cnt[i + 1] += cnt[i];
+        for (size_t i = 0; i < n; i++)
+            to[cnt[ring_key(&from[i], k)]++] = from[i];
+        ring_entry *x = from;
+        from = to;
+        to = x;
+    }
+    if (from != e)
+        memcpy(e, from, n * sizeof *e);
+    free(t);
+    free(cnt);
+    return MM_OK;
 }
 
 /* Every (free edge, facet around it) pair, sorted. */
@@ -431,7 +458,8 @@ static int ring_entries(const walk *w, ring_entry **out, size_t *nout)
             }
         }
     }
-    qsort(e, n, sizeof *e, cmp_ring);
+    if (sort_ring(e, n, w->v.n_spheres, w->nf))
+        return free(e), MM_ENOMEM;
     *out = e;
     *nout = n;
     return MM_OK;
@@ -784,18 +812,26 @@ static void mark_bulk(const walk *w, scratch *sc, size_t root, double wide)
  * NONE. */
 static size_t odd_loop(const walk *w, scratch *sc, double b)
 {
-    size_t ns = 2 * (w->nc + 1), nh = 0;
+    size_t ns = 2 * (w->nc + 1), nh = 0, nsrc = 0, next = 0, *src = sc->queue;
     for (size_t i = 0; i < ns; i++) {
         sc->dist[i] = INFINITY;
         sc->prev[i] = NONE;
     }
+    /* The sources (distance 0, ascending state) stay in their own list and
+     * are merged with the heap by (distance, state), the heap's order, so
+     * the pops come in exactly the order of one heap holding them all,
+     * without a logarithmic pop for each of the many bulk nodes. */
     for (size_t x = 0; x <= w->nc; x++)
         if (sc->bulk[x]) {
             sc->dist[2 * x + sc->pot[x]] = 0;
-            heap_push(sc->heap, &nh, (heap_item){0, 2 * x + sc->pot[x]});
+            src[nsrc++] = 2 * x + sc->pot[x];
         }
-    while (nh) {
-        heap_item it = heap_pop(sc->heap, &nh);
+    while (nh || next < nsrc) {
+        heap_item it;
+        if (next < nsrc && (!nh || sc->heap[0].d > 0 || sc->heap[0].s > src[next]))
+            it = (heap_item){0, src[next++]};
+        else
+            it = heap_pop(sc->heap, &nh);
         size_t x = it.s / 2, par = it.s % 2;
         if (it.d > sc->dist[it.s])
             continue;
