@@ -133,22 +133,27 @@ static int inside(const mm_alpha_view *v, size_t q, const double c[3], double rh
     return d2 - v->r[q] * v->r[q] < rho;
 }
 
-/* Edge index of spheres (a, b), a < b, by binary search in the sorted
- * tri_edges, or NONE. */
-static size_t find_edge(const mm_alpha_view *v, size_t a, size_t b)
+/* Edge index of spheres (a, b), a < b, in the sorted tri_edges, or NONE:
+ * a short scan of a's edges, which start at first[a] (first: n_spheres + 1
+ * offsets, from edge_starts). */
+static size_t find_edge(const mm_alpha_view *v, const size_t *first, size_t a, size_t b)
 {
-    size_t lo = 0, hi = v->n_tri_edges;
-    while (lo < hi) {
-        size_t mid = lo + (hi - lo) / 2;
-        const size_t *e = v->tri_edges + 2 * mid;
-        if (e[0] < a || (e[0] == a && e[1] < b))
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    if (lo < v->n_tri_edges && v->tri_edges[2 * lo] == a && v->tri_edges[2 * lo + 1] == b)
-        return lo;
+    for (size_t i = first[a]; i < first[a + 1]; i++)
+        if (v->tri_edges[2 * i + 1] == b)
+            return i;
     return MM_PERSIST_NONE;
+}
+
+/* Where each sphere's edges (as the lower sphere) start in tri_edges;
+ * caller frees. */
+static size_t *edge_starts(const mm_alpha_view *v)
+{
+    size_t *first = mm_calloc_array(v->n_spheres + 2, sizeof *first);
+    for (size_t i = 0; first && i < v->n_tri_edges; i++)
+        first[v->tri_edges[2 * i] + 1]++;
+    for (size_t i = 0; first && i < v->n_spheres; i++)
+        first[i + 1] += first[i];
+    return first;
 }
 
 /* The triangles: one per facet of a cell whose neighbour is the outside or
@@ -167,8 +172,11 @@ static int make_triangles(build *b, mm_err *err)
     p->tri_cells = mm_calloc_array(2 * nt + 1, sizeof *p->tri_cells);
     p->facet_tri = mm_calloc_array(4 * v->n_cells + 1, sizeof *p->facet_tri);
     b->tri_edge = mm_calloc_array(3 * nt + 1, sizeof *b->tri_edge);
-    if (!p->tri || !p->tri_cells || !p->facet_tri || !b->tri_edge)
+    size_t *first = edge_starts(v);
+    if (!p->tri || !p->tri_cells || !p->facet_tri || !b->tri_edge || !first) {
+        free(first);
         return mm_err_set(err, MM_ENOMEM, "out of memory");
+    }
     p->n_triangles = nt;
     nt = 0;
     for (size_t c = 0; c < v->n_cells; c++)
@@ -187,15 +195,18 @@ static int make_triangles(build *b, mm_err *err)
                 for (int j = 0; j < 4; j++)
                     if (v->cell_neighbors[4 * n + j] == c)
                         p->facet_tri[4 * n + j] = nt;
-            size_t e[3] = {find_edge(v, t[0], t[1]), find_edge(v, t[0], t[2]),
-                           find_edge(v, t[1], t[2])};
+            size_t e[3] = {find_edge(v, first, t[0], t[1]), find_edge(v, first, t[0], t[2]),
+                           find_edge(v, first, t[1], t[2])};
             for (int j = 0; j < 3; j++) {
-                if (e[j] == MM_PERSIST_NONE)
+                if (e[j] == MM_PERSIST_NONE) {
+                    free(first);
                     return mm_err_set(err, MM_EINTERNAL, "a triangle's edge is not in the triangulation");
+                }
                 b->tri_edge[3 * nt + j] = e[j];
             }
             nt++;
         }
+    free(first);
     return MM_OK;
 }
 
@@ -424,10 +435,17 @@ static size_t xor_cols(size_t **a, size_t na, const size_t *b, size_t nb)
     return n;
 }
 
-static int cmp_desc(const void *x, const void *y)
+/* c[0] >= c[1] >= c[2] (three compare-exchanges: a qsort call per
+ * triangle cost more than the reduction). */
+static void sort3_desc(size_t *c)
 {
-    size_t a = *(const size_t *)x, b = *(const size_t *)y;
-    return a > b ? -1 : a < b;
+    size_t t;
+    if (c[0] < c[1])
+        t = c[0], c[0] = c[1], c[1] = t;
+    if (c[1] < c[2])
+        t = c[1], c[1] = c[2], c[2] = t;
+    if (c[0] < c[1])
+        t = c[0], c[0] = c[1], c[1] = t;
 }
 
 /* Dimension 1: the standard column reduction of the triangles that kill a
@@ -452,7 +470,7 @@ static int pairs1(mm_persist *p, const size_t *tri_edge, const size_t *order,
         }
         for (int j = 0; j < 3; j++)
             c[j] = p->rank[p->n_vertices + tri_edge[3 * (id - t0) + j]];
-        qsort(c, 3, sizeof *c, cmp_desc);
+        sort3_desc(c);
         while (m && owner[c[0]] != MM_PERSIST_NONE && m != (size_t)-1)
             m = xor_cols(&c, m, col[owner[c[0]]], len[owner[c[0]]]);
         if (m == (size_t)-1 || m == 0) {
