@@ -15,7 +15,10 @@
  *     the inflated union from mm_topology (Euler characteristic and
  *     components, an independent computation), every tunnel's bottleneck
  *     is at least the probe, and its centreline is at least that wide.
+ *   - mm_tunnels_find_alpha (on a triangulation the caller has) against
+ *     mm_tunnels_find_inflated, bit for bit.
  */
+#include "core/alpha.h"
 #include "core/build.h"
 #include "core/mol.h"
 #include "core/topology.h"
@@ -260,6 +263,80 @@ static void test_1atp(void)
     mm_mol_free(m);
 }
 
+/* Two results field by field, arrays bit for bit. */
+static void check_same(const mm_tunnels *a, const mm_tunnels *b)
+{
+    CHECK_INT(a->n, b->n);
+    CHECK(a->beta1 == b->beta1 && a->probe == b->probe);
+    for (size_t i = 0; i < a->n && a->n == b->n; i++) {
+        const mm_tunnel *u = &a->t[i], *w = &b->t[i];
+        CHECK(u->bottleneck == w->bottleneck && u->length == w->length
+              && u->n_openings == w->n_openings
+              && !memcmp(u->bottleneck_xyz, w->bottleneck_xyz, sizeof u->bottleneck_xyz)
+              && !memcmp(u->opening_xyz, w->opening_xyz, sizeof u->opening_xyz));
+        CHECK(u->n_path == w->n_path && u->n_lining == w->n_lining && u->n_ring == w->n_ring);
+        if (u->n_path == w->n_path && u->n_lining == w->n_lining && u->n_ring == w->n_ring)
+            CHECK(!memcmp(u->path_xyz, w->path_xyz, 3 * u->n_path * sizeof(double))
+                  && !memcmp(u->path_radius, w->path_radius, u->n_path * sizeof(double))
+                  && !memcmp(u->lining, w->lining, u->n_lining * sizeof(size_t))
+                  && !memcmp(u->ring, w->ring, u->n_ring * sizeof(size_t)));
+    }
+}
+
+/* mm_tunnels_find_alpha on the caller's triangulation gives
+ * mm_tunnels_find_inflated's result bit for bit, also at a probe where
+ * some radii do not come back from (r - p) + p (its own triangulation
+ * then); a lean shape or one of other arrays is refused. */
+static void test_shared_alpha(void)
+{
+    static double Ri[1500];
+    unsigned s = 777u;
+    size_t n = 1500;
+    for (size_t i = 0; i < 3 * n; i++) {
+        s = s * 1103515245u + 12345u;
+        P[i] = 20.0 * (double)(s >> 8) / (double)(1u << 24);
+    }
+    /* First radii as the atom policy makes them (atom + probe, which
+     * round-trip), then radii of 0.8-1.0 at probe 0.3, some of which do
+     * not (r - 0.3 is rounded, and adding 0.3 back may round away from r). */
+    static const double probes[] = {0.6, 0.3};
+    for (size_t k = 0; k < 2; k++) {
+        size_t lossy = 0;
+        for (size_t i = 0; i < n; i++) {
+            s = s * 1103515245u + 12345u;
+            Ri[i] = 0.8 + 1.0 * (double)(s >> 8) / (double)(1u << 24);
+            Ri[i] = k == 0 ? Ri[i] + probes[k] : 0.8 + (Ri[i] - 0.8) / 5;
+            lossy += (Ri[i] - probes[k]) + probes[k] != Ri[i];
+        }
+        mm_spheres sp = {n, P, Ri, NULL};
+        mm_tunnels_opts o;
+        mm_tunnels *t1 = NULL, *t2 = NULL;
+        mm_alpha *a = NULL;
+        mm_topology *topo = NULL;
+        mm_err err;
+        mm_tunnels_opts_default(&o);
+        o.probe = probes[k];
+        CHECK_INT(mm_alpha_create(n, P, Ri, &a, &err), MM_OK);
+        CHECK_INT(mm_topology_compute(a, &topo, &err), MM_OK);
+        CHECK_INT(mm_tunnels_find_inflated(&sp, &o, &t1, &err), MM_OK);
+        CHECK_INT(mm_tunnels_find_alpha(&sp, a, topo, &o, &t2, &err), MM_OK);
+        fprintf(stderr, "    probe %.1f: %zu tunnels, %zu radii not round-tripping\n",
+                probes[k], t1 ? t1->n : 0, lossy);
+        if (t1 && t2)
+            check_same(t1, t2);
+        mm_tunnels_free(t1);
+        mm_tunnels_free(t2);
+        mm_alpha_free(a);
+        a = NULL;
+        t2 = NULL;
+        CHECK_INT(mm_alpha_create_flags(n, P, Ri, MM_ALPHA_LEAN, &a, &err), MM_OK);
+        CHECK_INT(mm_tunnels_find_alpha(&sp, a, topo, &o, &t2, &err), MM_EINVAL);
+        CHECK(t2 == NULL);
+        mm_alpha_free(a);
+        mm_topology_free(topo);
+    }
+}
+
 /* One planar ring: β1 = 1, but no cells to walk (unresolved). */
 static void test_planar(void)
 {
@@ -293,6 +370,7 @@ int main(void)
     RUN(test_shell);
     RUN(test_random_counts);
     RUN(test_1atp);
+    RUN(test_shared_alpha);
     RUN(test_planar);
     RUN(test_errors);
     return check_report();
