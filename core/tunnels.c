@@ -385,20 +385,47 @@ typedef struct column {
     size_t *v;
 } column;
 
-static int cmp_ring(const void *x, const void *y)
-{
-    const ring_entry *p = x, *q = y;
-    if (p->a != q->a)
-        return p->a < q->a ? -1 : 1;
-    if (p->b != q->b)
-        return p->b < q->b ? -1 : 1;
-    return p->f < q->f ? -1 : p->f > q->f;
-}
-
 static int cmp_size(const void *x, const void *y)
 {
     size_t a = *(const size_t *)x, b = *(const size_t *)y;
     return a < b ? -1 : a > b;
+}
+
+static size_t ring_key(const ring_entry *x, int k)
+{
+    return k == 0 ? x->f : k == 1 ? x->b : x->a;
+}
+
+/* e sorted by (a, b, f), lexicographically: three stable counting
+ * passes, least significant key first (the largest sort of the search;
+ * keys are sphere and facet indices, so counting beats comparing). */
+static int sort_ring(ring_entry *e, size_t n, size_t n_spheres, size_t nf)
+{
+    size_t range = n_spheres > nf ? n_spheres : nf;
+    ring_entry *t = mm_alloc_array(n, sizeof *t), *from = e, *to = t;
+    size_t *cnt = mm_alloc_array(range + 1, sizeof *cnt);
+    if (!t || !cnt) {
+        free(t);
+        free(cnt);
+        return MM_ENOMEM;
+    }
+    for (int k = 0; k < 3; k++) {
+        memset(cnt, 0, (range + 1) * sizeof *cnt);
+        for (size_t i = 0; i < n; i++)
+            cnt[ring_key(&from[i], k) + 1]++;
+        for (size_t i = 0; i < range; i++)
+            cnt[i + 1] += cnt[i];
+        for (size_t i = 0; i < n; i++)
+            to[cnt[ring_key(&from[i], k)]++] = from[i];
+        ring_entry *x = from;
+        from = to;
+        to = x;
+    }
+    if (from != e)
+        memcpy(e, from, n * sizeof *e);
+    free(t);
+    free(cnt);
+    return MM_OK;
 }
 
 /* Every (free edge, facet around it) pair, sorted. */
@@ -431,7 +458,8 @@ static int ring_entries(const walk *w, ring_entry **out, size_t *nout)
             }
         }
     }
-    qsort(e, n, sizeof *e, cmp_ring);
+    if (sort_ring(e, n, w->v.n_spheres, w->nf))
+        return free(e), MM_ENOMEM;
     *out = e;
     *nout = n;
     return MM_OK;
@@ -784,18 +812,26 @@ static void mark_bulk(const walk *w, scratch *sc, size_t root, double wide)
  * NONE. */
 static size_t odd_loop(const walk *w, scratch *sc, double b)
 {
-    size_t ns = 2 * (w->nc + 1), nh = 0;
+    size_t ns = 2 * (w->nc + 1), nh = 0, nsrc = 0, next = 0, *src = sc->queue;
     for (size_t i = 0; i < ns; i++) {
         sc->dist[i] = INFINITY;
         sc->prev[i] = NONE;
     }
+    /* The sources (distance 0, ascending state) stay in their own list and
+     * are merged with the heap by (distance, state), the heap's order, so
+     * the pops come in exactly the order of one heap holding them all,
+     * without a logarithmic pop for each of the many bulk nodes. */
     for (size_t x = 0; x <= w->nc; x++)
         if (sc->bulk[x]) {
             sc->dist[2 * x + sc->pot[x]] = 0;
-            heap_push(sc->heap, &nh, (heap_item){0, 2 * x + sc->pot[x]});
+            src[nsrc++] = 2 * x + sc->pot[x];
         }
-    while (nh) {
-        heap_item it = heap_pop(sc->heap, &nh);
+    while (nh || next < nsrc) {
+        heap_item it;
+        if (next < nsrc && (!nh || sc->heap[0].d > 0 || sc->heap[0].s > src[next]))
+            it = (heap_item){0, src[next++]};
+        else
+            it = heap_pop(sc->heap, &nh);
         size_t x = it.s / 2, par = it.s % 2;
         if (it.d > sc->dist[it.s])
             continue;
@@ -937,17 +973,13 @@ static int collect(const walk *w, const mm_tunnels_opts *o, mm_tunnels *res)
     return rc;
 }
 
-static int find_in(size_t n, const double *xyz, const double *r, const double *rin,
+/* The tunnels of alpha shape a (full mode) whose β1 is topo's, with atom
+ * radii r, into res. */
+static int find_on(const mm_alpha *a, const mm_topology *topo, const double *r,
                    const mm_tunnels_opts *o, mm_tunnels *res, mm_err *err)
 {
-    mm_alpha *a = NULL;
-    mm_topology *topo = NULL;
     walk w;
-    int rc = mm_alpha_create(n, xyz, rin, &a, err);
-    if (!rc)
-        rc = mm_topology_compute(a, &topo, err);
-    if (rc)
-        goto done;
+    int rc = MM_OK;
     res->beta1 = topo->beta1;
     memset(&w, 0, sizeof w);
     mm_alpha_get_view(a, &w.v);
@@ -960,7 +992,19 @@ static int find_in(size_t n, const double *xyz, const double *r, const double *r
             mm_err_set(err, rc, rc == MM_ENOMEM ? "tunnels: out of memory"
                                                 : "tunnels: no loop found for a tunnel");
     }
-done:
+    return rc;
+}
+
+static int find_in(size_t n, const double *xyz, const double *r, const double *rin,
+                   const mm_tunnels_opts *o, mm_tunnels *res, mm_err *err)
+{
+    mm_alpha *a = NULL;
+    mm_topology *topo = NULL;
+    int rc = mm_alpha_create(n, xyz, rin, &a, err);
+    if (!rc)
+        rc = mm_topology_compute(a, &topo, err);
+    if (!rc)
+        rc = find_on(a, topo, r, o, res, err);
     mm_topology_free(topo);
     mm_alpha_free(a);
     return rc;
@@ -999,6 +1043,21 @@ fail:
     return rc;
 }
 
+/* The atom radii of inflated spheres s (below the probe: 0), as
+ * mm_tunnels_find_inflated takes them; *same tells whether adding the
+ * probe back gives s's radii bit for bit (then s's own triangulation is the
+ * one mm_tunnels_find would build). */
+static double *deflate(const mm_spheres *s, double probe, int *same)
+{
+    double *r = mm_alloc_array(s->n, sizeof *r);
+    *same = r != NULL;
+    for (size_t i = 0; r && i < s->n; i++) {
+        r[i] = s->r[i] > probe ? s->r[i] - probe : 0;
+        *same &= r[i] + probe == s->r[i];
+    }
+    return r;
+}
+
 int mm_tunnels_find_inflated(const mm_spheres *s, const mm_tunnels_opts *o, mm_tunnels **out,
                              mm_err *err)
 {
@@ -1007,12 +1066,55 @@ int mm_tunnels_find_inflated(const mm_spheres *s, const mm_tunnels_opts *o, mm_t
         mm_tunnels_opts_default(&def);
         o = &def;
     }
-    double *r = mm_alloc_array(s->n, sizeof *r);
+    int same;
+    double *r = deflate(s, o->probe, &same);
     if (!r)
         return mm_err_set(err, MM_ENOMEM, "tunnels: out of memory");
-    for (size_t i = 0; i < s->n; i++)
-        r[i] = s->r[i] > o->probe ? s->r[i] - o->probe : 0;
     int rc = mm_tunnels_find(s->n, s->xyz, r, o, out, err);
     free(r);
     return rc;
+}
+
+int mm_tunnels_find_alpha(const mm_spheres *s, const mm_alpha *a, const mm_topology *topo,
+                          const mm_tunnels_opts *o, mm_tunnels **out, mm_err *err)
+{
+    mm_tunnels_opts def;
+    mm_alpha_view v;
+    int same;
+    if (!o) {
+        mm_tunnels_opts_default(&def);
+        o = &def;
+    }
+    mm_alpha_get_view(a, &v);
+    if (v.n_spheres != s->n || (s->n && (v.xyz != s->xyz || v.r != s->r))
+        || (v.dim == 3 && !v.tri_edges))
+        return mm_err_set(err, MM_EINVAL, "tunnels: the alpha shape is not the full one of "
+                                          "these spheres");
+    if (!(o->probe >= 0) || !isfinite(o->probe) || !(o->ring_tol >= 0)
+        || !(o->shell_radius >= 0))
+        return mm_err_set(err, MM_EINVAL, "tunnels: probe and ring tolerance must be >= 0");
+    double *r = deflate(s, o->probe, &same);
+    mm_tunnels *res = r ? calloc(1, sizeof *res) : NULL;
+    int rc = MM_OK;
+    if (!res) {
+        free(r);
+        return mm_err_set(err, MM_ENOMEM, "tunnels: out of memory");
+    }
+    if (!same) {
+        /* Radii that do not round-trip: the triangulation of r + probe is
+         * not a's, build it as mm_tunnels_find_inflated does. */
+        mm_tunnels_free(res);
+        rc = mm_tunnels_find(s->n, s->xyz, r, o, out, err);
+        free(r);
+        return rc;
+    }
+    res->probe = o->probe;
+    rc = find_on(a, topo, r, o, res, err);
+    free(r);
+    if (rc) {
+        mm_tunnels_free(res);
+        return rc;
+    }
+    *out = res;
+    return MM_OK;
 }
