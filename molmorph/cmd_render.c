@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "core/alloc.h"
+#include "core/voids.h"
 #include "molmorph/cli.h"
 #include "molmorph/viz_commands.h"
 #include "molmorph/render_scene.h"
@@ -31,6 +32,11 @@ void mm_cli_viz_help_render(FILE *out)
             "  --columns C        frames per row of the strip (default: all up to 10, else 10)\n"
             "  --side-by-side     two inputs A B: A fitted onto B, both from one camera,\n"
             "                     in one image (A left, B right)\n"
+            "  --cavities         every void and tunnel as a translucent surface (the space\n"
+            "                     the probe sweeps: --probe, default 1.4), one colour and\n"
+            "                     label (V1.., T1..) each; tunnels also show their\n"
+            "                     centreline and a ball at the bottleneck; the protein\n"
+            "                     as a cartoon unless --style spheres\n"
             "  --radii bfactor    sphere radii from the B-factor column where it is > 0\n"
             "                     (what `morph --progressive` writes); default element\n"
             "  SOURCE may be FILE@K (model or frame K) and 'FILE{SELECTION}'; each file of\n"
@@ -39,7 +45,8 @@ void mm_cli_viz_help_render(FILE *out)
             "\nexamples:\n"
             "  molmorph render adk_open.pdb --size 800x600 -o adk.png\n"
             "  molmorph render morph.pdb --color match -o morph.gif\n"
-            "  molmorph render c60.pdb --style skeleton --view z -o c60.png\n");
+            "  molmorph render c60.pdb --style skeleton --view z -o c60.png\n"
+            "  molmorph render adk_open.pdb --cavities -o adk_cavities.png\n");
 }
 
 typedef struct render_opts {
@@ -47,6 +54,8 @@ typedef struct render_opts {
     double fps;
     int strip, columns;
     const mm_outfile_hooks *hooks; /* the executable's output registry */
+    int style_given, probe_given;
+    int captions;                  /* 1: a strip of --strip (not --side-by-side) */  /* --style, --probe seen (for --cavities) */
 } render_opts;
 
 static int has_ext(const char *path, const char *ext)
@@ -81,6 +90,16 @@ static int check_strip(size_t n, int w, int h, mm_err *err)
                       n, w, h, bytes / (1u << 30), STRIP_MAX_BYTES / (1u << 30));
 }
 
+/* A strip's frames carry their place and source in the corner: "3/12
+ * morph.pdb#3" (the frame of the input and the file it came from). */
+static int strip_caption(mm_cli_rscene *r, size_t frame, size_t i, size_t n, mm_err *err)
+{
+    char text[320];
+    (void)frame;
+    snprintf(text, sizeof text, "%zu/%zu  %s", i + 1, n, mm_cli_rscene_label(r));
+    return mm_scene_set_caption(mm_cli_rscene_scene(r), text, err);
+}
+
 /* Renders frames[0..n-1] into the animation, the strip or the one image. */
 static int render_frames(mm_cli_rscene *r, const size_t *frames, size_t n, int lod,
                          const render_opts *ro, int show, mm_err *err)
@@ -99,6 +118,8 @@ static int render_frames(mm_cli_rscene *r, const size_t *frames, size_t n, int l
         rc = mm_anim_open_h(ro->out, ro->hooks, w, h, ro->fps, &a, err);
     for (size_t i = 0; i < n && !rc; i++) {
         rc = mm_cli_rscene_show(r, frames[i], lod, err);
+        if (!rc && strip && ro->captions)
+            rc = strip_caption(r, frames[i], i, n, err);
         if (!rc)
             rc = mm_scene_render_rgba(s, px, err);
         if (!rc && anim)
@@ -133,6 +154,7 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
         {"output", required_argument, NULL, 'o'}, {"fps", required_argument, NULL, 'f'},
         {"strip", no_argument, NULL, 'x'}, {"columns", required_argument, NULL, 'n'},
         {"side-by-side", no_argument, NULL, 'y'}, {"radii", required_argument, NULL, 'b'},
+        {"cavities", no_argument, NULL, 'k'},
         MM_CLI_RSCENE_LONGOPTS, MM_CLI_INPUT_LONGOPTS, {NULL, 0, NULL, 0}};
     int opt, r;
     optind = 1;
@@ -148,6 +170,8 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
             o->strip = 1;
         else if (opt == 'y')
             ro->side_by_side = 1;
+        else if (opt == 'k')
+            ro->cavities = 1;
         else if (opt == 'b') {
             if (strcmp(optarg, "element") && strcmp(optarg, "bfactor"))
                 return mm_cli_usage("render", "--radii is element or bfactor, not '%s'", optarg);
@@ -157,9 +181,11 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
             if (mm_cli_int(optarg, 1, 1000, &o->columns))
                 return mm_cli_usage("render", "--columns needs a count from 1");
         } else if (strchr("csvSLRA", opt)) {
+            o->style_given |= opt == 's';
             if (mm_cli_rscene_option("render", opt, optarg, ro))
                 return MM_CLI_EXIT_USAGE;
-        } else if ((r = mm_cli_input_option("render", opt, optarg, in)) <= 0)
+        } else if ((o->probe_given |= opt == 'P',
+                    r = mm_cli_input_option("render", opt, optarg, in)) <= 0)
             return r < 0 ? MM_CLI_EXIT_USAGE : mm_cli_usage("render", "unknown option");
     }
     if (optind >= argc)
@@ -169,6 +195,12 @@ static int parse(int argc, char **argv, mm_cli_input_opts *in, mm_cli_rscene_opt
         return r;
     if (ro->side_by_side && argc - optind != 2)
         return mm_cli_usage("render", "--side-by-side takes two inputs, A and B");
+    if (ro->cavities && !o->style_given)
+        ro->style = MM_CLI_RSTYLE_CARTOON;
+    ro->cav_probe = o->probe_given && in->policy.probe > 0 ? in->policy.probe : MM_DEFAULT_PROBE;
+    if (ro->cavities && o->probe_given && !(in->policy.probe > 0))
+        return mm_cli_usage("render", "--cavities needs a probe above 0 (--probe)");
+    o->captions = o->strip && !ro->side_by_side;
     if (ro->side_by_side) {
         o->strip = 1;
         o->columns = 2;
@@ -185,7 +217,7 @@ int mm_cli_viz_cmd_render(int argc, char **argv, const mm_outfile_hooks *hooks)
 {
     mm_cli_input_opts in;
     mm_cli_rscene_opts ro;
-    render_opts o = {NULL, 10.0, 0, 0, hooks};
+    render_opts o = {NULL, 10.0, 0, 0, hooks, 0, 0, 0};
     mm_cli_input_opts_default(&in);
     mm_cli_rscene_opts_default(&ro);
     int r = parse(argc, argv, &in, &ro, &o);

@@ -15,8 +15,10 @@
 #include "core/elements.h"
 #include "core/hierarchy.h"
 #include "core/track.h"
+#include "core/tunnels.h"
 #include "formats/source.h"
 #include "viz/cartoon.h"
+#include "viz/cavsurf.h"
 #include "viz/palette.h"
 
 #define NO_PAIR ((size_t)-1)
@@ -37,6 +39,8 @@ static const unsigned char kHelix[3] = {230, 60, 60}, kStrand[3] = {240, 200, 40
                            kCoil[3] = {150, 200, 150};
 /* Trace atoms farther apart than this start a new segment (a chain break):
  * Cα-Cα is 3.8 Å, P-P at most about 7.5 Å. */
+/* --cavities: translucent surfaces over an opaque cartoon (or faint atoms). */
+static const double kCavOpacity = 0.45, kCavAtomOpacity = 0.25;
 static const double kCaGap = 4.3, kPGap = 8.0;
 
 /* A sphere layer whose count may change from frame to frame (void lining,
@@ -74,8 +78,10 @@ struct mm_cli_rscene {
     int have_xf;           /* --side-by-side: frame 0 (A) is moved by xf */
     mm_xform xf;
     mm_scene *scene;
-    pool main, lining, voids;
+    pool main, lining, voids, necks;
     int skel_layer;
+    int cav_layer;         /* --cavities: the surfaces (one mesh layer) */
+    int line_layer;        /* and the tunnels' centrelines (a skeleton) */
     int cartoon_layer;
     double *res_t;         /* per shown atom: position along its chain, 0..1 */
     size_t *res_run;       /* per shown atom: first atom of its residue */
@@ -176,6 +182,12 @@ int mm_cli_rscene_check(const char *cmd, const mm_cli_rscene_opts *o)
                             "report)"), -1;
     if (o->side == 'b' && !o->report)
         return mm_cli_usage(cmd, "--side needs --report"), -1;
+    if (o->cavities && (o->lod > 0 || o->need_levels || o->color == MM_CLI_RCOLOR_LEVEL ||
+                        o->color == MM_CLI_RCOLOR_VOID || o->style == MM_CLI_RSTYLE_SKELETON ||
+                        o->style == MM_CLI_RSTYLE_BOTH))
+        return mm_cli_usage(cmd, "--cavities draws the cavities over a cartoon or the atoms: "
+                            "not with --lod, --color level or void, or --style skeleton or "
+                            "both"), -1;
     if (o->style == MM_CLI_RSTYLE_CARTOON && (o->lod > 0 || o->need_levels ||
                                               o->color == MM_CLI_RCOLOR_LEVEL ||
                                               o->color == MM_CLI_RCOLOR_VOID))
@@ -187,6 +199,11 @@ int mm_cli_rscene_check(const char *cmd, const mm_cli_rscene_opts *o)
 size_t mm_cli_rscene_nframes(const mm_cli_rscene *r)
 {
     return r->nframes;
+}
+
+const char *mm_cli_rscene_label(const mm_cli_rscene *r)
+{
+    return r->have_frame ? r->fr.label : "";
 }
 
 size_t mm_cli_rscene_current_frame(const mm_cli_rscene *r)
@@ -613,6 +630,225 @@ static int show_voids(mm_cli_rscene *r, const mm_spheres *sp, double scale, mm_e
     return rc;
 }
 
+/* ---------------------------------------------------------------- cavities */
+
+/* The cavities' meshes, labels, centrelines and bottlenecks, gathered. */
+typedef struct cavs {
+    double *xyz, *nrm;
+    unsigned char *rgb;
+    size_t *tris;
+    size_t np, nt, cap_p, cap_t;
+    double lab_xyz[3 * 64];
+    char lab_text[64][16];
+    unsigned char lab_rgb[3 * 64];
+    size_t nlab;
+    double *line_xyz, *neck_xyz, *neck_r;
+    size_t *edges;
+    unsigned char *neck_rgb;
+    size_t nline, nedge, nneck;
+} cavs;
+
+static void cavs_free(cavs *c)
+{
+    free(c->xyz);
+    free(c->nrm);
+    free(c->rgb);
+    free(c->tris);
+    free(c->line_xyz);
+    free(c->edges);
+    free(c->neck_xyz);
+    free(c->neck_r);
+    free(c->neck_rgb);
+}
+
+/* Appends mesh m in colour rgb. */
+static int cavs_add_mesh(cavs *c, const mm_isosurf_mesh *m, const unsigned char rgb[3],
+                         mm_err *err)
+{
+    if (c->np + m->np > c->cap_p) {
+        size_t cap = 2 * (c->np + m->np);
+        double *x = mm_realloc_array(c->xyz, cap, 3 * sizeof *x);
+        c->xyz = x ? x : c->xyz;
+        double *n = x ? mm_realloc_array(c->nrm, cap, 3 * sizeof *n) : NULL;
+        c->nrm = n ? n : c->nrm;
+        unsigned char *k = n ? mm_realloc_array(c->rgb, cap, 3) : NULL;
+        c->rgb = k ? k : c->rgb;
+        if (!k)
+            return mm_err_set(err, MM_ENOMEM, "out of memory");
+        c->cap_p = cap;
+    }
+    if (c->nt + m->nt > c->cap_t) {
+        size_t cap = 2 * (c->nt + m->nt);
+        size_t *t = mm_realloc_array(c->tris, cap, 3 * sizeof *t);
+        if (!t)
+            return mm_err_set(err, MM_ENOMEM, "out of memory");
+        c->tris = t;
+        c->cap_t = cap;
+    }
+    memcpy(c->xyz + 3 * c->np, m->xyz, m->np * 3 * sizeof *m->xyz);
+    memcpy(c->nrm + 3 * c->np, m->normal, m->np * 3 * sizeof *m->normal);
+    for (size_t i = 0; i < m->np; i++)
+        memcpy(c->rgb + 3 * (c->np + i), rgb, 3);
+    for (size_t i = 0; i < 3 * m->nt; i++)
+        c->tris[3 * c->nt + i] = m->tris[i] + c->np;
+    c->np += m->np;
+    c->nt += m->nt;
+    return MM_OK;
+}
+
+static void cavs_label(cavs *c, const char *kind, size_t id, const double *at,
+                       const unsigned char rgb[3])
+{
+    if (c->nlab >= 64)
+        return;
+    snprintf(c->lab_text[c->nlab], sizeof c->lab_text[0], "%s%zu", kind, id + 1);
+    memcpy(c->lab_xyz + 3 * c->nlab, at, 3 * sizeof *at);
+    /* Darker than the surface, so the text reads on it and on white. */
+    for (int k = 0; k < 3; k++)
+        c->lab_rgb[3 * c->nlab + (size_t)k] = (unsigned char)(rgb[k] * 0.45);
+    c->nlab++;
+}
+
+/* Cavity colours: voids and tunnels interleave the categorical palette, so
+ * void k and tunnel k never share a colour and each keeps its own. */
+static void cav_colour(int tunnel, size_t k, unsigned char rgb[3])
+{
+    mm_palette_category(2 * k + (size_t)tunnel, rgb);
+}
+
+static int add_voids(const mm_cli_rscene *r, const mm_spheres *cs, cavs *c, mm_err *err)
+{
+    mm_frame_topo *t = NULL;
+    int rc = mm_track_analyze(cs, NULL, &t, err);
+    for (size_t v = 0; !rc && v < t->n_voids; v++) {
+        const mm_void_summary *s = &t->voids[v];
+        mm_isosurf_mesh m = {0};
+        unsigned char rgb[3];
+        cav_colour(0, v, rgb);
+        rc = mm_cavsurf_void(cs->n, cs->xyz, cs->r, s->n_tets, s->tets, s->centre, s->clearance,
+                             r->o.cav_probe, MM_CAVSURF_SPACING, &m, err);
+        if (!rc)
+            rc = cavs_add_mesh(c, &m, rgb, err);
+        cavs_label(c, "V", v, s->centre, rgb);
+        mm_isosurf_mesh_free(&m);
+    }
+    mm_frame_topo_free(t);
+    return rc;
+}
+
+/* A tunnel: its surface, its centreline (points and edges) and a ball at
+ * its bottleneck of the bottleneck's radius. */
+static int add_tunnel(cavs *c, const mm_tunnel *tu, size_t k, mm_err *err)
+{
+    mm_isosurf_mesh m = {0};
+    unsigned char rgb[3];
+    cav_colour(1, k, rgb);
+    int rc = mm_cavsurf_tube(tu->n_path, tu->path_xyz, tu->path_radius, MM_CAVSURF_SPACING,
+                             &m, err);
+    if (!rc)
+        rc = cavs_add_mesh(c, &m, rgb, err);
+    mm_isosurf_mesh_free(&m);
+    double *lx = rc ? NULL : mm_realloc_array(c->line_xyz, c->nline + tu->n_path, 3 * sizeof *lx);
+    c->line_xyz = lx ? lx : c->line_xyz;
+    size_t *e = lx ? mm_realloc_array(c->edges, c->nedge + tu->n_path, 2 * sizeof *e) : NULL;
+    c->edges = e ? e : c->edges;
+    double *nx = e ? mm_realloc_array(c->neck_xyz, c->nneck + 1, 3 * sizeof *nx) : NULL;
+    c->neck_xyz = nx ? nx : c->neck_xyz;
+    double *nr = nx ? mm_realloc_array(c->neck_r, c->nneck + 1, sizeof *nr) : NULL;
+    c->neck_r = nr ? nr : c->neck_r;
+    unsigned char *nc = nr ? mm_realloc_array(c->neck_rgb, c->nneck + 1, 3) : NULL;
+    c->neck_rgb = nc ? nc : c->neck_rgb;
+    if (!rc && !nc)
+        rc = mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (rc)
+        return rc;
+    for (size_t i = 0; i < tu->n_path; i++) {
+        memcpy(c->line_xyz + 3 * (c->nline + i), tu->path_xyz + 3 * i, 3 * sizeof *lx);
+        if (i + 1 < tu->n_path) {
+            c->edges[2 * c->nedge] = c->nline + i;
+            c->edges[2 * c->nedge++ + 1] = c->nline + i + 1;
+        }
+    }
+    c->nline += tu->n_path;
+    memcpy(c->neck_xyz + 3 * c->nneck, tu->bottleneck_xyz, sizeof tu->bottleneck_xyz);
+    c->neck_r[c->nneck] = fmax(tu->bottleneck, 0.2);
+    for (int q = 0; q < 3; q++)
+        c->neck_rgb[3 * c->nneck + (size_t)q] = (unsigned char)(rgb[q] * 0.7);
+    c->nneck++;
+    cavs_label(c, "T", k, tu->bottleneck_xyz, rgb);
+    return MM_OK;
+}
+
+static int add_tunnels(const mm_cli_rscene *r, const mm_spheres *cs, cavs *c, mm_err *err)
+{
+    mm_tunnels_opts o;
+    mm_tunnels_opts_default(&o);
+    o.probe = r->o.cav_probe;
+    mm_tunnels *t = NULL;
+    int rc = mm_tunnels_find_inflated(cs, &o, &t, err);
+    for (size_t k = 0; !rc && k < t->n; k++)
+        rc = add_tunnel(c, &t->t[k], k, err);
+    mm_tunnels_free(t);
+    return rc;
+}
+
+/* The gathered cavities into their layers (created on the first frame). */
+static int put_cavities(mm_cli_rscene *r, const cavs *c, mm_err *err)
+{
+    int rc = r->cav_layer < 0
+                 ? mm_scene_add_mesh(r->scene, c->np, c->xyz, c->nrm, c->rgb, c->nt, c->tris,
+                                     kCavOpacity, &r->cav_layer, err)
+                 : mm_scene_set_mesh(r->scene, r->cav_layer, c->np, c->xyz, c->nrm, c->rgb,
+                                     c->nt, c->tris, err);
+    if (!rc && c->nline && r->line_layer < 0) {
+        mm_skeleton_style st;
+        mm_skeleton_style_default(&st);
+        st.face_opacity = 0;
+        st.edge_width = 3;
+        rc = mm_scene_add_skeleton(r->scene, c->nline, c->line_xyz, c->nedge, c->edges, 0, NULL,
+                                   &st, &r->line_layer, err);
+    } else if (!rc && c->nline) {
+        rc = mm_scene_set_skeleton(r->scene, r->line_layer, c->nline, c->line_xyz, c->nedge,
+                                   c->edges, 0, NULL, err);
+    }
+    if (!rc && r->line_layer >= 0)
+        rc = mm_scene_show(r->scene, r->line_layer, c->nline > 0, err);
+    if (!rc)
+        rc = pool_put(r->scene, &r->necks, c->nneck, c->neck_xyz, c->neck_r, c->neck_rgb, NULL,
+                      err);
+    const char *text[64];
+    for (size_t i = 0; i < c->nlab; i++)
+        text[i] = c->lab_text[i];
+    if (!rc)
+        rc = mm_scene_set_labels(r->scene, c->nlab, c->lab_xyz, text, c->lab_rgb, err);
+    return rc;
+}
+
+/* --cavities: every void and tunnel of the frame at the cavity probe, as
+ * the surface of the space the probe sweeps (viz/cavsurf.h). */
+static int show_cavities(mm_cli_rscene *r, mm_err *err)
+{
+    mm_spheres *cs = NULL;
+    cavs c;
+    memset(&c, 0, sizeof c);
+    int rc = mm_spheres_create(r->atoms->n, &cs, err);
+    double dp = r->o.cav_probe - r->in.policy.probe;
+    for (size_t i = 0; !rc && i < cs->n; i++) {
+        memcpy(cs->xyz + 3 * i, r->atoms->xyz + 3 * i, 3 * sizeof *cs->xyz);
+        cs->r[i] = fmax(r->atoms->r[i] + dp, 0.01);
+        cs->atom[i] = r->atoms->atom[i];
+    }
+    if (!rc)
+        rc = add_voids(r, cs, &c, err);
+    if (!rc)
+        rc = add_tunnels(r, cs, &c, err);
+    if (!rc)
+        rc = put_cavities(r, &c, err);
+    cavs_free(&c);
+    mm_spheres_free(cs);
+    return rc;
+}
+
 /* ---------------------------------------------------------------- cartoon */
 
 static int is_water(const mm_atom *a)
@@ -764,6 +1000,8 @@ int mm_cli_rscene_show(mm_cli_rscene *r, size_t k, int lod, mm_err *err)
         rc = pool_put_subset(r->scene, &r->main, sp, rgb, NULL, sp->n, scale, err);
     if (!rc && (r->o.style == MM_CLI_RSTYLE_SKELETON || r->o.style == MM_CLI_RSTYLE_BOTH))
         rc = show_skeleton(r, sp, err);
+    if (!rc && r->o.cavities)
+        rc = show_cavities(r, err);
     if (!rc)
         rc = frame_camera(r, err);
     free(rgb);
@@ -1060,10 +1298,14 @@ static int open_scene(mm_cli_rscene *r, mm_err *err)
     so.margin = 0.08;
     so.antialias = r->o.antialias;
     pool_init(&r->main, r->o.color == MM_CLI_RCOLOR_VOID ? kGhostOpacity
-                        : r->o.style == MM_CLI_RSTYLE_BOTH ? kBothOpacity : 1.0, 1);
+                        : r->o.style == MM_CLI_RSTYLE_BOTH ? kBothOpacity
+                        : r->o.cavities ? kCavAtomOpacity
+                        : 1.0, 1);
     pool_init(&r->lining, 1.0, 1);
     pool_init(&r->voids, 1.0, 0);
+    pool_init(&r->necks, 0.8, 0);
     r->skel_layer = -1;
+    r->cav_layer = r->line_layer = -1;
     r->cartoon_layer = -1;
     return mm_scene_create(&so, &r->scene, err);
 }
@@ -1127,6 +1369,7 @@ void mm_cli_rscene_free(mm_cli_rscene *r)
     pool_free(&r->main);
     pool_free(&r->lining);
     pool_free(&r->voids);
+    pool_free(&r->necks);
     free(r->fit_xyz);
     free(r->fit_r);
     free(r->pair_of);

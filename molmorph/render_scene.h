@@ -52,6 +52,11 @@ typedef struct mm_cli_rscene_opts {
                                report's pairs, else atoms of the same chain,
                                residue and name) and, with --color match and
                                --report, coloured as side a, B as side b */
+    int cavities;           /* 1: every void and tunnel as a translucent
+                               surface of the space the probe sweeps, with
+                               an id label; tunnels with their centreline
+                               and a ball at the bottleneck */
+    double cav_probe;       /* Å: the probe of --cavities (> 0) */
 } mm_cli_rscene_opts;
 
 /* element, spheres, best view, 800x600, side a. */
@@ -113,6 +118,9 @@ int mm_cli_rscene_fit(mm_cli_rscene *r, const size_t *frames, size_t n, int lod,
 
 /* Shows frame k (0-based) at level lod (clamped to the hierarchy). */
 int mm_cli_rscene_show(mm_cli_rscene *r, size_t k, int lod, mm_err *err);
+
+/* The source label of the frame shown last ("file" or "file#frame"). */
+const char *mm_cli_rscene_label(const mm_cli_rscene *r);
 
 /* The frame and level shown last. */
 size_t mm_cli_rscene_current_frame(const mm_cli_rscene *r);

@@ -20,6 +20,7 @@
 #include "viz/display.hpp"
 
 #include <vtkActor.h>
+#include <vtkBillboardTextActor3D.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
@@ -43,6 +44,8 @@
 #include <vtkShaderProperty.h>
 #include <vtkSliderWidget.h>
 #include <vtkSmartPointer.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
@@ -186,6 +189,13 @@ struct mm_scene {
     Display *display = nullptr;  // ours; closed after the VTK objects
     // The sliders of a running mm_scene_interact (borrowed; null otherwise).
     vtkSliderWidget *time_slider = nullptr, *lod_slider = nullptr;
+    // Text: 3D labels that face the camera, and one caption in the corner.
+    // The labels live on an overlay renderer (layer 1, same camera, its own
+    // depth buffer), so a label inside a translucent cavity or behind atoms
+    // still reads; made on the first label, so scenes without any are as before.
+    vtkSmartPointer<vtkRenderer> overlay;
+    std::vector<vtkSmartPointer<vtkBillboardTextActor3D>> labels;
+    vtkSmartPointer<vtkTextActor> caption;
 };
 
 namespace {
@@ -877,6 +887,83 @@ int mm_scene_set_mesh(mm_scene *s, int layer, size_t np, const double *xyz,
         if (rc != MM_OK)
             return rc;
         fill_mesh(*s->layers[(size_t)layer].mesh, np, xyz, normals, rgb8, nt, tris);
+        return MM_OK;
+    });
+}
+
+} // extern "C"
+
+// ---------------------------------------------------------------- text
+
+namespace {
+
+void style_text(vtkTextProperty *tp, const unsigned char *rgb, int size)
+{
+    tp->SetFontFamilyToArial();
+    tp->SetFontSize(size);
+    tp->BoldOn();
+    tp->SetColor(rgb[0] / 255.0, rgb[1] / 255.0, rgb[2] / 255.0);
+}
+
+} // namespace
+
+extern "C" {
+
+int mm_scene_set_labels(mm_scene *s, size_t n, const double *xyz, const char *const *text,
+                        const unsigned char *rgb8, mm_err *err)
+{
+    return guarded(err, "scene: labels", [&]() -> int {
+        if (!s || (n && (!xyz || !text || !rgb8)))
+            return mm_err_set(err, MM_EINVAL, "scene: labels: missing array");
+        for (size_t i = 0; i < n; i++)
+            if (!finite3(xyz + 3 * i) || !text[i])
+                return mm_err_set(err, MM_EINVAL, "scene: labels: label %zu is not valid", i);
+        for (auto &a : s->labels)
+            s->overlay->RemoveActor(a);
+        s->labels.clear();
+        if (n && !s->overlay) {
+            s->overlay = vtkSmartPointer<vtkRenderer>::New();
+            s->overlay->SetLayer(1);
+            s->overlay->InteractiveOff();
+            s->overlay->SetActiveCamera(s->ren->GetActiveCamera());
+            s->win->SetNumberOfLayers(2);
+            s->win->AddRenderer(s->overlay);
+        }
+        for (size_t i = 0; i < n; i++) {
+            auto a = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+            a->SetInput(text[i]);
+            a->SetPosition(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+            style_text(a->GetTextProperty(), rgb8 + 3 * i, 16);
+            a->GetTextProperty()->SetJustificationToCentered();
+            a->GetTextProperty()->SetVerticalJustificationToCentered();
+            a->ForceOpaqueOn();
+            s->overlay->AddActor(a);
+            s->labels.push_back(a);
+        }
+        return MM_OK;
+    });
+}
+
+int mm_scene_set_caption(mm_scene *s, const char *text, mm_err *err)
+{
+    return guarded(err, "scene: caption", [&]() -> int {
+        if (!s)
+            return mm_err_set(err, MM_EINVAL, "scene: caption: no scene");
+        if (!text || !text[0]) {
+            if (s->caption)
+                s->caption->SetVisibility(0);
+            return MM_OK;
+        }
+        if (!s->caption) {
+            static const unsigned char black[3] = {20, 20, 20};
+            s->caption = vtkSmartPointer<vtkTextActor>::New();
+            style_text(s->caption->GetTextProperty(), black, 14);
+            s->caption->GetTextProperty()->SetVerticalJustificationToTop();
+            s->caption->SetDisplayPosition(6, s->opts.height - 6);
+            s->ren->AddActor2D(s->caption);
+        }
+        s->caption->SetInput(text);
+        s->caption->SetVisibility(1);
         return MM_OK;
     });
 }

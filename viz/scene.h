@@ -146,6 +146,16 @@ int mm_scene_set_mesh(mm_scene *s, int layer, size_t np, const double *xyz,
                       const double *normals, const unsigned char *rgb8, size_t nt,
                       const size_t *tris, mm_err *err);
 
+/* Text labels at points xyz[3n] (text[i], colour rgb8[3i..]), drawn facing
+ * the camera and over what is behind them; replaces the earlier labels (n = 0
+ * removes them).  Not layers: they are neither framed nor picked. */
+int mm_scene_set_labels(mm_scene *s, size_t n, const double *xyz, const char *const *text,
+                        const unsigned char *rgb8, mm_err *err);
+
+/* One line of text in the top left corner of every render (a strip's frame
+ * label); NULL or "" hides it. */
+int mm_scene_set_caption(mm_scene *s, const char *text, mm_err *err);
+
 /* Shows or hides a layer (hidden layers are not framed or picked). */
 int mm_scene_show(mm_scene *s, int layer, int visible, mm_err *err);
 
