@@ -91,12 +91,14 @@ static int check_strip(size_t n, int w, int h, mm_err *err)
 }
 
 /* A strip's frames carry their place and source in the corner: "3/12
- * morph.pdb#3" (the frame of the input and the file it came from). */
+ * morph.pdb#3" (the frame's place in the strip and its source, without
+ * the directory, so it fits the frame). */
 static int strip_caption(mm_cli_rscene *r, size_t frame, size_t i, size_t n, mm_err *err)
 {
     char text[320];
+    const char *label = mm_cli_rscene_label(r), *slash = strrchr(label, '/');
     (void)frame;
-    snprintf(text, sizeof text, "%zu/%zu  %s", i + 1, n, mm_cli_rscene_label(r));
+    snprintf(text, sizeof text, "%zu/%zu %s", i + 1, n, slash ? slash + 1 : label);
     return mm_scene_set_caption(mm_cli_rscene_scene(r), text, err);
 }
 
