@@ -8,7 +8,7 @@
 #include "core/alloc.h"
 
 /* Clearances are capped here: only atoms this close to the box matter. */
-static const double kCap = 3.0;
+static const double kCap = 2.0;
 /* Grid cells beyond this many would mean a cavity the size of a protein. */
 static const double kMaxCells = 16e6;
 
@@ -71,21 +71,31 @@ static int grid_range(const grid *g, int k, double a, double b, int *lo, int *hi
 static void splat(grid *g, const double c[3], double R, double reach, int clear)
 {
     int lo[3], hi[3];
+    double lim = R + reach, lim2 = lim * lim;
     for (int k = 0; k < 3; k++)
-        if (!grid_range(g, k, c[k] - R - reach, c[k] + R + reach, &lo[k], &hi[k]))
+        if (!grid_range(g, k, c[k] - lim, c[k] + lim, &lo[k], &hi[k]))
             return;
-    for (int k = lo[2]; k <= hi[2]; k++)
-        for (int j = lo[1]; j <= hi[1]; j++)
-            for (int i = lo[0]; i <= hi[0]; i++) {
-                double p[3];
-                grid_point(g, i, j, k, p);
-                double d = sqrt((p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]) +
-                                (p[2] - c[2]) * (p[2] - c[2]));
-                float *v = &g->v[grid_index(g, i, j, k)];
+    /* Only the voxels inside the ball of reach, row by row (half the box). */
+    for (int k = lo[2]; k <= hi[2]; k++) {
+        double dz = g->o[2] + k * g->h - c[2], dz2 = dz * dz;
+        for (int j = lo[1]; j <= hi[1] && dz2 <= lim2; j++) {
+            double dy = g->o[1] + j * g->h - c[1], dyz2 = dy * dy + dz2;
+            if (dyz2 > lim2)
+                continue;
+            double w = sqrt(lim2 - dyz2);
+            int i0 = (int)ceil((c[0] - w - g->o[0]) / g->h), i1 = (int)floor((c[0] + w - g->o[0]) / g->h);
+            i0 = i0 < lo[0] ? lo[0] : i0;
+            i1 = i1 > hi[0] ? hi[0] : i1;
+            float *row = &g->v[grid_index(g, 0, j, k)];
+            for (int i = i0; i <= i1; i++) {
+                double dx = g->o[0] + i * g->h - c[0];
+                double d = sqrt(dx * dx + dyz2);
                 float f = (float)(clear ? d - R : R - d);
-                if (clear ? f < *v : f > *v)
-                    *v = f;
+                if (clear ? f < row[i] : f > row[i])
+                    row[i] = f;
             }
+        }
+    }
 }
 
 static int cmp_ball(const void *a, const void *b)

@@ -8,7 +8,7 @@
  *  - a void: the probe centres that fit are the grid points outside every
  *    inflated atom (radii already include the probe) and inside one of the
  *    void's tetrahedra; a point c with clearance s(c) (distance to the
- *    nearest inflated atom, capped at 3 Å) contributes the ball of radius
+ *    nearest inflated atom, capped at 2 Å) contributes the ball of radius
  *    probe + s(c): every probe centred within s(c) of c fits too, so that
  *    ball is swept.  With no grid point inside (a void smaller than the
  *    step) the void's own deepest ball (centre, probe + clearance) stands in.

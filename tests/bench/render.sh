@@ -5,7 +5,9 @@
 # (goal >= 10 on this 2-core machine).  Reference: PyMOL ray-tracing the same
 # spheres at the same size for 5 frames, per-frame ratio.  The same morph
 # drawn as a cartoon (--style cartoon: ribbon rebuilt every frame) is timed
-# the same way and printed beside the spheres.
+# the same way and printed beside the spheres, and so is the cartoon with
+# every void and tunnel as a surface (--cavities: analysis and meshes rebuilt
+# every frame), with its ratio to today's sphere render.
 M=${1:-bin/molmorph}
 DATA=${MM_SHARED_DATA:-../shared/data}
 [ -d "$DATA" ] || { echo "$(basename "$0"): needs the larger data set $DATA (set MM_SHARED_DATA); the benchmarks do not run on tests/data" >&2; exit 1; }
@@ -24,6 +26,7 @@ best_of3() {
     echo "$b"
 }
 cbest=$(best_of3 --style cartoon --color rainbow)
+kbest=$(best_of3 --cavities)
 best=$(best_of3)
 n=$(iinfo "$T/m.gif" | sed -n 's/.*(\([0-9]*\) subimages).*/\1/p')
 [ -n "$n" ] || n=1
@@ -44,4 +47,5 @@ EOF
     PATH=/usr/bin:/bin pymol -cq "$T/ref.py" >/dev/null 2>&1 && ref=$(echo "$rs $(date +%s.%N)" | awk '{print ($2-$1)/5}')
 fi
 echo "$cbest $best $n" | awk '{printf "render: AdK morph, %d frames 640x480 GIF: cartoon %.1f frames/s, spheres %.1f frames/s\n", $3, $3/$1, $3/$2}'
+echo "$kbest $best $n" | awk '{printf "render: AdK morph, %d frames 640x480 GIF: cartoon + cavity surfaces %.1f frames/s, spheres %.1f frames/s (ratio %.2f; goal >= 10)\n", $3, $3/$1, $3/$2, $2/$1}'
 echo "$best $n $ref" | awk '{fps=$2/$1; r=($3=="n/a") ? "PyMOL n/a" : sprintf("PyMOL ray %.3fs/frame, per-frame ratio %.1fx", $3, $3/($1/$2)); printf "render: AdK morph, %d frames 640x480 GIF in %.2fs = %.1f frames/s (goal >= 10); %s\n", $2, $1, fps, r}'
