@@ -1297,6 +1297,9 @@ static int open_scene(mm_cli_rscene *r, mm_err *err)
     so.lights = MM_LIGHTS_HEADLIGHT;
     so.margin = 0.08;
     so.antialias = r->o.antialias;
+    /* One blended pass: the cavity surfaces are closed and translucent, the atoms
+     * behind them faint, and 8 depth peels cost a third of the frame time. */
+    so.depth_peeling = !r->o.cavities;
     pool_init(&r->main, r->o.color == MM_CLI_RCOLOR_VOID ? kGhostOpacity
                         : r->o.style == MM_CLI_RSTYLE_BOTH ? kBothOpacity
                         : r->o.cavities ? kCavAtomOpacity

@@ -66,9 +66,8 @@ static int grid_range(const grid *g, int k, double a, double b, int *lo, int *hi
     return *lo <= *hi;
 }
 
-/* value = max(value, sign * (R - |x - c|)) within R + reach of c; sign -1
- * with a min gives the clearance field (value = min(value, |x-c| - R)). */
-static void splat(grid *g, const double c[3], double R, double reach, int clear)
+/* value = max(value, R - |x - c|) within R + reach of c. */
+static void splat(grid *g, const double c[3], double R, double reach)
 {
     int lo[3], hi[3];
     double lim = R + reach, lim2 = lim * lim;
@@ -90,8 +89,8 @@ static void splat(grid *g, const double c[3], double R, double reach, int clear)
             for (int i = i0; i <= i1; i++) {
                 double dx = g->o[0] + i * g->h - c[0];
                 double d = sqrt(dx * dx + dyz2);
-                float f = (float)(clear ? d - R : R - d);
-                if (clear ? f < row[i] : f > row[i])
+                float f = (float)(R - d);
+                if (f > row[i])
                     row[i] = f;
             }
         }
@@ -123,7 +122,7 @@ static int contour_balls(ball *b, size_t nb, double h, mm_isosurf_mesh *out, mm_
             ijk[k] = (int)lround((b[i].c[k] - g.o[k]) / h);
         if (g.v[grid_index(&g, ijk[0], ijk[1], ijk[2])] >= b[i].r + h)
             continue;
-        splat(&g, b[i].c, b[i].r, 2 * h, 0);
+        splat(&g, b[i].c, b[i].r, 2 * h);
     }
     if (!rc)
         rc = mm_isosurf_contour(g.n[0], g.n[1], g.n[2], g.o, h, g.v, 0.0, out, err);
@@ -158,9 +157,10 @@ static int in_tet(const double *t, const double p[3])
     return a >= 0 && b >= 0 && c >= 0 && a + b + c <= 1;
 }
 
-/* The clearance field of the atoms over the void's box. */
-static int clearance_grid(grid *g, size_t n, const double *xyz, const double *r, size_t ntets,
-                          const double *tets, double h, mm_err *err)
+/* The grid over the void's tetrahedra (0 = not yet seen) and the atoms
+ * near enough to bound a clearance there (near[0..*nnear-1]). */
+static int void_grid(grid *g, size_t n, const double *xyz, const double *r, size_t ntets,
+                     const double *tets, double h, size_t *near, size_t *nnear, mm_err *err)
 {
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t i = 0; i < 4 * ntets; i++)
@@ -168,20 +168,39 @@ static int clearance_grid(grid *g, size_t n, const double *xyz, const double *r,
             lo[k] = fmin(lo[k], tets[3 * i + k]);
             hi[k] = fmax(hi[k], tets[3 * i + k]);
         }
-    int rc = grid_init(g, lo, hi, h, (float)kCap, err);
-    for (size_t a = 0; a < n && !rc; a++) {
+    *nnear = 0;
+    for (size_t a = 0; a < n; a++) {
         const double *c = xyz + 3 * a;
-        int near = 1;
+        int ok = 1;
         for (int k = 0; k < 3; k++)
-            near = near && c[k] > lo[k] - r[a] - kCap && c[k] < hi[k] + r[a] + kCap;
-        if (near)
-            splat(g, c, r[a], kCap, 1);
+            ok = ok && c[k] > lo[k] - r[a] - kCap && c[k] < hi[k] + r[a] + kCap;
+        if (ok)
+            near[(*nnear)++] = a;
     }
-    return rc;
+    return grid_init(g, lo, hi, h, 0.0f, err);
 }
 
-/* The probe-centre grid points of the void and their balls. */
-static size_t void_balls(grid *g, size_t ntets, const double *tets, double probe, ball *b)
+/* Clearance of p from the near atoms, capped at kCap (negative inside one). */
+static double clearance_at(const double p[3], const double *xyz, const double *r,
+                           const size_t *near, size_t nnear)
+{
+    double s = kCap;
+    for (size_t q = 0; q < nnear && s > 0; q++) {
+        const double *c = xyz + 3 * near[q];
+        double d2 = (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]) +
+                    (p[2] - c[2]) * (p[2] - c[2]);
+        double lim = r[near[q]] + s;
+        if (d2 < lim * lim)
+            s = sqrt(d2) - r[near[q]];
+    }
+    return s;
+}
+
+/* The probe-centre grid points of the void and their balls: the clearance
+ * is computed only at grid points inside the void's tetrahedra. */
+static size_t void_balls(grid *g, size_t ntets, const double *tets, const double *xyz,
+                         const double *r, const size_t *near, size_t nnear, double probe,
+                         ball *b)
 {
     size_t nb = 0;
     for (size_t t = 0; t < ntets; t++) {
@@ -198,11 +217,14 @@ static size_t void_balls(grid *g, size_t ntets, const double *tets, double probe
                     float *v = &g->v[grid_index(g, i, j, k)];
                     double p[3];
                     grid_point(g, i, j, k, p);
-                    if (!(*v > 0) || !in_tet(q, p))
+                    if (*v != 0 || !in_tet(q, p))
                         continue;
-                    memcpy(b[nb].c, p, sizeof p);
-                    b[nb++].r = probe + *v;
-                    *v = -1; /* taken: a point on a shared face counts once */
+                    *v = 1; /* seen: a point on a shared face counts once */
+                    double s = clearance_at(p, xyz, r, near, nnear);
+                    if (s > 0) {
+                        memcpy(b[nb].c, p, sizeof p);
+                        b[nb++].r = probe + s;
+                    }
                 }
     }
     return nb;
@@ -215,12 +237,15 @@ int mm_cavsurf_void(size_t n, const double *xyz, const double *r, size_t ntets,
     if (!out || !(spacing > 0) || !(probe >= 0) || (n && (!xyz || !r)) || (ntets && !tets))
         return mm_err_set(err, MM_EINVAL, "cavity surface: bad arguments");
     grid g = {{0}, 0, {0}, NULL};
-    int rc = ntets ? clearance_grid(&g, n, xyz, r, ntets, tets, spacing, err) : MM_OK;
-    size_t cells = ntets ? (size_t)g.n[0] * g.n[1] * g.n[2] : 0;
+    size_t nnear = 0, *near = mm_alloc_array(n + 1, sizeof *near);
+    int rc = near ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
+    if (!rc && ntets)
+        rc = void_grid(&g, n, xyz, r, ntets, tets, spacing, near, &nnear, err);
+    size_t cells = !rc && ntets ? (size_t)g.n[0] * g.n[1] * g.n[2] : 0;
     ball *b = rc ? NULL : mm_alloc_array(cells + 1, sizeof *b);
     if (!rc && !b)
         rc = mm_err_set(err, MM_ENOMEM, "out of memory");
-    size_t nb = rc || !ntets ? 0 : void_balls(&g, ntets, tets, probe, b);
+    size_t nb = rc || !ntets ? 0 : void_balls(&g, ntets, tets, xyz, r, near, nnear, probe, b);
     if (!rc && nb == 0) {
         memcpy(b[0].c, centre, 3 * sizeof *centre);
         b[0].r = probe + fmax(clearance, 0.0);
@@ -231,6 +256,7 @@ int mm_cavsurf_void(size_t n, const double *xyz, const double *r, size_t ntets,
     else if (!rc)
         memset(out, 0, sizeof *out);
     free(b);
+    free(near);
     free(g.v);
     return rc;
 }
