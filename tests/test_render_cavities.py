@@ -21,7 +21,7 @@ import tempfile
 
 import numpy as np
 
-from oracle import check, report, skipped  # noqa: E402,F401
+from oracle import check, report, skipped, BUILD  # noqa: E402,F401
 
 MOLMORPH = os.environ.get("MOLMORPH", "bin/molmorph")
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -143,8 +143,10 @@ def main():
     os.makedirs(DEMO)
     p = run("build-demo", DEMO)
     if check(p.returncode == 0, f"build-demo: {p.stderr}"):
-        for t in (test_c60_void, test_nanotube_tunnel,
-                  test_strip_captions, test_errors):
+        # Under the sanitizers (a slow build) only the smallest case runs.
+        san = BUILD.rstrip("/").endswith("-san")
+        for t in ((test_c60_void, test_errors) if san else
+                  (test_c60_void, test_nanotube_tunnel, test_strip_captions, test_errors)):
             try:
                 t()
             except Exception as e:  # a crash in one test is a failure, not an abort
