@@ -95,6 +95,7 @@ struct mm_alpha {
     std::vector<size_t> vertices;
     std::vector<unsigned char> cell_in, facet_in, edge_in;
     bool lean = false;              /* MM_ALPHA_LEAN: the next three count */
+    bool edges_only = false;        /* MM_ALPHA_EDGES: no triangles or cells */
     size_t n_triangles = 0, n_tets = 0, n_shape_edges = 0;
 };
 
@@ -376,7 +377,8 @@ void classify_facets(const Rt &rt, const std::vector<Ch> &handle,
             fmask[k] |= (uint8_t)(1u << f);
             if (!inf)
                 fmask[j] |= (uint8_t)(1u << nb->index(c));
-            a.triangles.push_back(facet_tuple(Rt::Facet(c, f)));
+            if (!a.edges_only)
+                a.triangles.push_back(facet_tuple(Rt::Facet(c, f)));
         }
     }
 }
@@ -513,10 +515,13 @@ void collect_3d(Rt &rt, mm_alpha &a)
     std::vector<uint8_t> cin, fmask;
     {
         std::vector<Raw_cell> raw = raw_cells(rt, handle, cin);
-        a.triangles.reserve(2 * raw.size());
-        a.tets.reserve(raw.size());
+        if (!a.edges_only) {
+            a.triangles.reserve(2 * raw.size());
+            a.tets.reserve(raw.size());
+        }
         classify_facets(rt, handle, cin, fmask, a);
-        sorted_cells(rt, raw, handle, cin, fmask, a);
+        if (!a.edges_only)
+            sorted_cells(rt, raw, handle, cin, fmask, a);
     }
     std::vector<Ch>().swap(handle);
     std::sort(a.triangles.begin(), a.triangles.end());
@@ -529,8 +534,9 @@ void collect_3d(Rt &rt, mm_alpha &a)
     Edge_scratch w;
     w.slot.assign(n, NONE32);
     /* Euler: V - E + F - C = 1 with F about 2C, so E is about V + C. */
-    a.tri_edges.reserve(rt.number_of_vertices() + a.cells.size());
-    a.edges.reserve(rt.number_of_vertices() + a.cells.size());
+    size_t nc = rt.number_of_finite_cells();
+    a.tri_edges.reserve(rt.number_of_vertices() + nc);
+    a.edges.reserve(rt.number_of_vertices() + nc);
     for (size_t i = 0; i < n; i++)
         if (vh[i] != Vh())
             vertex_edges(rt, vh[i], fmask, w, a, touched);
@@ -539,7 +545,8 @@ void collect_3d(Rt &rt, mm_alpha &a)
             a.status[i] = touched[i] || rt.is_Gabriel(vh[i])
                               ? MM_ALPHA_VERTEX
                               : MM_ALPHA_EXTERIOR;
-    full_edge_masks(a);
+    if (!a.edges_only)
+        full_edge_masks(a);
 }
 
 /* Lean mode (MM_ALPHA_LEAN), dimension 3.  A cell of the shape is covered
@@ -919,6 +926,7 @@ extern "C" int mm_alpha_create_flags(size_t n, const double *xyz,
     return mm_core::guarded(err, what, [&]() -> int {
         std::unique_ptr<mm_alpha> a(new mm_alpha);
         a->lean = (flags & MM_ALPHA_LEAN) != 0;
+        a->edges_only = !a->lean && (flags & MM_ALPHA_EDGES) != 0;
         a->xyz = xyz;
         a->r = r;
         a->n = n;

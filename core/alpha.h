@@ -127,6 +127,11 @@ MM_API int mm_alpha_create(size_t n, const double *xyz, const double *r,
                              with their adjacency (MM_ALPHA_UNLISTED across
                              the shape); triangles, tetrahedra and tri_edges
                              are NULL (why it is faster: HACKING.md). */
+#define MM_ALPHA_EDGES 2u /* for the hierarchy, in 3 dimensions: the vertices,
+                             every edge of the shape and tri_edges as without
+                             flags, but no triangles, tetrahedra or cells
+                             (NULL, counted 0): what a merge candidate needs,
+                             without the cell sort and edge masks */
 
 /* mm_alpha_create with flags (0: everything, as mm_alpha_create). */
 MM_API int mm_alpha_create_flags(size_t n, const double *xyz, const double *r,

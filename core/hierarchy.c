@@ -181,7 +181,7 @@ static int candidates(const mm_hnode *lv, size_t n, cand_list *l, mm_err *err)
         r[i] = lv[i].r;
         uf[i] = i;
     }
-    if ((rc = mm_alpha_create(n, xyz, r, &a, err)))
+    if ((rc = mm_alpha_create_flags(n, xyz, r, MM_ALPHA_EDGES, &a, err)))
         goto done;
     mm_alpha_view v;
     mm_alpha_get_view(a, &v);

@@ -168,12 +168,39 @@ static int leaf_positions(const mm_hierarchy *h, size_t **out)
     return 0;
 }
 
-static int double_cmp(const void *x, const void *y)
+/* Moves the k smallest of v[0, n) (k < n) to v[0, k), in no order:
+ * Hoare's selection with a median-of-three pivot, O(n) expected (a full
+ * sort made the trimmed RMSD of 100k atoms the refinement's hot spot). */
+static void select_smallest(double *v, size_t n, size_t k)
 {
-    double a = *(const double *)x, b = *(const double *)y;
-    return (a > b) - (a < b);
+    long lo = 0, hi = (long)n - 1, kk = (long)k;
+    while (lo < hi) {
+        long mid = lo + (hi - lo) / 2, i = lo, j = hi;
+        double a = v[lo], b = v[mid], c = v[hi];
+        double piv = a < b ? (b < c ? b : (a < c ? c : a)) : (a < c ? a : (b < c ? c : b));
+        while (i <= j) {
+            while (v[i] < piv)
+                i++;
+            while (v[j] > piv)
+                j--;
+            if (i <= j) {
+                double t = v[i];
+                v[i++] = v[j];
+                v[j--] = t;
+            }
+        }
+        if (kk <= j)
+            hi = j;
+        else if (kk >= i)
+            lo = i;
+        else
+            return;
+    }
 }
 
+/* The root mean square of the closest 60% of A's centres (idx, or the
+ * first n) to B's under xf: the same set of distances a full sort kept,
+ * summed in the order the (deterministic) selection leaves them. */
 double mm_shape_trimmed_rmsd(const mm_shape_ctx *c, const mm_xform *xf,
                              size_t n, const size_t *idx, double *work)
 {
@@ -185,8 +212,9 @@ double mm_shape_trimmed_rmsd(const mm_shape_ctx *c, const mm_xform *xf,
         mm_kdtree_nearest(c->tree_b, p, &d2);
         work[q] = d2;
     }
-    qsort(work, n, sizeof *work, double_cmp);
     size_t keep = (size_t)ceil(0.6 * (double)n), m = keep < 1 ? 1 : keep;
+    if (m < n)
+        select_smallest(work, n, m);
     double sum = 0.0;
     for (size_t q = 0; q < m; q++)
         sum += work[q];
