@@ -304,6 +304,12 @@ int mm_cli_cmd_info(int argc, char **argv)
         /* info reports what the policy keeps, and keeping nothing is a
          * report (kept 0); the commands that need atoms still refuse. */
         in.policy.allow_empty = 1;
+        /* Nothing info prints depends on coordinates unless a selection
+         * measures distances ("within"), so the molecules are not made
+         * whole in the box: that inferred every bond and was 90% of the
+         * CPU of info on a 390,000-atom mmCIF with a cell. */
+        if (!in.select)
+            in.no_unwrap = 1;
         if ((r = mm_cli_load("info", path, &in, &mol, &sel, NULL))) {
             json_decref(traj);
             return r;
