@@ -17,7 +17,9 @@ static const double PI = 3.14159265358979323846;
 struct mm_occgrid {
     double lo[3], h;
     size_t dim[3];
-    unsigned char *cell;
+    unsigned char *cell;    /* one bit a voxel: 8 times less memory to
+                               miss in than a byte each (the lookups of
+                               the rotation samples are random) */
 };
 
 static void occ_bounds(const mm_spheres *s, double margin, double lo[3],
@@ -53,7 +55,7 @@ static void occ_mark(mm_occgrid *g, const double *c, double rad)
             for (size_t z = from[2]; z <= to[2]; z++) {
                 double dz = g->lo[2] + ((double)z + 0.5) * g->h - c[2];
                 if (dx * dx + dy * dy + dz * dz <= r2)
-                    g->cell[row + z] = 1;
+                    g->cell[(row + z) >> 3] |= (unsigned char)(1u << ((row + z) & 7));
             }
         }
     }
@@ -83,7 +85,7 @@ int mm_occgrid_create(const mm_spheres *s, double margin, double h,
         g->dim[k] = (size_t)floor((hi[k] - lo[k]) / h) + 1;
         total = mm_size_mul(total, g->dim[k]);
     }
-    g->cell = mm_calloc_array(total, 1);
+    g->cell = mm_calloc_array(total / 8 + 1, 1);
     if (!g->cell) {
         free(g);
         return mm_err_set(err, MM_ENOMEM, "match: out of memory");
@@ -103,7 +105,8 @@ int mm_occgrid_inside(const mm_occgrid *g, const double p[3])
             return 0;
         idx[k] = (size_t)f;
     }
-    return g->cell[(idx[0] * g->dim[1] + idx[1]) * g->dim[2] + idx[2]];
+    size_t at = (idx[0] * g->dim[1] + idx[1]) * g->dim[2] + idx[2];
+    return (g->cell[at >> 3] >> (at & 7)) & 1;
 }
 
 void mm_occgrid_free(mm_occgrid *g)
