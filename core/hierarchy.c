@@ -141,18 +141,23 @@ static double dist2(const double *a, const double *b)
 }
 
 /* Kruskal over the triangulation's edges, shortest first, between the
- * components that the shape edges (and hidden links) leave apart. */
+ * components that the shape edges (and hidden links) leave apart.  An edge
+ * inside one component now stays inside one and joins nothing, so only
+ * the others are sorted (most edges of a protein are in its shape). */
 static int join_components(const mm_alpha_view *v, const mm_hnode *lv, cand_list *l, size_t *uf,
                            mm_err *err)
 {
-    size_t n = v->n_tri_edges;
-    cand *e = mm_alloc_array(n, sizeof *e);
+    size_t n = 0;
+    cand *e = mm_alloc_array(v->n_tri_edges, sizeof *e);
     if (!e)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
-    for (size_t i = 0; i < n; i++) {
-        e[i].a = v->tri_edges[2 * i];
-        e[i].b = v->tri_edges[2 * i + 1];
-        e[i].r = dist2(lv[e[i].a].c, lv[e[i].b].c);
+    for (size_t i = 0; i < v->n_tri_edges; i++) {
+        size_t a = v->tri_edges[2 * i], b = v->tri_edges[2 * i + 1];
+        if (mm_uf_find(uf, a) == mm_uf_find(uf, b))
+            continue;
+        e[n].a = a;
+        e[n].b = b;
+        e[n++].r = dist2(lv[a].c, lv[b].c);
     }
     qsort(e, n, sizeof *e, by_radius);
     int rc = MM_OK;
