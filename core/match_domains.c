@@ -100,19 +100,136 @@ static void nbrs_free(nbrs *N)
     free(N->out);
 }
 
+/* A cube's side: a little over SMOOTH_R, so that a neighbour within
+ * SMOOTH_R is never two cubes away after rounding. */
+static const double CUBE = 6.0 * 1.001;
+
+/* Points binned in cubes of side CUBE (CSR: the points of cube c are
+ * pt[start[c]..start[c + 1])), so that a neighbourhood is 27 cubes. */
+typedef struct cubes {
+    double lo[3];
+    size_t dim[3], *start, *pt;
+} cubes;
+
+static size_t cube_coord(const cubes *G, const double *x, int k)
+{
+    double f = floor((x[k] - G->lo[k]) / CUBE);
+    return f <= 0.0 ? 0 : f >= (double)(G->dim[k] - 1) ? G->dim[k] - 1 : (size_t)f;
+}
+
+static size_t cube_of(const cubes *G, const double *x)
+{
+    return (cube_coord(G, x, 0) * G->dim[1] + cube_coord(G, x, 1)) * G->dim[2] +
+           cube_coord(G, x, 2);
+}
+
+/* 0 when built; 1 when the cubes would outnumber the points by far (a
+ * sparse input: the caller uses the k-d tree); -1 out of memory. */
+static int cubes_build(size_t n, const double *xyz, cubes *G)
+{
+    double hi[3] = {-INFINITY, -INFINITY, -INFINITY}, total = 1.0;
+    for (int k = 0; k < 3; k++)
+        G->lo[k] = INFINITY;
+    for (size_t i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++) {
+            G->lo[k] = fmin(G->lo[k], xyz[3 * i + k]);
+            hi[k] = fmax(hi[k], xyz[3 * i + k]);
+        }
+    for (int k = 0; k < 3; k++) {
+        G->dim[k] = (size_t)floor((hi[k] - G->lo[k]) / CUBE) + 1;
+        total *= (double)G->dim[k];
+    }
+    if (n == 0 || total > 8.0 * (double)n + 1024.0)
+        return 1;
+    size_t nc = (size_t)total;
+    G->start = mm_calloc_array(nc + 1, sizeof *G->start);
+    G->pt = mm_alloc_array(n, sizeof *G->pt);
+    if (!G->start || !G->pt)
+        return -1;
+    for (size_t i = 0; i < n; i++)
+        G->start[cube_of(G, xyz + 3 * i) + 1]++;
+    for (size_t c = 0; c < nc; c++)
+        G->start[c + 1] += G->start[c];
+    for (size_t i = 0; i < n; i++)
+        G->pt[G->start[cube_of(G, xyz + 3 * i)]++] = i;
+    for (size_t c = nc; c > 0; c--)
+        G->start[c] = G->start[c - 1];
+    G->start[0] = 0;
+    return 0;
+}
+
+/* Appends point i's neighbours within SMOOTH_R (d² <= SMOOTH_R², the k-d
+ * tree's test, so the same set) to N->idx, growing it. */
+static int cubes_query(const cubes *G, const double *xyz, size_t i, nbrs *N, size_t *used,
+                       size_t *cap)
+{
+    const double *q = xyz + 3 * i, r2 = SMOOTH_R * SMOOTH_R;
+    size_t c[3];
+    for (int k = 0; k < 3; k++)
+        c[k] = cube_coord(G, q, k);
+    for (size_t x = c[0] ? c[0] - 1 : 0; x <= c[0] + 1 && x < G->dim[0]; x++)
+        for (size_t y = c[1] ? c[1] - 1 : 0; y <= c[1] + 1 && y < G->dim[1]; y++)
+            for (size_t z = c[2] ? c[2] - 1 : 0; z <= c[2] + 1 && z < G->dim[2]; z++) {
+                size_t cube = (x * G->dim[1] + y) * G->dim[2] + z;
+                for (size_t p = G->start[cube]; p < G->start[cube + 1]; p++) {
+                    const double *b = xyz + 3 * G->pt[p];
+                    double dx = q[0] - b[0], dy = q[1] - b[1], dz = q[2] - b[2];
+                    if (dx * dx + dy * dy + dz * dz > r2)
+                        continue;
+                    if (*used == *cap) {
+                        size_t *grown = mm_realloc_array(N->idx, 2 * *cap, sizeof *grown);
+                        if (!grown)
+                            return -1;
+                        N->idx = grown;
+                        *cap *= 2;
+                    }
+                    N->idx[(*used)++] = G->pt[p];
+                }
+            }
+    return 0;
+}
+
+/* The neighbourhoods from the cubes; the order within one does not matter
+ * (only its median is used), so no distance sort as the k-d tree's. */
+static int nbrs_by_cubes(size_t n, const double *xyz, const cubes *G, nbrs *N, size_t cap,
+                         mm_err *err)
+{
+    size_t used = 0;
+    for (size_t i = 0; i < n; i++) {
+        N->off[i] = used;
+        if (cubes_query(G, xyz, i, N, &used, &cap))
+            return mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    }
+    N->off[n] = used;
+    return MM_OK;
+}
+
 static int nbrs_build(size_t n, const double *xyz, nbrs *N, mm_err *err)
 {
     mm_kdtree *t = NULL;
     mm_kdtree_hits h = {0};
+    cubes G = {{0, 0, 0}, {0, 0, 0}, NULL, NULL};
     size_t cap = 64 * n + 1, used = 0;
     N->n = n;
     N->off = mm_alloc_array(n + 1, sizeof *N->off);
     N->idx = mm_alloc_array(cap, sizeof *N->idx);
     N->w = mm_alloc_array(n + 1, sizeof *N->w);
     N->out = mm_alloc_array(n + 1, sizeof *N->out);
-    int rc = N->off && N->idx && N->w && N->out
-                 ? mm_kdtree_create(n, xyz, &t, err)
-                 : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    int rc = N->off && N->idx && N->w && N->out ? MM_OK
+                                               : mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    int sparse = rc == MM_OK ? cubes_build(n, xyz, &G) : 1;
+    if (rc == MM_OK && sparse < 0)
+        rc = mm_err_set(err, MM_ENOMEM, "match: out of memory");
+    if (rc == MM_OK && sparse == 0) {
+        rc = nbrs_by_cubes(n, xyz, &G, N, cap, err);
+        free(G.start);
+        free(G.pt);
+        return rc;
+    }
+    free(G.start);
+    free(G.pt);
+    if (rc == MM_OK)
+        rc = mm_kdtree_create(n, xyz, &t, err);
     for (size_t i = 0; i < n && rc == MM_OK; i++) {
         rc = mm_kdtree_radius(t, xyz + 3 * i, SMOOTH_R, &h, err);
         if (rc == MM_OK && used + h.n > cap) {
