@@ -330,18 +330,19 @@ bool raw_less(const Raw_cell &x, const Raw_cell &y)
 
 /* The triangulation's finite cells, walked in CGAL's (memory) order: each
  * cell's info() becomes its place k, and the cells in the shape are
- * marked (cin, by k). */
+ * marked (cin, by k).  The raw cells (sort keys) only when listed. */
 std::vector<Raw_cell> raw_cells(Rt &rt, std::vector<Ch> &handle,
-                                std::vector<uint8_t> &cin)
+                                std::vector<uint8_t> &cin, bool list)
 {
     size_t nc = rt.number_of_finite_cells();
-    std::vector<Raw_cell> raw(nc);
+    std::vector<Raw_cell> raw(list ? nc : 0);
     handle.resize(nc);
     cin.resize(nc);
     uint32_t k = 0;
     for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end();
          ++c, ++k) {
-        raw[k] = raw_cell(c, k);
+        if (list)
+            raw[k] = raw_cell(c, k);
         c->info() = k;
         handle[k] = c;
         cin[k] = radius_in(rt, c);
@@ -514,7 +515,7 @@ void collect_3d(Rt &rt, mm_alpha &a)
     std::vector<Ch> handle;
     std::vector<uint8_t> cin, fmask;
     {
-        std::vector<Raw_cell> raw = raw_cells(rt, handle, cin);
+        std::vector<Raw_cell> raw = raw_cells(rt, handle, cin, !a.edges_only);
         if (!a.edges_only) {
             a.triangles.reserve(2 * raw.size());
             a.tets.reserve(raw.size());

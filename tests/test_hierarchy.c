@@ -2,6 +2,7 @@
  * ranges partition the atoms, the root's signature is the molecule's, and
  * computed signatures agree with the topology engine on random subtrees. */
 #include "check.h"
+#include "core/alpha.h"
 #include "core/build.h"
 #include "core/hierarchy.h"
 #include "core/select.h"
@@ -176,6 +177,46 @@ static int polyala_side(int n, mm_mol **m, mm_selection **sel, mm_spheres **sph)
     return mm_select_spheres(*m, *sel, 0, sph, NULL, 0, &err);
 }
 
+/* The hierarchy's edges-only alpha shape (MM_ALPHA_EDGES) gives the same
+ * status, vertices, shape edges and triangulation edges as the full one,
+ * and no triangles, tetrahedra or cells. */
+static void test_edges_only(void)
+{
+    mm_mol *m;
+    mm_err err;
+    if (mm_read(check_data("adk/adk_closed.pdb"), NULL, &m, &err)) {
+        CHECK_MSG(0, "%s", err.msg);
+        return;
+    }
+    mm_spheres *s = spheres_of(m, 0);
+    mm_alpha *full = NULL, *edges = NULL;
+    CHECK(s != NULL);
+    if (s && mm_alpha_create(s->n, s->xyz, s->r, &full, &err) == MM_OK &&
+        mm_alpha_create_flags(s->n, s->xyz, s->r, MM_ALPHA_EDGES, &edges, &err) == MM_OK) {
+        mm_alpha_view f, e;
+        mm_alpha_get_view(full, &f);
+        mm_alpha_get_view(edges, &e);
+        CHECK_INT(e.dim, 3);
+        CHECK_INT(e.n_hidden, f.n_hidden);
+        CHECK(memcmp(e.status, f.status, s->n) == 0);
+        CHECK_INT(e.n_vertices, f.n_vertices);
+        CHECK(memcmp(e.vertices, f.vertices, f.n_vertices * sizeof *f.vertices) == 0);
+        CHECK_INT(e.n_edges, f.n_edges);
+        CHECK(f.n_edges > s->n);
+        CHECK(memcmp(e.edges, f.edges, 2 * f.n_edges * sizeof *f.edges) == 0);
+        CHECK_INT(e.n_tri_edges, f.n_tri_edges);
+        CHECK(memcmp(e.tri_edges, f.tri_edges, 2 * f.n_tri_edges * sizeof *f.tri_edges) == 0);
+        CHECK(e.triangles == NULL && e.tetrahedra == NULL && e.cells == NULL);
+        CHECK_INT(e.n_cells, 0);
+    } else {
+        CHECK_MSG(0, "%s", err.msg);
+    }
+    mm_alpha_free(full);
+    mm_alpha_free(edges);
+    mm_spheres_free(s);
+    mm_mol_free(m);
+}
+
 /* A rigid translation of a frame: the refitted tree is the old one
  * translated (enclosing spheres are translation-equivariant). */
 static void test_refit(void)
@@ -259,6 +300,7 @@ int main(void)
     RUN(test_tiny);
     RUN(test_shapes);
     RUN(test_proteins);
+    RUN(test_edges_only);
     RUN(test_refit);
     return check_report();
 }
