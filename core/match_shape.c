@@ -17,7 +17,9 @@ static const double PI = 3.14159265358979323846;
 struct mm_occgrid {
     double lo[3], h;
     size_t dim[3];
-    unsigned char *cell;
+    unsigned char *cell;    /* one bit a voxel: 8 times less memory to
+                               miss in than a byte each (the lookups of
+                               the rotation samples are random) */
 };
 
 static void occ_bounds(const mm_spheres *s, double margin, double lo[3],
@@ -53,7 +55,7 @@ static void occ_mark(mm_occgrid *g, const double *c, double rad)
             for (size_t z = from[2]; z <= to[2]; z++) {
                 double dz = g->lo[2] + ((double)z + 0.5) * g->h - c[2];
                 if (dx * dx + dy * dy + dz * dz <= r2)
-                    g->cell[row + z] = 1;
+                    g->cell[(row + z) >> 3] |= (unsigned char)(1u << ((row + z) & 7));
             }
         }
     }
@@ -83,7 +85,7 @@ int mm_occgrid_create(const mm_spheres *s, double margin, double h,
         g->dim[k] = (size_t)floor((hi[k] - lo[k]) / h) + 1;
         total = mm_size_mul(total, g->dim[k]);
     }
-    g->cell = mm_calloc_array(total, 1);
+    g->cell = mm_calloc_array(total / 8 + 1, 1);
     if (!g->cell) {
         free(g);
         return mm_err_set(err, MM_ENOMEM, "match: out of memory");
@@ -103,7 +105,8 @@ int mm_occgrid_inside(const mm_occgrid *g, const double p[3])
             return 0;
         idx[k] = (size_t)f;
     }
-    return g->cell[(idx[0] * g->dim[1] + idx[1]) * g->dim[2] + idx[2]];
+    size_t at = (idx[0] * g->dim[1] + idx[1]) * g->dim[2] + idx[2];
+    return (g->cell[at >> 3] >> (at & 7)) & 1;
 }
 
 void mm_occgrid_free(mm_occgrid *g)
@@ -168,12 +171,39 @@ static int leaf_positions(const mm_hierarchy *h, size_t **out)
     return 0;
 }
 
-static int double_cmp(const void *x, const void *y)
+/* Moves the k smallest of v[0, n) (k < n) to v[0, k), in no order:
+ * Hoare's selection with a median-of-three pivot, O(n) expected (a full
+ * sort made the trimmed RMSD of 100k atoms the refinement's hot spot). */
+static void select_smallest(double *v, size_t n, size_t k)
 {
-    double a = *(const double *)x, b = *(const double *)y;
-    return (a > b) - (a < b);
+    long lo = 0, hi = (long)n - 1, kk = (long)k;
+    while (lo < hi) {
+        long mid = lo + (hi - lo) / 2, i = lo, j = hi;
+        double a = v[lo], b = v[mid], c = v[hi];
+        double piv = a < b ? (b < c ? b : (a < c ? c : a)) : (a < c ? a : (b < c ? c : b));
+        while (i <= j) {
+            while (v[i] < piv)
+                i++;
+            while (v[j] > piv)
+                j--;
+            if (i <= j) {
+                double t = v[i];
+                v[i++] = v[j];
+                v[j--] = t;
+            }
+        }
+        if (kk <= j)
+            hi = j;
+        else if (kk >= i)
+            lo = i;
+        else
+            return;
+    }
 }
 
+/* The root mean square of the closest 60% of A's centres (idx, or the
+ * first n) to B's under xf: the same set of distances a full sort kept,
+ * summed in the order the (deterministic) selection leaves them. */
 double mm_shape_trimmed_rmsd(const mm_shape_ctx *c, const mm_xform *xf,
                              size_t n, const size_t *idx, double *work)
 {
@@ -185,8 +215,9 @@ double mm_shape_trimmed_rmsd(const mm_shape_ctx *c, const mm_xform *xf,
         mm_kdtree_nearest(c->tree_b, p, &d2);
         work[q] = d2;
     }
-    qsort(work, n, sizeof *work, double_cmp);
     size_t keep = (size_t)ceil(0.6 * (double)n), m = keep < 1 ? 1 : keep;
+    if (m < n)
+        select_smallest(work, n, m);
     double sum = 0.0;
     for (size_t q = 0; q < m; q++)
         sum += work[q];
