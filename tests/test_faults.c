@@ -1,8 +1,8 @@
 /* Fault injection: the k-th allocation of the library fails, for every k
  * from 1 until the whole pipeline completes without reaching it.
  *
- * The pipeline is a table of stages (read -> voids -> track -> match ->
- * morph) on the small molecules under data/.  Allocations are counted and
+ * The pipeline is a table of stages (read -> voids -> track -> names ->
+ * shape -> morph -> tracking -> particles) on the small molecules under data/.  Allocations are counted and
  * failed by the wrappers of tests/faults/faults.h.  The pipeline is
  * deterministic (one thread), so failing the k-th allocation of the whole
  * run is failing the j-th allocation of the stage that makes it, after the
@@ -115,11 +115,16 @@ static void un_track(pipeline *p)
     p->tracks = NULL;
 }
 
-static void un_match(pipeline *p)
+static void un_names(pipeline *p)
 {
     mm_match_result_free(p->names);
+    p->names = NULL;
+}
+
+static void un_shape(pipeline *p)
+{
     mm_match_result_free(p->shape);
-    p->names = p->shape = NULL;
+    p->shape = NULL;
 }
 
 static void un_morph(pipeline *p)
@@ -220,7 +225,7 @@ static int st_track(pipeline *p, mm_err *err)
     return rc;
 }
 
-static int st_match(pipeline *p, mm_err *err)
+static int st_names(pipeline *p, mm_err *err)
 {
     mm_match_input ia = {p->a.mol, p->a.sel, p->a.sph, NULL};
     mm_match_input ib = {p->b.mol, p->b.sel, p->b.sph, NULL};
@@ -228,13 +233,27 @@ static int st_match(pipeline *p, mm_err *err)
     mm_match_opts_default(&o);
     mm_match_result *r = UNSET;
     int rc = kept(mm_match(&ia, &ib, &o, &r, err), r);
-    if (rc)
-        return rc;
-    p->names = r;
+    if (!rc)
+        p->names = r;
+    return rc;
+}
+
+/* A stage of its own, so that its thousands of fault points do not each
+ * re-run the names match before them (the cost of a stage's faults grows
+ * with the square of its allocations). */
+static int st_shape(pipeline *p, mm_err *err)
+{
+    mm_match_input ia = {p->a.mol, p->a.sel, p->a.sph, NULL};
+    mm_match_input ib = {p->b.mol, p->b.sel, p->b.sph, NULL};
+    mm_match_opts o;
+    mm_match_opts_default(&o);
     o.mode = MM_MATCH_SHAPE;
-    o.n_rotations = 64;
-    r = UNSET;
-    rc = kept(mm_match(&ia, &ib, &o, &r, err), r);
+    /* few samples: the same code paths as the default 4096 and 8, at a
+     * fraction of the cost that each of the stage's fault points repeats */
+    o.n_rotations = 16;
+    o.n_refine = 2;
+    mm_match_result *r = UNSET;
+    int rc = kept(mm_match(&ia, &ib, &o, &r, err), r);
     if (!rc)
         p->shape = r;
     return rc;
@@ -276,32 +295,45 @@ static int st_morph(pipeline *p, mm_err *err)
     return rc;
 }
 
-static void un_pipelines(pipeline *p)
+static void un_tracking(pipeline *p)
 {
     mm_tracking_result_free(p->tracking);
+    p->tracking = NULL;
+}
+
+static void un_particles(pipeline *p)
+{
     mm_tracking_result_free(p->morph_track);
     mm_particles_free(&p->parts);
-    p->tracking = p->morph_track = NULL;
+    p->morph_track = NULL;
 }
 
 /* The library's whole pipelines, as a front end calls them: tracking of
- * the breathing cage (parallel analysis, lining atoms, links) and the
- * particles of the helix-to-strand match with the voids along its morph. */
-static int st_pipelines(pipeline *p, mm_err *err)
+ * the breathing cage (parallel analysis, lining atoms, links), then the
+ * particles of the helix-to-strand match with the voids along its morph
+ * (two stages, for the reason given at st_shape). */
+static int st_tracking(pipeline *p, mm_err *err)
 {
     mm_track_opts to;
     mm_track_opts_default(&to);
     mm_tracking_result *t = UNSET;
     int rc = kept(mm_tracking_spheres(p->frame, NFRAMES, NULL, p->cage.mol, p->cage.sel, "cage",
                                       0.0, &to, &t, err), t);
-    if (rc)
-        return rc;
-    p->tracking = t;
+    if (!rc)
+        p->tracking = t;
+    return rc;
+}
+
+static int st_particles(pipeline *p, mm_err *err)
+{
+    mm_track_opts to;
+    mm_track_opts_default(&to);
     mm_match_input ia = {p->a.mol, p->a.sel, p->a.sph, NULL};
     mm_match_input ib = {p->b.mol, p->b.sel, p->b.sph, NULL};
-    if ((rc = mm_particles_from_atoms(&ia, &ib, p->names, &p->parts, err)))
+    int rc = mm_particles_from_atoms(&ia, &ib, p->names, &p->parts, err);
+    if (rc)
         return rc;
-    t = UNSET;
+    mm_tracking_result *t = UNSET;
     rc = kept(mm_tracking_particles(&p->parts, p->morph, 0.0, &to, &t, err), t);
     if (!rc)
         p->morph_track = t;
@@ -318,9 +350,11 @@ static const stage stages[] = {
     {"read", st_read, un_read},
     {"voids", st_voids, un_voids},
     {"track", st_track, un_track},
-    {"match", st_match, un_match},
+    {"names", st_names, un_names},
+    {"shape", st_shape, un_shape},
     {"morph", st_morph, un_morph},
-    {"pipelines", st_pipelines, un_pipelines},
+    {"tracking", st_tracking, un_tracking},
+    {"particles", st_particles, un_particles},
 };
 enum { NSTAGES = sizeof stages / sizeof stages[0] };
 
