@@ -243,12 +243,19 @@ def test_signals(d):
     run("morph", CLOSED, OPEN, "--frames", "40", "-o", traj)
     gif = os.path.join(d, "movie.gif")
     for sig in (signal.SIGINT, signal.SIGTERM):
-        p = subprocess.Popen([MOLMORPH, "render", traj, "-o", gif, "--size", "320x240"],
-                             stderr=subprocess.PIPE)
-        wait_for_temporary(d, p)
-        time.sleep(0.1)
-        p.send_signal(sig)
-        p.communicate()
+        # on a loaded machine the render can finish before the signal is
+        # sent: that run proves nothing, so it is tried again (at most 5)
+        for _ in range(5):
+            p = subprocess.Popen([MOLMORPH, "render", traj, "-o", gif, "--size", "320x240"],
+                                 stderr=subprocess.PIPE)
+            wait_for_temporary(d, p)
+            time.sleep(0.1)
+            raced = p.poll() is not None
+            if not raced:
+                p.send_signal(sig)
+            p.communicate()
+            if not raced:
+                break
         check(p.returncode == -sig, f"render killed by {sig.name}: {p.returncode}")
         check(not leftovers(d), f"render {sig.name}: no hidden GIF temporary: {leftovers(d)}")
 
