@@ -12,8 +12,12 @@
 #   make python     the Python package in build/python (PYTHONPATH=build/python)
 
 SAN ?=
-BUILD := build$(if $(SAN),-san)
-BINDIR := $(if $(SAN),$(BUILD)/bin,bin)
+# MPI=1: `mpirun -np N molmorph track` splits the frames across ranks
+# (molmorph/mpi_track.c, Open MPI), built in build-mpi/ (binary in
+# build-mpi/bin); without it molmorph/mpi_none.c keeps every run serial.
+MPI ?=
+BUILD := build$(if $(SAN),-san)$(if $(MPI),-mpi)
+BINDIR := $(if $(SAN)$(MPI),$(BUILD)/bin,bin)
 MOLMORPH := $(BINDIR)/molmorph
 
 CC := gcc
@@ -82,7 +86,7 @@ PLUGIN_SHARED_CLI := molmorph/cli.c
 LIB_C := $(wildcard core/*.c formats/*.c)
 LIB_CXX := $(wildcard core/*.cpp formats/*.cpp)
 VIZ_SRC := $(wildcard viz/*.c viz/*.cpp)
-CLI_C := $(filter-out $(PLUGIN_CLI),$(wildcard molmorph/*.c))
+CLI_C := $(filter-out $(PLUGIN_CLI) molmorph/mpi_$(if $(MPI),none,track).c,$(wildcard molmorph/*.c))
 LIB_OBJ := $(LIB_C:%.c=$(BUILD)/%.o) $(LIB_CXX:%.cpp=$(BUILD)/%.o)
 VIZ_OBJ := $(patsubst %,$(BUILD)/%.o,$(basename $(VIZ_SRC)))
 CLI_OBJ := $(CLI_C:%.c=$(BUILD)/%.o)
@@ -98,8 +102,9 @@ TOOL_C := $(wildcard tests/tools/*.c)
 TOOL_BIN := $(TOOL_C:tests/tools/%.c=$(BUILD)/tools/%)
 
 DEB_BUILD := gcc g++ make python3-dev python3-numpy libcgal-dev libgmp-dev libmpfr-dev libvtk9-dev \
-  libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth gemmi-dev tao-pegtl-dev
-DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel dssp
+  libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth gemmi-dev tao-pegtl-dev \
+  libopenmpi-dev
+DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel dssp openmpi-bin
 DEB_FUZZ := clang libclang-rt-14-dev
 
 .PHONY: all deps test demo data bench fuzz clean install uninstall python
@@ -108,7 +113,7 @@ all: $(MOLMORPH) $(PLUGIN) $(LIB) $(MANPAGE)
 # The link lines of the executable and the plugin; make install relinks
 # them with the installed tree's rpath.
 #   $(call LINK_BIN,OUT,OBJECTS,RPATH)   $(call LINK_PLUGIN,OUT,RPATH)
-LINK_BIN = $(CC) $(LDFLAGS) -o $(1) $(2) $(SHLIB) $(3) -ljansson -lm -ldl
+LINK_BIN = $(CC) $(LDFLAGS) -o $(1) $(2) $(SHLIB) $(3) -ljansson -lm -ldl $(MPI_LIBS)
 LINK_PLUGIN = $(CXX) $(LDFLAGS) -shared -Wl,-Bsymbolic $(EXPORTS) -o $(1) $(PLUGIN_OBJ) \
   $(VIZLIB) $(SHLIB) $(2) $(VIZ_LIBS) -ljansson -lm
 
@@ -127,6 +132,11 @@ $(SHLIB): $(LIB_OBJ) core/molmorph.map
 
 $(SHLIB_LINKS): $(SHLIB)
 	ln -sf $(notdir $<) $@
+
+# Open MPI's flags from its wrapper (mpicc), only for molmorph/mpi_track.c
+# and the executable's link.
+MPI_LIBS := $(if $(MPI),$(shell mpicc --showme:link))
+$(BUILD)/molmorph/mpi_track.o: CPPFLAGS += $(if $(MPI),$(shell mpicc --showme:compile))
 
 # The plugin's installed folder, relative to the binary's (molmorph/viz_plugin.c).
 $(BUILD)/molmorph/viz_plugin.o: CPPFLAGS += -DMM_VIZ_PLUGIN_REL='"$(call relpath,$(bindir),$(pkglibdir))"'

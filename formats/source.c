@@ -557,6 +557,13 @@ void mm_source_pbc_stats(const mm_source *s, mm_pbc_stats *st)
     *st = s->pbc;
 }
 
+void mm_source_pbc_add(mm_source *s, const mm_pbc_stats *st)
+{
+    s->pbc.molecules += st->molecules;
+    s->pbc.atoms += st->atoms;
+    s->pbc.frames += st->frames;
+}
+
 const char *mm_source_stretched(const mm_source *s)
 {
     return s->stretched;

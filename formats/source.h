@@ -130,6 +130,9 @@ MM_API void mm_source_set_unwrap(mm_source *s, int on);
 
 /* What unwrapping did over the frames handed out so far. */
 MM_API void mm_source_pbc_stats(const mm_source *s, mm_pbc_stats *st);
+/* Adds st to those counts: what unwrapping did to frames handed out by a
+ * copy of s elsewhere (another MPI rank's), so the totals are the run's. */
+MM_API void mm_source_pbc_add(mm_source *s, const mm_pbc_stats *st);
 
 /* NULL, or a sentence about the bonds a residue topology says exist that
  * are stretched past 4 Å in the first frame handed out without a box

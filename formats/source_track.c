@@ -99,9 +99,10 @@ static int chunk_load(mm_source *src, size_t k0, const mm_policy *policy, chunk 
  * and analysed in parallel.  A frame that fails to load stops the loading;
  * the frames before it are still analysed, so that an earlier frame's
  * analysis error wins over the later loading error. */
-static int run_chunk(mm_source *src, size_t k0, size_t n, const mm_policy *policy,
-                     mm_tracking_frame *out, mm_err *err)
+int mm_source_track_chunk(void *unused, mm_source *src, size_t k0, size_t n,
+                          const mm_policy *policy, mm_tracking_frame *out, mm_err *err)
 {
+    (void)unused;
     chunk c;
     mm_err load_err;
     memset(&c, 0, sizeof c);
@@ -125,9 +126,10 @@ static int run_chunk(mm_source *src, size_t k0, size_t n, const mm_policy *polic
  * free each frame once the next is linked (the streaming run), else an
  * array of every frame that takes them over. */
 static int run(mm_source *src, const mm_policy *policy, mm_tracking_stream *s,
-               mm_source_progress_fn progress, void *ctx, mm_tracking_frame *kept, mm_err *err)
+               mm_source_progress_fn progress, void *ctx, mm_source_chunk_fn analyse,
+               void *chunk_ctx, mm_tracking_frame *kept, mm_err *err)
 {
-    enum { CHUNK = 32 };
+    enum { CHUNK = MM_SOURCE_TRACK_CHUNK };
     size_t nf = mm_source_nframes(src);
     mm_tracking_frame *win = kept ? NULL : mm_calloc_array(CHUNK + 1, sizeof *win);
     int rc = kept || win ? MM_OK : mm_err_set(err, MM_ENOMEM, "out of memory");
@@ -136,7 +138,7 @@ static int run(mm_source *src, const mm_policy *policy, mm_tracking_stream *s,
         /* win[0] is the last frame of the previous chunk, which the linker
          * still borrows. */
         mm_tracking_frame *slot = kept ? kept + k : win + 1;
-        rc = run_chunk(src, k, end - k, policy, slot, err);
+        rc = analyse(chunk_ctx, src, k, end - k, policy, slot, err);
         for (size_t i = 0; i < end - k && !rc; i++) {
             rc = mm_tracking_stream_add(s, &slot[i], err);
             if (!kept && i > 0)
@@ -164,10 +166,21 @@ int mm_source_track_stream(mm_source *src, const char *source, const mm_policy *
                            mm_tracking_sink sink, void *sink_ctx, mm_tracking_result **out,
                            mm_err *err)
 {
+    return mm_source_track_stream_chunks(src, source, policy, to, progress, ctx, NULL, NULL, sink,
+                                         sink_ctx, out, err);
+}
+
+int mm_source_track_stream_chunks(mm_source *src, const char *source, const mm_policy *policy,
+                                  const mm_track_opts *to, mm_source_progress_fn progress,
+                                  void *ctx, mm_source_chunk_fn analyse, void *chunk_ctx,
+                                  mm_tracking_sink sink, void *sink_ctx,
+                                  mm_tracking_result **out, mm_err *err)
+{
     mm_tracking_stream *s = NULL;
     int rc = mm_tracking_stream_create(source, policy->probe, to, sink, sink_ctx, &s, err);
     if (!rc)
-        rc = run(src, policy, s, progress, ctx, NULL, err);
+        rc = run(src, policy, s, progress, ctx, analyse ? analyse : mm_source_track_chunk,
+                 chunk_ctx, NULL, err);
     if (!rc)
         rc = mm_tracking_stream_finish(s, out, err);
     mm_tracking_stream_free(s);
@@ -185,7 +198,7 @@ int mm_source_track(mm_source *src, const char *source, const mm_policy *policy,
     int rc = frames ? mm_tracking_stream_create(source, policy->probe, to, NULL, NULL, &s, err)
                     : mm_err_set(err, MM_ENOMEM, "out of memory");
     if (!rc)
-        rc = run(src, policy, s, progress, ctx, frames, err);
+        rc = run(src, policy, s, progress, ctx, mm_source_track_chunk, NULL, frames, err);
     if (!rc)
         rc = mm_tracking_stream_finish(s, &r, err);
     mm_tracking_stream_free(s);

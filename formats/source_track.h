@@ -44,6 +44,30 @@ MM_API int mm_source_track_stream(mm_source *src, const char *source, const mm_p
                                   void *ctx, mm_tracking_sink sink, void *sink_ctx,
                                   mm_tracking_result **out, mm_err *err);
 
+/* Frames are analysed in blocks of this many (the streaming window). */
+#define MM_SOURCE_TRACK_CHUNK 32
+
+/* Analyses frames [k0, k0 + n) of src into out[0..n) (analysed and kept,
+ * as core/tracking.h's mm_tracking_frame_keep_atoms leaves them; the
+ * caller frees them with mm_tracking_frame_free, also on failure).  When
+ * frames fail, the lowest one's error.  mm_source_track_chunk is the
+ * default (ctx unused); a distributed run (molmorph/mpi_track.h) gives
+ * one that receives blocks analysed elsewhere. */
+typedef int (*mm_source_chunk_fn)(void *ctx, mm_source *src, size_t k0, size_t n,
+                                  const mm_policy *policy, mm_tracking_frame *out, mm_err *err);
+MM_API int mm_source_track_chunk(void *ctx, mm_source *src, size_t k0, size_t n,
+                                 const mm_policy *policy, mm_tracking_frame *out, mm_err *err);
+
+/* mm_source_track_stream with the blocks of MM_SOURCE_TRACK_CHUNK frames
+ * (starting at multiples of it) analysed by chunk(chunk_ctx, ...) (NULL:
+ * mm_source_track_chunk). */
+MM_API int mm_source_track_stream_chunks(mm_source *src, const char *source,
+                                         const mm_policy *policy, const mm_track_opts *to,
+                                         mm_source_progress_fn progress, void *ctx,
+                                         mm_source_chunk_fn chunk, void *chunk_ctx,
+                                         mm_tracking_sink sink, void *sink_ctx,
+                                         mm_tracking_result **out, mm_err *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -11,6 +11,7 @@
 #include "formats/source_track.h"
 #include "molmorph/cli.h"
 #include "molmorph/commands.h"
+#include "molmorph/mpi_track.h"
 #include "molmorph/track_out.h"
 
 void mm_cli_help_track(FILE *out)
@@ -82,12 +83,12 @@ static void progress(size_t done, size_t total, void *ctx)
 static int track_source(mm_source *src, const char *name, const mm_cli_input_opts *in,
                         const mm_track_opts *to, const mm_report_track_opts *ro,
                         const char *outpath, const char *pdbpath, const char *plotpath,
-                        const char *lineage, int format, mm_err *err)
+                        const char *lineage, int format, mm_cli_mpi *mpi, mm_err *err)
 {
     int show = !in->quiet && isatty(STDERR_FILENO);
     mm_cli_track_paths paths = {outpath, pdbpath, plotpath, lineage};
-    int rc = mm_cli_track_stream(src, name, &in->policy, to, ro, show ? progress : NULL, &paths,
-                                 format, err);
+    int rc = mm_cli_track_stream_chunks(src, name, &in->policy, to, ro, show ? progress : NULL,
+                                        &paths, format, mpi ? mm_cli_mpi_chunk : NULL, mpi, err);
     if (!rc)
         mm_cli_source_note("track", name, src, in);
     return rc;
@@ -175,11 +176,19 @@ int mm_cli_cmd_track(int argc, char **argv)
         || (r = mm_cli_select_compile("track", in.select, "", &sel)))
         return r;
     in.policy.select = sel;
-    int rc = mm_cli_source_open("track", (const char *const *)argv + optind,
-                                (size_t)(argc - optind), &in, &src, &err);
+    /* Under mpirun, ranks > 0 analyse blocks of frames for rank 0, which
+     * links them and writes (molmorph/mpi_track.h). */
+    mm_cli_mpi *mpi = NULL;
+    int rc = mm_cli_mpi_start(&mpi, &err);
     if (!rc)
+        rc = mm_cli_source_open("track", (const char *const *)argv + optind,
+                                (size_t)(argc - optind), &in, &src, &err);
+    if (mpi && mm_cli_mpi_rank(mpi) > 0)
+        rc = mm_cli_mpi_work(mpi, rc ? NULL : src, &in.policy, &err, &err);
+    else if (!rc)
         rc = track_source(src, argv[optind], &in, &to, &ro, outpath, pdbpath, plotpath, lineage,
-                          format, &err);
+                          format, mpi, &err);
+    mm_cli_mpi_end(mpi);
     mm_source_free(src);
     mm_atomsel_free(sel);
     return rc ? mm_cli_fail("track", &err) : MM_CLI_EXIT_OK;

@@ -159,6 +159,16 @@ int mm_cli_track_stream(mm_source *src, const char *name, const mm_policy *polic
                         mm_source_progress_fn progress, const mm_cli_track_paths *paths,
                         int format, mm_err *err)
 {
+    return mm_cli_track_stream_chunks(src, name, policy, to, ro, progress, paths, format, NULL,
+                                      NULL, err);
+}
+
+int mm_cli_track_stream_chunks(mm_source *src, const char *name, const mm_policy *policy,
+                               const mm_track_opts *to, const mm_report_track_opts *ro,
+                               mm_source_progress_fn progress, const mm_cli_track_paths *paths,
+                               int format, mm_source_chunk_fn chunk, void *chunk_ctx,
+                               mm_err *err)
+{
     stream_out so = {NULL, paths->plot ? json_array() : NULL};
     mm_tracking_result *res = NULL;
     mm_write_file *pw = NULL;
@@ -172,8 +182,8 @@ int mm_cli_track_stream(mm_source *src, const char *name, const mm_policy *polic
         rc = mm_report_track_begin(out.f, format, pf, cif, name, policy->probe, to->overlap,
                                    mm_source_nframes(src), ro, &so.w, err);
     if (!rc)
-        rc = mm_source_track_stream(src, name, policy, to, progress, NULL, stream_sink, &so,
-                                    &res, err);
+        rc = mm_source_track_stream_chunks(src, name, policy, to, progress, NULL, chunk,
+                                           chunk_ctx, stream_sink, &so, &res, err);
     mm_pbc_stats pbc;
     mm_source_pbc_stats(src, &pbc);
     if (!rc)

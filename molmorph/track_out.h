@@ -55,4 +55,12 @@ int mm_cli_track_stream(mm_source *src, const char *name, const mm_policy *polic
                         mm_source_progress_fn progress, const mm_cli_track_paths *paths,
                         int format, mm_err *err);
 
+/* The same with the frames' blocks analysed by chunk (NULL: here; see
+ * mm_source_track_stream_chunks). */
+int mm_cli_track_stream_chunks(mm_source *src, const char *name, const mm_policy *policy,
+                               const mm_track_opts *to, const mm_report_track_opts *ro,
+                               mm_source_progress_fn progress, const mm_cli_track_paths *paths,
+                               int format, mm_source_chunk_fn chunk, void *chunk_ctx,
+                               mm_err *err);
+
 #endif
