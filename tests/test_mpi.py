@@ -1,0 +1,131 @@
+"""`mpirun -np N molmorph track` (issue 14, item 3): the frames' blocks are
+analysed on N ranks and linked on rank 0, and the outputs are the bytes of
+the serial run.  The MPI binary is built with `make MPI=1` in its own
+build directory (build-mpi); without Open MPI (mpicc, mpirun) the test
+says so and skips.  The trajectories are made with MDAnalysis' DCD writer
+from tests/data's AdK excerpt (long enough for several 32-frame blocks,
+one of them wrapped into a periodic box so that rank 0 must also add up
+the other ranks' unwrapping), plus ../shared/data's adk_dims.dcd when it
+is there.  The serial binary is the reference: MDAnalysis wrote the
+inputs, and the serial outputs are what the other track tests check."""
+import filecmp
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import warnings
+
+from oracle import MOLMORPH, check, data, report, shared, skipped
+
+warnings.filterwarnings("ignore")
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+MPI_BIN = os.path.join(ROOT, "build-mpi", "bin", "molmorph")
+
+
+def build():
+    """Builds the MPI binary; its path, or None (with the reason printed)."""
+    if not shutil.which("mpicc") or not shutil.which("mpirun"):
+        print("skipped: mpicc or mpirun missing (Debian libopenmpi-dev, openmpi-bin)")
+        return None
+    cc = os.environ.get("CC") or ("ccache gcc" if shutil.which("ccache") else "gcc")
+    cxx = os.environ.get("CXX") or ("ccache g++" if shutil.which("ccache") else "g++")
+    r = subprocess.run(["make", "-j2", "MPI=1", "CC=" + cc, "CXX=" + cxx,
+                        "build-mpi/bin/molmorph"], cwd=ROOT, capture_output=True, text=True)
+    if r.returncode:
+        print("make MPI=1 failed:", r.stderr[-2000:])
+        check(False, "make MPI=1 builds build-mpi/bin/molmorph")
+        return None
+    return MPI_BIN
+
+
+def make_dcd(out_pdb, out_dcd, n, box=None):
+    """n frames cycling through the AdK excerpt's heavy atoms; with box (Å)
+    every frame carries that cubic cell and its atoms are wrapped into it,
+    which breaks the protein across the box."""
+    import MDAnalysis as mda
+    u = mda.Universe(data("adk/adk_closed.pdb"), data("adk/adk_dims_excerpt.dcd"))
+    heavy = u.select_atoms("not name H*")
+    if box:
+        u.dimensions = [box, box, box, 90, 90, 90]
+    heavy.write(out_pdb)
+    with mda.Writer(out_dcd, heavy.n_atoms) as w:
+        k = 0
+        while k < n:
+            for ts in u.trajectory:
+                if k == n:
+                    break
+                if box:
+                    ts.dimensions = [box, box, box, 90, 90, 90]
+                    heavy.wrap(compound="atoms")
+                w.write(heavy)
+                k += 1
+
+
+def run(cmd, what):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode:
+        print("  failed:", " ".join(cmd), r.stderr.strip()[-500:])
+    return r.returncode == 0
+
+
+def compare(mpi, tmp, name, args):
+    """The serial run's JSON, CSV, text and PDB against 1, 2 and 3 ranks'."""
+    outs = {"json": ["--json"], "csv": ["--csv"], "txt": []}
+    ref = {}
+    for ext, flag in outs.items():
+        ref[ext] = os.path.join(tmp, "%s-serial.%s" % (name, ext))
+        ok = run([MOLMORPH, "track"] + args + flag + ["-q", "-o", ref[ext]]
+                 + (["--pdb", ref[ext] + ".pdb"] if ext == "json" else []), name)
+        check(ok, "%s: the serial track runs (%s)" % (name, ext))
+        if not ok:
+            return
+    for k in (1, 2, 3):
+        for ext, flag in outs.items():
+            out = os.path.join(tmp, "%s-np%d.%s" % (name, k, ext))
+            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(k), mpi,
+                   "track"] + args + flag + ["-q", "-o", out]
+            if ext == "json":
+                cmd += ["--pdb", out + ".pdb"]
+            ok = run(cmd, name)
+            check(ok and filecmp.cmp(ref[ext], out, shallow=False),
+                  "%s: %d rank(s) write the serial %s byte for byte" % (name, k, ext))
+            if ext == "json":
+                check(ok and filecmp.cmp(ref[ext] + ".pdb", out + ".pdb", shallow=False),
+                      "%s: %d rank(s) write the serial --pdb byte for byte" % (name, k))
+
+
+def frames_of(path):
+    import json
+    with open(path) as f:
+        return len(json.load(f)["frames"])
+
+
+def main():
+    mpi = build()
+    if not mpi:
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        pdb, dcd = os.path.join(tmp, "t.pdb"), os.path.join(tmp, "t.dcd")
+        make_dcd(pdb, dcd, 100)
+        compare(mpi, tmp, "excerpt x100", [dcd, "--top", pdb])
+        check(frames_of(os.path.join(tmp, "excerpt x100-serial.json")) == 100,
+              "the 100-frame trajectory spans 4 blocks of 32")
+        compare(mpi, tmp, "excerpt x100 --start 3 --step 2",
+                [dcd, "--top", pdb, "--start", "3", "--step", "2", "--probe", "0"])
+        bpdb, bdcd = os.path.join(tmp, "b.pdb"), os.path.join(tmp, "b.dcd")
+        make_dcd(bpdb, bdcd, 70, box=40.0)
+        compare(mpi, tmp, "wrapped in a 40 A box", [bdcd, "--top", bpdb])
+        with open(os.path.join(tmp, "wrapped in a 40 A box-serial.json")) as f:
+            check('"unwrapped"' in f.read(), "the boxed trajectory was unwrapped (the"
+                  " report counts every rank's frames)")
+        top, big = shared("adk/adk_closed.pdb"), shared("adk/adk_dims.dcd")
+        if top and big:
+            compare(mpi, tmp, "adk_dims", [big, "--top", top])
+        else:
+            skipped("../shared/data/adk/adk_dims.dcd")
+
+
+if __name__ == "__main__":
+    main()
+    report()
