@@ -15,8 +15,10 @@
 
 #include <mpi.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "core/alloc.h"
 
@@ -27,7 +29,18 @@ struct mm_cli_mpi {
     int started;       /* rank 0: credits sent */
     size_t nblocks;    /* rank 0: blocks of the source */
     size_t *pending;   /* rank 0: per rank, credits not yet answered */
+    size_t bytes, frames; /* rank 0: what the other ranks sent */
+    double last_exit;     /* rank 0: when the previous block was handed over */
+    double t_link, t_recv, t_own; /* rank 0: seconds linking and writing,
+                                     receiving and decoding, analysing */
 };
+
+static double seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 /* A growing byte buffer. */
 typedef struct buf {
@@ -188,6 +201,34 @@ int mm_cli_mpi_size(const mm_cli_mpi *m)
     return m ? m->size : 1;
 }
 
+/* Waiting without spinning: Open MPI's blocking calls poll at full speed,
+ * which on a node whose cores the ranks share (or oversubscribe) takes
+ * the CPU from the ranks doing the work.  A request is tested every
+ * 200 µs instead, small against a block's analysis (tens of ms). */
+static void nap(void)
+{
+    struct timespec ts = {0, 200000};
+    nanosleep(&ts, NULL);
+}
+
+static void wait_req(MPI_Request *req)
+{
+    int done = 0;
+    while (MPI_Test(req, &done, MPI_STATUS_IGNORE) == MPI_SUCCESS && !done)
+        nap();
+}
+
+/* The size of the next DATA message from rank `from`. */
+static int probe(int from)
+{
+    MPI_Status st;
+    int ready = 0, count = 0;
+    while (MPI_Iprobe(from, TAG_DATA, MPI_COMM_WORLD, &ready, &st) == MPI_SUCCESS && !ready)
+        nap();
+    MPI_Get_count(&st, MPI_BYTE, &count);
+    return count;
+}
+
 static void credit(mm_cli_mpi *m, int to, long block)
 {
     MPI_Send(&block, 1, MPI_LONG, to, TAG_CTRL, MPI_COMM_WORLD);
@@ -212,15 +253,14 @@ static int receive(mm_cli_mpi *m, mm_source *src, int from, size_t n, mm_trackin
                    mm_err *err)
 {
     mm_pbc_stats pbc;
-    MPI_Status st;
-    int count = 0, status = MM_OK;
-    MPI_Probe(from, TAG_DATA, MPI_COMM_WORLD, &st);
-    MPI_Get_count(&st, MPI_BYTE, &count);
+    int count = probe(from), status = MM_OK;
     unsigned char *p = malloc(count > 0 ? (size_t)count : 1);
     if (!p)
         return mm_err_set(err, MM_ENOMEM, "out of memory");
     MPI_Recv(p, count, MPI_BYTE, from, TAG_DATA, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     m->pending[from]--;
+    m->bytes += (size_t)count;
+    m->frames += n;
     cur c = {p, (size_t)count, 0};
     int rc = get(&c, &status, sizeof status) || get(&c, &pbc, sizeof pbc)
                  ? mm_err_set(err, MM_EIO, "rank %d: short message", from)
@@ -244,14 +284,23 @@ int mm_cli_mpi_chunk(void *ctx, mm_source *src, size_t k0, size_t n, const mm_po
 {
     mm_cli_mpi *m = ctx;
     size_t size = (size_t)m->size, b = k0 / MM_SOURCE_TRACK_CHUNK;
+    double t = seconds();
     if (!m->started)
         start(m, src);
-    if (b % size == 0)
-        return mm_source_track_chunk(NULL, src, k0, n, policy, out, err);
-    int from = (int)(b % size);
-    int rc = receive(m, src, from, n, out, err);
-    if (b + WINDOW * size < m->nblocks)
-        credit(m, from, (long)(b + WINDOW * size));
+    else
+        m->t_link += t - m->last_exit; /* the caller linked and wrote the last block */
+    int rc;
+    if (b % size == 0) {
+        rc = mm_source_track_chunk(NULL, src, k0, n, policy, out, err);
+        m->t_own += seconds() - t;
+    } else {
+        int from = (int)(b % size);
+        rc = receive(m, src, from, n, out, err);
+        if (b + WINDOW * size < m->nblocks)
+            credit(m, from, (long)(b + WINDOW * size));
+        m->t_recv += seconds() - t;
+    }
+    m->last_exit = seconds();
     return rc;
 }
 
@@ -294,7 +343,9 @@ int mm_cli_mpi_work(mm_cli_mpi *m, mm_source *src, const mm_policy *policy,
     (void)m;
     for (;;) {
         long block;
-        MPI_Recv(&block, 1, MPI_LONG, 0, TAG_CTRL, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        MPI_Request req;
+        MPI_Irecv(&block, 1, MPI_LONG, 0, TAG_CTRL, MPI_COMM_WORLD, &req);
+        wait_req(&req);
         if (block < 0)
             break;
         if (answer(src, block, policy, open_err, &b)) {
@@ -306,8 +357,10 @@ int mm_cli_mpi_work(mm_cli_mpi *m, mm_source *src, const mm_policy *policy,
             if (b.bad)
                 MPI_Abort(MPI_COMM_WORLD, 1);
         }
-        if (MPI_Send(b.p, (int)b.n, MPI_BYTE, 0, TAG_DATA, MPI_COMM_WORLD) != MPI_SUCCESS)
-            rc = mm_err_set(err, MM_EIO, "MPI_Send failed");
+        if (MPI_Isend(b.p, (int)b.n, MPI_BYTE, 0, TAG_DATA, MPI_COMM_WORLD, &req) != MPI_SUCCESS)
+            rc = mm_err_set(err, MM_EIO, "MPI_Isend failed");
+        else
+            wait_req(&req);
     }
     free(b.p);
     return rc;
@@ -322,10 +375,7 @@ void mm_cli_mpi_end(mm_cli_mpi *m)
     for (int r = 1; m->rank == 0 && r < m->size; r++) {
         credit(m, r, -1);
         while (m->pending[r]) {
-            MPI_Status st;
-            int count = 0;
-            MPI_Probe(r, TAG_DATA, MPI_COMM_WORLD, &st);
-            MPI_Get_count(&st, MPI_BYTE, &count);
+            int count = probe(r);
             void *p = malloc(count > 0 ? (size_t)count : 1);
             if (!p)
                 MPI_Abort(MPI_COMM_WORLD, 1);
@@ -334,6 +384,16 @@ void mm_cli_mpi_end(mm_cli_mpi *m)
             m->pending[r]--;
         }
     }
+    /* What crossed the network, for tests/bench/mpi.sh and the cost
+     * model of HACKING.md. */
+    if (m->rank == 0 && getenv("MM_MPI_STATS"))
+        fprintf(stderr,
+                "molmorph track: mpi: %d ranks; %zu frames from ranks > 0 in %zu bytes "
+                "(%.0f bytes per frame); rank 0: %.3f s analysing its frames, %.3f s waiting "
+                "for and decoding the others', %.3f s linking and writing\n",
+                m->size, m->frames, m->bytes,
+                m->frames ? (double)m->bytes / (double)m->frames : 0.0, m->t_own, m->t_recv,
+                m->t_link);
     MPI_Finalize();
     free(m->pending);
     free(m);
