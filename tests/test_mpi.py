@@ -95,6 +95,33 @@ def compare(mpi, tmp, name, args):
                       "%s: %d rank(s) write the serial --pdb byte for byte" % (name, k))
 
 
+def corrupt(dcd, out, frame, natoms, n):
+    """A copy of the n-frame DCD dcd (with a unit cell) whose frame `frame`
+    (0-based) has a wrong record marker."""
+    import struct
+    with open(dcd, "rb") as f:
+        d = bytearray(f.read())
+    size = 56 + 3 * (8 + 4 * natoms)
+    at = len(d) - n * size + frame * size
+    d[at:at + 4] = struct.pack("<i", 12345)
+    with open(out, "wb") as f:
+        f.write(d)
+
+
+def compare_error(mpi, tmp, dcd, pdb):
+    """A frame that fails on rank 1 (frame 46, block 1): every rank count
+    fails with the serial run's message."""
+    base = ["track", dcd, "--top", pdb, "--json", "-q", "-o", os.path.join(tmp, "e.json")]
+    s = subprocess.run([MOLMORPH] + base, capture_output=True, text=True)
+    check(s.returncode == 2 and "frame 46" in s.stderr,
+          "the serial run fails at the corrupt frame 46 (exit 2): " + s.stderr.strip()[:120])
+    for k in (2, 3):
+        r = subprocess.run(["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(k),
+                            mpi] + base, capture_output=True, text=True)
+        check(r.returncode != 0 and r.stderr.startswith(s.stderr.strip()),
+              "%d ranks fail with the serial message" % k)
+
+
 def frames_of(path):
     import json
     with open(path) as f:
@@ -119,6 +146,11 @@ def main():
         with open(os.path.join(tmp, "wrapped in a 40 A box-serial.json")) as f:
             check('"unwrapped"' in f.read(), "the boxed trajectory was unwrapped (the"
                   " report counts every rank's frames)")
+        import MDAnalysis as mda
+        natoms = mda.Universe(bpdb).atoms.n_atoms
+        bad = os.path.join(tmp, "bad.dcd")
+        corrupt(bdcd, bad, 45, natoms, 70)
+        compare_error(mpi, tmp, bad, bpdb)
         top, big = shared("adk/adk_closed.pdb"), shared("adk/adk_dims.dcd")
         if top and big:
             compare(mpi, tmp, "adk_dims", [big, "--top", top])
