@@ -36,7 +36,7 @@ VTK_LIBS := $(patsubst %,-lvtk%-9.1,RenderingOpenGL2 DomainsChemistryOpenGL2 \
   InteractionWidgets FiltersSources FiltersGeneral FiltersCore CommonExecutionModel \
   CommonDataModel CommonMath CommonTransforms CommonColor CommonMisc CommonCore \
   CommonSystem IOImage ImagingCore IOExportGL2PS RenderingGL2PSOpenGL2 sys)
-CORE_LIBS := -ljansson -lz -lgmp -lmpfr -lm -lpthread -ldl
+CORE_LIBS := -ljansson -lz -lgmp -lmpfr -ltbb -ltbbmalloc -lm -lpthread -ldl
 VIZ_LIBS := $(VTK_LIBS) -lOpenImageIO -lOpenImageIO_Util -lX11
 
 # Install locations (GNU names; BINDIR above is the build tree's).
@@ -97,7 +97,7 @@ TEST_BIN := $(TEST_C:tests/%.c=$(BUILD)/tests/%)
 TOOL_C := $(wildcard tests/tools/*.c)
 TOOL_BIN := $(TOOL_C:tests/tools/%.c=$(BUILD)/tools/%)
 
-DEB_BUILD := gcc g++ make python3-dev python3-numpy libcgal-dev libgmp-dev libmpfr-dev libvtk9-dev \
+DEB_BUILD := gcc g++ make python3-dev python3-numpy libcgal-dev libgmp-dev libmpfr-dev libtbb-dev libvtk9-dev \
   libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth gemmi-dev tao-pegtl-dev
 DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-biopython pymol openbabel dssp
 DEB_FUZZ := clang libclang-rt-14-dev
@@ -140,9 +140,9 @@ $(MANPAGE): $(MOLMORPH) $(PLUGIN) molmorph/mkman.sh
 WRITE_PC = printf '%s\n' 'prefix=$(PREFIX)' 'libdir=$(libdir)' 'includedir=$(includedir)' '' \
   'Name: molmorph' \
   'Description: topology, voids, matching and morphing of molecular conformations' \
-  'Version: $(VERSION)' 'Requires.private: jansson zlib gmp mpfr' \
+  'Version: $(VERSION)' 'Requires.private: jansson zlib gmp mpfr tbb' \
   'Cflags: -I$${includedir}/molmorph' 'Libs: -L$${libdir} -lmolmorph' \
-  'Libs.private: -fopenmp -lstdc++ -lm -lpthread -ldl' \
+  'Libs.private: -fopenmp -lstdc++ -ltbbmalloc -lm -lpthread -ldl' \
   | sed 's|=$(PREFIX)/|=$${prefix}/|' >$(1)
 
 $(LIB): $(LIB_OBJ)

@@ -29,6 +29,12 @@
 
 #include "core/alpha.h"
 
+#ifdef MM_ALPHA_PARALLEL_TU
+#include <tbb/task_arena.h>
+#else
+#include <omp.h>
+#include <cstdlib>
+#endif
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Regular_triangulation_3.h>
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
@@ -68,7 +74,16 @@ typedef CGAL::Regular_triangulation_cell_base_3<
     K, CGAL::Triangulation_cell_base_3<K>, CGAL::Discard_hidden_points,
     No_hidden_points> Rcb;
 typedef CGAL::Triangulation_cell_base_with_info_3<uint32_t, K, Rcb> Cb;
+/* core/alpha_par.cpp compiles this file a second time with
+ * MM_ALPHA_PARALLEL_TU: the same code on CGAL's concurrent data structure
+ * (TBB), whose cells come in no fixed order; everything below sorts what it
+ * gives, so the arrays are the same (see HACKING.md, "Parallel
+ * triangulation"). */
+#ifdef MM_ALPHA_PARALLEL_TU
+typedef CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Parallel_tag> Tds;
+#else
 typedef CGAL::Triangulation_data_structure_3<Vb, Cb> Tds;
+#endif
 typedef CGAL::Regular_triangulation_3<K, Tds> Rt;
 typedef K::Weighted_point_3 Wpoint;
 typedef Rt::Vertex_handle Vh;
@@ -835,22 +850,12 @@ void collect_3d_lean(Rt &rt, mm_alpha &a)
     lean_void_cells(L, a);
 }
 
-void build(mm_alpha &a)
+/* Inserts the distinct spheres into rt (in parallel when rt has a lock
+ * data structure) and extracts the arrays. */
+void build_in(Rt &rt, mm_alpha &a, Points &pts)
 {
-    size_t n = a.n;
-    Rt rt;
-    {
-        Points pts = distinct_spheres(n, a.xyz, a.r);
-        /* CGAL's small-hole insertion keeps a thread-local map that a
-         * bad_alloc from a cell allocation leaves dirty: the next
-         * triangulation in the thread then fails a CGAL assertion or links
-         * wrong neighbours.  Reserving the cells (a 3-D regular
-         * triangulation of atoms has about 6.5 per point) moves the
-         * allocations, and so an out-of-memory failure, before it. */
-        rt.tds().cells().reserve(8 * pts.size() + 64);
-        rt.tds().vertices().reserve(pts.size() + 1);
-        rt.insert(pts.begin(), pts.end());
-    }
+    rt.insert(pts.begin(), pts.end());
+    Points().swap(pts);
     a.dim = rt.dimension();
     if (a.dim != 3)
         a.lean = false; /* the lists are short: always complete */
@@ -867,6 +872,73 @@ void build(mm_alpha &a)
         a.n_shape_edges = a.edges.size();
     }
     count_vertices(a);
+}
+
+} // namespace
+
+#ifdef MM_ALPHA_PARALLEL_TU
+/* The parallel build (declared in the serial copy of this file): CGAL's
+ * concurrent insertion in an arena of `threads` TBB workers, locking a grid
+ * over the bounding box of the spheres; the extraction after it is serial. */
+void mm_alpha_build_parallel(mm_alpha &a, int threads)
+{
+    Points pts = distinct_spheres(a.n, a.xyz, a.r);
+    CGAL::Bbox_3 box;
+    for (const auto &p : pts)
+        box += p.first.point().bbox();
+    Rt::Lock_data_structure lock(box, 50);
+    Rt rt(K(), &lock);
+    tbb::task_arena arena(threads);
+    arena.execute([&]() { build_in(rt, a, pts); });
+}
+#else
+void mm_alpha_build_parallel(mm_alpha &a, int threads);
+
+namespace {
+
+/* The spheres from which the triangulation is built in parallel: at least
+ * 100,000 (below that one core is as fast, see tests/bench/parallel.sh),
+ * or MM_ALPHA_PARALLEL_MIN for the tests. */
+size_t parallel_min()
+{
+    const char *s = std::getenv("MM_ALPHA_PARALLEL_MIN");
+    if (s && *s) {
+        char *end;
+        unsigned long long v = std::strtoull(s, &end, 10);
+        if (*end == '\0')
+            return (size_t)v;
+    }
+    return 100000;
+}
+
+/* Threads for the insertion: OpenMP's count (OMP_NUM_THREADS, what the
+ * CLI's check_threads settled), one inside a parallel region (frames are
+ * then already spread over the cores) or below the size threshold. */
+int build_threads(size_t n)
+{
+    if (n < parallel_min() || omp_in_parallel())
+        return 1;
+    return omp_get_max_threads();
+}
+
+void build(mm_alpha &a)
+{
+    int threads = build_threads(a.n);
+    if (threads > 1) {
+        mm_alpha_build_parallel(a, threads);
+        return;
+    }
+    Rt rt;
+    Points pts = distinct_spheres(a.n, a.xyz, a.r);
+    /* CGAL's small-hole insertion keeps a thread-local map that a
+     * bad_alloc from a cell allocation leaves dirty: the next
+     * triangulation in the thread then fails a CGAL assertion or links
+     * wrong neighbours.  Reserving the cells (a 3-D regular
+     * triangulation of atoms has about 6.5 per point) moves the
+     * allocations, and so an out-of-memory failure, before it. */
+    rt.tds().cells().reserve(8 * pts.size() + 64);
+    rt.tds().vertices().reserve(pts.size() + 1);
+    build_in(rt, a, pts);
 }
 
 int check_input(size_t n, const double *xyz, const double *r, mm_err *err)
@@ -996,3 +1068,4 @@ extern "C" void mm_alpha_free(mm_alpha *a)
 {
     delete a;
 }
+#endif /* MM_ALPHA_PARALLEL_TU */
