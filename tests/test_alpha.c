@@ -4,6 +4,11 @@
  * degenerate inputs, hidden spheres, and invariance under reordering. */
 #include "core/alpha.h"
 #include "core/topology.h"
+#include "core/unionfind.h"
+
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
 
 #include "tests/check.h"
 #include "tests/topology_shapes.h"
@@ -588,6 +593,147 @@ static void test_lean_equals_full(void)
     lean_against_full(350 + nb, xyz, r);
 }
 
+/* Threads of this process now (/proc/self/status), 0 when unknown. */
+static long thread_count(void)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    long n = 0;
+    while (f && fgets(line, sizeof line, f))
+        if (strncmp(line, "Threads:", 8) == 0)
+            n = strtol(line + 8, NULL, 10);
+    if (f)
+        fclose(f);
+    return n;
+}
+
+/* Each sphere's component under the edges, as the component's lowest
+ * sphere (a union-find: the edges come in any order). */
+static void forest_components(size_t n, const size_t *edges, size_t ne,
+                              size_t *comp, size_t *low)
+{
+    for (size_t i = 0; i < n; i++)
+        comp[i] = i;
+    for (size_t e = 0; e < ne; e++)
+        mm_uf_union(comp, edges[2 * e], edges[2 * e + 1]);
+    for (size_t i = 0; i < n; i++)
+        low[i] = n;
+    for (size_t i = 0; i < n; i++) {
+        size_t root = mm_uf_find(comp, i);
+        if (low[root] > i)
+            low[root] = i;
+    }
+    for (size_t i = 0; i < n; i++)
+        comp[i] = low[mm_uf_find(comp, i)];
+}
+
+#define SAME_ARRAY(x, y, count, size) \
+    CHECK((count) == 0 || !memcmp((x), (y), (size_t)(count) * (size)))
+
+/* Two views of the same spheres hold the same arrays; the lean mode's
+ * spanning forest may differ, its components may not. */
+static void same_view(const mm_alpha_view *a, const mm_alpha_view *b, int lean)
+{
+    CHECK_INT(a->dim, b->dim);
+    CHECK_INT(a->n_hidden, b->n_hidden);
+    CHECK_INT(a->n_vertices, b->n_vertices);
+    CHECK_INT(a->n_edges, b->n_edges);
+    CHECK_INT(a->n_shape_edges, b->n_shape_edges);
+    CHECK_INT(a->n_triangles, b->n_triangles);
+    CHECK_INT(a->n_tetrahedra, b->n_tetrahedra);
+    CHECK_INT(a->n_tri_edges, b->n_tri_edges);
+    CHECK_INT(a->n_cells, b->n_cells);
+    if (a->n_vertices != b->n_vertices || a->n_edges != b->n_edges ||
+        a->n_cells != b->n_cells || a->n_tri_edges != b->n_tri_edges)
+        return;
+    size_t n = a->n_spheres, z = sizeof(size_t);
+    SAME_ARRAY(a->status, b->status, n, 1);
+    SAME_ARRAY(a->vertices, b->vertices, a->n_vertices, z);
+    SAME_ARRAY(a->tri_edges, b->tri_edges, a->n_tri_edges, 2 * z);
+    SAME_ARRAY(a->cells, b->cells, a->n_cells, 4 * z);
+    SAME_ARRAY(a->cell_neighbors, b->cell_neighbors, a->n_cells, 4 * z);
+    SAME_ARRAY(a->cell_in_shape, b->cell_in_shape, a->n_cells, 1);
+    SAME_ARRAY(a->facet_in_shape, b->facet_in_shape, a->n_cells, 4);
+    SAME_ARRAY(a->cell_edge_in, b->cell_edge_in, a->n_cells, 1);
+    if (!lean) {
+        SAME_ARRAY(a->edges, b->edges, a->n_edges, 2 * z);
+        SAME_ARRAY(a->triangles, b->triangles, a->n_triangles, 3 * z);
+        SAME_ARRAY(a->tetrahedra, b->tetrahedra, a->n_tetrahedra, 4 * z);
+        return;
+    }
+    size_t *ca = malloc(n * z), *cb = malloc(n * z), *low = malloc(n * z);
+    CHECK(ca && cb && low);
+    if (ca && cb && low) {
+        forest_components(n, a->edges, a->n_edges, ca, low);
+        forest_components(n, b->edges, b->n_edges, cb, low);
+        CHECK(!memcmp(ca, cb, n * z));
+    }
+    free(ca);
+    free(cb);
+    free(low);
+}
+
+/* The spheres built at 1 thread (serial path) and at 2 threads with the
+ * size threshold lowered (CGAL's parallel insertion, whose cells come in
+ * another order each run): the same arrays, in full and lean mode.  That
+ * the parallel path ran is seen from the TBB workers it leaves. */
+static void parallel_against_serial(size_t n, const double *xyz, const double *r)
+{
+    for (int lean = 0; lean < 2; lean++) {
+        mm_alpha *s = NULL, *p = NULL;
+        mm_err err;
+        unsigned fl = lean ? MM_ALPHA_LEAN : 0;
+        omp_set_num_threads(1);
+        CHECK(mm_alpha_create_flags(n, xyz, r, fl, &s, &err) == MM_OK);
+        omp_set_num_threads(2);
+        CHECK(mm_alpha_create_flags(n, xyz, r, fl, &p, &err) == MM_OK);
+        CHECK_MSG(thread_count() > 1, "no worker thread after the parallel build");
+        if (s && p) {
+            mm_alpha_view vs, vp;
+            mm_alpha_get_view(s, &vs);
+            mm_alpha_get_view(p, &vp);
+            same_view(&vs, &vp, lean);
+        }
+        mm_alpha_free(s);
+        mm_alpha_free(p);
+    }
+}
+
+static void test_parallel_equals_serial(void)
+{
+    setenv("MM_ALPHA_PARALLEL_MIN", "1", 1);
+    unsigned seed = 7;
+    size_t n = 20000;
+    double *xyz = malloc(3 * n * sizeof *xyz), *r = malloc(n * sizeof *r);
+    for (size_t i = 0; xyz && r && i < n; i++) {
+        for (int k = 0; k < 3; k++) {
+            seed = seed * 1103515245u + 12345u;
+            xyz[3 * i + k] = 60.0 * (double)(seed >> 8) / 16777216.0;
+        }
+        seed = seed * 1103515245u + 12345u;
+        r[i] = 1.2 + 0.8 * (double)(seed >> 8) / 16777216.0;
+    }
+    if (xyz && r)
+        parallel_against_serial(n, xyz, r);
+    free(xyz);
+    free(r);
+    /* the cubic lattice: cospherical points everywhere, where only CGAL's
+     * symbolic perturbation makes the triangulation independent of the
+     * insertion order */
+    static double p[3 * 8000], rr[8000];
+    double c[3] = {0, 0, 0};
+    size_t nl = shapes_blob(10.0, 1.0, 0.0, c, 8000, p, rr);
+    parallel_against_serial(nl, p, rr);
+    /* hollow shells and a blob: voids, hence listed cells in lean mode */
+    static double xs[3 * 700], rs[700];
+    double c1[3] = {0, 0, 0}, c2[3] = {30, 1, 2}, c3[3] = {-20, 5, 0};
+    shapes_shell(200, 6, c1, xs, rs);
+    shapes_shell(150, 5, c2, xs + 600, rs + 200);
+    size_t nb = shapes_blob(4, 1.45, 0.01, c3, 300, xs + 1050, rs + 350);
+    parallel_against_serial(350 + nb, xs, rs);
+    unsetenv("MM_ALPHA_PARALLEL_MIN");
+}
+
 int main(void)
 {
     RUN(test_empty_and_single);
@@ -604,5 +750,6 @@ int main(void)
     RUN(test_degenerate_lattice);
     RUN(test_errors);
     RUN(test_lean_equals_full);
+    RUN(test_parallel_equals_serial);
     return check_report();
 }
