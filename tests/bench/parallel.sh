@@ -29,12 +29,16 @@ END {
                 }
 }' "$T/one.xyzr" > "$T/big.xyzr"
 n=$(wc -l < "$T/big.xyzr")
-wall() { s=$(date +%s.%N); "$@" >/dev/null 2>&1; e=$(date +%s.%N); echo "$s $e" | awk '{print $2-$1}'; }
-best() { for i in 1 2 3; do wall "$@"; done | sort -n | head -n 1; }
+# each run: "wall cpu" seconds of the whole process (cpu = user + system)
+run() { /usr/bin/time -f '%e %U %S' -o "$T/time" "$@" >/dev/null 2>&1; awk '{printf "%.2f %.2f\n", $1, $2 + $3}' "$T/time"; }
+best() { for i in 1 2 3; do run "$@"; done | sort -n | head -n 1; }
 one=$(best env OMP_NUM_THREADS=1 "$M" voids "$T/big.xyzr" --json -o "$T/one.json")
 two=$(best env OMP_NUM_THREADS=2 "$M" voids "$T/big.xyzr" --json -o "$T/two.json")
 cgal=$(best "$B/tools/topo_time" "$T/big.xyzr" once triangulation)
 cgal_cpu=$(for i in 1 2 3; do "$B/tools/topo_time" "$T/big.xyzr" once triangulation; done | sort -n | head -n 1)
 same=$(cmp -s "$T/one.json" "$T/two.json" && echo "byte-identical" || echo "DIFFERENT")
-echo "parallel: $n spheres (1UYD tiled), wall, best of 3 fresh processes: voids 1 core ${one}s, voids 2 cores ${two}s, CGAL's bare serial triangulation process ${cgal}s (its triangulation alone ${cgal_cpu}s CPU)"
-echo "parallel: ratios: 1 core / 2 cores $(echo "$one $two" | awk '{printf "%.2f", $1/$2}')x; 2 cores / bare CGAL $(echo "$two $cgal" | awk '{printf "%.2f", $1/$2}') (goal < 1); 1 core / bare CGAL $(echo "$one $cgal" | awk '{printf "%.2f", $1/$2}'); reports at 1 and 2 threads: $same"
+w() { echo "$1" | cut -d' ' -f1; }
+c() { echo "$1" | cut -d' ' -f2; }
+echo "parallel: $n spheres (1UYD tiled), whole processes, best of 3 by wall: voids 1 core $(w "$one")s wall ($(c "$one")s CPU), voids 2 cores $(w "$two")s wall ($(c "$two")s CPU), CGAL's bare serial triangulation $(w "$cgal")s wall ($(c "$cgal")s CPU, of which the insertion ${cgal_cpu}s; the rest is reading the xyzr text)"
+echo "parallel: wall ratios: 1 core / 2 cores $(echo "$(w "$one") $(w "$two")" | awk '{printf "%.2f", $1/$2}')x; 2 cores / bare CGAL $(echo "$(w "$two") $(w "$cgal")" | awk '{printf "%.2f", $1/$2}') (goal < 1); 1 core / bare CGAL $(echo "$(w "$one") $(w "$cgal")" | awk '{printf "%.2f", $1/$2}'); reports at 1 and 2 threads: $same"
+echo "parallel: load average while measuring: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores (wall ratios mean little when it is above the core count)"
