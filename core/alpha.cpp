@@ -896,9 +896,11 @@ void mm_alpha_build_parallel(mm_alpha &a, int threads);
 
 namespace {
 
-/* The spheres from which the triangulation is built in parallel: at least
- * 100,000 (below that one core is as fast, see tests/bench/parallel.sh),
- * or MM_ALPHA_PARALLEL_MIN for the tests. */
+/* The spheres from which the triangulation is built in parallel: off
+ * unless MM_ALPHA_PARALLEL_MIN is set (e.g. 100000).  On the shared 2-core
+ * machine the concurrent insertion costs more CPU than it saves in wall
+ * time (tests/bench/parallel.sh: 1M spheres, 101 s on 2 threads against
+ * 41 s serial at load 8), so today's serial path stays the default. */
 size_t parallel_min()
 {
     const char *s = std::getenv("MM_ALPHA_PARALLEL_MIN");
@@ -908,7 +910,7 @@ size_t parallel_min()
         if (*end == '\0')
             return (size_t)v;
     }
-    return 100000;
+    return SIZE_MAX;
 }
 
 /* Threads for the insertion: OpenMP's count (OMP_NUM_THREADS, what the

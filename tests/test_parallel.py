@@ -2,9 +2,9 @@
 """The parallel regular triangulation (core/alpha_par.cpp, CGAL's
 Parallel_tag insertion) changes no output: voids, cavities, tunnels and
 track reports (--json) at OMP_NUM_THREADS=1 and 2 are byte-identical, with
-MM_ALPHA_PARALLEL_MIN lowered to 500 spheres so that every structure here
+MM_ALPHA_PARALLEL_MIN set to 500 spheres so that every structure here
 takes the parallel path at 2 threads, and identical to the default run (the
-serial path: the threshold is 100,000).  What the parallel insertion gives
+serial path: the switch is off unless the variable is set).  What the parallel insertion gives
 is CGAL's own concurrent data structure, in a different order on each run;
 the serial run is the reference (tests/test_topology_gudhi.py checks it
 against GUDHI)."""

@@ -5,7 +5,8 @@
 # grid of translated copies 44 Å apart (its extent is about 43-45 Å, so the
 # copies touch), as the cif benchmark tiles 1UYD.  Printed: the wall time
 # of `molmorph voids` with OMP_NUM_THREADS=1 (the serial path) and =2 (the
-# parallel path, CGAL's Parallel_tag insertion), and of a process running
+# parallel path, CGAL's Parallel_tag insertion, switched on here by
+# MM_ALPHA_PARALLEL_MIN, default 100000), and of a process running
 # only CGAL's bare serial triangulation of the same spheres
 # (tests/tools/topo_time FILE once triangulation, the anchor of
 # tests/bench/topology.sh, whose own CPU seconds are printed too), each the
@@ -33,7 +34,7 @@ n=$(wc -l < "$T/big.xyzr")
 run() { /usr/bin/time -f '%e %U %S' -o "$T/time" "$@" >/dev/null 2>&1; awk '{printf "%.2f %.2f\n", $1, $2 + $3}' "$T/time"; }
 best() { for i in 1 2 3; do run "$@"; done | sort -n | head -n 1; }
 one=$(best env OMP_NUM_THREADS=1 "$M" voids "$T/big.xyzr" --json -o "$T/one.json")
-two=$(best env OMP_NUM_THREADS=2 "$M" voids "$T/big.xyzr" --json -o "$T/two.json")
+two=$(best env OMP_NUM_THREADS=2 MM_ALPHA_PARALLEL_MIN=${MM_ALPHA_PARALLEL_MIN:-100000} "$M" voids "$T/big.xyzr" --json -o "$T/two.json")
 cgal=$(best "$B/tools/topo_time" "$T/big.xyzr" once triangulation)
 cgal_cpu=$(for i in 1 2 3; do "$B/tools/topo_time" "$T/big.xyzr" once triangulation; done | sort -n | head -n 1)
 same=$(cmp -s "$T/one.json" "$T/two.json" && echo "byte-identical" || echo "DIFFERENT")
