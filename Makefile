@@ -12,13 +12,15 @@
 #   make python     the Python package in build/python (PYTHONPATH=build/python)
 
 SAN ?=
-# MPI=1: `mpirun -np N molmorph track` splits the frames across ranks
-# (molmorph/mpi_track.c, Open MPI), built in build-mpi/ (binary in
-# build-mpi/bin); without it molmorph/mpi_none.c keeps every run serial.
+# MPI=1: also $(BINDIR)/molmorph-mpi, whose `mpirun -np N molmorph-mpi
+# track` splits the frames across ranks (molmorph/mpi_track.c, Open MPI);
+# it shares every other object with $(MOLMORPH), which keeps every run
+# serial (molmorph/mpi_none.c).
 MPI ?=
-BUILD := build$(if $(SAN),-san)$(if $(MPI),-mpi)
-BINDIR := $(if $(SAN)$(MPI),$(BUILD)/bin,bin)
+BUILD := build$(if $(SAN),-san)
+BINDIR := $(if $(SAN),$(BUILD)/bin,bin)
 MOLMORPH := $(BINDIR)/molmorph
+MPI_BIN := $(BINDIR)/molmorph-mpi
 
 CC := gcc
 CXX := g++
@@ -86,10 +88,11 @@ PLUGIN_SHARED_CLI := molmorph/cli.c
 LIB_C := $(wildcard core/*.c formats/*.c)
 LIB_CXX := $(wildcard core/*.cpp formats/*.cpp)
 VIZ_SRC := $(wildcard viz/*.c viz/*.cpp)
-CLI_C := $(filter-out $(PLUGIN_CLI) molmorph/mpi_$(if $(MPI),none,track).c,$(wildcard molmorph/*.c))
+CLI_C := $(filter-out $(PLUGIN_CLI) molmorph/mpi_track.c,$(wildcard molmorph/*.c))
 LIB_OBJ := $(LIB_C:%.c=$(BUILD)/%.o) $(LIB_CXX:%.cpp=$(BUILD)/%.o)
 VIZ_OBJ := $(patsubst %,$(BUILD)/%.o,$(basename $(VIZ_SRC)))
 CLI_OBJ := $(CLI_C:%.c=$(BUILD)/%.o)
+MPI_OBJ := $(filter-out $(BUILD)/molmorph/mpi_none.o,$(CLI_OBJ)) $(BUILD)/molmorph/mpi_track.o
 PLUGIN_OBJ := $(PLUGIN_CLI:%.c=$(BUILD)/%.o) $(PLUGIN_SHARED_CLI:%.c=$(BUILD)/%.o)
 LIB := $(BUILD)/libmolmorph.a
 VIZLIB := $(BUILD)/libmolmorph-viz.a
@@ -108,12 +111,12 @@ DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python
 DEB_FUZZ := clang libclang-rt-14-dev
 
 .PHONY: all deps test demo data bench fuzz clean install uninstall python
-all: $(MOLMORPH) $(PLUGIN) $(LIB) $(MANPAGE)
+all: $(MOLMORPH) $(PLUGIN) $(LIB) $(MANPAGE) $(if $(MPI),$(MPI_BIN))
 
 # The link lines of the executable and the plugin; make install relinks
 # them with the installed tree's rpath.
-#   $(call LINK_BIN,OUT,OBJECTS,RPATH)   $(call LINK_PLUGIN,OUT,RPATH)
-LINK_BIN = $(CC) $(LDFLAGS) -o $(1) $(2) $(SHLIB) $(3) -ljansson -lm -ldl $(MPI_LIBS)
+#   $(call LINK_BIN,OUT,OBJECTS,RPATH[,LIBS])   $(call LINK_PLUGIN,OUT,RPATH)
+LINK_BIN = $(CC) $(LDFLAGS) -o $(1) $(2) $(SHLIB) $(3) -ljansson -lm -ldl $(4)
 LINK_PLUGIN = $(CXX) $(LDFLAGS) -shared -Wl,-Bsymbolic $(EXPORTS) -o $(1) $(PLUGIN_OBJ) \
   $(VIZLIB) $(SHLIB) $(2) $(VIZ_LIBS) -ljansson -lm
 
@@ -134,9 +137,17 @@ $(SHLIB_LINKS): $(SHLIB)
 	ln -sf $(notdir $<) $@
 
 # Open MPI's flags from its wrapper (mpicc), only for molmorph/mpi_track.c
-# and the executable's link.
-MPI_LIBS := $(if $(MPI),$(shell mpicc --showme:link))
-$(BUILD)/molmorph/mpi_track.o: CPPFLAGS += $(if $(MPI),$(shell mpicc --showme:compile))
+# and the MPI executable's link (recursive variables: mpicc runs only when
+# they are built).
+MPI_CPPFLAGS = $(shell mpicc --showme:compile)
+MPI_LIBS = $(shell mpicc --showme:link)
+$(MPI_BIN): $(MPI_OBJ) $(SHLIB_LINKS)
+	@mkdir -p $(@D)
+	$(call LINK_BIN,$@,$(MPI_OBJ),$(RPATH_BUILD),$(MPI_LIBS))
+
+$(BUILD)/molmorph/mpi_track.o: molmorph/mpi_track.c
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(MPI_CPPFLAGS) $(CFLAGS) -c -o $@ $<
 
 # The plugin's installed folder, relative to the binary's (molmorph/viz_plugin.c).
 $(BUILD)/molmorph/viz_plugin.o: CPPFLAGS += -DMM_VIZ_PLUGIN_REL='"$(call relpath,$(bindir),$(pkglibdir))"'

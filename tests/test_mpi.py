@@ -1,8 +1,10 @@
 """`mpirun -np N molmorph track` (issue 14, item 3): the frames' blocks are
 analysed on N ranks and linked on rank 0, and the outputs are the bytes of
-the serial run.  The MPI binary is built with `make MPI=1` in its own
-build directory (build-mpi); without Open MPI (mpicc, mpirun) the test
-says so and skips.  The trajectories are made with MDAnalysis' DCD writer
+the serial run.  The MPI binary (`make MPI=1`: bin/molmorph-mpi beside
+bin/molmorph) shares every object with the serial one but
+molmorph/mpi_track.o, so building it here costs one compile and one link;
+without Open MPI (mpicc, mpirun) the test says so and checks nothing, and
+under SAN=1 it is not built (CI time: the normal build proves the bytes).  The trajectories are made with MDAnalysis' DCD writer
 from tests/data's AdK excerpt (long enough for several 32-frame blocks,
 one of them wrapped into a periodic box so that rank 0 must also add up
 the other ranks' unwrapping), plus ../shared/data's adk_dims.dcd when it
@@ -16,25 +18,33 @@ import sys
 import tempfile
 import warnings
 
-from oracle import MOLMORPH, check, data, report, shared, skipped
+from oracle import BUILD, MOLMORPH, check, data, report, shared, skipped
 
 warnings.filterwarnings("ignore")
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-MPI_BIN = os.path.join(ROOT, "build-mpi", "bin", "molmorph")
+MPI_BIN = os.path.join(os.path.dirname(os.path.abspath(MOLMORPH)), "molmorph-mpi")
+# mpirun refuses root without it (CI runs as root); a normal user may pass it too
+MPIRUN = ["mpirun", "--allow-run-as-root", "--oversubscribe"]
 
 
 def build():
-    """Builds the MPI binary; its path, or None (with the reason printed)."""
+    """Builds the MPI binary; its path, or None (with the reason printed
+    as a note: these are not checks that want ../shared/data)."""
+    if BUILD.rstrip("/").endswith("-san"):
+        print("note: the MPI binary is not built under SAN=1 (CI time; the normal build"
+              " checks its bytes)")
+        return None
     if not shutil.which("mpicc") or not shutil.which("mpirun"):
-        print("skipped: mpicc or mpirun missing (Debian libopenmpi-dev, openmpi-bin)")
+        print("note: mpicc or mpirun missing (Debian libopenmpi-dev, openmpi-bin; make deps)")
         return None
     cc = os.environ.get("CC") or ("ccache gcc" if shutil.which("ccache") else "gcc")
     cxx = os.environ.get("CXX") or ("ccache g++" if shutil.which("ccache") else "g++")
-    r = subprocess.run(["make", "-j2", "MPI=1", "CC=" + cc, "CXX=" + cxx,
-                        "build-mpi/bin/molmorph"], cwd=ROOT, capture_output=True, text=True)
+    target = os.path.relpath(MPI_BIN, ROOT)
+    r = subprocess.run(["make", "-j2", "CC=" + cc, "CXX=" + cxx, target], cwd=ROOT,
+                       capture_output=True, text=True)
     if r.returncode:
-        print("make MPI=1 failed:", r.stderr[-2000:])
-        check(False, "make MPI=1 builds build-mpi/bin/molmorph")
+        print("make failed:", r.stderr[-2000:])
+        check(False, "make builds " + target)
         return None
     return MPI_BIN
 
@@ -62,37 +72,47 @@ def make_dcd(out_pdb, out_dcd, n, box=None):
                 k += 1
 
 
+def env():
+    """mpirun's environment: hwloc's GL component would open the X display
+    (DISPLAY) of whatever Xvfb is running, and fail when it goes away."""
+    e = dict(os.environ, HWLOC_COMPONENTS="-gl")
+    e.pop("DISPLAY", None)
+    return e
+
+
 def run(cmd, what):
-    r = subprocess.run(cmd, capture_output=True, text=True)
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env())
     if r.returncode:
         print("  failed:", " ".join(cmd), r.stderr.strip()[-500:])
     return r.returncode == 0
 
 
-def compare(mpi, tmp, name, args):
-    """The serial run's JSON, CSV, text and PDB against 1, 2 and 3 ranks'."""
-    outs = {"json": ["--json"], "csv": ["--csv"], "txt": []}
+OUTS = {"json": ["--json"], "csv": ["--csv"], "txt": []}
+
+
+def compare(mpi, tmp, name, args, plan):
+    """The serial run's outputs against those of the rank counts and formats
+    of plan, [(ranks, ext)]: each mpirun costs a second or more, so every
+    case asks only for what it proves (JSON runs also write --pdb)."""
     ref = {}
-    for ext, flag in outs.items():
+    for ext in sorted({e for _, e in plan}):
         ref[ext] = os.path.join(tmp, "%s-serial.%s" % (name, ext))
-        ok = run([MOLMORPH, "track"] + args + flag + ["-q", "-o", ref[ext]]
+        ok = run([MOLMORPH, "track"] + args + OUTS[ext] + ["-q", "-o", ref[ext]]
                  + (["--pdb", ref[ext] + ".pdb"] if ext == "json" else []), name)
         check(ok, "%s: the serial track runs (%s)" % (name, ext))
         if not ok:
             return
-    for k in (1, 2, 3):
-        for ext, flag in outs.items():
-            out = os.path.join(tmp, "%s-np%d.%s" % (name, k, ext))
-            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(k), mpi,
-                   "track"] + args + flag + ["-q", "-o", out]
-            if ext == "json":
-                cmd += ["--pdb", out + ".pdb"]
-            ok = run(cmd, name)
-            check(ok and filecmp.cmp(ref[ext], out, shallow=False),
-                  "%s: %d rank(s) write the serial %s byte for byte" % (name, k, ext))
-            if ext == "json":
-                check(ok and filecmp.cmp(ref[ext] + ".pdb", out + ".pdb", shallow=False),
-                      "%s: %d rank(s) write the serial --pdb byte for byte" % (name, k))
+    for k, ext in plan:
+        out = os.path.join(tmp, "%s-np%d.%s" % (name, k, ext))
+        cmd = MPIRUN + ["-np", str(k), mpi, "track"] + args + OUTS[ext] + ["-q", "-o", out]
+        if ext == "json":
+            cmd += ["--pdb", out + ".pdb"]
+        ok = run(cmd, name)
+        check(ok and filecmp.cmp(ref[ext], out, shallow=False),
+              "%s: %d rank(s) write the serial %s byte for byte" % (name, k, ext))
+        if ext == "json":
+            check(ok and filecmp.cmp(ref[ext] + ".pdb", out + ".pdb", shallow=False),
+                  "%s: %d rank(s) write the serial --pdb byte for byte" % (name, k))
 
 
 def corrupt(dcd, out, frame, natoms, n):
@@ -109,17 +129,16 @@ def corrupt(dcd, out, frame, natoms, n):
 
 
 def compare_error(mpi, tmp, dcd, pdb):
-    """A frame that fails on rank 1 (frame 46, block 1): every rank count
-    fails with the serial run's message."""
+    """A frame that fails on rank 1 (frame 46, block 1): 2 ranks
+    fail with the serial run's message."""
     base = ["track", dcd, "--top", pdb, "--json", "-q", "-o", os.path.join(tmp, "e.json")]
     s = subprocess.run([MOLMORPH] + base, capture_output=True, text=True)
     check(s.returncode == 2 and "frame 46" in s.stderr,
           "the serial run fails at the corrupt frame 46 (exit 2): " + s.stderr.strip()[:120])
-    for k in (2, 3):
-        r = subprocess.run(["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(k),
-                            mpi] + base, capture_output=True, text=True)
-        check(r.returncode != 0 and r.stderr.startswith(s.stderr.strip()),
-              "%d ranks fail with the serial message" % k)
+    r = subprocess.run(MPIRUN + ["-np", "2", mpi] + base, capture_output=True, text=True,
+                       env=env())
+    check(r.returncode != 0 and r.stderr.startswith(s.stderr.strip()),
+          "2 ranks fail with the serial message")
 
 
 def frames_of(path):
@@ -135,14 +154,16 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         pdb, dcd = os.path.join(tmp, "t.pdb"), os.path.join(tmp, "t.dcd")
         make_dcd(pdb, dcd, 100)
-        compare(mpi, tmp, "excerpt x100", [dcd, "--top", pdb])
+        compare(mpi, tmp, "excerpt x100", [dcd, "--top", pdb],
+                [(1, "json"), (2, "json"), (2, "csv"), (2, "txt"), (3, "json")])
         check(frames_of(os.path.join(tmp, "excerpt x100-serial.json")) == 100,
               "the 100-frame trajectory spans 4 blocks of 32")
         compare(mpi, tmp, "excerpt x100 --start 3 --step 2",
-                [dcd, "--top", pdb, "--start", "3", "--step", "2", "--probe", "0"])
+                [dcd, "--top", pdb, "--start", "3", "--step", "2", "--probe", "0"],
+                [(2, "json"), (3, "csv")])
         bpdb, bdcd = os.path.join(tmp, "b.pdb"), os.path.join(tmp, "b.dcd")
         make_dcd(bpdb, bdcd, 70, box=40.0)
-        compare(mpi, tmp, "wrapped in a 40 A box", [bdcd, "--top", bpdb])
+        compare(mpi, tmp, "wrapped in a 40 A box", [bdcd, "--top", bpdb], [(3, "json")])
         with open(os.path.join(tmp, "wrapped in a 40 A box-serial.json")) as f:
             check('"unwrapped"' in f.read(), "the boxed trajectory was unwrapped (the"
                   " report counts every rank's frames)")
@@ -153,7 +174,7 @@ def main():
         compare_error(mpi, tmp, bad, bpdb)
         top, big = shared("adk/adk_closed.pdb"), shared("adk/adk_dims.dcd")
         if top and big:
-            compare(mpi, tmp, "adk_dims", [big, "--top", top])
+            compare(mpi, tmp, "adk_dims", [big, "--top", top], [(2, "json")])
         else:
             skipped("../shared/data/adk/adk_dims.dcd")
 

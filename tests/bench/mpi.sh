@@ -7,7 +7,7 @@
 # threads (default 1, so that the ranks, not OpenMP, share the cores).
 # Usage: tests/bench/mpi.sh [SERIAL_BIN [MPI_BIN]] (MPI_BIN from make MPI=1).
 M=${1:-bin/molmorph}
-P=${2:-build-mpi/bin/molmorph}
+P=${2:-$(dirname "$M")/molmorph-mpi}
 DATA=${MM_SHARED_DATA:-../shared/data}
 [ -d "$DATA" ] || { echo "$(basename "$0"): needs the larger data set $DATA (set MM_SHARED_DATA)" >&2; exit 1; }
 [ -x "$P" ] || { echo "$(basename "$0"): no $P: build it with make MPI=1" >&2; exit 1; }
