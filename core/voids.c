@@ -3,6 +3,7 @@
 #include "core/voids.h"
 
 #include <math.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -20,6 +21,9 @@
 /* Barycentric subdivision of a cell when no Apollonius point of the void
  * is usable and the search needs an empty starting point. */
 #define SEED_LEVELS 3
+/* Void cells from which the voids are measured on OpenMP's threads: below
+ * it, starting the threads costs more than the measures. */
+#define PARALLEL_CELLS 256
 
 /* A face plane of a void cell: n·x <= d inside. */
 typedef struct {
@@ -509,6 +513,70 @@ static int measure_ms(const mm_alpha *a, const size_t *cells, size_t nc,
                           &v->ms_singular, err);
 }
 
+/* Void v's measures but its lining: volume, area, MS measures, clearance
+ * and centre.  It reads the shared grid and writes only v and the scratch
+ * of in (planes, work), so the voids come out the same in any order. */
+static int measure_void(const mm_alpha *a, const mm_alpha_view *av, finder *in,
+                        const size_t *cells, size_t nc, double probe, mm_void *v,
+                        mm_err *err)
+{
+    measure(av, cells, nc, v);
+    int rc = measure_ms(a, cells, nc, probe, v, err);
+    if (rc != MM_OK)
+        return rc;
+    for (size_t i = 0; i < nc; i++)
+        cell_to_planes(av->xyz, av->cells + 4 * cells[i], &in->planes[i]);
+    v->clearance = clearance(in, av, cells, nc, v->deepest);
+    memcpy(v->centre, v->deepest, sizeof v->centre);
+    return MM_OK;
+}
+
+/* Every void on OpenMP's threads (one inside a parallel region, e.g. the
+ * frames of track): thread 0 uses the finder's scratch, the others their
+ * own beside the shared grid.  A failure reports the first failing void's
+ * error, as a loop in order would. */
+static int measure_voids(const mm_alpha *a, const mm_alpha_view *av, const mm_topology *t,
+                         const finder *shared, double probe, mm_voids *vs, mm_err *err)
+{
+    size_t nv = t->n_voids, failed = nv, most = 1;
+    int frc = MM_OK;
+    for (size_t k = 0; k < nv; k++)
+        if (t->void_start[k + 1] - t->void_start[k] > most)
+            most = t->void_start[k + 1] - t->void_start[k];
+#pragma omp parallel if (nv > 1 && t->void_start[nv] >= PARALLEL_CELLS)
+    {
+        finder in = *shared;
+        int own = omp_get_thread_num() != 0;
+        if (own) {
+            in.planes = mm_alloc_array(most, sizeof *in.planes);
+            in.work = mm_alloc_array(av->n_spheres, sizeof *in.work);
+        }
+        mm_err e;
+#pragma omp for schedule(dynamic, 1)
+        for (size_t k = 0; k < nv; k++) {
+            const size_t *cells = t->void_cells + t->void_start[k];
+            size_t nc = t->void_start[k + 1] - t->void_start[k];
+            int rc = in.planes && in.work
+                         ? measure_void(a, av, &in, cells, nc, probe, &vs->voids[k], &e)
+                         : mm_err_set(&e, MM_ENOMEM, "voids: out of memory");
+            if (rc != MM_OK) {
+#pragma omp critical(mm_voids_failed)
+                if (k < failed) {
+                    failed = k;
+                    frc = rc;
+                    if (err)
+                        *err = e;
+                }
+            }
+        }
+        if (own) {
+            free(in.planes);
+            free(in.work);
+        }
+    }
+    return frc;
+}
+
 int mm_voids_compute_probe(const mm_alpha *a, const mm_topology *t,
                            double probe, mm_voids **out, mm_err *err)
 {
@@ -539,14 +607,8 @@ int mm_voids_compute_probe(const mm_alpha *a, const mm_topology *t,
         v->lining = vs->lining_all + used;
         v->n_lining = lining_of(&av, cells, nc, vs->lining_all + used);
         used += v->n_lining;
-        measure(&av, cells, nc, v);
-        if ((rc = measure_ms(a, cells, nc, probe, v, err)) != MM_OK)
-            break;
-        for (size_t i = 0; i < nc; i++)
-            cell_to_planes(av.xyz, av.cells + 4 * cells[i], &in.planes[i]);
-        v->clearance = clearance(&in, &av, cells, nc, v->deepest);
-        memcpy(v->centre, v->deepest, sizeof v->centre);
     }
+    rc = measure_voids(a, &av, t, &in, probe, vs, err);
     vs->n = t->n_voids;
     finder_free(&in);
     if (rc != MM_OK) {

@@ -12,6 +12,8 @@
  */
 #include "core/voids.h"
 
+#include <omp.h>
+
 #include "tests/check.h"
 #include "tests/topology_shapes.h"
 
@@ -514,6 +516,55 @@ static void test_deterministic(void)
     mm_voids_free(v2);
 }
 
+/* Four shells' voids (with the MS measures of a 0.5 Å probe), measured on
+ * one thread and on two (core/voids.c spreads the voids over OpenMP's
+ * threads from 256 void cells): the same bytes, void by void. */
+static mm_voids *voids_threads(size_t n, int threads)
+{
+    mm_alpha *a = NULL;
+    mm_topology *t = NULL;
+    mm_voids *v = NULL;
+    mm_err err;
+    omp_set_num_threads(threads);
+    int rc = mm_alpha_create(n, P, R, &a, &err);
+    if (rc == MM_OK)
+        rc = mm_topology_compute(a, &t, &err);
+    if (rc == MM_OK)
+        rc = mm_voids_compute_probe(a, t, 0.5, &v, &err);
+    CHECK_MSG(rc == MM_OK, "%s", rc == MM_OK ? "" : err.msg);
+    mm_topology_free(t);
+    mm_alpha_free(a);
+    return v;
+}
+
+static void test_threads(void)
+{
+    for (int k = 0; k < 4; k++) {
+        double c[3] = {40.0 * k, 3.0 * k, -2.0 * k};
+        shapes_shell(NSHELL, RSHELL - 0.5 * k, c, P + 3 * NSHELL * k, R + NSHELL * k);
+    }
+    mm_voids *one = voids_threads(4 * NSHELL, 1), *two = voids_threads(4 * NSHELL, 2);
+    omp_set_num_threads(1);
+    CHECK(one && two && one->n == 4 && two->n == 4);
+    size_t cells = 0;
+    for (size_t k = 0; one && two && k < one->n && k < two->n; k++) {
+        const mm_void *a = &one->voids[k], *b = &two->voids[k];
+        cells += a->n_cells;
+        CHECK(!memcmp(&a->volume, &b->volume, sizeof a->volume));
+        CHECK(!memcmp(&a->area, &b->area, sizeof a->area));
+        CHECK(!memcmp(&a->ms_volume, &b->ms_volume, sizeof a->ms_volume));
+        CHECK(!memcmp(&a->ms_area, &b->ms_area, sizeof a->ms_area));
+        CHECK(!memcmp(a->centre, b->centre, sizeof a->centre));
+        CHECK(!memcmp(&a->clearance, &b->clearance, sizeof a->clearance));
+        CHECK_INT(a->n_lining, b->n_lining);
+        CHECK(a->n_lining == b->n_lining &&
+              !memcmp(a->lining, b->lining, a->n_lining * sizeof *a->lining));
+    }
+    CHECK_MSG(cells >= 256, "only %zu void cells: the voids stay on one thread", cells);
+    mm_voids_free(one);
+    mm_voids_free(two);
+}
+
 static void test_errors(void)
 {
     double p[3] = {0, 0, 0}, r = 1;
@@ -546,5 +597,6 @@ int main(void)
     RUN(test_no_void);
     RUN(test_deterministic);
     RUN(test_errors);
+    RUN(test_threads);
     return check_report();
 }
