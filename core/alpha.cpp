@@ -95,6 +95,11 @@ typedef std::array<size_t, 4> Idx4;
 static_assert(sizeof(Idx4) == 4 * sizeof(size_t), "flat arrays need unpadded tuples");
 
 const uint32_t NONE32 = UINT32_MAX;
+/* Cells from which the cells and facets are classified on OpenMP's
+ * threads (a pure function per cell into arrays by place; the lists and
+ * union-finds are then filled in order, so the bytes do not depend on the
+ * threads). */
+const size_t PARALLEL_CELLS = 4096;
 
 } // namespace
 
@@ -355,12 +360,40 @@ std::vector<Raw_cell> raw_cells(Rt &rt, std::vector<Ch> &handle,
     uint32_t k = 0;
     for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end();
          ++c, ++k) {
-        raw[k] = raw_cell(c, k);
         c->info() = k;
         handle[k] = c;
-        cin[k] = radius_in(rt, c);
+    }
+#pragma omp parallel for schedule(static) if (nc >= PARALLEL_CELLS)
+    for (size_t i = 0; i < nc; i++) {
+        raw[i] = raw_cell(handle[i], (uint32_t)i);
+        cin[i] = radius_in(rt, handle[i]);
     }
     return raw;
+}
+
+/* The facets of cell k that classify_facets takes (those it sees from the
+ * lower side that are in the shape), as a mask by CGAL index. */
+uint8_t facets_taken(const Rt &rt, const std::vector<Ch> &handle,
+                     const std::vector<uint8_t> &cin, size_t k)
+{
+    Ch c = handle[k];
+    uint8_t take = 0;
+    for (int f = 0; f < 4; f++) {
+        Ch nb = c->neighbor(f);
+        bool inf = rt.is_infinite(nb);
+        size_t j = inf ? 0 : nb->info();
+        if (!inf && j < k)
+            continue;
+        bool in = cin[k] || (!inf && cin[j]);
+        if (!in)
+            in = radius_in(rt, c->vertex((f + 1) & 3)->point(),
+                           c->vertex((f + 2) & 3)->point(),
+                           c->vertex((f + 3) & 3)->point()) &&
+                 rt.is_Gabriel(c, f);
+        if (in)
+            take |= (uint8_t)(1u << f);
+    }
+    return take;
 }
 
 /* Facets, once each from the lower side: in the shape when a cell beside
@@ -371,26 +404,20 @@ void classify_facets(const Rt &rt, const std::vector<Ch> &handle,
                      std::vector<uint8_t> &fmask, mm_alpha &a)
 {
     size_t nc = handle.size();
+    std::vector<uint8_t> take(nc);
+#pragma omp parallel for schedule(dynamic, 1024) if (nc >= PARALLEL_CELLS)
+    for (size_t k = 0; k < nc; k++)
+        take[k] = facets_taken(rt, handle, cin, k);
     fmask.assign(nc, 0);
     for (size_t k = 0; k < nc; k++) {
         Ch c = handle[k];
         for (int f = 0; f < 4; f++) {
+            if (!((take[k] >> f) & 1))
+                continue;
             Ch nb = c->neighbor(f);
-            bool inf = rt.is_infinite(nb);
-            size_t j = inf ? 0 : nb->info();
-            if (!inf && j < k)
-                continue;
-            bool in = cin[k] || (!inf && cin[j]);
-            if (!in)
-                in = radius_in(rt, c->vertex((f + 1) & 3)->point(),
-                               c->vertex((f + 2) & 3)->point(),
-                               c->vertex((f + 3) & 3)->point()) &&
-                     rt.is_Gabriel(c, f);
-            if (!in)
-                continue;
             fmask[k] |= (uint8_t)(1u << f);
-            if (!inf)
-                fmask[j] |= (uint8_t)(1u << nb->index(c));
+            if (!rt.is_infinite(nb))
+                fmask[nb->info()] |= (uint8_t)(1u << nb->index(c));
             a.triangles.push_back(facet_tuple(Rt::Facet(c, f)));
         }
     }
@@ -627,10 +654,19 @@ void join_corners(Lean &L, mm_alpha &a, Ch c)
 void lean_cells(Rt &rt, Lean &L, mm_alpha &a)
 {
     L.open.reserve(rt.number_of_finite_cells() / 2);
-    for (auto c = rt.all_cells_begin(); c != rt.all_cells_end(); ++c) {
+    std::vector<Ch> all;
+    all.reserve(rt.number_of_cells());
+    for (auto c = rt.all_cells_begin(); c != rt.all_cells_end(); ++c)
+        all.push_back(c);
+    std::vector<uint8_t> in(all.size());
+#pragma omp parallel for schedule(static) if (all.size() >= PARALLEL_CELLS)
+    for (size_t i = 0; i < all.size(); i++)
+        in[i] = !rt.is_infinite(all[i]) && radius_in(rt, all[i]);
+    for (size_t i = 0; i < all.size(); i++) {
+        Ch c = all[i];
         if (rt.is_infinite(c)) {
             c->info() = INFCELL;
-        } else if (!radius_in(rt, c)) {
+        } else if (!in[i]) {
             c->info() = (uint32_t)L.open.size();
             L.open.push_back(c);
         } else {
@@ -656,12 +692,29 @@ bool facet_in(const Rt &rt, Ch c, int f)
            rt.is_Gabriel(c, f);
 }
 
+/* The facets of open cell k that lean_facets tests (towards an open cell
+ * above k or the infinite side) and finds in the shape, by CGAL index. */
+uint8_t lean_facets_in(const Rt &rt, Ch c, uint32_t k)
+{
+    uint8_t in = 0;
+    for (int f = 0; f < 4; f++) {
+        uint32_t j = c->neighbor(f)->info();
+        if (j != KCELL && (j == INFCELL || j > k) && facet_in(rt, c, f))
+            in |= (uint8_t)(1u << f);
+    }
+    return in;
+}
+
 /* The open cells' facets: beside a cell of the shape they are in it;
  * between two open cells (or an open cell and the infinite side) they are
  * tested, and glue the complement when out. */
 void lean_facets(const Rt &rt, Lean &L, mm_alpha &a)
 {
     uint32_t outside = (uint32_t)L.open.size();
+    std::vector<uint8_t> in(outside);
+#pragma omp parallel for schedule(dynamic, 1024) if (outside >= PARALLEL_CELLS)
+    for (uint32_t k = 0; k < outside; k++)
+        in[k] = lean_facets_in(rt, L.open[k], k);
     for (uint32_t k = 0; k < outside; k++) {
         Ch c = L.open[k];
         for (int f = 0; f < 4; f++) {
@@ -674,7 +727,7 @@ void lean_facets(const Rt &rt, Lean &L, mm_alpha &a)
             }
             if (j != INFCELL && j < k)
                 continue;
-            if (!facet_in(rt, c, f)) {
+            if (!((in[k] >> f) & 1)) {
                 join_cells(L, k, j == INFCELL ? outside : j);
                 continue;
             }

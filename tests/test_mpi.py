@@ -14,7 +14,6 @@ import filecmp
 import os
 import shutil
 import subprocess
-import sys
 import tempfile
 import warnings
 

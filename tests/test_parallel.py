@@ -14,7 +14,9 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from oracle import MOLMORPH, check, data, report, shared  # noqa: E402
+from oracle import BUILD, MOLMORPH, check, data, report, shared  # noqa: E402
+
+SAN = BUILD.rstrip("/").endswith("-san")
 
 
 def run(args, threads, low, out):
@@ -57,13 +59,23 @@ def tiled(pdb, tmp):
 
 
 def main():
-    structures = [data("pdb/1ATP.pdb"), data("pdb/1UYD.pdb")]
-    structures += [p for p in (shared("pdb/2P0R.pdb"), shared("pdb/4bdf.pdb")) if p]
+    if SAN:
+        # CI time: one structure and two commands prove the sanitizers pass
+        # the parallel paths; the normal build checks the rest
+        print("note: under SAN=1 only 1ATP's voids and cavities")
+        structures, commands = [data("pdb/1ATP.pdb")], ("voids", "cavities")
+    else:
+        structures = [data("pdb/1ATP.pdb"), data("pdb/1UYD.pdb")]
+        structures += [p for p in (shared("pdb/2P0R.pdb"), shared("pdb/4bdf.pdb")) if p]
+        commands = ("voids", "cavities", "tunnels")
     with tempfile.TemporaryDirectory() as tmp:
-        structures.append(tiled(data("pdb/1UYD.pdb"), tmp))
+        if not SAN:
+            structures.append(tiled(data("pdb/1UYD.pdb"), tmp))
         for s in structures:
-            for cmd in ("voids", "cavities", "tunnels"):
+            for cmd in commands:
                 same_outputs(f"{cmd} {os.path.basename(s)}", [cmd, s], tmp)
+        if SAN:
+            return report()
         same_outputs("track adk", ["track", data("adk/adk_dims_excerpt.dcd"), "--top",
                                    data("adk/adk_closed.pdb"), "--stop", "20"], tmp)
     return report()

@@ -10,7 +10,7 @@
 # only CGAL's bare serial triangulation of the same spheres
 # (tests/tools/topo_time FILE once triangulation, the anchor of
 # tests/bench/topology.sh, whose own CPU seconds are printed too), each the
-# best of 3 fresh processes, with the ratios; and whether the two voids
+# best of MM_BENCH_REPS (default 3) fresh processes, with the ratios; and whether the two voids
 # reports are byte-identical (they must be).
 #   tests/bench/parallel.sh [MOLMORPH [BUILD [N]]]
 M=${1:-bin/molmorph}; B=${2:-build}; N=${3:-1000000}
@@ -32,14 +32,15 @@ END {
 n=$(wc -l < "$T/big.xyzr")
 # each run: "wall cpu" seconds of the whole process (cpu = user + system)
 run() { /usr/bin/time -f '%e %U %S' -o "$T/time" "$@" >/dev/null 2>&1; awk '{printf "%.2f %.2f\n", $1, $2 + $3}' "$T/time"; }
-best() { for i in 1 2 3; do run "$@"; done | sort -n | head -n 1; }
+REPS=${MM_BENCH_REPS:-3}
+best() { for i in $(seq "$REPS"); do run "$@"; done | sort -n | head -n 1; }
 one=$(best env OMP_NUM_THREADS=1 "$M" voids "$T/big.xyzr" --json -o "$T/one.json")
 two=$(best env OMP_NUM_THREADS=2 MM_ALPHA_PARALLEL_MIN=${MM_ALPHA_PARALLEL_MIN:-100000} "$M" voids "$T/big.xyzr" --json -o "$T/two.json")
 cgal=$(best "$B/tools/topo_time" "$T/big.xyzr" once triangulation)
-cgal_cpu=$(for i in 1 2 3; do "$B/tools/topo_time" "$T/big.xyzr" once triangulation; done | sort -n | head -n 1)
+cgal_cpu=$(for i in $(seq "$REPS"); do "$B/tools/topo_time" "$T/big.xyzr" once triangulation; done | sort -n | head -n 1)
 same=$(cmp -s "$T/one.json" "$T/two.json" && echo "byte-identical" || echo "DIFFERENT")
 w() { echo "$1" | cut -d' ' -f1; }
 c() { echo "$1" | cut -d' ' -f2; }
-echo "parallel: $n spheres (1UYD tiled), whole processes, best of 3 by wall: voids 1 core $(w "$one")s wall ($(c "$one")s CPU), voids 2 cores $(w "$two")s wall ($(c "$two")s CPU), CGAL's bare serial triangulation $(w "$cgal")s wall ($(c "$cgal")s CPU, of which the insertion ${cgal_cpu}s; the rest is reading the xyzr text)"
+echo "parallel: $n spheres (1UYD tiled), whole processes, best of $REPS by wall: voids 1 core $(w "$one")s wall ($(c "$one")s CPU), voids 2 cores $(w "$two")s wall ($(c "$two")s CPU), CGAL's bare serial triangulation $(w "$cgal")s wall ($(c "$cgal")s CPU, of which the insertion ${cgal_cpu}s; the rest is reading the xyzr text)"
 echo "parallel: wall ratios: 1 core / 2 cores $(echo "$(w "$one") $(w "$two")" | awk '{printf "%.2f", $1/$2}')x; 2 cores / bare CGAL $(echo "$(w "$two") $(w "$cgal")" | awk '{printf "%.2f", $1/$2}') (goal < 1); 1 core / bare CGAL $(echo "$(w "$one") $(w "$cgal")" | awk '{printf "%.2f", $1/$2}'); reports at 1 and 2 threads: $same"
 echo "parallel: load average while measuring: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores (wall ratios mean little when it is above the core count)"
