@@ -12,9 +12,15 @@
 #   make python     the Python package in build/python (PYTHONPATH=build/python)
 
 SAN ?=
+# MPI=1: also $(BINDIR)/molmorph-mpi, whose `mpirun -np N molmorph-mpi
+# track` splits the frames across ranks (molmorph/mpi_track.c, Open MPI);
+# it shares every other object with $(MOLMORPH), which keeps every run
+# serial (molmorph/mpi_none.c).
+MPI ?=
 BUILD := build$(if $(SAN),-san)
 BINDIR := $(if $(SAN),$(BUILD)/bin,bin)
 MOLMORPH := $(BINDIR)/molmorph
+MPI_BIN := $(BINDIR)/molmorph-mpi
 
 CC := gcc
 CXX := g++
@@ -36,7 +42,7 @@ VTK_LIBS := $(patsubst %,-lvtk%-9.1,RenderingOpenGL2 DomainsChemistryOpenGL2 \
   InteractionWidgets FiltersSources FiltersGeneral FiltersCore CommonExecutionModel \
   CommonDataModel CommonMath CommonTransforms CommonColor CommonMisc CommonCore \
   CommonSystem IOImage ImagingCore IOExportGL2PS IOExport RenderingGL2PSOpenGL2 sys)
-CORE_LIBS := -ljansson -lz -lgmp -lmpfr -lm -lpthread -ldl
+CORE_LIBS := -ljansson -lz -lgmp -lmpfr -ltbb -ltbbmalloc -lm -lpthread -ldl
 VIZ_LIBS := $(VTK_LIBS) -lOpenImageIO -lOpenImageIO_Util -lavformat -lavcodec -lswscale -lavutil -lX11
 
 # Install locations (GNU names; BINDIR above is the build tree's).
@@ -82,10 +88,11 @@ PLUGIN_SHARED_CLI := molmorph/cli.c
 LIB_C := $(wildcard core/*.c formats/*.c)
 LIB_CXX := $(wildcard core/*.cpp formats/*.cpp)
 VIZ_SRC := $(wildcard viz/*.c viz/*.cpp)
-CLI_C := $(filter-out $(PLUGIN_CLI),$(wildcard molmorph/*.c))
+CLI_C := $(filter-out $(PLUGIN_CLI) molmorph/mpi_track.c,$(wildcard molmorph/*.c))
 LIB_OBJ := $(LIB_C:%.c=$(BUILD)/%.o) $(LIB_CXX:%.cpp=$(BUILD)/%.o)
 VIZ_OBJ := $(patsubst %,$(BUILD)/%.o,$(basename $(VIZ_SRC)))
 CLI_OBJ := $(CLI_C:%.c=$(BUILD)/%.o)
+MPI_OBJ := $(filter-out $(BUILD)/molmorph/mpi_none.o,$(CLI_OBJ)) $(BUILD)/molmorph/mpi_track.o
 PLUGIN_OBJ := $(PLUGIN_CLI:%.c=$(BUILD)/%.o) $(PLUGIN_SHARED_CLI:%.c=$(BUILD)/%.o)
 LIB := $(BUILD)/libmolmorph.a
 VIZLIB := $(BUILD)/libmolmorph-viz.a
@@ -97,19 +104,19 @@ TEST_BIN := $(TEST_C:tests/%.c=$(BUILD)/tests/%)
 TOOL_C := $(wildcard tests/tools/*.c)
 TOOL_BIN := $(TOOL_C:tests/tools/%.c=$(BUILD)/tools/%)
 
-DEB_BUILD := gcc g++ make python3-dev python3-numpy libcgal-dev libgmp-dev libmpfr-dev libvtk9-dev \
+DEB_BUILD := gcc g++ make python3-dev python3-numpy libcgal-dev libgmp-dev libmpfr-dev libtbb-dev libvtk9-dev \
   libopenimageio-dev openimageio-tools zlib1g-dev libjansson-dev xvfb xauth gemmi-dev tao-pegtl-dev \
-  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
-DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-matplotlib python3-dask python3-biopython pymol openbabel dssp ffmpeg
+  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libopenmpi-dev
+DEB_TEST := time pkg-config man-db groff-base python3-gudhi python3-scipy python3-numpy python3-gemmi python3-mdanalysis python3-matplotlib python3-dask python3-biopython pymol openbabel dssp ffmpeg openmpi-bin
 DEB_FUZZ := clang libclang-rt-14-dev
 
 .PHONY: all deps test demo data bench fuzz clean install uninstall python
-all: $(MOLMORPH) $(PLUGIN) $(LIB) $(MANPAGE)
+all: $(MOLMORPH) $(PLUGIN) $(LIB) $(MANPAGE) $(if $(MPI),$(MPI_BIN))
 
 # The link lines of the executable and the plugin; make install relinks
 # them with the installed tree's rpath.
-#   $(call LINK_BIN,OUT,OBJECTS,RPATH)   $(call LINK_PLUGIN,OUT,RPATH)
-LINK_BIN = $(CC) $(LDFLAGS) -o $(1) $(2) $(SHLIB) $(3) -ljansson -lm -ldl
+#   $(call LINK_BIN,OUT,OBJECTS,RPATH[,LIBS])   $(call LINK_PLUGIN,OUT,RPATH)
+LINK_BIN = $(CC) $(LDFLAGS) -o $(1) $(2) $(SHLIB) $(3) -ljansson -lm -ldl $(4)
 LINK_PLUGIN = $(CXX) $(LDFLAGS) -shared -Wl,-Bsymbolic $(EXPORTS) -o $(1) $(PLUGIN_OBJ) \
   $(VIZLIB) $(SHLIB) $(2) $(VIZ_LIBS) -ljansson -lm
 
@@ -129,6 +136,19 @@ $(SHLIB): $(LIB_OBJ) core/molmorph.map
 $(SHLIB_LINKS): $(SHLIB)
 	ln -sf $(notdir $<) $@
 
+# Open MPI's flags from its wrapper (mpicc), only for molmorph/mpi_track.c
+# and the MPI executable's link (recursive variables: mpicc runs only when
+# they are built).
+MPI_CPPFLAGS = $(shell mpicc --showme:compile)
+MPI_LIBS = $(shell mpicc --showme:link)
+$(MPI_BIN): $(MPI_OBJ) $(SHLIB_LINKS)
+	@mkdir -p $(@D)
+	$(call LINK_BIN,$@,$(MPI_OBJ),$(RPATH_BUILD),$(MPI_LIBS))
+
+$(BUILD)/molmorph/mpi_track.o: molmorph/mpi_track.c
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(MPI_CPPFLAGS) $(CFLAGS) -c -o $@ $<
+
 # The plugin's installed folder, relative to the binary's (molmorph/viz_plugin.c).
 $(BUILD)/molmorph/viz_plugin.o: CPPFLAGS += -DMM_VIZ_PLUGIN_REL='"$(call relpath,$(bindir),$(pkglibdir))"'
 
@@ -141,9 +161,9 @@ $(MANPAGE): $(MOLMORPH) $(PLUGIN) molmorph/mkman.sh
 WRITE_PC = printf '%s\n' 'prefix=$(PREFIX)' 'libdir=$(libdir)' 'includedir=$(includedir)' '' \
   'Name: molmorph' \
   'Description: topology, voids, matching and morphing of molecular conformations' \
-  'Version: $(VERSION)' 'Requires.private: jansson zlib gmp mpfr' \
+  'Version: $(VERSION)' 'Requires.private: jansson zlib gmp mpfr tbb' \
   'Cflags: -I$${includedir}/molmorph' 'Libs: -L$${libdir} -lmolmorph' \
-  'Libs.private: -fopenmp -lstdc++ -lm -lpthread -ldl' \
+  'Libs.private: -fopenmp -lstdc++ -ltbbmalloc -lm -lpthread -ldl' \
   | sed 's|=$(PREFIX)/|=$${prefix}/|' >$(1)
 
 $(LIB): $(LIB_OBJ)

@@ -29,6 +29,12 @@
 
 #include "core/alpha.h"
 
+#ifdef MM_ALPHA_PARALLEL_TU
+#include <tbb/task_arena.h>
+#else
+#include <omp.h>
+#include <cstdlib>
+#endif
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Regular_triangulation_3.h>
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
@@ -68,7 +74,16 @@ typedef CGAL::Regular_triangulation_cell_base_3<
     K, CGAL::Triangulation_cell_base_3<K>, CGAL::Discard_hidden_points,
     No_hidden_points> Rcb;
 typedef CGAL::Triangulation_cell_base_with_info_3<uint32_t, K, Rcb> Cb;
+/* core/alpha_par.cpp compiles this file a second time with
+ * MM_ALPHA_PARALLEL_TU: the same code on CGAL's concurrent data structure
+ * (TBB), whose cells come in no fixed order; everything below sorts what it
+ * gives, so the arrays are the same (see HACKING.md, "Parallel
+ * triangulation"). */
+#ifdef MM_ALPHA_PARALLEL_TU
+typedef CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Parallel_tag> Tds;
+#else
 typedef CGAL::Triangulation_data_structure_3<Vb, Cb> Tds;
+#endif
 typedef CGAL::Regular_triangulation_3<K, Tds> Rt;
 typedef K::Weighted_point_3 Wpoint;
 typedef Rt::Vertex_handle Vh;
@@ -80,6 +95,11 @@ typedef std::array<size_t, 4> Idx4;
 static_assert(sizeof(Idx4) == 4 * sizeof(size_t), "flat arrays need unpadded tuples");
 
 const uint32_t NONE32 = UINT32_MAX;
+/* Cells from which the cells and facets are classified on OpenMP's
+ * threads (a pure function per cell into arrays by place; the lists and
+ * union-finds are then filled in order, so the bytes do not depend on the
+ * threads). */
+const size_t PARALLEL_CELLS = 4096;
 
 } // namespace
 
@@ -341,13 +361,41 @@ std::vector<Raw_cell> raw_cells(Rt &rt, std::vector<Ch> &handle,
     uint32_t k = 0;
     for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end();
          ++c, ++k) {
-        if (list)
-            raw[k] = raw_cell(c, k);
         c->info() = k;
         handle[k] = c;
-        cin[k] = radius_in(rt, c);
+    }
+#pragma omp parallel for schedule(static) if (nc >= PARALLEL_CELLS)
+    for (size_t i = 0; i < nc; i++) {
+        if (list)
+            raw[i] = raw_cell(handle[i], (uint32_t)i);
+        cin[i] = radius_in(rt, handle[i]);
     }
     return raw;
+}
+
+/* The facets of cell k that classify_facets takes (those it sees from the
+ * lower side that are in the shape), as a mask by CGAL index. */
+uint8_t facets_taken(const Rt &rt, const std::vector<Ch> &handle,
+                     const std::vector<uint8_t> &cin, size_t k)
+{
+    Ch c = handle[k];
+    uint8_t take = 0;
+    for (int f = 0; f < 4; f++) {
+        Ch nb = c->neighbor(f);
+        bool inf = rt.is_infinite(nb);
+        size_t j = inf ? 0 : nb->info();
+        if (!inf && j < k)
+            continue;
+        bool in = cin[k] || (!inf && cin[j]);
+        if (!in)
+            in = radius_in(rt, c->vertex((f + 1) & 3)->point(),
+                           c->vertex((f + 2) & 3)->point(),
+                           c->vertex((f + 3) & 3)->point()) &&
+                 rt.is_Gabriel(c, f);
+        if (in)
+            take |= (uint8_t)(1u << f);
+    }
+    return take;
 }
 
 /* Facets, once each from the lower side: in the shape when a cell beside
@@ -358,26 +406,20 @@ void classify_facets(const Rt &rt, const std::vector<Ch> &handle,
                      std::vector<uint8_t> &fmask, mm_alpha &a)
 {
     size_t nc = handle.size();
+    std::vector<uint8_t> take(nc);
+#pragma omp parallel for schedule(dynamic, 1024) if (nc >= PARALLEL_CELLS)
+    for (size_t k = 0; k < nc; k++)
+        take[k] = facets_taken(rt, handle, cin, k);
     fmask.assign(nc, 0);
     for (size_t k = 0; k < nc; k++) {
         Ch c = handle[k];
         for (int f = 0; f < 4; f++) {
+            if (!((take[k] >> f) & 1))
+                continue;
             Ch nb = c->neighbor(f);
-            bool inf = rt.is_infinite(nb);
-            size_t j = inf ? 0 : nb->info();
-            if (!inf && j < k)
-                continue;
-            bool in = cin[k] || (!inf && cin[j]);
-            if (!in)
-                in = radius_in(rt, c->vertex((f + 1) & 3)->point(),
-                               c->vertex((f + 2) & 3)->point(),
-                               c->vertex((f + 3) & 3)->point()) &&
-                     rt.is_Gabriel(c, f);
-            if (!in)
-                continue;
             fmask[k] |= (uint8_t)(1u << f);
-            if (!inf)
-                fmask[j] |= (uint8_t)(1u << nb->index(c));
+            if (!rt.is_infinite(nb))
+                fmask[nb->info()] |= (uint8_t)(1u << nb->index(c));
             if (!a.edges_only)
                 a.triangles.push_back(facet_tuple(Rt::Facet(c, f)));
         }
@@ -620,10 +662,19 @@ void join_corners(Lean &L, mm_alpha &a, Ch c)
 void lean_cells(Rt &rt, Lean &L, mm_alpha &a)
 {
     L.open.reserve(rt.number_of_finite_cells() / 2);
-    for (auto c = rt.all_cells_begin(); c != rt.all_cells_end(); ++c) {
+    std::vector<Ch> all;
+    all.reserve(rt.number_of_cells());
+    for (auto c = rt.all_cells_begin(); c != rt.all_cells_end(); ++c)
+        all.push_back(c);
+    std::vector<uint8_t> in(all.size());
+#pragma omp parallel for schedule(static) if (all.size() >= PARALLEL_CELLS)
+    for (size_t i = 0; i < all.size(); i++)
+        in[i] = !rt.is_infinite(all[i]) && radius_in(rt, all[i]);
+    for (size_t i = 0; i < all.size(); i++) {
+        Ch c = all[i];
         if (rt.is_infinite(c)) {
             c->info() = INFCELL;
-        } else if (!radius_in(rt, c)) {
+        } else if (!in[i]) {
             c->info() = (uint32_t)L.open.size();
             L.open.push_back(c);
         } else {
@@ -649,12 +700,29 @@ bool facet_in(const Rt &rt, Ch c, int f)
            rt.is_Gabriel(c, f);
 }
 
+/* The facets of open cell k that lean_facets tests (towards an open cell
+ * above k or the infinite side) and finds in the shape, by CGAL index. */
+uint8_t lean_facets_in(const Rt &rt, Ch c, uint32_t k)
+{
+    uint8_t in = 0;
+    for (int f = 0; f < 4; f++) {
+        uint32_t j = c->neighbor(f)->info();
+        if (j != KCELL && (j == INFCELL || j > k) && facet_in(rt, c, f))
+            in |= (uint8_t)(1u << f);
+    }
+    return in;
+}
+
 /* The open cells' facets: beside a cell of the shape they are in it;
  * between two open cells (or an open cell and the infinite side) they are
  * tested, and glue the complement when out. */
 void lean_facets(const Rt &rt, Lean &L, mm_alpha &a)
 {
     uint32_t outside = (uint32_t)L.open.size();
+    std::vector<uint8_t> in(outside);
+#pragma omp parallel for schedule(dynamic, 1024) if (outside >= PARALLEL_CELLS)
+    for (uint32_t k = 0; k < outside; k++)
+        in[k] = lean_facets_in(rt, L.open[k], k);
     for (uint32_t k = 0; k < outside; k++) {
         Ch c = L.open[k];
         for (int f = 0; f < 4; f++) {
@@ -667,7 +735,7 @@ void lean_facets(const Rt &rt, Lean &L, mm_alpha &a)
             }
             if (j != INFCELL && j < k)
                 continue;
-            if (!facet_in(rt, c, f)) {
+            if (!((in[k] >> f) & 1)) {
                 join_cells(L, k, j == INFCELL ? outside : j);
                 continue;
             }
@@ -843,22 +911,12 @@ void collect_3d_lean(Rt &rt, mm_alpha &a)
     lean_void_cells(L, a);
 }
 
-void build(mm_alpha &a)
+/* Inserts the distinct spheres into rt (in parallel when rt has a lock
+ * data structure) and extracts the arrays. */
+void build_in(Rt &rt, mm_alpha &a, Points &pts)
 {
-    size_t n = a.n;
-    Rt rt;
-    {
-        Points pts = distinct_spheres(n, a.xyz, a.r);
-        /* CGAL's small-hole insertion keeps a thread-local map that a
-         * bad_alloc from a cell allocation leaves dirty: the next
-         * triangulation in the thread then fails a CGAL assertion or links
-         * wrong neighbours.  Reserving the cells (a 3-D regular
-         * triangulation of atoms has about 6.5 per point) moves the
-         * allocations, and so an out-of-memory failure, before it. */
-        rt.tds().cells().reserve(8 * pts.size() + 64);
-        rt.tds().vertices().reserve(pts.size() + 1);
-        rt.insert(pts.begin(), pts.end());
-    }
+    rt.insert(pts.begin(), pts.end());
+    Points().swap(pts);
     a.dim = rt.dimension();
     if (a.dim != 3)
         a.lean = false; /* the lists are short: always complete */
@@ -875,6 +933,75 @@ void build(mm_alpha &a)
         a.n_shape_edges = a.edges.size();
     }
     count_vertices(a);
+}
+
+} // namespace
+
+#ifdef MM_ALPHA_PARALLEL_TU
+/* The parallel build (declared in the serial copy of this file): CGAL's
+ * concurrent insertion in an arena of `threads` TBB workers, locking a grid
+ * over the bounding box of the spheres; the extraction after it is serial. */
+void mm_alpha_build_parallel(mm_alpha &a, int threads)
+{
+    Points pts = distinct_spheres(a.n, a.xyz, a.r);
+    CGAL::Bbox_3 box;
+    for (const auto &p : pts)
+        box += p.first.point().bbox();
+    Rt::Lock_data_structure lock(box, 50);
+    Rt rt(K(), &lock);
+    tbb::task_arena arena(threads);
+    arena.execute([&]() { build_in(rt, a, pts); });
+}
+#else
+void mm_alpha_build_parallel(mm_alpha &a, int threads);
+
+namespace {
+
+/* The spheres from which the triangulation is built in parallel: off
+ * unless MM_ALPHA_PARALLEL_MIN is set (e.g. 100000).  On the shared 2-core
+ * machine the concurrent insertion costs more CPU than it saves in wall
+ * time (tests/bench/parallel.sh: 1M spheres, 101 s on 2 threads against
+ * 41 s serial at load 8), so today's serial path stays the default. */
+size_t parallel_min()
+{
+    const char *s = std::getenv("MM_ALPHA_PARALLEL_MIN");
+    if (s && *s) {
+        char *end;
+        unsigned long long v = std::strtoull(s, &end, 10);
+        if (*end == '\0')
+            return (size_t)v;
+    }
+    return SIZE_MAX;
+}
+
+/* Threads for the insertion: OpenMP's count (OMP_NUM_THREADS, what the
+ * CLI's check_threads settled), one inside a parallel region (frames are
+ * then already spread over the cores) or below the size threshold. */
+int build_threads(size_t n)
+{
+    if (n < parallel_min() || omp_in_parallel())
+        return 1;
+    return omp_get_max_threads();
+}
+
+void build(mm_alpha &a)
+{
+    int threads = build_threads(a.n);
+    if (threads > 1) {
+        mm_alpha_build_parallel(a, threads);
+        return;
+    }
+    Rt rt;
+    Points pts = distinct_spheres(a.n, a.xyz, a.r);
+    /* CGAL's small-hole insertion keeps a thread-local map that a
+     * bad_alloc from a cell allocation leaves dirty: the next
+     * triangulation in the thread then fails a CGAL assertion or links
+     * wrong neighbours.  Reserving the cells (a 3-D regular
+     * triangulation of atoms has about 6.5 per point) moves the
+     * allocations, and so an out-of-memory failure, before it. */
+    rt.tds().cells().reserve(8 * pts.size() + 64);
+    rt.tds().vertices().reserve(pts.size() + 1);
+    build_in(rt, a, pts);
 }
 
 int check_input(size_t n, const double *xyz, const double *r, mm_err *err)
@@ -1005,3 +1132,4 @@ extern "C" void mm_alpha_free(mm_alpha *a)
 {
     delete a;
 }
+#endif /* MM_ALPHA_PARALLEL_TU */

@@ -67,5 +67,12 @@ int mm_cli_tracker_open(const char *name, double probe, const mm_track_opts *to,
                         mm_cli_tracker **out, mm_err *err);
 int mm_cli_tracker_add(mm_cli_tracker *t, mm_tracking_frame *f, mm_err *err);
 int mm_cli_tracker_close(mm_cli_tracker *t, int rc, mm_err *err);
+/* The same with the frames' blocks analysed by chunk (NULL: here; see
+ * mm_source_track_stream_chunks). */
+int mm_cli_track_stream_chunks(mm_source *src, const char *name, const mm_policy *policy,
+                               const mm_track_opts *to, const mm_report_track_opts *ro,
+                               mm_source_progress_fn progress, const mm_cli_track_paths *paths,
+                               int format, mm_source_chunk_fn chunk, void *chunk_ctx,
+                               mm_err *err);
 
 #endif
