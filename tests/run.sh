@@ -49,6 +49,7 @@ for t in "$BUILD"/tests/test_* tests/test_*.py; do
         continue
     fi
     grep -E '^skipped: ' "$tmp/out" | tee -a "$tmp/skips" | sed 's/^/   /'
+    grep -E '^note: ' "$tmp/out" | sed 's/^/   /'
     echo "   $line (${secs} s)"
     p=${line%% passed*}; f=${line#*passed, }; f=${f%% failed*}
     pass=$((pass + p)); fail=$((fail + f))

@@ -25,6 +25,15 @@ OPEN = data("adk/adk_open.pdb")
 SMALL = data("pdb/1ATP.pdb")
 
 
+
+def default_signals():
+    """A child started from a background job of a non-interactive shell
+    (CI scripts, `make test &`) inherits SIGINT ignored, and molmorph keeps
+    an ignored signal ignored, as it should: the signal tests give their
+    child the default actions so they test what a terminal's ^C does."""
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_DFL)
+
 def run(*args, **kw):
     return subprocess.run([MOLMORPH, *args], capture_output=True, **kw)
 
@@ -218,7 +227,8 @@ def test_signals(d):
     for k in range(9):
         sig = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)[k % 3]
         p = subprocess.Popen([MOLMORPH, "morph", CLOSED, OPEN, "--frames", "400", "-o", traj,
-                              "--report", rep, "--no-timing", "-q"], stderr=subprocess.PIPE)
+                              "--report", rep, "--no-timing", "-q"], stderr=subprocess.PIPE,
+                             preexec_fn=default_signals)
         # Every other kill lands while the outputs are written; the others
         # at any moment.
         if k % 2 == 0:
@@ -247,7 +257,7 @@ def test_signals(d):
         # sent: that run proves nothing, so it is tried again (at most 5)
         for _ in range(5):
             p = subprocess.Popen([MOLMORPH, "render", traj, "-o", gif, "--size", "320x240"],
-                                 stderr=subprocess.PIPE)
+                                 stderr=subprocess.PIPE, preexec_fn=default_signals)
             wait_for_temporary(d, p)
             time.sleep(0.1)
             raced = p.poll() is not None
