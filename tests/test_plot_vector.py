@@ -108,14 +108,19 @@ def test_cavities_svg():
     words = [t for t, _, _ in texts]
     check("adk_dims.dcd: cavity volumes" in words, f"title is the file name: {words[:3]}")
     check("time (ps)" in words, "x axis reads time (ps) for a DCD with times")
-    # The cavities are the most significant by volume x presence (no rank
-    # in this report): recompute the order from the report.
+    # The cavities are the report's most significant tracks: by its ranks
+    # (presence x volume x persistence, recomputed in test_track_rank.py),
+    # or by volume x presence in a report without ranks.
     j = json.load(open(rep))
+    ranks = {t["id"]: t["rank"] for t in j.get("tracks", []) if "rank" in t}
     score = {}
     for fr in j["frames"]:
         for v in fr.get("voids", []):
             score[v["track"]] = score.get(v["track"], 0.0) + v["volume"]
-    best = sorted(score, key=lambda t: (-score[t], t))[:5]
+    if ranks:
+        best = sorted(ranks, key=lambda t: ranks[t])[:5]
+    else:
+        best = sorted(score, key=lambda t: (-score[t], t))[:5]
     got = [int(n.split()[1].rstrip(":")) for n in names]
     check(got == best, f"cavities by significance: {got} vs {best}")
     # default two-chart plot, also SVG: legends clear of every line
