@@ -34,6 +34,14 @@ import warnings
 
 from oracle import check, report, MOLMORPH, BUILD, data, shared, skipped  # noqa: E402
 
+if __name__ == "__main__" and BUILD.rstrip("/").endswith("-san"):
+    # The extension built with AddressSanitizer cannot load into Debian's
+    # python3 (the ASan runtime must come first): decided before anything
+    # imports it, as the import itself aborts the interpreter.
+    print("note: the Python package under SAN=1 is not loaded (python3 has no "
+          "AddressSanitizer runtime)")
+    sys.exit(report())
+
 sys.path.insert(0, os.path.join(BUILD, "python"))
 warnings.simplefilter("ignore")
 import numpy as np  # noqa: E402
@@ -436,10 +444,6 @@ def test_install():
               "installed package imports from PREFIX: %s %s" % (r.stdout, r.stderr[-300:]))
 
 
-if __name__ == "__main__" and BUILD.rstrip("/").endswith("-san"):
-    # the extension built with AddressSanitizer cannot load into Debian's python3
-    print("skipped: the Python package under SAN=1 (python3 has no AddressSanitizer runtime)")
-    sys.exit(report())
 if __name__ == "__main__":
     for t in (test_read, test_voids, test_cavities, test_track_stream, test_track, test_morph, test_mda, test_errors, test_leaks,
               test_render, test_install):

@@ -72,7 +72,8 @@ def main():
 
 if __name__ == "__main__" and BUILD.rstrip("/").endswith("-san"):
     # the extension built with AddressSanitizer cannot load into Debian's python3
-    print("skipped: the Python package under SAN=1 (python3 has no AddressSanitizer runtime)")
+    print("note: the Python package under SAN=1 is not loaded (python3 has no "
+          "AddressSanitizer runtime)")
     sys.exit(report())
 if __name__ == "__main__":
     main()
