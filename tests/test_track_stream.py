@@ -67,8 +67,13 @@ def test_memory_flat():
             # The old code kept every frame (spheres, void tetrahedra, lining
             # atoms and the JSON tree): about 0.3 MB per frame here.
             print(f"  {fmt}: 40 frames {small} kB, 320 frames {big} kB")
-            check(small and big and big < small + 4000,
-                  f"{fmt}: peak RSS of 320 frames {big} kB vs 40 frames {small} kB (< +4 MB)")
+            # Finished tracks keep a small summary each for the ranking at
+            # the end; AddressSanitizer's redzones triple such small blocks,
+            # hence the wider bound there (still a tenth of the old growth).
+            limit = 12000 if BUILD.rstrip("/").endswith("-san") else 4000
+            check(small and big and big < small + limit,
+                  f"{fmt}: peak RSS of 320 frames {big} kB vs 40 frames {small} kB "
+                  f"(< +{limit // 1000} MB)")
 
 
 def test_morph_track():
