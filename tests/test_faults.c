@@ -225,17 +225,31 @@ static int st_track(pipeline *p, mm_err *err)
     return rc;
 }
 
-static int st_names(pipeline *p, mm_err *err)
+/* Matches the helix onto the strand in mode (0: the default, by names) into
+ * *out. */
+static int match_into(pipeline *p, int mode, mm_match_result **out, mm_err *err)
 {
     mm_match_input ia = {p->a.mol, p->a.sel, p->a.sph, NULL};
     mm_match_input ib = {p->b.mol, p->b.sel, p->b.sph, NULL};
     mm_match_opts o;
     mm_match_opts_default(&o);
+    if (mode) {
+        o.mode = mode;
+        /* few samples: the same code paths as the default 4096 and 8, at a
+         * fraction of the cost that each of the stage's fault points repeats */
+        o.n_rotations = 16;
+        o.n_refine = 2;
+    }
     mm_match_result *r = UNSET;
     int rc = kept(mm_match(&ia, &ib, &o, &r, err), r);
     if (!rc)
-        p->names = r;
+        *out = r;
     return rc;
+}
+
+static int st_names(pipeline *p, mm_err *err)
+{
+    return match_into(p, 0, &p->names, err);
 }
 
 /* A stage of its own, so that its thousands of fault points do not each
@@ -243,20 +257,7 @@ static int st_names(pipeline *p, mm_err *err)
  * with the square of its allocations). */
 static int st_shape(pipeline *p, mm_err *err)
 {
-    mm_match_input ia = {p->a.mol, p->a.sel, p->a.sph, NULL};
-    mm_match_input ib = {p->b.mol, p->b.sel, p->b.sph, NULL};
-    mm_match_opts o;
-    mm_match_opts_default(&o);
-    o.mode = MM_MATCH_SHAPE;
-    /* few samples: the same code paths as the default 4096 and 8, at a
-     * fraction of the cost that each of the stage's fault points repeats */
-    o.n_rotations = 16;
-    o.n_refine = 2;
-    mm_match_result *r = UNSET;
-    int rc = kept(mm_match(&ia, &ib, &o, &r, err), r);
-    if (!rc)
-        p->shape = r;
-    return rc;
+    return match_into(p, MM_MATCH_SHAPE, &p->shape, err);
 }
 
 /* One particle per matched atom pair, morphed in 4 frames with the
